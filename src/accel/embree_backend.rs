@@ -1,0 +1,212 @@
+//! The Embree 4 backend. A mesh placed by one instance is transformed to world space and
+//! attached directly to the top-level scene (no instancing overhead per ray); a mesh placed by
+//! several instances is committed once as its own scene and referenced by Embree instances.
+
+use super::{Accelerator, GeometryTable, Hit};
+use crate::embree::{
+    self, BuildQuality, Device, RTCHit, RTCRay, RTCRay16, RTCRayHit, RTCRayHit16, SceneBuilder,
+    ValidMask, INVALID_GEOMETRY_ID,
+};
+use crate::error::{Error, Result};
+use crate::math::Ray;
+use crate::scene::{Mesh, Scene};
+use glam::Mat4;
+use std::sync::Arc;
+
+/// An Embree scene over a rayme scene, with the id mapping back to instances and primitives.
+pub struct EmbreeAccel {
+    scene: embree::Scene,
+    /// Top-level Embree geometry id → geometry-table id (of primitive 0 for instances).
+    top_to_table: Vec<u32>,
+    device: Device,
+}
+
+fn backend_err(e: embree::EmbreeError) -> Error {
+    Error::Backend(e.to_string())
+}
+
+fn attach_mesh(
+    builder: &mut SceneBuilder,
+    mesh: &Mesh,
+    transform: Option<&Mat4>,
+) -> Result<Vec<u32>> {
+    let mut ids = Vec::with_capacity(mesh.primitives.len());
+    for prim in &mesh.primitives {
+        let positions: Vec<[f32; 3]> = match transform {
+            Some(m) => prim
+                .positions
+                .iter()
+                .map(|&p| m.transform_point3(p).to_array())
+                .collect(),
+            None => prim.positions.iter().map(|p| p.to_array()).collect(),
+        };
+        ids.push(
+            builder
+                .attach_triangles(&positions, &prim.triangles)
+                .map_err(backend_err)?,
+        );
+    }
+    Ok(ids)
+}
+
+impl EmbreeAccel {
+    /// Builds the Embree scene (default build quality).
+    pub fn build(scene: &Scene) -> Result<EmbreeAccel> {
+        let device = Device::new("").map_err(backend_err)?;
+        let table = GeometryTable::new(scene);
+        let counts = scene.instance_counts();
+        // Meshes placed more than once become shared child scenes.
+        let mut shared: Vec<Option<Arc<embree::Scene>>> = vec![None; scene.meshes.len()];
+        for (m, mesh) in scene.meshes.iter().enumerate() {
+            if counts[m] > 1 {
+                let mut child =
+                    SceneBuilder::new(&device, BuildQuality::Medium, false).map_err(backend_err)?;
+                let ids = attach_mesh(&mut child, mesh, None)?;
+                debug_assert!(ids.iter().enumerate().all(|(i, &id)| id == i as u32));
+                shared[m] = Some(Arc::new(child.commit().map_err(backend_err)?));
+            }
+        }
+        let mut top =
+            SceneBuilder::new(&device, BuildQuality::Medium, false).map_err(backend_err)?;
+        let mut top_to_table = Vec::new();
+        for (i, inst) in scene.instances.iter().enumerate() {
+            let base = table.instance_base(i as u32);
+            let mesh = &scene.meshes[inst.mesh as usize];
+            let ids: Vec<u32> = match &shared[inst.mesh as usize] {
+                Some(child) => {
+                    let id = top
+                        .attach_instance(child, &inst.object_to_world.to_cols_array())
+                        .map_err(backend_err)?;
+                    vec![id]
+                }
+                None => attach_mesh(&mut top, mesh, Some(&inst.object_to_world))?,
+            };
+            for (k, id) in ids.into_iter().enumerate() {
+                let id = id as usize;
+                if top_to_table.len() <= id {
+                    top_to_table.resize(id + 1, u32::MAX);
+                }
+                top_to_table[id] = base + k as u32;
+            }
+        }
+        let scene = top.commit().map_err(backend_err)?;
+        Ok(EmbreeAccel {
+            scene,
+            top_to_table,
+            device,
+        })
+    }
+
+    /// The Embree runtime version in use.
+    pub fn version(&self) -> String {
+        self.device.version_string()
+    }
+
+    #[inline]
+    fn table_id(&self, geom_id: u32, inst_id: u32) -> u32 {
+        if inst_id != INVALID_GEOMETRY_ID {
+            self.top_to_table[inst_id as usize] + geom_id
+        } else {
+            self.top_to_table[geom_id as usize]
+        }
+    }
+
+    #[inline]
+    fn rtc_ray(ray: &Ray) -> RTCRay {
+        RTCRay {
+            org_x: ray.origin.x,
+            org_y: ray.origin.y,
+            org_z: ray.origin.z,
+            tnear: ray.t_min,
+            dir_x: ray.direction.x,
+            dir_y: ray.direction.y,
+            dir_z: ray.direction.z,
+            time: 0.0,
+            tfar: ray.t_max,
+            mask: u32::MAX,
+            id: 0,
+            flags: 0,
+        }
+    }
+
+    fn fill_packet(rays: &[Ray], packet: &mut RTCRay16, valid: &mut ValidMask<16>) {
+        for k in 0..16 {
+            match rays.get(k) {
+                Some(r) => {
+                    valid.0[k] = -1;
+                    packet.org_x[k] = r.origin.x;
+                    packet.org_y[k] = r.origin.y;
+                    packet.org_z[k] = r.origin.z;
+                    packet.dir_x[k] = r.direction.x;
+                    packet.dir_y[k] = r.direction.y;
+                    packet.dir_z[k] = r.direction.z;
+                    packet.tnear[k] = r.t_min;
+                    packet.tfar[k] = r.t_max;
+                    packet.mask[k] = u32::MAX;
+                }
+                None => valid.0[k] = 0,
+            }
+        }
+    }
+}
+
+impl Accelerator for EmbreeAccel {
+    #[inline]
+    fn intersect(&self, ray: &Ray) -> Option<Hit> {
+        let mut rh = RTCRayHit {
+            ray: Self::rtc_ray(ray),
+            hit: RTCHit {
+                geomID: INVALID_GEOMETRY_ID,
+                instID: [INVALID_GEOMETRY_ID],
+                ..Default::default()
+            },
+        };
+        self.scene.intersect1(&mut rh);
+        (rh.hit.geomID != INVALID_GEOMETRY_ID).then(|| Hit {
+            t: rh.ray.tfar,
+            u: rh.hit.u,
+            v: rh.hit.v,
+            geometry: self.table_id(rh.hit.geomID, rh.hit.instID[0]),
+            triangle: rh.hit.primID,
+        })
+    }
+
+    #[inline]
+    fn occluded(&self, ray: &Ray) -> bool {
+        let mut r = Self::rtc_ray(ray);
+        self.scene.occluded1(&mut r)
+    }
+
+    fn intersect_many(&self, rays: &[Ray], hits: &mut [Option<Hit>]) {
+        let mut rh = RTCRayHit16::default();
+        let mut valid = ValidMask([0; 16]);
+        for (chunk, out) in rays.chunks(16).zip(hits.chunks_mut(16)) {
+            Self::fill_packet(chunk, &mut rh.ray, &mut valid);
+            rh.hit.geomID = [INVALID_GEOMETRY_ID; 16];
+            rh.hit.instID[0] = [INVALID_GEOMETRY_ID; 16];
+            self.scene.intersect16(&valid, &mut rh);
+            for (k, h) in out.iter_mut().enumerate() {
+                let g = rh.hit.geomID[k];
+                *h = (g != INVALID_GEOMETRY_ID).then(|| Hit {
+                    t: rh.ray.tfar[k],
+                    u: rh.hit.u[k],
+                    v: rh.hit.v[k],
+                    geometry: self.table_id(g, rh.hit.instID[0][k]),
+                    triangle: rh.hit.primID[k],
+                });
+            }
+        }
+    }
+
+    fn occluded_many(&self, rays: &[Ray], blocked: &mut [bool]) {
+        let mut packet = RTCRay16::default();
+        let mut valid = ValidMask([0; 16]);
+        for (chunk, out) in rays.chunks(16).zip(blocked.chunks_mut(16)) {
+            Self::fill_packet(chunk, &mut packet, &mut valid);
+            self.scene.occluded16(&valid, &mut packet);
+            for (k, b) in out.iter_mut().enumerate() {
+                *b = packet.tfar[k] == f32::NEG_INFINITY;
+            }
+        }
+    }
+}

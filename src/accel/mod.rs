@@ -1,0 +1,266 @@
+//! Acceleration structures: the scene's triangles in a BVH, answering closest-hit and any-hit
+//! queries. Two backends share one interface and one id scheme: Intel Embree 4 (through
+//! [`crate::embree`]) and the pure-Rust obvhs CWBVH, which is also the reference Embree is
+//! tested against.
+
+mod bvh;
+#[cfg(rayme_embree)]
+mod embree_backend;
+
+pub use bvh::BvhAccel;
+#[cfg(rayme_embree)]
+pub use embree_backend::EmbreeAccel;
+
+use crate::error::{Error, Result};
+use crate::math::Ray;
+use crate::scene::Scene;
+use std::fmt;
+use std::str::FromStr;
+
+/// A ray's closest intersection.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hit {
+    /// Ray parameter of the hit point.
+    pub t: f32,
+    /// Barycentric coordinate of the triangle's second corner (Embree's convention:
+    /// `p = (1-u-v)·p0 + u·p1 + v·p2`).
+    pub u: f32,
+    /// Barycentric coordinate of the third corner.
+    pub v: f32,
+    /// Index into the [`GeometryTable`]: which instance and which primitive.
+    pub geometry: u32,
+    /// Triangle index within the primitive.
+    pub triangle: u32,
+}
+
+/// One (instance, primitive) pair: what a hit's `geometry` id stands for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct GeometryRef {
+    /// Index into [`Scene::instances`].
+    pub instance: u32,
+    /// Index into the instance's mesh's primitives.
+    pub primitive: u32,
+}
+
+/// The id scheme both backends report hits in: every instance's primitives, instance by
+/// instance, in scene order.
+#[derive(Clone, Debug, Default)]
+pub struct GeometryTable {
+    entries: Vec<GeometryRef>,
+    instance_base: Vec<u32>,
+}
+
+impl GeometryTable {
+    /// Builds the table for `scene`.
+    pub fn new(scene: &Scene) -> GeometryTable {
+        let mut entries = Vec::new();
+        let mut instance_base = Vec::with_capacity(scene.instances.len());
+        for (i, inst) in scene.instances.iter().enumerate() {
+            instance_base.push(entries.len() as u32);
+            let n = scene.meshes[inst.mesh as usize].primitives.len();
+            entries.extend((0..n as u32).map(|p| GeometryRef {
+                instance: i as u32,
+                primitive: p,
+            }));
+        }
+        GeometryTable {
+            entries,
+            instance_base,
+        }
+    }
+
+    /// What geometry id `id` stands for.
+    #[inline]
+    pub fn get(&self, id: u32) -> GeometryRef {
+        self.entries[id as usize]
+    }
+
+    /// The id of primitive 0 of `instance`; its other primitives follow consecutively.
+    pub fn instance_base(&self, instance: u32) -> u32 {
+        self.instance_base[instance as usize]
+    }
+
+    /// Number of (instance, primitive) pairs.
+    pub fn len(&self) -> usize {
+        self.entries.len()
+    }
+
+    /// True for a scene with no geometry.
+    pub fn is_empty(&self) -> bool {
+        self.entries.is_empty()
+    }
+}
+
+/// Ray queries against a built acceleration structure.
+///
+/// Renderers are generic over this trait so the per-ray calls are static, not virtual.
+pub trait Accelerator: Sync + Send {
+    /// Closest hit within `[ray.t_min, ray.t_max]`.
+    fn intersect(&self, ray: &Ray) -> Option<Hit>;
+
+    /// True when anything lies within `[ray.t_min, ray.t_max]`.
+    fn occluded(&self, ray: &Ray) -> bool;
+
+    /// Closest hits of many rays (`hits.len() == rays.len()`); backends may trace packets.
+    fn intersect_many(&self, rays: &[Ray], hits: &mut [Option<Hit>]) {
+        for (ray, hit) in rays.iter().zip(hits.iter_mut()) {
+            *hit = self.intersect(ray);
+        }
+    }
+
+    /// Occlusion of many rays (`blocked.len() == rays.len()`); backends may trace packets.
+    fn occluded_many(&self, rays: &[Ray], blocked: &mut [bool]) {
+        for (ray, b) in rays.iter().zip(blocked.iter_mut()) {
+            *b = self.occluded(ray);
+        }
+    }
+}
+
+/// Which backend to build.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Backend {
+    /// Intel Embree 4.
+    Embree,
+    /// The pure-Rust obvhs CWBVH.
+    Bvh,
+}
+
+impl Backend {
+    /// Embree when this build has it, else the BVH.
+    pub fn default_available() -> Backend {
+        if Backend::Embree.is_available() {
+            Backend::Embree
+        } else {
+            Backend::Bvh
+        }
+    }
+
+    /// Whether this build can use the backend.
+    pub fn is_available(self) -> bool {
+        match self {
+            Backend::Embree => cfg!(rayme_embree),
+            Backend::Bvh => true,
+        }
+    }
+
+    /// All backends this build has.
+    pub fn available() -> Vec<Backend> {
+        [Backend::Embree, Backend::Bvh]
+            .into_iter()
+            .filter(|b| b.is_available())
+            .collect()
+    }
+}
+
+impl fmt::Display for Backend {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Backend::Embree => "embree",
+            Backend::Bvh => "bvh",
+        })
+    }
+}
+
+impl FromStr for Backend {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Backend> {
+        match s.to_ascii_lowercase().as_str() {
+            "embree" => Ok(Backend::Embree),
+            "bvh" | "obvhs" => Ok(Backend::Bvh),
+            other => Err(Error::Invalid(format!(
+                "unknown backend {other:?}; expected embree or bvh"
+            ))),
+        }
+    }
+}
+
+/// Describes how the Embree library was found at build time (for `rayme info`).
+pub fn embree_origin() -> Option<&'static str> {
+    option_env!("RAYME_EMBREE_ORIGIN")
+}
+
+/// A built acceleration structure of either backend.
+pub enum Accel {
+    /// Embree 4.
+    #[cfg(rayme_embree)]
+    Embree(EmbreeAccel),
+    /// obvhs CWBVH.
+    Bvh(BvhAccel),
+}
+
+impl Accel {
+    /// Builds `backend`'s structure over `scene`.
+    pub fn build(scene: &Scene, backend: Backend) -> Result<Accel> {
+        match backend {
+            #[cfg(rayme_embree)]
+            Backend::Embree => Ok(Accel::Embree(EmbreeAccel::build(scene)?)),
+            #[cfg(not(rayme_embree))]
+            Backend::Embree => Err(Error::Invalid(
+                "this rayme was built without Embree; run scripts/install-embree and rebuild, or use --backend bvh"
+                    .into(),
+            )),
+            Backend::Bvh => Ok(Accel::Bvh(BvhAccel::build(scene))),
+        }
+    }
+
+    /// Which backend this is.
+    pub fn backend(&self) -> Backend {
+        match self {
+            #[cfg(rayme_embree)]
+            Accel::Embree(_) => Backend::Embree,
+            Accel::Bvh(_) => Backend::Bvh,
+        }
+    }
+}
+
+/// Runs `$body` with `$a` bound to the concrete backend inside `$accel`, so generic code is
+/// monomorphised per backend instead of dispatching per ray.
+macro_rules! with_accel {
+    ($accel:expr, $a:ident => $body:expr) => {
+        match $accel {
+            #[cfg(rayme_embree)]
+            $crate::accel::Accel::Embree($a) => $body,
+            $crate::accel::Accel::Bvh($a) => $body,
+        }
+    };
+}
+#[allow(unused_imports)]
+pub(crate) use with_accel;
+
+/// Generic code to run on whichever backend an [`Accel`] holds (see [`Accel::visit`]).
+pub trait AccelVisitor {
+    /// What the visit returns.
+    type Output;
+    /// Called once with the concrete backend.
+    fn visit<A: Accelerator>(self, accel: &A) -> Self::Output;
+}
+
+impl Accel {
+    /// Runs `visitor` on the concrete backend (static dispatch for everything it does).
+    pub fn visit<V: AccelVisitor>(&self, visitor: V) -> V::Output {
+        with_accel!(self, a => visitor.visit(a))
+    }
+}
+
+/// Enum dispatch per call: convenient for a few queries; renderers use [`Accel::visit`].
+impl Accelerator for Accel {
+    fn intersect(&self, ray: &Ray) -> Option<Hit> {
+        with_accel!(self, a => a.intersect(ray))
+    }
+    fn occluded(&self, ray: &Ray) -> bool {
+        with_accel!(self, a => a.occluded(ray))
+    }
+    fn intersect_many(&self, rays: &[Ray], hits: &mut [Option<Hit>]) {
+        with_accel!(self, a => a.intersect_many(rays, hits))
+    }
+    fn occluded_many(&self, rays: &[Ray], blocked: &mut [bool]) {
+        with_accel!(self, a => a.occluded_many(rays, blocked))
+    }
+}
+
+/// Prepares a worker thread for tracing: with Embree, flush-to-zero and denormals-are-zero
+/// (Embree's recommendation for speed). Call it in every thread that traces rays.
+pub fn prepare_thread() {
+    #[cfg(rayme_embree)]
+    crate::embree::set_flush_denormals();
+}

@@ -1,0 +1,235 @@
+//! Cameras: the JSON description users save and reuse, and the pinhole camera built from it.
+
+use crate::error::{Error, Result};
+use crate::math::{Bounds3, Ray};
+use glam::Vec3;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// A camera as stored in a camera file: `{"eye":[..],"target":[..],"up":[..],"vfov_deg":..}`.
+/// Other keys (the shared view files carry a `light`) are ignored.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CameraSpec {
+    /// Eye position.
+    pub eye: Vec3,
+    /// The point looked at.
+    pub target: Vec3,
+    /// Up direction (need not be orthogonal to the view direction).
+    #[serde(default = "default_up")]
+    pub up: Vec3,
+    /// Vertical field of view in degrees.
+    #[serde(default = "default_vfov")]
+    pub vfov_deg: f32,
+}
+
+fn default_up() -> Vec3 {
+    Vec3::Y
+}
+
+fn default_vfov() -> f32 {
+    45.0
+}
+
+impl CameraSpec {
+    /// Reads a camera file.
+    pub fn load(path: &Path) -> Result<CameraSpec> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let spec: CameraSpec = serde_json::from_str(&text)
+            .map_err(|e| Error::parse(path, format!("not a camera file: {e}")))?;
+        spec.validate().map_err(|why| Error::parse(path, why))?;
+        Ok(spec)
+    }
+
+    /// Writes the camera as JSON.
+    pub fn save(&self, path: &Path) -> Result<()> {
+        let text = serde_json::to_string_pretty(self).expect("camera serialises");
+        crate::output::write_atomically(path, text.as_bytes())
+    }
+
+    /// Checks the camera can form a view: finite values, eye ≠ target, up not along the view.
+    pub fn validate(&self) -> std::result::Result<(), String> {
+        let finite = self.eye.is_finite() && self.target.is_finite() && self.up.is_finite();
+        if !finite || !self.vfov_deg.is_finite() {
+            return Err("camera has a non-finite value".into());
+        }
+        let forward = self.target - self.eye;
+        if forward.length_squared() == 0.0 {
+            return Err("camera eye and target are the same point".into());
+        }
+        if forward.normalize().cross(self.up).length_squared() < 1e-12 {
+            return Err("camera up vector is parallel to the view direction (or zero)".into());
+        }
+        if !(self.vfov_deg > 0.0 && self.vfov_deg < 180.0) {
+            return Err(format!(
+                "vertical field of view {} is not in (0, 180) degrees",
+                self.vfov_deg
+            ));
+        }
+        Ok(())
+    }
+
+    /// A view of the whole of `bounds` from the front, above and to the right.
+    pub fn framing(bounds: &Bounds3) -> CameraSpec {
+        let vfov_deg = 45.0f32;
+        if bounds.is_empty() {
+            return CameraSpec {
+                eye: Vec3::new(0.0, 0.0, 5.0),
+                target: Vec3::ZERO,
+                up: Vec3::Y,
+                vfov_deg,
+            };
+        }
+        let center = bounds.center();
+        let radius = (0.5 * bounds.diagonal()).max(1e-6);
+        let distance = radius / (0.5 * vfov_deg.to_radians()).sin();
+        let direction = Vec3::new(0.45, 0.35, 1.0).normalize();
+        CameraSpec {
+            eye: center + direction * distance,
+            target: center,
+            up: Vec3::Y,
+            vfov_deg,
+        }
+    }
+}
+
+/// A pinhole camera for a given image size. Pixel (x, y) covers [x, x+1) × [y, y+1), y down.
+#[derive(Clone, Copy, Debug)]
+pub struct PinholeCamera {
+    eye: Vec3,
+    forward: Vec3,
+    /// Right axis scaled by tan(fov/2)·aspect.
+    right: Vec3,
+    /// Up axis scaled by tan(fov/2).
+    up: Vec3,
+    width: f32,
+    height: f32,
+}
+
+impl PinholeCamera {
+    /// Builds the camera for a `width` × `height` image.
+    pub fn new(spec: &CameraSpec, width: u32, height: u32) -> PinholeCamera {
+        let forward = (spec.target - spec.eye).normalize();
+        let right = forward.cross(spec.up).normalize();
+        let up = right.cross(forward);
+        let tan_half = (0.5 * spec.vfov_deg.to_radians()).tan();
+        let aspect = width as f32 / height as f32;
+        PinholeCamera {
+            eye: spec.eye,
+            forward,
+            right: right * (tan_half * aspect),
+            up: up * tan_half,
+            width: width as f32,
+            height: height as f32,
+        }
+    }
+
+    /// The unit-direction ray through image position (`px`, `py`) in pixels.
+    #[inline]
+    pub fn ray(&self, px: f32, py: f32) -> Ray {
+        let u = 2.0 * px / self.width - 1.0;
+        let v = 1.0 - 2.0 * py / self.height;
+        Ray::new(
+            self.eye,
+            (self.forward + self.right * u + self.up * v).normalize(),
+        )
+    }
+
+    /// The eye position.
+    pub fn eye(&self) -> Vec3 {
+        self.eye
+    }
+
+    /// Projects a world point to pixel coordinates, if it is in front of the camera.
+    pub fn project(&self, p: Vec3) -> Option<(f32, f32)> {
+        let d = p - self.eye;
+        let z = d.dot(self.forward);
+        if z <= 0.0 {
+            return None;
+        }
+        let u = d.dot(self.right) / (z * self.right.length_squared());
+        let v = d.dot(self.up) / (z * self.up.length_squared());
+        Some(((u + 1.0) * 0.5 * self.width, (1.0 - v) * 0.5 * self.height))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec() -> CameraSpec {
+        CameraSpec {
+            eye: Vec3::new(1.0, 2.0, 3.0),
+            target: Vec3::new(-2.0, 0.5, -4.0),
+            up: Vec3::Y,
+            vfov_deg: 50.0,
+        }
+    }
+
+    #[test]
+    fn centre_ray_points_at_target_and_corner_ray_matches_fov() {
+        let cam = PinholeCamera::new(&spec(), 200, 100);
+        let s = spec();
+        let centre = cam.ray(100.0, 50.0);
+        assert!((centre.direction - (s.target - s.eye).normalize()).length() < 1e-6);
+        // The top-centre ray is vfov/2 away from the view axis.
+        let top = cam.ray(100.0, 0.0);
+        let angle = top.direction.dot(centre.direction).acos().to_degrees();
+        assert!((angle - 25.0).abs() < 1e-3, "angle {angle}");
+    }
+
+    #[test]
+    fn project_inverts_ray() {
+        let cam = PinholeCamera::new(&spec(), 320, 180);
+        for &(x, y) in &[(0.5, 0.5), (100.25, 33.0), (319.0, 179.5)] {
+            let p = cam.ray(x, y).at(7.5);
+            let (px, py) = cam.project(p).unwrap();
+            assert!(
+                (px - x).abs() < 1e-3 && (py - y).abs() < 1e-3,
+                "{px},{py} vs {x},{y}"
+            );
+        }
+    }
+
+    #[test]
+    fn framing_sees_every_corner() {
+        let b = Bounds3 {
+            min: Vec3::new(-3.0, 0.0, -1.0),
+            max: Vec3::new(5.0, 2.0, 9.0),
+        };
+        let cam = PinholeCamera::new(&CameraSpec::framing(&b), 100, 100);
+        for i in 0..8 {
+            let c = Vec3::new(
+                if i & 1 == 0 { b.min.x } else { b.max.x },
+                if i & 2 == 0 { b.min.y } else { b.max.y },
+                if i & 4 == 0 { b.min.z } else { b.max.z },
+            );
+            let (x, y) = cam.project(c).unwrap();
+            assert!(
+                (0.0..=100.0).contains(&x) && (0.0..=100.0).contains(&y),
+                "corner {c} at {x},{y}"
+            );
+        }
+    }
+
+    #[test]
+    fn invalid_cameras_are_rejected() {
+        let mut s = spec();
+        s.target = s.eye;
+        assert!(s.validate().is_err());
+        let mut s = spec();
+        s.up = (s.target - s.eye) * 2.0;
+        assert!(s.validate().is_err());
+        let mut s = spec();
+        s.vfov_deg = f32::NAN;
+        assert!(s.validate().is_err());
+        assert!(spec().validate().is_ok());
+    }
+
+    #[test]
+    fn shared_view_file_format_parses() {
+        let text = r#"{"eye": [-94.38, 92.0, -87.99], "target": [-7.425, 15.16, -1.04], "up": [0, 1, 0], "vfov_deg": 50, "light": [-182.19, 229.81, 80.46]}"#;
+        let s: CameraSpec = serde_json::from_str(text).unwrap();
+        assert_eq!(s.vfov_deg, 50.0);
+        assert_eq!(s.eye, Vec3::new(-94.38, 92.0, -87.99));
+    }
+}

@@ -1,0 +1,450 @@
+//! The one module that touches Embree 4's C API: a small safe wrapper over the bindgen
+//! bindings (device, scene, triangle geometry, instances, commit, single rays and 4/8/16-wide
+//! packets). Every handle is released on drop; Embree's error callback is collected per device
+//! and turned into `Result`s. Nothing outside this module uses `unsafe`.
+
+use std::ffi::{c_char, c_void, CStr, CString};
+use std::ptr;
+use std::sync::{Arc, Mutex};
+
+#[allow(
+    non_upper_case_globals,
+    non_camel_case_types,
+    non_snake_case,
+    dead_code,
+    missing_docs,
+    clippy::all
+)]
+mod sys {
+    include!(concat!(env!("OUT_DIR"), "/embree_bindings.rs"));
+}
+
+pub use sys::{
+    RTCHit, RTCRay, RTCRay16, RTCRay4, RTCRay8, RTCRayHit, RTCRayHit16, RTCRayHit4, RTCRayHit8,
+};
+
+/// Embree's "no geometry" id (`RTC_INVALID_GEOMETRY_ID`, a macro bindgen does not export).
+pub const INVALID_GEOMETRY_ID: u32 = u32::MAX;
+
+/// An error reported by Embree (through its error callback or a null handle).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct EmbreeError(pub String);
+
+impl std::fmt::Display for EmbreeError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Embree: {}", self.0)
+    }
+}
+
+impl std::error::Error for EmbreeError {}
+
+type Result<T> = std::result::Result<T, EmbreeError>;
+
+/// Messages collected by the error callback until the next [`DeviceInner::check`].
+#[derive(Default)]
+struct ErrorSink {
+    messages: Mutex<Vec<String>>,
+}
+
+unsafe extern "C" fn error_callback(user: *mut c_void, code: sys::RTCError, text: *const c_char) {
+    if user.is_null() {
+        return;
+    }
+    // SAFETY: `user` is the `ErrorSink` boxed inside the `DeviceInner` that registered this
+    // callback; the device (and so the callback) never outlives it.
+    let sink = unsafe { &*(user as *const ErrorSink) };
+    let message = if text.is_null() {
+        String::from("(no message)")
+    } else {
+        // SAFETY: Embree passes a NUL-terminated string valid for the call.
+        unsafe { CStr::from_ptr(text) }
+            .to_string_lossy()
+            .into_owned()
+    };
+    if let Ok(mut list) = sink.messages.lock() {
+        list.push(format!("{message} (code {code})"));
+    }
+}
+
+struct DeviceInner {
+    raw: sys::RTCDevice,
+    // Boxed so its address is stable for the callback's user pointer.
+    sink: Box<ErrorSink>,
+}
+
+// SAFETY: Embree devices are thread-safe; the sink is behind a Mutex.
+unsafe impl Send for DeviceInner {}
+unsafe impl Sync for DeviceInner {}
+
+impl DeviceInner {
+    /// Returns the errors Embree reported since the last check, if any.
+    fn check(&self, what: &str) -> Result<()> {
+        // SAFETY: valid device handle.
+        let code = unsafe { sys::rtcGetDeviceError(self.raw) };
+        let mut messages = self
+            .sink
+            .messages
+            .lock()
+            .map(|mut m| std::mem::take(&mut *m))
+            .unwrap_or_default();
+        if code != sys::RTC_ERROR_NONE && messages.is_empty() {
+            messages.push(format!("error code {code}"));
+        }
+        if messages.is_empty() {
+            Ok(())
+        } else {
+            Err(EmbreeError(format!("{what}: {}", messages.join("; "))))
+        }
+    }
+}
+
+impl Drop for DeviceInner {
+    fn drop(&mut self) {
+        // SAFETY: we own one reference to the device; objects created from it hold their own.
+        unsafe {
+            sys::rtcSetDeviceErrorFunction(self.raw, None, ptr::null_mut());
+            sys::rtcReleaseDevice(self.raw);
+        }
+    }
+}
+
+/// An Embree device: the context every scene and geometry is created in.
+#[derive(Clone)]
+pub struct Device {
+    inner: Arc<DeviceInner>,
+}
+
+impl Device {
+    /// Creates a device with an Embree configuration string (e.g. `"threads=2"`, or `""`).
+    pub fn new(config: &str) -> Result<Device> {
+        let config =
+            CString::new(config).map_err(|_| EmbreeError("config has a NUL byte".into()))?;
+        // SAFETY: config is a valid C string for the call.
+        let raw = unsafe { sys::rtcNewDevice(config.as_ptr()) };
+        if raw.is_null() {
+            // SAFETY: a null device is allowed here and reports the creation error.
+            let code = unsafe { sys::rtcGetDeviceError(ptr::null_mut()) };
+            return Err(EmbreeError(format!(
+                "rtcNewDevice failed (error code {code})"
+            )));
+        }
+        let sink = Box::new(ErrorSink::default());
+        // SAFETY: the sink lives as long as the device wrapper, which unregisters it on drop.
+        unsafe {
+            sys::rtcSetDeviceErrorFunction(
+                raw,
+                Some(error_callback),
+                &*sink as *const ErrorSink as *mut c_void,
+            );
+        }
+        let device = Device {
+            inner: Arc::new(DeviceInner { raw, sink }),
+        };
+        let (major, _, _) = device.version();
+        if major != 4 {
+            return Err(EmbreeError(format!(
+                "the loaded Embree library is version {}, rayme needs 4.x",
+                device.version_string()
+            )));
+        }
+        Ok(device)
+    }
+
+    /// The runtime library's version as (major, minor, patch).
+    pub fn version(&self) -> (u32, u32, u32) {
+        let prop = |p| {
+            // SAFETY: valid device, read-only property query.
+            unsafe { sys::rtcGetDeviceProperty(self.inner.raw, p) as u32 }
+        };
+        (
+            prop(sys::RTC_DEVICE_PROPERTY_VERSION_MAJOR),
+            prop(sys::RTC_DEVICE_PROPERTY_VERSION_MINOR),
+            prop(sys::RTC_DEVICE_PROPERTY_VERSION_PATCH),
+        )
+    }
+
+    /// The runtime library's version as "major.minor.patch".
+    pub fn version_string(&self) -> String {
+        let (a, b, c) = self.version();
+        format!("{a}.{b}.{c}")
+    }
+}
+
+/// BVH build quality of a scene (`RTC_BUILD_QUALITY_*`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BuildQuality {
+    /// Fast build, slower traversal.
+    Low,
+    /// Embree's default.
+    Medium,
+    /// Slow build (spatial splits), fastest traversal.
+    High,
+}
+
+impl BuildQuality {
+    fn raw(self) -> sys::RTCBuildQuality {
+        match self {
+            BuildQuality::Low => sys::RTC_BUILD_QUALITY_LOW,
+            BuildQuality::Medium => sys::RTC_BUILD_QUALITY_MEDIUM,
+            BuildQuality::High => sys::RTC_BUILD_QUALITY_HIGH,
+        }
+    }
+}
+
+/// A scene being filled with geometry; [`SceneBuilder::commit`] turns it into a [`Scene`].
+pub struct SceneBuilder {
+    raw: sys::RTCScene,
+    device: Device,
+    children: Vec<Arc<Scene>>,
+}
+
+impl SceneBuilder {
+    /// Creates an empty scene on `device`.
+    pub fn new(device: &Device, quality: BuildQuality, robust: bool) -> Result<SceneBuilder> {
+        // SAFETY: valid device.
+        let raw = unsafe { sys::rtcNewScene(device.inner.raw) };
+        if raw.is_null() {
+            return Err(device
+                .inner
+                .check("rtcNewScene")
+                .err()
+                .unwrap_or(EmbreeError("rtcNewScene returned null".into())));
+        }
+        let flags = if robust {
+            sys::RTC_SCENE_FLAG_ROBUST
+        } else {
+            sys::RTC_SCENE_FLAG_NONE
+        };
+        // SAFETY: valid scene handle.
+        unsafe {
+            sys::rtcSetSceneBuildQuality(raw, quality.raw());
+            sys::rtcSetSceneFlags(raw, flags);
+        }
+        let builder = SceneBuilder {
+            raw,
+            device: device.clone(),
+            children: Vec::new(),
+        };
+        device.inner.check("rtcNewScene")?;
+        Ok(builder)
+    }
+
+    /// Attaches a triangle mesh (vertices copied into Embree-owned buffers) and returns its
+    /// geometry id, which Embree hands back in hits. Ids are assigned 0, 1, 2... in call order.
+    pub fn attach_triangles(
+        &mut self,
+        positions: &[[f32; 3]],
+        triangles: &[[u32; 3]],
+    ) -> Result<u32> {
+        let n_vertices = positions.len();
+        if let Some(bad) = triangles
+            .iter()
+            .flatten()
+            .find(|&&i| i as usize >= n_vertices)
+        {
+            return Err(EmbreeError(format!(
+                "vertex index {bad} out of range ({n_vertices} vertices)"
+            )));
+        }
+        let inner = &self.device.inner;
+        // SAFETY: valid device; buffers are sized by Embree for exactly the counts we copy below
+        // (the vertex buffer gets one padding float so 16-byte SSE loads stay in bounds).
+        unsafe {
+            let geom = sys::rtcNewGeometry(inner.raw, sys::RTC_GEOMETRY_TYPE_TRIANGLE);
+            if geom.is_null() {
+                inner.check("rtcNewGeometry")?;
+                return Err(EmbreeError("rtcNewGeometry returned null".into()));
+            }
+            let vbuf = sys::rtcSetNewGeometryBuffer(
+                geom,
+                sys::RTC_BUFFER_TYPE_VERTEX,
+                0,
+                sys::RTC_FORMAT_FLOAT3,
+                12,
+                n_vertices + 1,
+            ) as *mut [f32; 3];
+            let ibuf = sys::rtcSetNewGeometryBuffer(
+                geom,
+                sys::RTC_BUFFER_TYPE_INDEX,
+                0,
+                sys::RTC_FORMAT_UINT3,
+                12,
+                triangles.len(),
+            ) as *mut [u32; 3];
+            if vbuf.is_null() || ibuf.is_null() {
+                sys::rtcReleaseGeometry(geom);
+                inner.check("rtcSetNewGeometryBuffer")?;
+                return Err(EmbreeError("geometry buffer allocation failed".into()));
+            }
+            ptr::copy_nonoverlapping(positions.as_ptr(), vbuf, n_vertices);
+            ptr::write(vbuf.add(n_vertices), [0.0; 3]);
+            ptr::copy_nonoverlapping(triangles.as_ptr(), ibuf, triangles.len());
+            sys::rtcCommitGeometry(geom);
+            let id = sys::rtcAttachGeometry(self.raw, geom);
+            sys::rtcReleaseGeometry(geom);
+            inner.check("attaching triangle geometry")?;
+            Ok(id)
+        }
+    }
+
+    /// Attaches an instance of a committed scene with an object-to-world transform given as a
+    /// column-major 4x4 matrix; returns the instance's geometry id (Embree's `instID`).
+    pub fn attach_instance(
+        &mut self,
+        child: &Arc<Scene>,
+        object_to_world: &[f32; 16],
+    ) -> Result<u32> {
+        let inner = &self.device.inner;
+        // SAFETY: valid handles; the transform is read during the call; the child scene is kept
+        // alive by `self.children` for as long as this scene exists.
+        unsafe {
+            let geom = sys::rtcNewGeometry(inner.raw, sys::RTC_GEOMETRY_TYPE_INSTANCE);
+            if geom.is_null() {
+                inner.check("rtcNewGeometry(instance)")?;
+                return Err(EmbreeError("rtcNewGeometry(instance) returned null".into()));
+            }
+            sys::rtcSetGeometryInstancedScene(geom, child.raw);
+            sys::rtcSetGeometryTimeStepCount(geom, 1);
+            sys::rtcSetGeometryTransform(
+                geom,
+                0,
+                sys::RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR,
+                object_to_world.as_ptr() as *const c_void,
+            );
+            sys::rtcCommitGeometry(geom);
+            let id = sys::rtcAttachGeometry(self.raw, geom);
+            sys::rtcReleaseGeometry(geom);
+            inner.check("attaching instance")?;
+            self.children.push(Arc::clone(child));
+            Ok(id)
+        }
+    }
+
+    /// Builds the BVH and returns the scene ready for ray queries.
+    pub fn commit(self) -> Result<Scene> {
+        // SAFETY: valid scene handle.
+        unsafe { sys::rtcCommitScene(self.raw) };
+        self.device.inner.check("rtcCommitScene")?;
+        let this = std::mem::ManuallyDrop::new(self);
+        // SAFETY: moving the fields out of a ManuallyDrop that is never used again.
+        let (device, children) = unsafe { (ptr::read(&this.device), ptr::read(&this.children)) };
+        Ok(Scene {
+            raw: this.raw,
+            _device: device,
+            _children: children,
+        })
+    }
+}
+
+impl Drop for SceneBuilder {
+    fn drop(&mut self) {
+        // SAFETY: we own one reference to the scene.
+        unsafe { sys::rtcReleaseScene(self.raw) };
+    }
+}
+
+/// A committed Embree scene: immutable and safe to query from many threads at once.
+pub struct Scene {
+    raw: sys::RTCScene,
+    _device: Device,
+    _children: Vec<Arc<Scene>>,
+}
+
+// SAFETY: a committed Embree scene may be traversed concurrently (Embree's documented contract).
+unsafe impl Send for Scene {}
+unsafe impl Sync for Scene {}
+
+impl Drop for Scene {
+    fn drop(&mut self) {
+        // SAFETY: we own one reference to the scene.
+        unsafe { sys::rtcReleaseScene(self.raw) };
+    }
+}
+
+/// A 16-byte aligned validity mask for packet queries (-1 = active lane, 0 = inactive).
+#[repr(C, align(64))]
+pub struct ValidMask<const N: usize>(pub [i32; N]);
+
+impl Scene {
+    /// Closest hit of one ray; fills `rayhit.ray.tfar` and `rayhit.hit`.
+    #[inline]
+    pub fn intersect1(&self, rayhit: &mut RTCRayHit) {
+        // SAFETY: valid committed scene; rayhit is a valid, aligned struct; args may be null.
+        unsafe { sys::rtcIntersect1(self.raw, rayhit, ptr::null_mut()) }
+    }
+
+    /// Any hit of one ray; returns true when the segment [tnear, tfar] is blocked.
+    #[inline]
+    pub fn occluded1(&self, ray: &mut RTCRay) -> bool {
+        // SAFETY: as for intersect1.
+        unsafe { sys::rtcOccluded1(self.raw, ray, ptr::null_mut()) };
+        ray.tfar == f32::NEG_INFINITY
+    }
+
+    /// Closest hits of a 4-wide packet.
+    #[inline]
+    pub fn intersect4(&self, valid: &ValidMask<4>, rayhit: &mut RTCRayHit4) {
+        // SAFETY: valid scene; mask and packet are properly aligned structs of the right width.
+        unsafe { sys::rtcIntersect4(valid.0.as_ptr(), self.raw, rayhit, ptr::null_mut()) }
+    }
+
+    /// Closest hits of an 8-wide packet.
+    #[inline]
+    pub fn intersect8(&self, valid: &ValidMask<8>, rayhit: &mut RTCRayHit8) {
+        // SAFETY: as for intersect4.
+        unsafe { sys::rtcIntersect8(valid.0.as_ptr(), self.raw, rayhit, ptr::null_mut()) }
+    }
+
+    /// Closest hits of a 16-wide packet.
+    #[inline]
+    pub fn intersect16(&self, valid: &ValidMask<16>, rayhit: &mut RTCRayHit16) {
+        // SAFETY: as for intersect4.
+        unsafe { sys::rtcIntersect16(valid.0.as_ptr(), self.raw, rayhit, ptr::null_mut()) }
+    }
+
+    /// Occlusion of a 4-wide packet (blocked lanes get `tfar = -inf`).
+    #[inline]
+    pub fn occluded4(&self, valid: &ValidMask<4>, ray: &mut RTCRay4) {
+        // SAFETY: as for intersect4.
+        unsafe { sys::rtcOccluded4(valid.0.as_ptr(), self.raw, ray, ptr::null_mut()) }
+    }
+
+    /// Occlusion of an 8-wide packet (blocked lanes get `tfar = -inf`).
+    #[inline]
+    pub fn occluded8(&self, valid: &ValidMask<8>, ray: &mut RTCRay8) {
+        // SAFETY: as for intersect4.
+        unsafe { sys::rtcOccluded8(valid.0.as_ptr(), self.raw, ray, ptr::null_mut()) }
+    }
+
+    /// Occlusion of a 16-wide packet (blocked lanes get `tfar = -inf`).
+    #[inline]
+    pub fn occluded16(&self, valid: &ValidMask<16>, ray: &mut RTCRay16) {
+        // SAFETY: as for intersect4.
+        unsafe { sys::rtcOccluded16(valid.0.as_ptr(), self.raw, ray, ptr::null_mut()) }
+    }
+
+    /// The scene's world-space bounds as (lower, upper).
+    pub fn bounds(&self) -> ([f32; 3], [f32; 3]) {
+        let mut b = sys::RTCBounds::default();
+        // SAFETY: valid committed scene, b is a properly aligned RTCBounds.
+        unsafe { sys::rtcGetSceneBounds(self.raw, &mut b) };
+        (
+            [b.lower_x, b.lower_y, b.lower_z],
+            [b.upper_x, b.upper_y, b.upper_z],
+        )
+    }
+}
+
+/// Sets flush-to-zero and denormals-are-zero on the calling thread, as Embree recommends for
+/// traversal speed (denormal ray data is far below any meaningful distance).
+pub fn set_flush_denormals() {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[allow(deprecated)]
+        // SAFETY: only the FTZ (bit 15) and DAZ (bit 6) bits of this thread's MXCSR change.
+        unsafe {
+            use std::arch::x86_64::{_mm_getcsr, _mm_setcsr};
+            _mm_setcsr(_mm_getcsr() | 0x8040);
+        }
+    }
+}

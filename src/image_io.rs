@@ -1,0 +1,72 @@
+//! Image files: the film written as PNG (8-bit sRGB), atomically, and read back for comparisons.
+
+use crate::error::{Error, Result};
+use crate::film::Film;
+use crate::output::PendingOutput;
+use std::path::Path;
+
+/// Image formats rayme writes, chosen by the output file's extension.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ImageFormat {
+    /// 8-bit sRGB PNG, values clamped to [0, 1].
+    Png,
+}
+
+impl ImageFormat {
+    /// The format for `path`'s extension.
+    pub fn from_path(path: &Path) -> Result<ImageFormat> {
+        let ext = path
+            .extension()
+            .map(|e| e.to_string_lossy().to_ascii_lowercase())
+            .unwrap_or_default();
+        match ext.as_str() {
+            "png" => Ok(ImageFormat::Png),
+            other => Err(Error::parse(
+                path,
+                format!("unsupported image format {other:?}; use .png"),
+            )),
+        }
+    }
+}
+
+/// Encodes `film` for `pending`'s destination and moves it into place.
+pub fn write_film(film: &Film, pending: PendingOutput) -> Result<()> {
+    match ImageFormat::from_path(pending.target())? {
+        ImageFormat::Png => {
+            let mut bytes = Vec::new();
+            let encoder = image::codecs::png::PngEncoder::new(&mut bytes);
+            image::ImageEncoder::write_image(
+                encoder,
+                &film.to_srgb8(),
+                film.width(),
+                film.height(),
+                image::ExtendedColorType::Rgb8,
+            )
+            .map_err(|e| Error::parse(pending.target(), format!("PNG encoding failed: {e}")))?;
+            pending.commit_bytes(&bytes)
+        }
+    }
+}
+
+/// Writes `film` to `path` (temporary file, then rename).
+pub fn save_film(film: &Film, path: &Path) -> Result<()> {
+    ImageFormat::from_path(path)?;
+    write_film(film, PendingOutput::create(path)?)
+}
+
+/// Reads an 8-bit image as linear RGB (sRGB decoded).
+pub fn load_film(path: &Path) -> Result<Film> {
+    let img = image::open(path)
+        .map_err(|e| Error::parse(path, format!("cannot read image: {e}")))?
+        .to_rgb8();
+    let mut film = Film::new(img.width(), img.height());
+    for (x, y, p) in img.enumerate_pixels() {
+        let c = glam::Vec3::new(
+            crate::film::decode_srgb8(p[0]),
+            crate::film::decode_srgb8(p[1]),
+            crate::film::decode_srgb8(p[2]),
+        );
+        film.set(x, y, c);
+    }
+    Ok(film)
+}

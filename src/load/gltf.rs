@@ -1,0 +1,402 @@
+//! glTF 2.0 (`.gltf` with external or embedded buffers, `.glb`) through the gltf crate.
+//!
+//! Each glTF mesh becomes one rayme [`Mesh`] (its primitives in order); each node with a mesh
+//! becomes an [`Instance`] with the node's world transform, so a mesh used by several nodes is
+//! stored once. Cameras (perspective) and KHR_lights_punctual lights are converted to world space.
+//!
+//! Annotations are read from `extras`: on materials `castShadow` (bool), `reflectiveColor`
+//! (`[r,g,b]` or a number) and `refractiveIndex` (number); on nodes `castShadow`.
+
+use super::{check_finite, is_degenerate};
+use crate::camera::CameraSpec;
+use crate::error::{Error, Result};
+use crate::scene::{Instance, Light, LightKind, LoadStats, Material, Mesh, Primitive, Scene};
+use glam::{Mat4, Vec2, Vec3};
+use gltf::mesh::Mode;
+use std::path::Path;
+
+/// Deepest node hierarchy accepted; deeper (or cyclic) graphs are rejected as malformed.
+const MAX_NODE_DEPTH: usize = 256;
+
+/// Loads a `.gltf` or `.glb` file.
+pub fn load_gltf(path: &Path) -> Result<Scene> {
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let gltf = gltf::Gltf::from_slice(&bytes)
+        .map_err(|e| Error::parse(path, format!("malformed glTF: {e}")))?;
+    let base = path.parent().unwrap_or_else(|| Path::new("."));
+    let document = gltf.document;
+    let buffers = gltf::import_buffers(&document, Some(base), gltf.blob)
+        .map_err(|e| Error::parse(path, format!("buffer: {e}")))?;
+
+    let mut stats = LoadStats::default();
+    let mut materials: Vec<Material> = document
+        .materials()
+        .map(|m| convert_material(path, &m, base))
+        .collect::<Result<_>>()?;
+    let default_material = materials.len() as u32;
+    materials.push(Material::default());
+
+    let mut meshes = Vec::with_capacity(document.meshes().len());
+    for mesh in document.meshes() {
+        let mut primitives = Vec::new();
+        for prim in mesh.primitives() {
+            if let Some(p) = convert_primitive(path, &prim, &buffers, default_material, &mut stats)?
+            {
+                primitives.push(p);
+            }
+        }
+        meshes.push(Mesh {
+            name: mesh.name().unwrap_or_default().to_string(),
+            primitives,
+        });
+    }
+
+    let mut scene = Scene {
+        source: path.to_path_buf(),
+        meshes,
+        materials,
+        stats,
+        ..Scene::default()
+    };
+    let root = document
+        .default_scene()
+        .or_else(|| document.scenes().next());
+    if let Some(root) = root {
+        let mut stack = Vec::new();
+        for node in root.nodes() {
+            visit_node(path, &node, Mat4::IDENTITY, &mut stack, &mut scene)?;
+        }
+    }
+    Ok(scene)
+}
+
+fn visit_node(
+    path: &Path,
+    node: &gltf::Node,
+    parent: Mat4,
+    stack: &mut Vec<usize>,
+    scene: &mut Scene,
+) -> Result<()> {
+    if stack.contains(&node.index()) || stack.len() >= MAX_NODE_DEPTH {
+        return Err(Error::parse(
+            path,
+            format!(
+                "node graph is cyclic or deeper than {MAX_NODE_DEPTH} at node {}",
+                node.index()
+            ),
+        ));
+    }
+    let local = Mat4::from_cols_array_2d(&node.transform().matrix());
+    let world = parent * local;
+    if !world.is_finite() {
+        return Err(Error::parse(
+            path,
+            format!("node {} has a non-finite transform", node.index()),
+        ));
+    }
+    let name = node.name().unwrap_or_default().to_string();
+    if let Some(mesh) = node.mesh() {
+        let mut instance = Instance::new(name.clone(), mesh.index() as u32, world);
+        instance.cast_shadow = extras_bool(node.extras(), "castShadow");
+        scene.instances.push(instance);
+    }
+    if let Some(camera) = node.camera() {
+        if let gltf::camera::Projection::Perspective(p) = camera.projection() {
+            let eye = world.transform_point3(Vec3::ZERO);
+            let forward = world.transform_vector3(-Vec3::Z).normalize_or_zero();
+            let up = world.transform_vector3(Vec3::Y).normalize_or_zero();
+            let spec = CameraSpec {
+                eye,
+                target: eye + forward,
+                up,
+                vfov_deg: p.yfov().to_degrees(),
+            };
+            if spec.validate().is_ok() {
+                scene.cameras.push(spec);
+            }
+        }
+    }
+    if let Some(light) = node.light() {
+        scene.lights.push(convert_light(&light, &world, &name));
+    }
+    stack.push(node.index());
+    for child in node.children() {
+        visit_node(path, &child, world, stack, scene)?;
+    }
+    stack.pop();
+    Ok(())
+}
+
+/// Checks that every element of an accessor lies inside its buffer view and buffer, so reading it
+/// cannot go out of bounds.
+fn check_accessor(
+    path: &Path,
+    accessor: &gltf::Accessor,
+    buffers: &[gltf::buffer::Data],
+) -> Result<()> {
+    let Some(view) = accessor.view() else {
+        return Ok(());
+    };
+    let elem = accessor.size();
+    let stride = view.stride().unwrap_or(elem);
+    let count = accessor.count();
+    let needed = if count == 0 {
+        0
+    } else {
+        accessor.offset() + stride * (count - 1) + elem
+    };
+    let buffer_len = buffers.get(view.buffer().index()).map_or(0, |b| b.len());
+    if needed > view.length() || view.offset() + view.length() > buffer_len {
+        return Err(Error::parse(
+            path,
+            format!(
+                "accessor {} reaches past the end of its buffer view or buffer",
+                accessor.index()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+fn convert_primitive(
+    path: &Path,
+    prim: &gltf::Primitive,
+    buffers: &[gltf::buffer::Data],
+    default_material: u32,
+    stats: &mut LoadStats,
+) -> Result<Option<Primitive>> {
+    for (_, accessor) in prim.attributes() {
+        check_accessor(path, &accessor, buffers)?;
+    }
+    if let Some(indices) = prim.indices() {
+        check_accessor(path, &indices, buffers)?;
+    }
+    let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
+    let positions: Vec<Vec3> = reader
+        .read_positions()
+        .ok_or_else(|| Error::parse(path, "a mesh primitive has no POSITION attribute"))?
+        .map(Vec3::from_array)
+        .collect();
+    check_finite(
+        path,
+        "vertex position",
+        positions.iter().flat_map(|p| p.to_array()),
+    )?;
+    let mut normals: Vec<Vec3> = reader
+        .read_normals()
+        .map(|n| n.map(Vec3::from_array).collect())
+        .unwrap_or_default();
+    if normals.len() != positions.len() {
+        normals.clear();
+    }
+    check_finite(
+        path,
+        "vertex normal",
+        normals.iter().flat_map(|n| n.to_array()),
+    )?;
+    let mut uvs: Vec<Vec2> = reader
+        .read_tex_coords(0)
+        .map(|t| t.into_f32().map(Vec2::from_array).collect())
+        .unwrap_or_default();
+    if uvs.len() != positions.len() {
+        uvs.clear();
+    }
+    check_finite(
+        path,
+        "texture coordinate",
+        uvs.iter().flat_map(|t| t.to_array()),
+    )?;
+
+    let n = positions.len() as u32;
+    let indices: Vec<u32> = match reader.read_indices() {
+        Some(i) => i.into_u32().collect(),
+        None => (0..n).collect(),
+    };
+    if let Some(&bad) = indices.iter().find(|&&i| i >= n) {
+        return Err(Error::parse(
+            path,
+            format!("vertex index {bad} out of range ({n} vertices)"),
+        ));
+    }
+    let corners: Vec<[u32; 3]> = match prim.mode() {
+        Mode::Triangles => indices
+            .chunks_exact(3)
+            .map(|c| [c[0], c[1], c[2]])
+            .collect(),
+        Mode::TriangleStrip => (2..indices.len())
+            .map(|i| {
+                if i % 2 == 0 {
+                    [indices[i - 2], indices[i - 1], indices[i]]
+                } else {
+                    [indices[i - 1], indices[i - 2], indices[i]]
+                }
+            })
+            .collect(),
+        Mode::TriangleFan => (2..indices.len())
+            .map(|i| [indices[0], indices[i - 1], indices[i]])
+            .collect(),
+        _ => {
+            // Points and lines have no area to hit.
+            stats.skipped_short_faces += indices.len();
+            return Ok(None);
+        }
+    };
+    stats.faces_read += corners.len();
+    let mut triangles = Vec::with_capacity(corners.len());
+    for tri in corners {
+        if is_degenerate(&positions, tri) {
+            stats.skipped_degenerate += 1;
+        } else {
+            triangles.push(tri);
+        }
+    }
+    if triangles.is_empty() {
+        return Ok(None);
+    }
+    let material = prim
+        .material()
+        .index()
+        .map_or(default_material, |i| i as u32);
+    Ok(Some(Primitive {
+        positions,
+        normals,
+        uvs,
+        triangles,
+        material,
+    }))
+}
+
+fn extras_value(extras: &gltf::json::Extras, key: &str) -> Option<serde_json::Value> {
+    let raw = extras.as_ref()?;
+    let value: serde_json::Value = serde_json::from_str(raw.get()).ok()?;
+    value.get(key).cloned()
+}
+
+fn extras_bool(extras: &gltf::json::Extras, key: &str) -> Option<bool> {
+    extras_value(extras, key)?.as_bool()
+}
+
+fn extras_color(extras: &gltf::json::Extras, key: &str) -> Option<Vec3> {
+    match extras_value(extras, key)? {
+        serde_json::Value::Number(n) => n.as_f64().map(|v| Vec3::splat(v as f32)),
+        serde_json::Value::Array(a) if a.len() >= 3 => {
+            let c: Option<Vec<f32>> = a[..3]
+                .iter()
+                .map(|v| v.as_f64().map(|x| x as f32))
+                .collect();
+            c.map(|c| Vec3::new(c[0], c[1], c[2]))
+        }
+        _ => None,
+    }
+    .filter(|c| c.is_finite())
+}
+
+/// Maps glTF metallic-roughness to Phong parameters:
+/// diffuse = base colour × (1 − metallic); specular = mix(0.04, base colour, metallic) × (1 − roughness);
+/// shininess = the Blinn-Phong exponent 2/α² − 2 with α = roughness², clamped to OpenGL's 0–128;
+/// opacity = base alpha when alphaMode is BLEND, × (1 − transmission).
+fn convert_material(path: &Path, m: &gltf::Material, base: &Path) -> Result<Material> {
+    let pbr = m.pbr_metallic_roughness();
+    let [r, g, b, a] = pbr.base_color_factor();
+    let base_color = Vec3::new(r, g, b);
+    let metallic = pbr.metallic_factor().clamp(0.0, 1.0);
+    let roughness = pbr.roughness_factor().clamp(0.0, 1.0);
+    let alpha = (roughness * roughness).max(1e-3);
+    let shininess = (2.0 / (alpha * alpha) - 2.0).clamp(0.0, 128.0);
+    let mut specular = Vec3::splat(0.04).lerp(base_color, metallic) * (1.0 - roughness);
+    if let Some(s) = m.specular() {
+        specular *= Vec3::from_array(s.specular_color_factor()) * s.specular_factor();
+    }
+    let mut opacity = if m.alpha_mode() == gltf::material::AlphaMode::Blend {
+        a
+    } else {
+        1.0
+    };
+    if let Some(t) = m.transmission() {
+        opacity *= 1.0 - t.transmission_factor().clamp(0.0, 1.0);
+    }
+    let emission = Vec3::from_array(m.emissive_factor()) * m.emissive_strength().unwrap_or(1.0);
+    let extras = m.extras();
+    let refractive_index = extras_value(extras, "refractiveIndex")
+        .and_then(|v| v.as_f64())
+        .map(|v| v as f32)
+        .or(m.ior())
+        .filter(|n| n.is_finite() && *n > 0.0);
+    let diffuse_texture =
+        pbr.base_color_texture()
+            .and_then(|info| match info.texture().source().source() {
+                gltf::image::Source::Uri { uri, .. } if !uri.starts_with("data:") => {
+                    Some(base.join(uri).to_string_lossy().into_owned())
+                }
+                _ => None,
+            });
+    let material = Material {
+        name: m.name().unwrap_or_default().to_string(),
+        ambient: base_color * (1.0 - metallic),
+        diffuse: base_color * (1.0 - metallic),
+        specular,
+        emission,
+        shininess,
+        opacity,
+        refractive_index,
+        reflective_color: extras_color(extras, "reflectiveColor"),
+        cast_shadow: extras_bool(extras, "castShadow").unwrap_or(true),
+        diffuse_texture,
+        ..Material::default()
+    };
+    let values = [
+        material.ambient,
+        material.diffuse,
+        material.specular,
+        material.emission,
+    ];
+    if !values.iter().all(|v| v.is_finite()) || !material.opacity.is_finite() {
+        return Err(Error::parse(
+            path,
+            format!("material {:?} has a non-finite factor", material.name),
+        ));
+    }
+    Ok(material)
+}
+
+/// KHR_lights_punctual → OpenGL light: diffuse = specular = colour × intensity, no ambient;
+/// point and spot lights fall off with the inverse square (quadratic = 1) as glTF defines;
+/// spot cutoff = outer cone angle, exponent chosen so the OpenGL factor cos^e is ½ halfway
+/// between the inner and outer cone angles.
+fn convert_light(light: &gltf::khr_lights_punctual::Light, world: &Mat4, node_name: &str) -> Light {
+    use gltf::khr_lights_punctual::Kind;
+    let color = Vec3::from_array(light.color()) * light.intensity();
+    let position = world.transform_point3(Vec3::ZERO);
+    let direction = world.transform_vector3(-Vec3::Z).normalize_or(-Vec3::Z);
+    let (kind, attenuation) = match light.kind() {
+        Kind::Directional => (LightKind::Directional { direction }, [1.0, 0.0, 0.0]),
+        Kind::Point => (LightKind::Point { position }, [0.0, 0.0, 1.0]),
+        Kind::Spot {
+            inner_cone_angle,
+            outer_cone_angle,
+        } => {
+            let mid = 0.5 * (inner_cone_angle + outer_cone_angle);
+            let exponent = if outer_cone_angle - inner_cone_angle > 1e-4 && mid.cos() < 1.0 {
+                (0.5f32.ln() / mid.cos().ln()).clamp(0.0, 128.0)
+            } else {
+                0.0
+            };
+            let kind = LightKind::Spot {
+                position,
+                direction,
+                cutoff_deg: outer_cone_angle.to_degrees().clamp(0.0, 90.0),
+                exponent,
+            };
+            (kind, [0.0, 0.0, 1.0])
+        }
+    };
+    Light {
+        name: light.name().unwrap_or(node_name).to_string(),
+        kind,
+        ambient: Vec3::ZERO,
+        diffuse: color,
+        specular: color,
+        attenuation,
+        range: light.range().filter(|r| *r > 0.0),
+    }
+}

@@ -1,0 +1,327 @@
+//! The `rayme` command line: render, info, bench.
+#![forbid(unsafe_code)]
+
+use clap::{Args, Parser, Subcommand};
+use glam::Vec3;
+use indicatif::{ProgressBar, ProgressStyle};
+use rayme::accel::{embree_origin, Accel, Backend};
+use rayme::camera::CameraSpec;
+use rayme::error::{Error, Result};
+use rayme::output::PendingOutput;
+use rayme::{load_scene, Renderer};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+#[derive(Parser)]
+#[command(
+    name = "rayme",
+    version,
+    about = "A fast, accurate Whitted-style ray tracer (Embree 4 or a pure-Rust BVH)"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render a scene (.obj, .gltf, .glb) to an image.
+    Render(RenderArgs),
+    /// Print a scene's triangle, instance, material and light counts, its bounds, and the
+    /// backends this build has.
+    Info {
+        /// Scene file.
+        scene: PathBuf,
+    },
+    /// Measure BVH build time and ray throughput (primary, shadow, cosine-random rays).
+    Bench(BenchArgs),
+}
+
+#[derive(Args)]
+struct CameraArgs {
+    /// Camera file (JSON with eye, target, up, vfov_deg), e.g. a saved camera.
+    #[arg(long, value_name = "FILE")]
+    camera: Option<PathBuf>,
+    /// Eye position "x,y,z" (overrides the camera file / scene camera).
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
+    eye: Option<Vec3>,
+    /// Point looked at "x,y,z".
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
+    target: Option<Vec3>,
+    /// Up direction "x,y,z".
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
+    up: Option<Vec3>,
+    /// Vertical field of view in degrees.
+    #[arg(long, value_name = "DEG")]
+    vfov: Option<f32>,
+}
+
+#[derive(Args)]
+struct RenderArgs {
+    /// Scene file.
+    scene: PathBuf,
+    /// Output image (.png).
+    #[arg(short, long, value_name = "FILE")]
+    output: PathBuf,
+    /// Image width in pixels.
+    #[arg(long, default_value_t = 640)]
+    width: u32,
+    /// Image height in pixels.
+    #[arg(long, default_value_t = 480)]
+    height: u32,
+    /// Intersection backend: embree or bvh (default: embree when built in).
+    #[arg(long)]
+    backend: Option<Backend>,
+    /// Worker threads (default: all cores); the image does not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
+    #[command(flatten)]
+    camera: CameraArgs,
+    /// Write the camera used to this JSON file (reusable with --camera).
+    #[arg(long, value_name = "FILE")]
+    save_camera: Option<PathBuf>,
+    /// No progress bar.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+#[derive(Args)]
+struct BenchArgs {
+    /// Scene file.
+    scene: PathBuf,
+    /// View file: a camera file, optionally with "light": [x,y,z] for the shadow rays.
+    #[arg(long, value_name = "FILE")]
+    view: Option<PathBuf>,
+    /// Image width.
+    #[arg(long, default_value_t = 1920)]
+    width: u32,
+    /// Image height.
+    #[arg(long, default_value_t = 1080)]
+    height: u32,
+    /// Timed repetitions per configuration (median reported).
+    #[arg(long, default_value_t = 5)]
+    reps: usize,
+    /// Backends to measure (default: all this build has).
+    #[arg(long, value_delimiter = ',')]
+    backends: Vec<Backend>,
+    /// Thread counts to measure, e.g. 1,2 (default: 1 and all cores).
+    #[arg(long, value_delimiter = ',')]
+    threads: Vec<usize>,
+    /// Also write the results as JSON.
+    #[arg(long, value_name = "FILE")]
+    json: Option<PathBuf>,
+}
+
+fn parse_vec3(s: &str) -> std::result::Result<Vec3, String> {
+    let v: Vec<f32> = s
+        .split(',')
+        .map(|t| {
+            t.trim()
+                .parse::<f32>()
+                .map_err(|_| format!("{t:?} is not a number"))
+        })
+        .collect::<std::result::Result<_, _>>()?;
+    match v[..] {
+        [x, y, z] if x.is_finite() && y.is_finite() && z.is_finite() => Ok(Vec3::new(x, y, z)),
+        [_, _, _] => Err("components must be finite".into()),
+        _ => Err(format!("expected three comma-separated numbers, got {s:?}")),
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Render(args) => render(args),
+        Command::Info { scene } => info(&scene),
+        Command::Bench(args) => bench(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("rayme: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// The camera from (in increasing priority) the scene / automatic framing, a camera file, and
+/// individual flags.
+fn resolve_camera(args: &CameraArgs, default: CameraSpec) -> Result<CameraSpec> {
+    let mut cam = match &args.camera {
+        Some(path) => CameraSpec::load(path)?,
+        None => default,
+    };
+    cam.eye = args.eye.unwrap_or(cam.eye);
+    cam.target = args.target.unwrap_or(cam.target);
+    cam.up = args.up.unwrap_or(cam.up);
+    cam.vfov_deg = args.vfov.unwrap_or(cam.vfov_deg);
+    cam.validate().map_err(Error::Invalid)?;
+    Ok(cam)
+}
+
+fn render(args: RenderArgs) -> Result<()> {
+    rayme::image_io::ImageFormat::from_path(&args.output)?;
+    let backend = args.backend.unwrap_or_else(Backend::default_available);
+    if !backend.is_available() {
+        return Err(Error::Invalid(format!(
+            "backend {backend} is not in this build; run scripts/install-embree and rebuild, or use --backend bvh"
+        )));
+    }
+    // Reserve the output first: an unwritable path fails before any work.
+    let pending = PendingOutput::create(&args.output)?;
+    let scene = load_scene(&args.scene)?;
+    let default_camera = scene
+        .cameras
+        .first()
+        .copied()
+        .unwrap_or_else(|| CameraSpec::framing(&scene.bounds()));
+    let camera = resolve_camera(&args.camera, default_camera)?;
+    let accel = Accel::build(&scene, backend)?;
+    let mut renderer = Renderer::new(&scene, &accel)
+        .resolution(args.width, args.height)
+        .camera(camera);
+    if let Some(t) = args.threads {
+        renderer = renderer.threads(t);
+    }
+    renderer.validate()?;
+    let bar = if args.quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(0)
+    };
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{spinner} rendering [{bar:40}] {pos}/{len} tiles {elapsed_precise} eta {eta}",
+        )
+        .expect("valid template")
+        .progress_chars("=> "),
+    );
+    let on_progress = |done: usize, total: usize| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    };
+    let renderer = renderer.progress(&on_progress);
+    let film = renderer.render()?;
+    bar.finish_and_clear();
+    rayme::image_io::write_film(&film, pending)?;
+    if let Some(path) = &args.save_camera {
+        camera.save(path)?;
+    }
+    if !args.quiet {
+        eprintln!(
+            "rayme: wrote {} ({}x{}, {backend})",
+            args.output.display(),
+            args.width,
+            args.height
+        );
+    }
+    Ok(())
+}
+
+fn info(path: &Path) -> Result<()> {
+    let scene = load_scene(path)?;
+    let b = scene.bounds();
+    let s = &scene.stats;
+    println!("scene      {}", path.display());
+    println!(
+        "meshes     {} ({} primitives)",
+        scene.meshes.len(),
+        scene
+            .meshes
+            .iter()
+            .map(|m| m.primitives.len())
+            .sum::<usize>()
+    );
+    println!("instances  {}", scene.instances.len());
+    println!(
+        "triangles  {} unique, {} instanced",
+        scene.unique_triangle_count(),
+        scene.instanced_triangle_count()
+    );
+    println!(
+        "faces      {} read, {} polygons triangulated, {} with <3 vertices skipped, {} zero-area skipped",
+        s.faces_read, s.polygons_triangulated, s.skipped_short_faces, s.skipped_degenerate
+    );
+    println!("materials  {}", scene.materials.len());
+    println!("lights     {}", scene.lights.len());
+    println!("cameras    {}", scene.cameras.len());
+    println!(
+        "bounds     ({:.4}, {:.4}, {:.4}) – ({:.4}, {:.4}, {:.4})",
+        b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z
+    );
+    let backends: Vec<String> = Backend::available().iter().map(|b| b.to_string()).collect();
+    println!(
+        "backends   {} (default {})",
+        backends.join(", "),
+        Backend::default_available()
+    );
+    if let Some(origin) = embree_origin() {
+        println!("embree     {origin}");
+    }
+    Ok(())
+}
+
+/// The optional `"light": [x, y, z]` of a view file.
+fn view_light(path: &Path) -> Result<Option<Vec3>> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let value: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| Error::parse(path, format!("not JSON: {e}")))?;
+    match value.get("light") {
+        None => Ok(None),
+        Some(l) => serde_json::from_value::<Vec3>(l.clone())
+            .map(Some)
+            .map_err(|e| Error::parse(path, format!("\"light\" is not [x, y, z]: {e}"))),
+    }
+}
+
+fn bench(args: BenchArgs) -> Result<()> {
+    let pending_json = args
+        .json
+        .as_deref()
+        .map(PendingOutput::create)
+        .transpose()?;
+    let start = Instant::now();
+    let scene = load_scene(&args.scene)?;
+    let load_seconds = start.elapsed().as_secs_f64();
+    let bounds = scene.bounds();
+    let (camera, light) = match &args.view {
+        Some(v) => (CameraSpec::load(v)?, view_light(v)?),
+        None => (CameraSpec::framing(&bounds), None),
+    };
+    let light = light.unwrap_or(bounds.center() + Vec3::Y * bounds.diagonal());
+    let backends = if args.backends.is_empty() {
+        Backend::available()
+    } else {
+        args.backends.clone()
+    };
+    let threads = if args.threads.is_empty() {
+        let all = std::thread::available_parallelism().map_or(1, |n| n.get());
+        if all > 1 {
+            vec![1, all]
+        } else {
+            vec![1]
+        }
+    } else {
+        args.threads.clone()
+    };
+    if threads.contains(&0) {
+        return Err(Error::Invalid("thread counts must be at least 1".into()));
+    }
+    let report = rayme::bench::run(
+        &scene,
+        load_seconds,
+        &camera,
+        light,
+        (args.width, args.height),
+        &backends,
+        &threads,
+        args.reps,
+    )?;
+    print!("{}", report.table());
+    if let Some(pending) = pending_json {
+        let text = serde_json::to_string_pretty(&report).expect("report serialises");
+        pending.commit_bytes(text.as_bytes())?;
+    }
+    Ok(())
+}

@@ -1,0 +1,167 @@
+//! The scene model every loader produces and every later stage reads: meshes in object space,
+//! instances placing them in the world, materials, lights and cameras.
+
+mod light;
+mod material;
+
+pub use light::{Light, LightKind};
+pub use material::{Material, TextureMode};
+
+use crate::camera::CameraSpec;
+use crate::math::Bounds3;
+use glam::{Mat3, Mat4, Vec2, Vec3};
+use std::path::PathBuf;
+
+/// Triangles sharing one material and one vertex layout (a glTF primitive, an OBJ group).
+#[derive(Clone, Debug, Default)]
+pub struct Primitive {
+    /// Object-space vertex positions.
+    pub positions: Vec<Vec3>,
+    /// Per-vertex normals (same length as `positions`), or empty when the file has none.
+    pub normals: Vec<Vec3>,
+    /// Per-vertex texture coordinates, or empty.
+    pub uvs: Vec<Vec2>,
+    /// Vertex indices, three per triangle; every index is below `positions.len()`.
+    pub triangles: Vec<[u32; 3]>,
+    /// Index into [`Scene::materials`].
+    pub material: u32,
+}
+
+impl Primitive {
+    /// The object-space corners of triangle `t`.
+    #[inline]
+    pub fn corners(&self, t: u32) -> [Vec3; 3] {
+        let [a, b, c] = self.triangles[t as usize];
+        [
+            self.positions[a as usize],
+            self.positions[b as usize],
+            self.positions[c as usize],
+        ]
+    }
+
+    /// Object-space bounds of the primitive's referenced vertices.
+    pub fn bounds(&self) -> Bounds3 {
+        let mut b = Bounds3::EMPTY;
+        for p in &self.positions {
+            b.include(*p);
+        }
+        b
+    }
+}
+
+/// A mesh: one or more primitives placed together by instances.
+#[derive(Clone, Debug, Default)]
+pub struct Mesh {
+    /// Name from the file (may be empty).
+    pub name: String,
+    /// Its primitives.
+    pub primitives: Vec<Primitive>,
+}
+
+impl Mesh {
+    /// Number of triangles over all primitives.
+    pub fn triangle_count(&self) -> usize {
+        self.primitives.iter().map(|p| p.triangles.len()).sum()
+    }
+
+    /// Object-space bounds.
+    pub fn bounds(&self) -> Bounds3 {
+        self.primitives
+            .iter()
+            .fold(Bounds3::EMPTY, |acc, p| acc.union(&p.bounds()))
+    }
+}
+
+/// One placement of a mesh in the world (a glTF node with a mesh; the whole OBJ).
+#[derive(Clone, Debug)]
+pub struct Instance {
+    /// Node name (may be empty).
+    pub name: String,
+    /// Index into [`Scene::meshes`].
+    pub mesh: u32,
+    /// Object-to-world transform.
+    pub object_to_world: Mat4,
+    /// Per-node `castShadow` annotation; `None` defers to the material.
+    pub cast_shadow: Option<bool>,
+}
+
+impl Instance {
+    /// Creates an instance with no annotations.
+    pub fn new(name: impl Into<String>, mesh: u32, object_to_world: Mat4) -> Instance {
+        Instance {
+            name: name.into(),
+            mesh,
+            object_to_world,
+            cast_shadow: None,
+        }
+    }
+
+    /// The matrix that takes object-space normals to world space (inverse transpose).
+    pub fn normal_matrix(&self) -> Mat3 {
+        Mat3::from_mat4(self.object_to_world).inverse().transpose()
+    }
+}
+
+/// Counts of what a loader read and what it dropped.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct LoadStats {
+    /// Faces (OBJ) or triangles (glTF) read from the file.
+    pub faces_read: usize,
+    /// Faces with more than three vertices, fan-triangulated.
+    pub polygons_triangulated: usize,
+    /// Faces with fewer than three vertices (points, lines), skipped.
+    pub skipped_short_faces: usize,
+    /// Triangles with zero area (repeated or collinear vertices), skipped.
+    pub skipped_degenerate: usize,
+}
+
+/// A loaded scene.
+#[derive(Clone, Debug, Default)]
+pub struct Scene {
+    /// The file it came from.
+    pub source: PathBuf,
+    /// Meshes in object space.
+    pub meshes: Vec<Mesh>,
+    /// Placements of meshes; a mesh may be placed several times (instancing).
+    pub instances: Vec<Instance>,
+    /// Materials, referenced by [`Primitive::material`]. Never empty after loading.
+    pub materials: Vec<Material>,
+    /// Lights from the file (glTF KHR_lights_punctual), in world space.
+    pub lights: Vec<Light>,
+    /// Cameras from the file, in world space.
+    pub cameras: Vec<CameraSpec>,
+    /// What the loader read and skipped.
+    pub stats: LoadStats,
+}
+
+impl Scene {
+    /// World-space bounds of all instances.
+    pub fn bounds(&self) -> Bounds3 {
+        let mesh_bounds: Vec<Bounds3> = self.meshes.iter().map(Mesh::bounds).collect();
+        self.instances.iter().fold(Bounds3::EMPTY, |acc, inst| {
+            acc.union(&mesh_bounds[inst.mesh as usize].transformed(&inst.object_to_world))
+        })
+    }
+
+    /// Triangles in the world, counting every instance.
+    pub fn instanced_triangle_count(&self) -> usize {
+        self.instances
+            .iter()
+            .map(|i| self.meshes[i.mesh as usize].triangle_count())
+            .sum()
+    }
+
+    /// Triangles stored once per mesh.
+    pub fn unique_triangle_count(&self) -> usize {
+        self.meshes.iter().map(Mesh::triangle_count).sum()
+    }
+
+    /// How many instances place each mesh.
+    pub fn instance_counts(&self) -> Vec<u32> {
+        let mut counts = vec![0u32; self.meshes.len()];
+        for inst in &self.instances {
+            counts[inst.mesh as usize] += 1;
+        }
+        counts
+    }
+}
