@@ -7,7 +7,7 @@
 //! along that normal; the same lowbias32 hash seeds the random directions. Rays are generated
 //! once, untimed; the timed loop is ray set-up plus the backend call.
 
-use crate::accel::{Accel, AccelVisitor, Accelerator, Backend, GeometryTable, Hit};
+use crate::accel::{Accel, AccelVisitor, Accelerator, Backend, BuildQuality, GeometryTable, Hit};
 use crate::camera::{CameraSpec, PinholeCamera};
 use crate::error::{Error, Result};
 use crate::math::{cosine_direction, hash32, unit_float, Ray};
@@ -164,12 +164,14 @@ fn median(mut v: Vec<f64>) -> f64 {
     }
 }
 
-/// Times every ray kind × mode × thread count on `accel`; `reps` timed passes each (median).
+/// Times every ray kind × mode × thread count on `accel`: `reps` timed samples of `inner`
+/// passes each; the median time per pass is reported.
 pub fn measure(
     accel: &Accel,
     rays: &RaySets,
     thread_counts: &[usize],
     reps: usize,
+    inner: usize,
 ) -> Result<Vec<Measurement>> {
     let blocked_primary = primary_in_blocks(&rays.primary, rays.width);
     let mut out = Vec::new();
@@ -222,8 +224,10 @@ pub fn measure(
                 let times: Vec<f64> = (0..reps.max(1))
                     .map(|_| {
                         let start = Instant::now();
-                        std::hint::black_box(pool.install(|| accel.visit(pass())));
-                        start.elapsed().as_secs_f64()
+                        for _ in 0..inner.max(1) {
+                            std::hint::black_box(pool.install(|| accel.visit(pass())));
+                        }
+                        start.elapsed().as_secs_f64() / inner.max(1) as f64
                     })
                     .collect();
                 let seconds = median(times);
@@ -253,6 +257,8 @@ pub struct BenchReport {
     pub height: u32,
     /// Seconds to load the scene.
     pub load_seconds: f64,
+    /// BVH build quality used.
+    pub build_quality: String,
     /// (backend, median build seconds).
     pub build_seconds: Vec<(String, f64)>,
     /// Fraction of primary rays that hit geometry.
@@ -261,17 +267,43 @@ pub struct BenchReport {
     pub measurements: Vec<Measurement>,
 }
 
-/// Runs the whole benchmark for `backends`.
-pub fn run(
-    scene: &Scene,
-    load_seconds: f64,
-    camera: &CameraSpec,
-    light: Vec3,
-    (width, height): (u32, u32),
-    backends: &[Backend],
-    thread_counts: &[usize],
-    reps: usize,
-) -> Result<BenchReport> {
+/// What to benchmark.
+#[derive(Clone, Debug)]
+pub struct BenchConfig {
+    /// The view.
+    pub camera: CameraSpec,
+    /// Point light the shadow rays aim at.
+    pub light: Vec3,
+    /// Image width.
+    pub width: u32,
+    /// Image height.
+    pub height: u32,
+    /// Backends to measure (the first one finds the primary hits the other rays start from).
+    pub backends: Vec<Backend>,
+    /// BVH build quality.
+    pub quality: BuildQuality,
+    /// Thread counts to measure.
+    pub thread_counts: Vec<usize>,
+    /// Timed samples per configuration (the median is reported).
+    pub reps: usize,
+    /// Passes over the whole ray set per timed sample (the time is per pass), so that short
+    /// passes are not dominated by waking the worker threads.
+    pub inner: usize,
+}
+
+/// Runs the whole benchmark.
+pub fn run(scene: &Scene, load_seconds: f64, config: &BenchConfig) -> Result<BenchReport> {
+    let BenchConfig {
+        camera,
+        light,
+        width,
+        height,
+        ref backends,
+        quality,
+        ref thread_counts,
+        reps,
+        inner,
+    } = *config;
     let mut built = Vec::new();
     let mut build_seconds = Vec::new();
     for &b in backends {
@@ -279,7 +311,7 @@ pub fn run(
         let mut accel = None;
         for _ in 0..reps.clamp(1, 3) {
             let start = Instant::now();
-            let a = Accel::build(scene, b)?;
+            let a = Accel::build_with_quality(scene, b, quality)?;
             times.push(start.elapsed().as_secs_f64());
             accel = Some(a);
         }
@@ -289,16 +321,17 @@ pub fn run(
     let reference = built
         .first()
         .ok_or_else(|| Error::Invalid("no backend to benchmark".into()))?;
-    let rays = RaySets::generate(scene, reference, camera, light, width, height);
+    let rays = RaySets::generate(scene, reference, &camera, light, width, height);
     let mut measurements = Vec::new();
     for accel in &built {
-        measurements.extend(measure(accel, &rays, thread_counts, reps)?);
+        measurements.extend(measure(accel, &rays, thread_counts, reps, inner)?);
     }
     Ok(BenchReport {
         scene: scene.source.display().to_string(),
         width,
         height,
         load_seconds,
+        build_quality: quality.to_string(),
         build_seconds,
         hit_fraction: rays.shadow.len() as f64 / rays.primary.len() as f64,
         measurements,
@@ -317,7 +350,7 @@ impl BenchReport {
             100.0 * self.hit_fraction
         );
         for (b, t) in &self.build_seconds {
-            s += &format!("build {b:<7} {:.3} s\n", t);
+            s += &format!("build {b:<7} {:.3} s ({} quality)\n", t, self.build_quality);
         }
         s += &format!(
             "{:<8} {:<10} {:<8} {:>7} {:>10} {:>10} {:>9}\n",

@@ -383,6 +383,7 @@ impl Scene {
 
     /// Closest hits of a 4-wide packet.
     #[inline]
+    #[cfg_attr(not(test), allow(dead_code))] // packet API kept complete; tested below
     pub fn intersect4(&self, valid: &ValidMask<4>, rayhit: &mut RTCRayHit4) {
         // SAFETY: valid scene; mask and packet are properly aligned structs of the right width.
         unsafe { sys::rtcIntersect4(valid.0.as_ptr(), self.raw, rayhit, ptr::null_mut()) }
@@ -390,6 +391,7 @@ impl Scene {
 
     /// Closest hits of an 8-wide packet.
     #[inline]
+    #[cfg_attr(not(test), allow(dead_code))] // packet API kept complete; tested below
     pub fn intersect8(&self, valid: &ValidMask<8>, rayhit: &mut RTCRayHit8) {
         // SAFETY: as for intersect4.
         unsafe { sys::rtcIntersect8(valid.0.as_ptr(), self.raw, rayhit, ptr::null_mut()) }
@@ -404,6 +406,7 @@ impl Scene {
 
     /// Occlusion of a 4-wide packet (blocked lanes get `tfar = -inf`).
     #[inline]
+    #[cfg_attr(not(test), allow(dead_code))] // packet API kept complete; tested below
     pub fn occluded4(&self, valid: &ValidMask<4>, ray: &mut RTCRay4) {
         // SAFETY: as for intersect4.
         unsafe { sys::rtcOccluded4(valid.0.as_ptr(), self.raw, ray, ptr::null_mut()) }
@@ -411,6 +414,7 @@ impl Scene {
 
     /// Occlusion of an 8-wide packet (blocked lanes get `tfar = -inf`).
     #[inline]
+    #[cfg_attr(not(test), allow(dead_code))] // packet API kept complete; tested below
     pub fn occluded8(&self, valid: &ValidMask<8>, ray: &mut RTCRay8) {
         // SAFETY: as for intersect4.
         unsafe { sys::rtcOccluded8(valid.0.as_ptr(), self.raw, ray, ptr::null_mut()) }
@@ -424,6 +428,7 @@ impl Scene {
     }
 
     /// The scene's world-space bounds as (lower, upper).
+    #[cfg_attr(not(test), allow(dead_code))] // packet API kept complete; tested below
     pub fn bounds(&self) -> ([f32; 3], [f32; 3]) {
         let mut b = sys::RTCBounds::default();
         // SAFETY: valid committed scene, b is a properly aligned RTCBounds.

@@ -4,7 +4,7 @@
 use clap::{Args, Parser, Subcommand};
 use glam::Vec3;
 use indicatif::{ProgressBar, ProgressStyle};
-use rayme::accel::{embree_origin, Accel, Backend};
+use rayme::accel::{embree_origin, Accel, Backend, BuildQuality};
 use rayme::camera::CameraSpec;
 use rayme::error::{Error, Result};
 use rayme::output::PendingOutput;
@@ -76,6 +76,9 @@ struct RenderArgs {
     /// Worker threads (default: all cores); the image does not depend on it.
     #[arg(long)]
     threads: Option<usize>,
+    /// BVH build quality: low, medium or high (slower build, faster tracing).
+    #[arg(long, default_value_t = BuildQuality::Medium)]
+    build_quality: BuildQuality,
     #[command(flatten)]
     camera: CameraArgs,
     /// Write the camera used to this JSON file (reusable with --camera).
@@ -99,12 +102,18 @@ struct BenchArgs {
     /// Image height.
     #[arg(long, default_value_t = 1080)]
     height: u32,
-    /// Timed repetitions per configuration (median reported).
+    /// Timed samples per configuration (median reported).
     #[arg(long, default_value_t = 5)]
     reps: usize,
+    /// Passes over the ray set per timed sample (time reported per pass).
+    #[arg(long, default_value_t = 10)]
+    inner: usize,
     /// Backends to measure (default: all this build has).
     #[arg(long, value_delimiter = ',')]
     backends: Vec<Backend>,
+    /// BVH build quality: low, medium or high.
+    #[arg(long, default_value_t = BuildQuality::Medium)]
+    build_quality: BuildQuality,
     /// Thread counts to measure, e.g. 1,2 (default: 1 and all cores).
     #[arg(long, value_delimiter = ',')]
     threads: Vec<usize>,
@@ -127,6 +136,20 @@ fn parse_vec3(s: &str) -> std::result::Result<Vec3, String> {
         [_, _, _] => Err("components must be finite".into()),
         _ => Err(format!("expected three comma-separated numbers, got {s:?}")),
     }
+}
+
+/// `writeln!` into a String.
+macro_rules! outln {
+    ($out:expr, $($arg:tt)*) => {{
+        use std::fmt::Write as _;
+        let _ = writeln!($out, $($arg)*);
+    }};
+}
+
+/// Prints to stdout; a closed pipe (`rayme info x | head`) is not an error worth a panic.
+fn print_stdout(text: &str) {
+    use std::io::Write;
+    let _ = std::io::stdout().lock().write_all(text.as_bytes());
 }
 
 fn main() -> ExitCode {
@@ -177,7 +200,7 @@ fn render(args: RenderArgs) -> Result<()> {
         .copied()
         .unwrap_or_else(|| CameraSpec::framing(&scene.bounds()));
     let camera = resolve_camera(&args.camera, default_camera)?;
-    let accel = Accel::build(&scene, backend)?;
+    let accel = Accel::build_with_quality(&scene, backend, args.build_quality)?;
     let mut renderer = Renderer::new(&scene, &accel)
         .resolution(args.width, args.height)
         .camera(camera);
@@ -221,10 +244,12 @@ fn render(args: RenderArgs) -> Result<()> {
 
 fn info(path: &Path) -> Result<()> {
     let scene = load_scene(path)?;
+    let mut out = String::new();
     let b = scene.bounds();
     let s = &scene.stats;
-    println!("scene      {}", path.display());
-    println!(
+    outln!(out, "scene      {}", path.display());
+    outln!(
+        out,
         "meshes     {} ({} primitives)",
         scene.meshes.len(),
         scene
@@ -233,32 +258,41 @@ fn info(path: &Path) -> Result<()> {
             .map(|m| m.primitives.len())
             .sum::<usize>()
     );
-    println!("instances  {}", scene.instances.len());
-    println!(
+    outln!(out, "instances  {}", scene.instances.len());
+    outln!(
+        out,
         "triangles  {} unique, {} instanced",
         scene.unique_triangle_count(),
         scene.instanced_triangle_count()
     );
-    println!(
+    outln!(out, 
         "faces      {} read, {} polygons triangulated, {} with <3 vertices skipped, {} zero-area skipped",
         s.faces_read, s.polygons_triangulated, s.skipped_short_faces, s.skipped_degenerate
     );
-    println!("materials  {}", scene.materials.len());
-    println!("lights     {}", scene.lights.len());
-    println!("cameras    {}", scene.cameras.len());
-    println!(
+    outln!(out, "materials  {}", scene.materials.len());
+    outln!(out, "lights     {}", scene.lights.len());
+    outln!(out, "cameras    {}", scene.cameras.len());
+    outln!(
+        out,
         "bounds     ({:.4}, {:.4}, {:.4}) – ({:.4}, {:.4}, {:.4})",
-        b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z
+        b.min.x,
+        b.min.y,
+        b.min.z,
+        b.max.x,
+        b.max.y,
+        b.max.z
     );
     let backends: Vec<String> = Backend::available().iter().map(|b| b.to_string()).collect();
-    println!(
+    outln!(
+        out,
         "backends   {} (default {})",
         backends.join(", "),
         Backend::default_available()
     );
     if let Some(origin) = embree_origin() {
-        println!("embree     {origin}");
+        outln!(out, "embree     {origin}");
     }
+    print_stdout(&out);
     Ok(())
 }
 
@@ -308,17 +342,19 @@ fn bench(args: BenchArgs) -> Result<()> {
     if threads.contains(&0) {
         return Err(Error::Invalid("thread counts must be at least 1".into()));
     }
-    let report = rayme::bench::run(
-        &scene,
-        load_seconds,
-        &camera,
+    let config = rayme::bench::BenchConfig {
+        camera,
         light,
-        (args.width, args.height),
-        &backends,
-        &threads,
-        args.reps,
-    )?;
-    print!("{}", report.table());
+        width: args.width,
+        height: args.height,
+        backends,
+        quality: args.build_quality,
+        thread_counts: threads,
+        reps: args.reps,
+        inner: args.inner,
+    };
+    let report = rayme::bench::run(&scene, load_seconds, &config)?;
+    print_stdout(&report.table());
     if let Some(pending) = pending_json {
         let text = serde_json::to_string_pretty(&report).expect("report serialises");
         pending.commit_bytes(text.as_bytes())?;

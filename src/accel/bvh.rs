@@ -2,7 +2,7 @@
 //! CWBVH (8-wide compressed BVH, PLOC build). Instancing is not kept here: memory grows with
 //! the instance count, which is the documented price of this fallback.
 
-use super::{Accelerator, GeometryTable, Hit};
+use super::{Accelerator, BuildQuality, GeometryTable, Hit};
 use crate::math::Ray;
 use crate::scene::Scene;
 use glam::{Vec3, Vec3A};
@@ -24,7 +24,7 @@ pub struct BvhAccel {
 
 impl BvhAccel {
     /// Flattens `scene` and builds the BVH.
-    pub fn build(scene: &Scene) -> BvhAccel {
+    pub fn build(scene: &Scene, quality: BuildQuality) -> BvhAccel {
         let table = GeometryTable::new(scene);
         let mut triangles = Vec::with_capacity(scene.instanced_triangle_count());
         let mut ids = Vec::with_capacity(triangles.capacity());
@@ -58,9 +58,13 @@ impl BvhAccel {
                 ids,
             };
         }
+        let params = match quality {
+            BuildQuality::Low => BvhBuildParams::fast_build(),
+            BuildQuality::Medium => BvhBuildParams::medium_build(),
+            BuildQuality::High => BvhBuildParams::slow_build(),
+        };
         let mut build_time = Duration::ZERO;
-        let bvh =
-            build_cwbvh_from_tris(&triangles, BvhBuildParams::medium_build(), &mut build_time);
+        let bvh = build_cwbvh_from_tris(&triangles, params, &mut build_time);
         let triangles: Vec<Triangle> = bvh
             .primitive_indices
             .iter()

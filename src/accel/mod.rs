@@ -174,6 +174,42 @@ impl FromStr for Backend {
     }
 }
 
+/// BVH build quality: faster builds or faster traversal.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum BuildQuality {
+    /// Fastest build (Embree LOW, obvhs fast_build).
+    Low,
+    /// Balanced (Embree's default MEDIUM, obvhs medium_build).
+    #[default]
+    Medium,
+    /// Best traversal speed (Embree HIGH with spatial splits, obvhs slow_build).
+    High,
+}
+
+impl FromStr for BuildQuality {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<BuildQuality> {
+        match s.to_ascii_lowercase().as_str() {
+            "low" => Ok(BuildQuality::Low),
+            "medium" | "default" => Ok(BuildQuality::Medium),
+            "high" => Ok(BuildQuality::High),
+            other => Err(Error::Invalid(format!(
+                "unknown build quality {other:?}; expected low, medium or high"
+            ))),
+        }
+    }
+}
+
+impl fmt::Display for BuildQuality {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            BuildQuality::Low => "low",
+            BuildQuality::Medium => "medium",
+            BuildQuality::High => "high",
+        })
+    }
+}
+
 /// Describes how the Embree library was found at build time (for `rayme info`).
 pub fn embree_origin() -> Option<&'static str> {
     option_env!("RAYME_EMBREE_ORIGIN")
@@ -189,17 +225,26 @@ pub enum Accel {
 }
 
 impl Accel {
-    /// Builds `backend`'s structure over `scene`.
+    /// Builds `backend`'s structure over `scene` at the default quality.
     pub fn build(scene: &Scene, backend: Backend) -> Result<Accel> {
+        Accel::build_with_quality(scene, backend, BuildQuality::default())
+    }
+
+    /// Builds `backend`'s structure over `scene` at `quality`.
+    pub fn build_with_quality(
+        scene: &Scene,
+        backend: Backend,
+        quality: BuildQuality,
+    ) -> Result<Accel> {
         match backend {
             #[cfg(rayme_embree)]
-            Backend::Embree => Ok(Accel::Embree(EmbreeAccel::build(scene)?)),
+            Backend::Embree => Ok(Accel::Embree(EmbreeAccel::build(scene, quality)?)),
             #[cfg(not(rayme_embree))]
             Backend::Embree => Err(Error::Invalid(
                 "this rayme was built without Embree; run scripts/install-embree and rebuild, or use --backend bvh"
                     .into(),
             )),
-            Backend::Bvh => Ok(Accel::Bvh(BvhAccel::build(scene))),
+            Backend::Bvh => Ok(Accel::Bvh(BvhAccel::build(scene, quality))),
         }
     }
 
