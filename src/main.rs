@@ -265,7 +265,7 @@ fn info(path: &Path) -> Result<()> {
         scene.unique_triangle_count(),
         scene.instanced_triangle_count()
     );
-    outln!(out, 
+    outln!(out,
         "faces      {} read, {} polygons triangulated, {} with <3 vertices skipped, {} zero-area skipped",
         s.faces_read, s.polygons_triangulated, s.skipped_short_faces, s.skipped_degenerate
     );
