@@ -7,7 +7,7 @@
 //! along that normal; the same lowbias32 hash seeds the random directions. Rays are generated
 //! once, untimed; the timed loop is ray set-up plus the backend call.
 
-use crate::accel::{Accel, AccelVisitor, Accelerator, Backend, BuildQuality, GeometryTable, Hit};
+use crate::accel::{Accel, AccelVisitor, Accelerator, Backend, BuildOptions, GeometryTable, Hit};
 use crate::camera::{CameraSpec, PinholeCamera};
 use crate::error::{Error, Result};
 use crate::math::{cosine_direction, hash32, unit_float, Ray};
@@ -257,8 +257,8 @@ pub struct BenchReport {
     pub height: u32,
     /// Seconds to load the scene.
     pub load_seconds: f64,
-    /// BVH build quality used.
-    pub build_quality: String,
+    /// BVH build options used (quality, robust).
+    pub build_options: String,
     /// (backend, median build seconds).
     pub build_seconds: Vec<(String, f64)>,
     /// Fraction of primary rays that hit geometry.
@@ -280,8 +280,8 @@ pub struct BenchConfig {
     pub height: u32,
     /// Backends to measure (the first one finds the primary hits the other rays start from).
     pub backends: Vec<Backend>,
-    /// BVH build quality.
-    pub quality: BuildQuality,
+    /// BVH build options.
+    pub options: BuildOptions,
     /// Thread counts to measure.
     pub thread_counts: Vec<usize>,
     /// Timed samples per configuration (the median is reported).
@@ -299,7 +299,7 @@ pub fn run(scene: &Scene, load_seconds: f64, config: &BenchConfig) -> Result<Ben
         width,
         height,
         ref backends,
-        quality,
+        options,
         ref thread_counts,
         reps,
         inner,
@@ -311,7 +311,7 @@ pub fn run(scene: &Scene, load_seconds: f64, config: &BenchConfig) -> Result<Ben
         let mut accel = None;
         for _ in 0..reps.clamp(1, 3) {
             let start = Instant::now();
-            let a = Accel::build_with_quality(scene, b, quality)?;
+            let a = Accel::build_with(scene, b, options)?;
             times.push(start.elapsed().as_secs_f64());
             accel = Some(a);
         }
@@ -331,7 +331,11 @@ pub fn run(scene: &Scene, load_seconds: f64, config: &BenchConfig) -> Result<Ben
         width,
         height,
         load_seconds,
-        build_quality: quality.to_string(),
+        build_options: format!(
+            "{} quality{}",
+            options.quality,
+            if options.robust { ", robust" } else { "" }
+        ),
         build_seconds,
         hit_fraction: rays.shadow.len() as f64 / rays.primary.len() as f64,
         measurements,
@@ -350,7 +354,7 @@ impl BenchReport {
             100.0 * self.hit_fraction
         );
         for (b, t) in &self.build_seconds {
-            s += &format!("build {b:<7} {:.3} s ({} quality)\n", t, self.build_quality);
+            s += &format!("build {b:<7} {:.3} s ({})\n", t, self.build_options);
         }
         s += &format!(
             "{:<8} {:<10} {:<8} {:>7} {:>10} {:>10} {:>9}\n",

@@ -4,7 +4,7 @@
 use clap::{Args, Parser, Subcommand};
 use glam::Vec3;
 use indicatif::{ProgressBar, ProgressStyle};
-use rayme::accel::{embree_origin, Accel, Backend, BuildQuality};
+use rayme::accel::{embree_origin, Accel, Backend, BuildOptions, BuildQuality};
 use rayme::camera::CameraSpec;
 use rayme::error::{Error, Result};
 use rayme::output::PendingOutput;
@@ -79,6 +79,10 @@ struct RenderArgs {
     /// BVH build quality: low, medium or high (slower build, faster tracing).
     #[arg(long, default_value_t = BuildQuality::Medium)]
     build_quality: BuildQuality,
+    /// Embree robust mode: watertight triangle tests (no ray slips between triangles sharing an
+    /// edge), about 20-30% slower. The bvh backend is always watertight.
+    #[arg(long)]
+    robust: bool,
     #[command(flatten)]
     camera: CameraArgs,
     /// Write the camera used to this JSON file (reusable with --camera).
@@ -114,6 +118,9 @@ struct BenchArgs {
     /// BVH build quality: low, medium or high.
     #[arg(long, default_value_t = BuildQuality::Medium)]
     build_quality: BuildQuality,
+    /// Embree robust (watertight) mode.
+    #[arg(long)]
+    robust: bool,
     /// Thread counts to measure, e.g. 1,2 (default: 1 and all cores).
     #[arg(long, value_delimiter = ',')]
     threads: Vec<usize>,
@@ -200,7 +207,11 @@ fn render(args: RenderArgs) -> Result<()> {
         .copied()
         .unwrap_or_else(|| CameraSpec::framing(&scene.bounds()));
     let camera = resolve_camera(&args.camera, default_camera)?;
-    let accel = Accel::build_with_quality(&scene, backend, args.build_quality)?;
+    let options = BuildOptions {
+        quality: args.build_quality,
+        robust: args.robust,
+    };
+    let accel = Accel::build_with(&scene, backend, options)?;
     let mut renderer = Renderer::new(&scene, &accel)
         .resolution(args.width, args.height)
         .camera(camera);
@@ -348,7 +359,10 @@ fn bench(args: BenchArgs) -> Result<()> {
         width: args.width,
         height: args.height,
         backends,
-        quality: args.build_quality,
+        options: BuildOptions {
+            quality: args.build_quality,
+            robust: args.robust,
+        },
         thread_counts: threads,
         reps: args.reps,
         inner: args.inner,

@@ -92,22 +92,73 @@ impl BvhAccel {
     }
 }
 
-/// Barycentric coordinates (u, v) of the ray's hit on a triangle, Embree's convention
-/// (`p = (1-u-v)·v0 + u·v1 + v·v2`), from Möller–Trumbore's formulation.
-fn barycentrics(ray: &Ray, tri: &Triangle) -> (f32, f32) {
-    let (v0, v1, v2) = (Vec3::from(tri.v0), Vec3::from(tri.v1), Vec3::from(tri.v2));
-    let e1 = v1 - v0;
-    let e2 = v2 - v0;
-    let pvec = ray.direction.cross(e2);
-    let det = e1.dot(pvec);
-    if det == 0.0 {
-        return (0.0, 0.0);
+/// A ray prepared for the watertight ray/triangle test of Woop, Benthin and Wald (JCGT 2013):
+/// the ray is sheared so it points along +z, and edge functions are evaluated in 2D. No ray
+/// passes between two triangles sharing an edge, which Möller–Trumbore does not guarantee.
+struct WatertightRay {
+    origin: Vec3,
+    /// Axis permutation: the ray's dominant axis last.
+    axes: [usize; 3],
+    shear: Vec3,
+    t_min: f32,
+}
+
+impl WatertightRay {
+    fn new(ray: &Ray) -> WatertightRay {
+        let d = ray.direction;
+        let kz = d.abs().max_position();
+        let mut kx = (kz + 1) % 3;
+        let mut ky = (kx + 1) % 3;
+        if d[kz] < 0.0 {
+            std::mem::swap(&mut kx, &mut ky); // keep the winding
+        }
+        let shear = Vec3::new(d[kx] / d[kz], d[ky] / d[kz], 1.0 / d[kz]);
+        WatertightRay {
+            origin: ray.origin,
+            axes: [kx, ky, kz],
+            shear,
+            t_min: ray.t_min,
+        }
     }
-    let inv = 1.0 / det;
-    let tvec = ray.origin - v0;
-    let u = tvec.dot(pvec) * inv;
-    let v = ray.direction.dot(tvec.cross(e1)) * inv;
-    (u.clamp(0.0, 1.0), v.clamp(0.0, 1.0 - u.clamp(0.0, 1.0)))
+
+    /// (t, u, v) of the hit with `t` in `[t_min, t_max)`, Embree's barycentric convention
+    /// (`p = (1-u-v)·v0 + u·v1 + v·v2`).
+    #[inline(always)]
+    fn intersect(&self, tri: &Triangle, t_max: f32) -> Option<(f32, f32, f32)> {
+        let [kx, ky, kz] = self.axes;
+        let a = Vec3::from(tri.v0) - self.origin;
+        let b = Vec3::from(tri.v1) - self.origin;
+        let c = Vec3::from(tri.v2) - self.origin;
+        let s = self.shear;
+        let (ax, ay) = (a[kx] - s.x * a[kz], a[ky] - s.y * a[kz]);
+        let (bx, by) = (b[kx] - s.x * b[kz], b[ky] - s.y * b[kz]);
+        let (cx, cy) = (c[kx] - s.x * c[kz], c[ky] - s.y * c[kz]);
+        let mut e0 = cx * by - cy * bx;
+        let mut e1 = ax * cy - ay * cx;
+        let mut e2 = bx * ay - by * ax;
+        if e0 == 0.0 || e1 == 0.0 || e2 == 0.0 {
+            // On an edge in single precision: decide it exactly enough in double.
+            let f =
+                |p: f32, q: f32, r: f32, w: f32| (p as f64 * q as f64 - r as f64 * w as f64) as f32;
+            e0 = f(cx, by, cy, bx);
+            e1 = f(ax, cy, ay, cx);
+            e2 = f(bx, ay, by, ax);
+        }
+        if (e0 < 0.0 || e1 < 0.0 || e2 < 0.0) && (e0 > 0.0 || e1 > 0.0 || e2 > 0.0) {
+            return None;
+        }
+        let det = e0 + e1 + e2;
+        if det == 0.0 {
+            return None;
+        }
+        let t_scaled = s.z * (e0 * a[kz] + e1 * b[kz] + e2 * c[kz]);
+        let inv = 1.0 / det;
+        let t = t_scaled * inv;
+        if !(t >= self.t_min && t < t_max) {
+            return None;
+        }
+        Some((t, e1 * inv, e2 * inv))
+    }
 }
 
 impl Accelerator for BvhAccel {
@@ -115,23 +166,29 @@ impl Accelerator for BvhAccel {
         if self.triangles.is_empty() {
             return None;
         }
-        let mut hit = RayHit::none();
+        let wt = WatertightRay::new(ray);
         let tris = &self.triangles;
-        if !self
+        let mut hit = RayHit::none();
+        let mut uv = (0.0, 0.0);
+        let found = self
             .bvh
             .ray_traverse(Self::to_bvh_ray(ray), &mut hit, |r, id| {
-                tris[id].intersect(r)
-            })
-        {
+                match wt.intersect(&tris[id], r.tmax) {
+                    Some((t, u, v)) => {
+                        uv = (u, v);
+                        t
+                    }
+                    None => f32::INFINITY,
+                }
+            });
+        if !found {
             return None;
         }
-        let leaf = hit.primitive_id as usize;
-        let (u, v) = barycentrics(ray, &tris[leaf]);
-        let (geometry, triangle) = self.ids[leaf];
+        let (geometry, triangle) = self.ids[hit.primitive_id as usize];
         Some(Hit {
             t: hit.t,
-            u,
-            v,
+            u: uv.0,
+            v: uv.1,
             geometry,
             triangle,
         })
@@ -141,9 +198,68 @@ impl Accelerator for BvhAccel {
         if self.triangles.is_empty() {
             return false;
         }
+        let wt = WatertightRay::new(ray);
         let tris = &self.triangles;
-        !self
-            .bvh
-            .ray_traverse_miss(Self::to_bvh_ray(ray), |r, id| tris[id].intersect(r))
+        let t_end = ray.t_max.next_up();
+        !self.bvh.ray_traverse_miss(Self::to_bvh_ray(ray), |_, id| {
+            wt.intersect(&tris[id], t_end)
+                .map_or(f32::INFINITY, |(t, _, _)| t)
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tri(a: [f32; 3], b: [f32; 3], c: [f32; 3]) -> Triangle {
+        Triangle {
+            v0: Vec3A::from_array(a),
+            v1: Vec3A::from_array(b),
+            v2: Vec3A::from_array(c),
+        }
+    }
+
+    #[test]
+    fn watertight_hit_gives_distance_and_barycentrics() {
+        let t = tri([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]);
+        let ray = Ray::new(Vec3::new(0.2, 0.3, 2.0), Vec3::new(0.0, 0.0, -1.0));
+        let (d, u, v) = WatertightRay::new(&ray)
+            .intersect(&t, f32::INFINITY)
+            .unwrap();
+        assert!((d - 2.0).abs() < 1e-6 && (u - 0.2).abs() < 1e-6 && (v - 0.3).abs() < 1e-6);
+        // Back side, oblique direction: same point.
+        let o = Vec3::new(0.2, 0.3, 0.0) - Vec3::new(0.3, -0.2, 1.0) * 1.5;
+        let ray = Ray::new(o, Vec3::new(0.3, -0.2, 1.0).normalize());
+        let (d, u, v) = WatertightRay::new(&ray)
+            .intersect(&t, f32::INFINITY)
+            .unwrap();
+        assert!(
+            (ray.at(d) - Vec3::new(0.2, 0.3, 0.0)).length() < 1e-5,
+            "{d} {u} {v}"
+        );
+        assert!(
+            WatertightRay::new(&ray).intersect(&t, 0.5 * d).is_none(),
+            "t_max respected"
+        );
+    }
+
+    #[test]
+    fn rays_through_a_shared_edge_hit_exactly_one_side_or_both() {
+        // Two triangles sharing the diagonal of a quad; rays aimed at points on the diagonal.
+        let a = tri([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0]);
+        let b = tri([0.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]);
+        for i in 1..1000 {
+            let s = i as f32 / 1000.0;
+            let target = Vec3::new(s, s, 0.0);
+            let origin = Vec3::new(0.37, -0.21, 3.0);
+            let ray = Ray::new(origin, (target - origin).normalize());
+            let wt = WatertightRay::new(&ray);
+            let hits = [&a, &b]
+                .iter()
+                .filter(|t| wt.intersect(t, f32::INFINITY).is_some())
+                .count();
+            assert!(hits >= 1, "ray {i} leaked through the shared edge");
+        }
     }
 }

@@ -2,7 +2,7 @@
 //! attached directly to the top-level scene (no instancing overhead per ray); a mesh placed by
 //! several instances is committed once as its own scene and referenced by Embree instances.
 
-use super::{Accelerator, BuildQuality, GeometryTable, Hit};
+use super::{Accelerator, BuildOptions, BuildQuality, GeometryTable, Hit};
 use crate::embree::{
     self, Device, RTCHit, RTCRay, RTCRay16, RTCRayHit, RTCRayHit16, SceneBuilder, ValidMask,
     INVALID_GEOMETRY_ID,
@@ -50,9 +50,10 @@ fn attach_mesh(
 }
 
 impl EmbreeAccel {
-    /// Builds the Embree scene at `quality`.
-    pub fn build(scene: &Scene, quality: BuildQuality) -> Result<EmbreeAccel> {
-        let quality = match quality {
+    /// Builds the Embree scene.
+    pub fn build(scene: &Scene, options: BuildOptions) -> Result<EmbreeAccel> {
+        let robust = options.robust;
+        let quality = match options.quality {
             BuildQuality::Low => embree::BuildQuality::Low,
             BuildQuality::Medium => embree::BuildQuality::Medium,
             BuildQuality::High => embree::BuildQuality::High,
@@ -64,13 +65,13 @@ impl EmbreeAccel {
         let mut shared: Vec<Option<Arc<embree::Scene>>> = vec![None; scene.meshes.len()];
         for (m, mesh) in scene.meshes.iter().enumerate() {
             if counts[m] > 1 {
-                let mut child = SceneBuilder::new(&device, quality, false).map_err(backend_err)?;
+                let mut child = SceneBuilder::new(&device, quality, robust).map_err(backend_err)?;
                 let ids = attach_mesh(&mut child, mesh, None)?;
                 debug_assert!(ids.iter().enumerate().all(|(i, &id)| id == i as u32));
                 shared[m] = Some(Arc::new(child.commit().map_err(backend_err)?));
             }
         }
-        let mut top = SceneBuilder::new(&device, quality, false).map_err(backend_err)?;
+        let mut top = SceneBuilder::new(&device, quality, robust).map_err(backend_err)?;
         let mut top_to_table = Vec::new();
         for (i, inst) in scene.instances.iter().enumerate() {
             let base = table.instance_base(i as u32);

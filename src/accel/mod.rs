@@ -210,6 +210,17 @@ impl fmt::Display for BuildQuality {
     }
 }
 
+/// How to build an acceleration structure.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct BuildOptions {
+    /// BVH quality.
+    pub quality: BuildQuality,
+    /// Embree's robust mode (`RTC_SCENE_FLAG_ROBUST`): watertight triangle tests, no ray passes
+    /// between triangles sharing an edge, at roughly 20–30% of tracing speed. The BVH backend is
+    /// always watertight.
+    pub robust: bool,
+}
+
 /// Describes how the Embree library was found at build time (for `rayme info`).
 pub fn embree_origin() -> Option<&'static str> {
     option_env!("RAYME_EMBREE_ORIGIN")
@@ -225,26 +236,22 @@ pub enum Accel {
 }
 
 impl Accel {
-    /// Builds `backend`'s structure over `scene` at the default quality.
+    /// Builds `backend`'s structure over `scene` with default options.
     pub fn build(scene: &Scene, backend: Backend) -> Result<Accel> {
-        Accel::build_with_quality(scene, backend, BuildQuality::default())
+        Accel::build_with(scene, backend, BuildOptions::default())
     }
 
-    /// Builds `backend`'s structure over `scene` at `quality`.
-    pub fn build_with_quality(
-        scene: &Scene,
-        backend: Backend,
-        quality: BuildQuality,
-    ) -> Result<Accel> {
+    /// Builds `backend`'s structure over `scene` with `options`.
+    pub fn build_with(scene: &Scene, backend: Backend, options: BuildOptions) -> Result<Accel> {
         match backend {
             #[cfg(rayme_embree)]
-            Backend::Embree => Ok(Accel::Embree(EmbreeAccel::build(scene, quality)?)),
+            Backend::Embree => Ok(Accel::Embree(EmbreeAccel::build(scene, options)?)),
             #[cfg(not(rayme_embree))]
             Backend::Embree => Err(Error::Invalid(
                 "this rayme was built without Embree; run scripts/install-embree and rebuild, or use --backend bvh"
                     .into(),
             )),
-            Backend::Bvh => Ok(Accel::Bvh(BvhAccel::build(scene, quality))),
+            Backend::Bvh => Ok(Accel::Bvh(BvhAccel::build(scene, options.quality))),
         }
     }
 
