@@ -261,7 +261,7 @@ fn convert_material(m: &tobj::Material, dir: &Path) -> Result<Material> {
         ambient: color(m.ambient, defaults.ambient),
         diffuse: color(m.diffuse, defaults.diffuse),
         specular: color(m.specular, defaults.specular),
-        emission: parse_color(m, "Ke")?.unwrap_or(Vec3::ZERO),
+        emission: color(m.emissive, Vec3::ZERO),
         // MTL Ns runs 0..1000, OpenGL's GL_SHININESS 0..128.
         shininess: (scalar(m.shininess, "Ns")?.unwrap_or(0.0) * 0.128).clamp(0.0, 128.0),
         opacity: opacity.clamp(0.0, 1.0),
