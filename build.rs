@@ -3,7 +3,8 @@
 //! Search order: `EMBREE_DIR` (a prefix with `include/embree4` and `lib`), pkg-config
 //! `embree4`, then the project-local prefix `.embree/` made by `scripts/install-embree`.
 //! Without Embree the crate still builds (pure-Rust BVH backend only) unless
-//! `RAYME_REQUIRE_EMBREE=1`, which makes a missing Embree a hard error.
+//! `RAYME_REQUIRE_EMBREE=1`, which makes a missing Embree a hard error. `RAYME_NO_EMBREE=1`
+//! builds without Embree even when it is installed (to test the fallback).
 
 use std::env;
 use std::path::{Path, PathBuf};
@@ -80,6 +81,7 @@ fn main() {
     println!("cargo::rustc-check-cfg=cfg(rayme_embree)");
     println!("cargo::rerun-if-env-changed=EMBREE_DIR");
     println!("cargo::rerun-if-env-changed=RAYME_REQUIRE_EMBREE");
+    println!("cargo::rerun-if-env-changed=RAYME_NO_EMBREE");
     println!("cargo::rerun-if-env-changed=PKG_CONFIG_PATH");
     println!("cargo::rerun-if-changed=wrapper/embree.h");
     let manifest_dir = PathBuf::from(env::var("CARGO_MANIFEST_DIR").expect("set by cargo"));
@@ -90,6 +92,13 @@ fn main() {
     );
     let required = env::var("RAYME_REQUIRE_EMBREE").is_ok_and(|v| v == "1");
 
+    if env::var("RAYME_NO_EMBREE").is_ok_and(|v| v == "1") {
+        if required {
+            panic!("RAYME_NO_EMBREE=1 and RAYME_REQUIRE_EMBREE=1 contradict each other");
+        }
+        println!("cargo::warning=building without the Embree backend (RAYME_NO_EMBREE=1)");
+        return;
+    }
     let install = match find_embree(&manifest_dir) {
         Ok(install) => install,
         Err(why) if required => panic!("RAYME_REQUIRE_EMBREE=1 but {why}"),

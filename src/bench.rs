@@ -136,6 +136,17 @@ impl AccelVisitor for Pass<'_> {
     }
 }
 
+/// One ray kind as traced one ray at a time and in batches (primary rays are reordered into
+/// 4×4 blocks for batches); `*_chunk` is the rays per parallel work item.
+struct RaySet<'a> {
+    kind: &'static str,
+    single: &'a [Ray],
+    batched: &'a [Ray],
+    single_chunk: usize,
+    batch_chunk: usize,
+    query: Query,
+}
+
 /// Reorders row-major primary rays into 4×4 pixel blocks (coherent 16-ray batches), with each
 /// band of 4 rows kept together as one work item.
 fn primary_in_blocks(rays: &[Ray], width: u32) -> Vec<Ray> {
@@ -182,34 +193,41 @@ pub fn measure(
             .build()
             .map_err(|e| Error::Invalid(format!("cannot start {threads} threads: {e}")))?;
         let band = rays.width as usize;
-        // (kind, rays for single, rays for batches, work-item size single, batched, query)
-        let sets: [(&str, &[Ray], &[Ray], usize, usize, Query); 3] = [
-            (
-                "primary",
-                &rays.primary,
-                &blocked_primary,
-                band,
-                4 * band,
-                Query::Closest,
-            ),
-            (
-                "shadow",
-                &rays.shadow,
-                &rays.shadow,
-                CHUNK,
-                CHUNK,
-                Query::Any,
-            ),
-            (
-                "secondary",
-                &rays.secondary,
-                &rays.secondary,
-                CHUNK,
-                CHUNK,
-                Query::Closest,
-            ),
+        let sets = [
+            RaySet {
+                kind: "primary",
+                single: &rays.primary,
+                batched: &blocked_primary,
+                single_chunk: band,
+                batch_chunk: 4 * band,
+                query: Query::Closest,
+            },
+            RaySet {
+                kind: "shadow",
+                single: &rays.shadow,
+                batched: &rays.shadow,
+                single_chunk: CHUNK,
+                batch_chunk: CHUNK,
+                query: Query::Any,
+            },
+            RaySet {
+                kind: "secondary",
+                single: &rays.secondary,
+                batched: &rays.secondary,
+                single_chunk: CHUNK,
+                batch_chunk: CHUNK,
+                query: Query::Closest,
+            },
         ];
-        for (kind, single, batched, single_chunk, batch_chunk, query) in sets {
+        for RaySet {
+            kind,
+            single,
+            batched,
+            single_chunk,
+            batch_chunk,
+            query,
+        } in sets
+        {
             for (mode, set, chunk, is_batch) in [
                 ("single", single, single_chunk, false),
                 ("batch16", batched, batch_chunk, true),

@@ -453,3 +453,134 @@ pub fn set_flush_denormals() {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn quad_scene(device: &Device) -> Scene {
+        let mut b = SceneBuilder::new(device, BuildQuality::Medium, false).unwrap();
+        let positions = [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [0.0, 1.0, 0.0],
+        ];
+        assert_eq!(
+            b.attach_triangles(&positions, &[[0, 1, 2], [0, 2, 3]])
+                .unwrap(),
+            0
+        );
+        b.commit().unwrap()
+    }
+
+    fn ray(x: f32, y: f32) -> RTCRay {
+        RTCRay {
+            org_x: x,
+            org_y: y,
+            org_z: 1.0,
+            dir_z: -1.0,
+            tfar: f32::INFINITY,
+            mask: u32::MAX,
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn device_is_embree_4_and_scene_bounds_are_exact() {
+        let device = Device::new("").unwrap();
+        assert_eq!(device.version().0, 4);
+        let scene = quad_scene(&device);
+        assert_eq!(scene.bounds(), ([0.0, 0.0, 0.0], [1.0, 1.0, 0.0]));
+    }
+
+    #[test]
+    fn packets_of_every_width_match_single_rays() {
+        let device = Device::new("").unwrap();
+        let scene = quad_scene(&device);
+        // Lanes alternate between hits on either triangle, misses and inactive lanes.
+        let lane = |k: usize| ray(-0.5 + 0.13 * k as f32, 0.9 - 0.11 * k as f32);
+        let single: Vec<(u32, u32, f32)> = (0..16)
+            .map(|k| {
+                let mut rh = RTCRayHit {
+                    ray: lane(k),
+                    hit: RTCHit {
+                        geomID: INVALID_GEOMETRY_ID,
+                        ..Default::default()
+                    },
+                };
+                scene.intersect1(&mut rh);
+                (rh.hit.geomID, rh.hit.primID, rh.ray.tfar)
+            })
+            .collect();
+        assert!(
+            single.iter().any(|h| h.0 == 0) && single.iter().any(|h| h.0 == INVALID_GEOMETRY_ID)
+        );
+        macro_rules! check_width {
+            ($n:literal, $RayHit:ident, $Ray:ident, $isect:ident, $occl:ident) => {{
+                let mut valid = ValidMask([0i32; $n]);
+                let mut rh = $RayHit::default();
+                let mut r = $Ray::default();
+                for k in 0..$n {
+                    valid.0[k] = if k % 5 == 4 { 0 } else { -1 };
+                    let l = lane(k);
+                    for p in [&mut rh.ray, &mut r] {
+                        p.org_x[k] = l.org_x;
+                        p.org_y[k] = l.org_y;
+                        p.org_z[k] = l.org_z;
+                        p.dir_z[k] = l.dir_z;
+                        p.tfar[k] = l.tfar;
+                        p.mask[k] = l.mask;
+                    }
+                    rh.hit.geomID[k] = INVALID_GEOMETRY_ID;
+                }
+                scene.$isect(&valid, &mut rh);
+                scene.$occl(&valid, &mut r);
+                for k in 0..$n {
+                    if valid.0[k] == 0 {
+                        continue;
+                    }
+                    assert_eq!(
+                        (rh.hit.geomID[k], rh.hit.primID[k], rh.ray.tfar[k]),
+                        single[k],
+                        "width {} lane {k}",
+                        $n
+                    );
+                    let hit = single[k].0 != INVALID_GEOMETRY_ID;
+                    assert_eq!(
+                        r.tfar[k] == f32::NEG_INFINITY,
+                        hit,
+                        "occluded width {} lane {k}",
+                        $n
+                    );
+                }
+            }};
+        }
+        check_width!(4, RTCRayHit4, RTCRay4, intersect4, occluded4);
+        check_width!(8, RTCRayHit8, RTCRay8, intersect8, occluded8);
+        check_width!(16, RTCRayHit16, RTCRay16, intersect16, occluded16);
+    }
+
+    #[test]
+    fn embree_errors_become_results() {
+        let device = Device::new("").unwrap();
+        let b = SceneBuilder::new(&device, BuildQuality::Medium, false).unwrap();
+        // An instance operation on a triangle geometry is invalid: Embree reports it through the
+        // error callback, and the next check turns it into an error.
+        // SAFETY: valid handles; Embree rejects the call and reports an error.
+        unsafe {
+            let geom = sys::rtcNewGeometry(device.inner.raw, sys::RTC_GEOMETRY_TYPE_TRIANGLE);
+            sys::rtcSetGeometryInstancedScene(geom, b.raw);
+            sys::rtcReleaseGeometry(geom);
+        }
+        let err = device.inner.check("test").unwrap_err();
+        assert!(err.0.starts_with("test: "), "{err}");
+        assert!(
+            device.inner.check("again").is_ok(),
+            "errors are reported once"
+        );
+        // Out-of-range indices are refused before Embree sees them.
+        let mut b = SceneBuilder::new(&device, BuildQuality::Medium, false).unwrap();
+        assert!(b.attach_triangles(&[[0.0; 3]; 3], &[[0, 1, 3]]).is_err());
+    }
+}

@@ -9,7 +9,11 @@ use std::process::Command;
 fn render_fails(scene: &Path, extra: &[&str]) -> String {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out.png");
-    let size: &[&str] = if extra.contains(&"--width") { &[] } else { &["--width", "32", "--height", "24"] };
+    let size: &[&str] = if extra.contains(&"--width") {
+        &[]
+    } else {
+        &["--width", "32", "--height", "24"]
+    };
     let result = Command::new(common::rayme_bin())
         .arg("render")
         .arg(scene)
@@ -21,14 +25,28 @@ fn render_fails(scene: &Path, extra: &[&str]) -> String {
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&result.stderr).into_owned();
-    assert!(!result.status.success(), "expected failure for {}: {stderr}", scene.display());
-    assert_eq!(result.status.code(), Some(1), "a clean error exit, not a crash: {stderr}");
+    assert!(
+        !result.status.success(),
+        "expected failure for {}: {stderr}",
+        scene.display()
+    );
+    assert_eq!(
+        result.status.code(),
+        Some(1),
+        "a clean error exit, not a crash: {stderr}"
+    );
     assert!(!stderr.contains("panicked"), "panic: {stderr}");
     assert_eq!(stderr.trim_end().lines().count(), 1, "one line: {stderr}");
     assert!(stderr.starts_with("rayme: error: "), "{stderr}");
     assert!(!out.exists(), "no output file on failure");
-    let leftovers: Vec<PathBuf> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().path()).collect();
-    assert!(leftovers.is_empty(), "no temporary files left: {leftovers:?}");
+    let leftovers: Vec<PathBuf> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert!(
+        leftovers.is_empty(),
+        "no temporary files left: {leftovers:?}"
+    );
     stderr
 }
 
@@ -42,9 +60,15 @@ fn expect(stderr: &str, needles: &[&str]) {
 fn missing_file_and_unknown_extension() {
     let dir = tempfile::tempdir().unwrap();
     let missing = dir.path().join("nothing.obj");
-    expect(&render_fails(&missing, &[]), &["nothing.obj", "No such file"]);
+    expect(
+        &render_fails(&missing, &[]),
+        &["nothing.obj", "No such file"],
+    );
     let stl = common::write(dir.path(), "model.stl", "solid x\nendsolid x\n");
-    expect(&render_fails(&stl, &[]), &["model.stl", "unknown scene format .stl"]);
+    expect(
+        &render_fails(&stl, &[]),
+        &["model.stl", "unknown scene format .stl"],
+    );
     let noext = common::write(dir.path(), "model", "");
     expect(&render_fails(&noext, &[]), &["model", "no file extension"]);
 }
@@ -54,16 +78,36 @@ fn malformed_obj_and_mtl() {
     let dir = tempfile::tempdir().unwrap();
     let p = common::write(dir.path(), "short.obj", "v 1 2\nf 1 1 1\n");
     expect(&render_fails(&p, &[]), &["short.obj", "malformed OBJ"]);
-    let p = common::write(dir.path(), "range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n");
+    let p = common::write(
+        dir.path(),
+        "range.obj",
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n",
+    );
     expect(&render_fails(&p, &[]), &["range.obj"]);
-    let p = common::write(dir.path(), "nan.obj", "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n");
+    let p = common::write(
+        dir.path(),
+        "nan.obj",
+        "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n",
+    );
     expect(&render_fails(&p, &[]), &["nan.obj", "NaN or infinite"]);
-    let p = common::write(dir.path(), "inf.obj", "v 0 0 0\nv 1 0 0\nv 0 inf 0\nf 1 2 3\n");
+    let p = common::write(
+        dir.path(),
+        "inf.obj",
+        "v 0 0 0\nv 1 0 0\nv 0 inf 0\nf 1 2 3\n",
+    );
     expect(&render_fails(&p, &[]), &["inf.obj", "NaN or infinite"]);
-    let p = common::write(dir.path(), "nomtl.obj", "mtllib gone.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    let p = common::write(
+        dir.path(),
+        "nomtl.obj",
+        "mtllib gone.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+    );
     expect(&render_fails(&p, &[]), &["gone.mtl", "No such file"]);
     common::write(dir.path(), "bad.mtl", "newmtl a\nKd 1 x 1\n");
-    let p = common::write(dir.path(), "badmtl.obj", "mtllib bad.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    let p = common::write(
+        dir.path(),
+        "badmtl.obj",
+        "mtllib bad.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+    );
     expect(&render_fails(&p, &[]), &["bad.mtl", "malformed MTL"]);
 }
 
@@ -72,17 +116,27 @@ fn malformed_gltf() {
     let dir = tempfile::tempdir().unwrap();
     let p = common::write(dir.path(), "notjson.gltf", "{ not json");
     expect(&render_fails(&p, &[]), &["notjson.gltf", "malformed glTF"]);
-    let p = common::write(dir.path(), "truncated.glb", b"glTF\x02\x00\x00\x00\xff\x00\x00\x00JSON");
+    let p = common::write(
+        dir.path(),
+        "truncated.glb",
+        b"glTF\x02\x00\x00\x00\xff\x00\x00\x00JSON",
+    );
     expect(&render_fails(&p, &[]), &["truncated.glb", "malformed glTF"]);
 
     // Missing .bin.
     let mut doc = common::gltf_doc(dir.path(), "a", &common::TRIANGLE, Some(&[0, 1, 2]));
     doc["buffers"][0]["uri"] = serde_json::json!("missing.bin");
-    expect(&render_fails(&common::write_gltf(dir.path(), "nobin", &doc), &[]), &["nobin.gltf", "buffer"]);
+    expect(
+        &render_fails(&common::write_gltf(dir.path(), "nobin", &doc), &[]),
+        &["nobin.gltf", "buffer"],
+    );
 
     // Vertex index out of range.
     let doc = common::gltf_doc(dir.path(), "b", &common::TRIANGLE, Some(&[0, 1, 7]));
-    expect(&render_fails(&common::write_gltf(dir.path(), "range", &doc), &[]), &["range.gltf", "index 7 out of range"]);
+    expect(
+        &render_fails(&common::write_gltf(dir.path(), "range", &doc), &[]),
+        &["range.gltf", "index 7 out of range"],
+    );
 
     // NaN position.
     let mut tri = common::TRIANGLE;
@@ -90,43 +144,75 @@ fn malformed_gltf() {
     let mut doc = common::gltf_doc(dir.path(), "c", &tri, Some(&[0, 1, 2]));
     doc["accessors"][0]["min"] = serde_json::json!([0.0, 0.0, 0.0]);
     doc["accessors"][0]["max"] = serde_json::json!([1.0, 1.0, 0.0]);
-    expect(&render_fails(&common::write_gltf(dir.path(), "nan", &doc), &[]), &["nan.gltf", "NaN or infinite"]);
+    expect(
+        &render_fails(&common::write_gltf(dir.path(), "nan", &doc), &[]),
+        &["nan.gltf", "NaN or infinite"],
+    );
 
     // An accessor that claims more vertices than its buffer view holds.
     let mut doc = common::gltf_doc(dir.path(), "d", &common::TRIANGLE, Some(&[0, 1, 2]));
     doc["accessors"][0]["count"] = serde_json::json!(1000);
-    expect(&render_fails(&common::write_gltf(dir.path(), "overrun", &doc), &[]), &["overrun.gltf"]);
+    expect(
+        &render_fails(&common::write_gltf(dir.path(), "overrun", &doc), &[]),
+        &["overrun.gltf"],
+    );
 
     // A cyclic node graph.
     let mut doc = common::gltf_doc(dir.path(), "e", &common::TRIANGLE, Some(&[0, 1, 2]));
     doc["nodes"] = serde_json::json!([{"mesh": 0, "children": [1]}, {"children": [0]}]);
-    expect(&render_fails(&common::write_gltf(dir.path(), "cycle", &doc), &[]), &["cycle.gltf"]);
+    expect(
+        &render_fails(&common::write_gltf(dir.path(), "cycle", &doc), &[]),
+        &["cycle.gltf"],
+    );
 
     // A mesh index that does not exist.
     let mut doc = common::gltf_doc(dir.path(), "f", &common::TRIANGLE, Some(&[0, 1, 2]));
     doc["nodes"][0]["mesh"] = serde_json::json!(5);
-    expect(&render_fails(&common::write_gltf(dir.path(), "nomesh", &doc), &[]), &["nomesh.gltf"]);
+    expect(
+        &render_fails(&common::write_gltf(dir.path(), "nomesh", &doc), &[]),
+        &["nomesh.gltf"],
+    );
 }
 
 #[test]
 fn bad_options_fail_before_work() {
     let scene = common::scene_path("cornell-box.gltf");
-    expect(&render_fails(&scene, &["--width", "100000"]), &["too large"]);
+    expect(
+        &render_fails(&scene, &["--width", "100000"]),
+        &["too large"],
+    );
     expect(&render_fails(&scene, &["--width", "0"]), &["no pixels"]);
     expect(&render_fails(&scene, &["--threads", "0"]), &["threads"]);
-    expect(&render_fails(&scene, &["--eye", "0,2.75,0", "--target", "0,2.75,0"]), &["same point"]);
+    expect(
+        &render_fails(&scene, &["--eye", "0,2.75,0", "--target", "0,2.75,0"]),
+        &["same point"],
+    );
     let dir = tempfile::tempdir().unwrap();
     let cam = common::write(dir.path(), "cam.json", "{\"eye\": [0, 0]}");
-    expect(&render_fails(&scene, &["--camera", cam.to_str().unwrap()]), &["cam.json", "not a camera file"]);
+    expect(
+        &render_fails(&scene, &["--camera", cam.to_str().unwrap()]),
+        &["cam.json", "not a camera file"],
+    );
     let missing_cam = dir.path().join("nocam.json");
-    expect(&render_fails(&scene, &["--camera", missing_cam.to_str().unwrap()]), &["nocam.json"]);
+    expect(
+        &render_fails(&scene, &["--camera", missing_cam.to_str().unwrap()]),
+        &["nocam.json"],
+    );
 }
 
 #[test]
 fn unwritable_or_unknown_output_fails_before_rendering() {
     let scene = common::scene_path("cornell-box.gltf");
-    for (out, needle) in [("/nonexistent-dir/out.png", "/nonexistent-dir/out.png"), ("out.bmp", "unsupported image format")] {
-        let r = Command::new(common::rayme_bin()).args(["render"]).arg(&scene).args(["-o", out, "-q"]).output().unwrap();
+    for (out, needle) in [
+        ("/nonexistent-dir/out.png", "/nonexistent-dir/out.png"),
+        ("out.bmp", "unsupported image format"),
+    ] {
+        let r = Command::new(common::rayme_bin())
+            .args(["render"])
+            .arg(&scene)
+            .args(["-o", out, "-q"])
+            .output()
+            .unwrap();
         let stderr = String::from_utf8_lossy(&r.stderr);
         assert_eq!(r.status.code(), Some(1), "{stderr}");
         assert!(stderr.contains(needle), "{stderr}");

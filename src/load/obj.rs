@@ -96,7 +96,7 @@ fn convert_mesh(
     check_finite(
         path,
         "vertex position",
-        positions.iter().map(|p| p.to_array()).flatten(),
+        positions.iter().flat_map(|p| p.to_array()),
     )?;
     let normals: Vec<Vec3> = if mesh.normals.len() == mesh.positions.len() {
         mesh.normals

@@ -58,12 +58,30 @@ pub fn rayme_bin() -> PathBuf {
 
 /// A minimal glTF document (one mesh, one node) over `positions` and optional `indices`,
 /// with its buffer written to `dir/<name>.bin`; returned as JSON so tests can break it.
-pub fn gltf_doc(dir: &Path, name: &str, positions: &[[f32; 3]], indices: Option<&[u32]>) -> serde_json::Value {
-    let mut bin: Vec<u8> = positions.iter().flatten().flat_map(|f| f.to_le_bytes()).collect();
+pub fn gltf_doc(
+    dir: &Path,
+    name: &str,
+    positions: &[[f32; 3]],
+    indices: Option<&[u32]>,
+) -> serde_json::Value {
+    let mut bin: Vec<u8> = positions
+        .iter()
+        .flatten()
+        .flat_map(|f| f.to_le_bytes())
+        .collect();
     let pos_len = bin.len();
     let mut views = vec![serde_json::json!({"buffer": 0, "byteOffset": 0, "byteLength": pos_len})];
-    let lo: Vec<f32> = (0..3).map(|k| positions.iter().map(|p| p[k]).fold(f32::INFINITY, f32::min)).collect();
-    let hi: Vec<f32> = (0..3).map(|k| positions.iter().map(|p| p[k]).fold(f32::NEG_INFINITY, f32::max)).collect();
+    let lo: Vec<f32> = (0..3)
+        .map(|k| positions.iter().map(|p| p[k]).fold(f32::INFINITY, f32::min))
+        .collect();
+    let hi: Vec<f32> = (0..3)
+        .map(|k| {
+            positions
+                .iter()
+                .map(|p| p[k])
+                .fold(f32::NEG_INFINITY, f32::max)
+        })
+        .collect();
     let mut accessors = vec![serde_json::json!({
         "bufferView": 0, "componentType": 5126, "count": positions.len(), "type": "VEC3",
         "min": lo, "max": hi
@@ -71,7 +89,9 @@ pub fn gltf_doc(dir: &Path, name: &str, positions: &[[f32; 3]], indices: Option<
     let mut primitive = serde_json::json!({"attributes": {"POSITION": 0}});
     if let Some(idx) = indices {
         bin.extend(idx.iter().flat_map(|i| i.to_le_bytes()));
-        views.push(serde_json::json!({"buffer": 0, "byteOffset": pos_len, "byteLength": idx.len() * 4}));
+        views.push(
+            serde_json::json!({"buffer": 0, "byteOffset": pos_len, "byteLength": idx.len() * 4}),
+        );
         accessors.push(serde_json::json!({"bufferView": 1, "componentType": 5125, "count": idx.len(), "type": "SCALAR"}));
         primitive["indices"] = serde_json::json!(1);
     }
@@ -90,7 +110,11 @@ pub fn gltf_doc(dir: &Path, name: &str, positions: &[[f32; 3]], indices: Option<
 
 /// Writes a glTF document to `dir/<name>.gltf`.
 pub fn write_gltf(dir: &Path, name: &str, doc: &serde_json::Value) -> PathBuf {
-    write(dir, &format!("{name}.gltf"), serde_json::to_string_pretty(doc).unwrap())
+    write(
+        dir,
+        &format!("{name}.gltf"),
+        serde_json::to_string_pretty(doc).unwrap(),
+    )
 }
 
 /// One unit right triangle in the z = 0 plane.

@@ -1,0 +1,204 @@
+//! Rendering: closed-form images, determinism across threads, both backends, the CLI.
+mod common;
+
+use glam::Vec3;
+use rayme::accel::{Accel, Backend};
+use rayme::camera::{CameraSpec, PinholeCamera};
+use rayme::scene::{Instance, Material, Mesh, Primitive, Scene};
+use rayme::{Film, Renderer};
+use std::process::Command;
+
+/// A 20×20 quad at z = 0 facing +z, diffuse `kd`.
+fn wall_scene(kd: Vec3) -> Scene {
+    let positions = vec![
+        Vec3::new(-10.0, -10.0, 0.0),
+        Vec3::new(10.0, -10.0, 0.0),
+        Vec3::new(10.0, 10.0, 0.0),
+        Vec3::new(-10.0, 10.0, 0.0),
+    ];
+    let prim = Primitive {
+        positions,
+        triangles: vec![[0, 1, 2], [0, 2, 3]],
+        material: 0,
+        ..Default::default()
+    };
+    Scene {
+        meshes: vec![Mesh {
+            name: "wall".into(),
+            primitives: vec![prim],
+        }],
+        instances: vec![Instance::new("wall", 0, glam::Mat4::IDENTITY)],
+        materials: vec![Material {
+            diffuse: kd,
+            ..Material::default()
+        }],
+        ..Scene::default()
+    }
+}
+
+#[test]
+fn headlight_matches_the_cosine_law_per_pixel() {
+    let kd = Vec3::new(0.8, 0.5, 0.2);
+    let scene = wall_scene(kd);
+    let camera = CameraSpec {
+        eye: Vec3::new(1.0, 2.0, 6.0),
+        target: Vec3::new(-0.5, 0.0, 0.0),
+        up: Vec3::Y,
+        vfov_deg: 60.0,
+    };
+    for backend in Backend::available() {
+        let accel = Accel::build(&scene, backend).unwrap();
+        let film = Renderer::new(&scene, &accel)
+            .resolution(64, 48)
+            .camera(camera)
+            .render()
+            .unwrap();
+        let cam = PinholeCamera::new(&camera, 64, 48);
+        let mut max_err = 0.0f32;
+        for y in 0..48 {
+            for x in 0..64 {
+                let d = cam.ray(x as f32 + 0.5, y as f32 + 0.5).direction;
+                let expected = kd * d.z.abs(); // N = +z, V = -d
+                max_err = max_err.max((film.get(x, y) - expected).abs().max_element());
+            }
+        }
+        assert!(max_err < 1e-5, "{backend}: max error {max_err}");
+    }
+}
+
+fn render_scene(name: &str, backend: Backend, threads: usize) -> Film {
+    let scene = rayme::load_scene(&common::scene_path(name)).unwrap();
+    let accel = Accel::build(&scene, backend).unwrap();
+    Renderer::new(&scene, &accel)
+        .resolution(96, 72)
+        .threads(threads)
+        .render()
+        .unwrap()
+}
+
+#[test]
+fn images_do_not_depend_on_thread_count() {
+    for backend in Backend::available() {
+        for name in ["cornell-box.gltf", "mirror-table.gltf"] {
+            let one = render_scene(name, backend, 1);
+            let two = render_scene(name, backend, 2);
+            let three = render_scene(name, backend, 3);
+            assert!(
+                one == two && two == three,
+                "{backend} {name}: thread count changed the image"
+            );
+            assert_eq!(
+                one.to_srgb8(),
+                render_scene(name, backend, 2).to_srgb8(),
+                "runs differ"
+            );
+        }
+    }
+}
+
+#[test]
+fn backends_render_the_same_image() {
+    if !Backend::Embree.is_available() {
+        eprintln!("backends_render_the_same_image: skipped: no Embree in this build");
+        return;
+    }
+    for name in ["cornell-box.gltf", "mirror-table.gltf", "still-life.obj"] {
+        let a = render_scene(name, Backend::Embree, 2);
+        let b = render_scene(name, Backend::Bvh, 2);
+        let differing = a
+            .pixels()
+            .iter()
+            .zip(b.pixels())
+            .filter(|(p, q)| (**p - **q).abs().max_element() > 1e-3)
+            .count();
+        println!(
+            "{name}: {differing} of {} pixels differ by more than 1e-3",
+            a.pixels().len()
+        );
+        // Pixels on a corner hit two walls at the same distance; which one wins is a tie.
+        assert!(
+            differing * 100 <= a.pixels().len(),
+            "{name}: {differing} pixels differ"
+        );
+    }
+}
+
+#[test]
+fn cli_render_info_and_camera_round_trip() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = common::scene_path("mirror-table.gltf");
+    let out1 = dir.path().join("a.png");
+    let cam = dir.path().join("cam.json");
+    let run = |args: &[&std::ffi::OsStr]| {
+        let r = Command::new(common::rayme_bin())
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        String::from_utf8_lossy(&r.stdout).into_owned()
+    };
+    // An explicit camera from flags, saved.
+    run(&[
+        "render".as_ref(),
+        scene.as_os_str(),
+        "-o".as_ref(),
+        out1.as_os_str(),
+        "--width".as_ref(),
+        "80".as_ref(),
+        "--height".as_ref(),
+        "60".as_ref(),
+        "--eye".as_ref(),
+        "-2,3,5".as_ref(),
+        "--target".as_ref(),
+        "0,1,0".as_ref(),
+        "--vfov".as_ref(),
+        "40".as_ref(),
+        "--save-camera".as_ref(),
+        cam.as_os_str(),
+        "-q".as_ref(),
+    ]);
+    let saved = CameraSpec::load(&cam).unwrap();
+    assert_eq!(saved.eye, Vec3::new(-2.0, 3.0, 5.0));
+    assert_eq!(saved.vfov_deg, 40.0);
+    // Rendering from the saved camera reproduces the image byte for byte.
+    let out2 = dir.path().join("b.png");
+    run(&[
+        "render".as_ref(),
+        scene.as_os_str(),
+        "-o".as_ref(),
+        out2.as_os_str(),
+        "--width".as_ref(),
+        "80".as_ref(),
+        "--height".as_ref(),
+        "60".as_ref(),
+        "--camera".as_ref(),
+        cam.as_os_str(),
+        "-q".as_ref(),
+    ]);
+    assert_eq!(std::fs::read(&out1).unwrap(), std::fs::read(&out2).unwrap());
+    let img = rayme::image_io::load_film(&out1).unwrap();
+    assert_eq!((img.width(), img.height()), (80, 60));
+    // The shared view format (with its extra "light" key) is accepted as a camera.
+    let view = common::write(
+        dir.path(),
+        "view.json",
+        r#"{"eye": [0, 2, 6], "target": [0, 1, 0], "up": [0, 1, 0], "vfov_deg": 50, "light": [1, 2, 3]}"#,
+    );
+    run(&[
+        "render".as_ref(),
+        scene.as_os_str(),
+        "-o".as_ref(),
+        out2.as_os_str(),
+        "--width".as_ref(),
+        "16".as_ref(),
+        "--height".as_ref(),
+        "16".as_ref(),
+        "--camera".as_ref(),
+        view.as_os_str(),
+        "-q".as_ref(),
+    ]);
+    let info = run(&["info".as_ref(), scene.as_os_str()]);
+    assert!(info.contains("instances  9"), "{info}");
+    assert!(info.contains("lights     3"), "{info}");
+    assert!(info.contains("bvh"), "{info}");
+}
