@@ -35,10 +35,7 @@ fn from_prefix(prefix: &Path, origin: &str) -> Option<EmbreeInstall> {
 
 fn from_pkg_config() -> Option<EmbreeInstall> {
     let query = |flag: &str| -> Option<String> {
-        let out = Command::new("pkg-config")
-            .args([flag, "embree4"])
-            .output()
-            .ok()?;
+        let out = Command::new("pkg-config").args([flag, "embree4"]).output().ok()?;
         out.status
             .success()
             .then(|| String::from_utf8_lossy(&out.stdout).trim().to_string())
@@ -103,9 +100,7 @@ fn main() {
         Ok(install) => install,
         Err(why) if required => panic!("RAYME_REQUIRE_EMBREE=1 but {why}"),
         Err(why) => {
-            println!(
-                "cargo::warning=building without the Embree backend (pure-Rust BVH only): {why}"
-            );
+            println!("cargo::warning=building without the Embree backend (pure-Rust BVH only): {why}");
             return;
         }
     };
@@ -134,16 +129,10 @@ fn main() {
         .write_to_file(&out)
         .expect("write Embree bindings into OUT_DIR");
 
-    println!(
-        "cargo::rustc-link-search=native={}",
-        install.lib_dir.display()
-    );
+    println!("cargo::rustc-link-search=native={}", install.lib_dir.display());
     println!("cargo::rustc-link-lib=dylib=embree4");
     // rpath so `cargo run`/`cargo test` find the library without LD_LIBRARY_PATH.
-    println!(
-        "cargo::rustc-link-arg=-Wl,-rpath,{}",
-        install.lib_dir.display()
-    );
+    println!("cargo::rustc-link-arg=-Wl,-rpath,{}", install.lib_dir.display());
     println!("cargo::rustc-cfg=rayme_embree");
     println!(
         "cargo::rustc-env=RAYME_EMBREE_ORIGIN={}",

@@ -10,23 +10,13 @@ use std::path::{Path, PathBuf};
 
 fn scenes() -> Vec<(String, PathBuf, Option<PathBuf>)> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let mut out = vec![(
-        "mirror-table".to_string(),
-        root.join("scenes/mirror-table.gltf"),
-        None,
-    )];
+    let mut out = vec![("mirror-table".to_string(), root.join("scenes/mirror-table.gltf"), None)];
     let shared = root.join("../shared/scenes");
-    let (obj, view) = (
-        shared.join("samurai_monastry.obj"),
-        shared.join("monastery-view.json"),
-    );
+    let (obj, view) = (shared.join("samurai_monastry.obj"), shared.join("monastery-view.json"));
     if obj.is_file() && view.is_file() {
         out.push(("monastery".to_string(), obj, Some(view)));
     } else {
-        eprintln!(
-            "throughput bench: monastery skipped ({} not present)",
-            obj.display()
-        );
+        eprintln!("throughput bench: monastery skipped ({} not present)", obj.display());
     }
     out
 }

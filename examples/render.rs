@@ -6,16 +6,12 @@ use std::path::Path;
 
 fn main() -> rayme::Result<()> {
     let args: Vec<String> = std::env::args().collect();
-    let scene_path = args
-        .get(1)
-        .map_or("scenes/cornell-box.gltf", String::as_str);
+    let scene_path = args.get(1).map_or("scenes/cornell-box.gltf", String::as_str);
     let out = args.get(2).map_or("cornell.png", String::as_str);
 
     let scene = load_scene(Path::new(scene_path))?;
     let accel = Accel::build(&scene, Backend::default_available())?;
-    let film = Renderer::new(&scene, &accel)
-        .resolution(640, 480)
-        .render()?;
+    let film = Renderer::new(&scene, &accel).resolution(640, 480).render()?;
     save_film(&film, Path::new(out))?;
     println!("wrote {out} with the {} backend", accel.backend());
     Ok(())

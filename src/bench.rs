@@ -117,9 +117,7 @@ impl AccelVisitor for Pass<'_> {
         self.rays
             .par_chunks(self.chunk)
             .map(|rays| match (self.query, self.batched) {
-                (Query::Closest, false) => {
-                    rays.iter().filter(|r| accel.intersect(r).is_some()).count()
-                }
+                (Query::Closest, false) => rays.iter().filter(|r| accel.intersect(r).is_some()).count(),
                 (Query::Any, false) => rays.iter().filter(|r| accel.occluded(r)).count(),
                 (Query::Closest, true) => {
                     let mut hits: Vec<Option<Hit>> = vec![None; rays.len()];

@@ -34,8 +34,8 @@ impl CameraSpec {
     /// Reads a camera file.
     pub fn load(path: &Path) -> Result<CameraSpec> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        let spec: CameraSpec = serde_json::from_str(&text)
-            .map_err(|e| Error::parse(path, format!("not a camera file: {e}")))?;
+        let spec: CameraSpec =
+            serde_json::from_str(&text).map_err(|e| Error::parse(path, format!("not a camera file: {e}")))?;
         spec.validate().map_err(|why| Error::parse(path, why))?;
         Ok(spec)
     }
@@ -128,10 +128,7 @@ impl PinholeCamera {
     pub fn ray(&self, px: f32, py: f32) -> Ray {
         let u = 2.0 * px / self.width - 1.0;
         let v = 1.0 - 2.0 * py / self.height;
-        Ray::new(
-            self.eye,
-            (self.forward + self.right * u + self.up * v).normalize(),
-        )
+        Ray::new(self.eye, (self.forward + self.right * u + self.up * v).normalize())
     }
 
     /// The eye position.
@@ -183,10 +180,7 @@ mod tests {
         for &(x, y) in &[(0.5, 0.5), (100.25, 33.0), (319.0, 179.5)] {
             let p = cam.ray(x, y).at(7.5);
             let (px, py) = cam.project(p).unwrap();
-            assert!(
-                (px - x).abs() < 1e-3 && (py - y).abs() < 1e-3,
-                "{px},{py} vs {x},{y}"
-            );
+            assert!((px - x).abs() < 1e-3 && (py - y).abs() < 1e-3, "{px},{py} vs {x},{y}");
         }
     }
 

@@ -19,9 +19,7 @@ mod sys {
     include!(concat!(env!("OUT_DIR"), "/embree_bindings.rs"));
 }
 
-pub use sys::{
-    RTCHit, RTCRay, RTCRay16, RTCRay4, RTCRay8, RTCRayHit, RTCRayHit16, RTCRayHit4, RTCRayHit8,
-};
+pub use sys::{RTCHit, RTCRay, RTCRay16, RTCRay4, RTCRay8, RTCRayHit, RTCRayHit16, RTCRayHit4, RTCRayHit8};
 
 /// Embree's "no geometry" id (`RTC_INVALID_GEOMETRY_ID`, a macro bindgen does not export).
 pub const INVALID_GEOMETRY_ID: u32 = u32::MAX;
@@ -57,9 +55,7 @@ unsafe extern "C" fn error_callback(user: *mut c_void, code: sys::RTCError, text
         String::from("(no message)")
     } else {
         // SAFETY: Embree passes a NUL-terminated string valid for the call.
-        unsafe { CStr::from_ptr(text) }
-            .to_string_lossy()
-            .into_owned()
+        unsafe { CStr::from_ptr(text) }.to_string_lossy().into_owned()
     };
     if let Ok(mut list) = sink.messages.lock() {
         list.push(format!("{message} (code {code})"));
@@ -117,25 +113,18 @@ pub struct Device {
 impl Device {
     /// Creates a device with an Embree configuration string (e.g. `"threads=2"`, or `""`).
     pub fn new(config: &str) -> Result<Device> {
-        let config =
-            CString::new(config).map_err(|_| EmbreeError("config has a NUL byte".into()))?;
+        let config = CString::new(config).map_err(|_| EmbreeError("config has a NUL byte".into()))?;
         // SAFETY: config is a valid C string for the call.
         let raw = unsafe { sys::rtcNewDevice(config.as_ptr()) };
         if raw.is_null() {
             // SAFETY: a null device is allowed here and reports the creation error.
             let code = unsafe { sys::rtcGetDeviceError(ptr::null_mut()) };
-            return Err(EmbreeError(format!(
-                "rtcNewDevice failed (error code {code})"
-            )));
+            return Err(EmbreeError(format!("rtcNewDevice failed (error code {code})")));
         }
         let sink = Box::new(ErrorSink::default());
         // SAFETY: the sink lives as long as the device wrapper, which unregisters it on drop.
         unsafe {
-            sys::rtcSetDeviceErrorFunction(
-                raw,
-                Some(error_callback),
-                &*sink as *const ErrorSink as *mut c_void,
-            );
+            sys::rtcSetDeviceErrorFunction(raw, Some(error_callback), &*sink as *const ErrorSink as *mut c_void);
         }
         let device = Device {
             inner: Arc::new(DeviceInner { raw, sink }),
@@ -231,17 +220,9 @@ impl SceneBuilder {
 
     /// Attaches a triangle mesh (vertices copied into Embree-owned buffers) and returns its
     /// geometry id, which Embree hands back in hits. Ids are assigned 0, 1, 2... in call order.
-    pub fn attach_triangles(
-        &mut self,
-        positions: &[[f32; 3]],
-        triangles: &[[u32; 3]],
-    ) -> Result<u32> {
+    pub fn attach_triangles(&mut self, positions: &[[f32; 3]], triangles: &[[u32; 3]]) -> Result<u32> {
         let n_vertices = positions.len();
-        if let Some(bad) = triangles
-            .iter()
-            .flatten()
-            .find(|&&i| i as usize >= n_vertices)
-        {
+        if let Some(bad) = triangles.iter().flatten().find(|&&i| i as usize >= n_vertices) {
             return Err(EmbreeError(format!(
                 "vertex index {bad} out of range ({n_vertices} vertices)"
             )));
@@ -289,11 +270,7 @@ impl SceneBuilder {
 
     /// Attaches an instance of a committed scene with an object-to-world transform given as a
     /// column-major 4x4 matrix; returns the instance's geometry id (Embree's `instID`).
-    pub fn attach_instance(
-        &mut self,
-        child: &Arc<Scene>,
-        object_to_world: &[f32; 16],
-    ) -> Result<u32> {
+    pub fn attach_instance(&mut self, child: &Arc<Scene>, object_to_world: &[f32; 16]) -> Result<u32> {
         let inner = &self.device.inner;
         // SAFETY: valid handles; the transform is read during the call; the child scene is kept
         // alive by `self.children` for as long as this scene exists.
@@ -433,10 +410,7 @@ impl Scene {
         let mut b = sys::RTCBounds::default();
         // SAFETY: valid committed scene, b is a properly aligned RTCBounds.
         unsafe { sys::rtcGetSceneBounds(self.raw, &mut b) };
-        (
-            [b.lower_x, b.lower_y, b.lower_z],
-            [b.upper_x, b.upper_y, b.upper_z],
-        )
+        ([b.lower_x, b.lower_y, b.lower_z], [b.upper_x, b.upper_y, b.upper_z])
     }
 }
 
@@ -460,17 +434,8 @@ mod tests {
 
     fn quad_scene(device: &Device) -> Scene {
         let mut b = SceneBuilder::new(device, BuildQuality::Medium, false).unwrap();
-        let positions = [
-            [0.0, 0.0, 0.0],
-            [1.0, 0.0, 0.0],
-            [1.0, 1.0, 0.0],
-            [0.0, 1.0, 0.0],
-        ];
-        assert_eq!(
-            b.attach_triangles(&positions, &[[0, 1, 2], [0, 2, 3]])
-                .unwrap(),
-            0
-        );
+        let positions = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]];
+        assert_eq!(b.attach_triangles(&positions, &[[0, 1, 2], [0, 2, 3]]).unwrap(), 0);
         b.commit().unwrap()
     }
 
@@ -513,9 +478,7 @@ mod tests {
                 (rh.hit.geomID, rh.hit.primID, rh.ray.tfar)
             })
             .collect();
-        assert!(
-            single.iter().any(|h| h.0 == 0) && single.iter().any(|h| h.0 == INVALID_GEOMETRY_ID)
-        );
+        assert!(single.iter().any(|h| h.0 == 0) && single.iter().any(|h| h.0 == INVALID_GEOMETRY_ID));
         macro_rules! check_width {
             ($n:literal, $RayHit:ident, $Ray:ident, $isect:ident, $occl:ident) => {{
                 let mut valid = ValidMask([0i32; $n]);
@@ -575,10 +538,7 @@ mod tests {
         }
         let err = device.inner.check("test").unwrap_err();
         assert!(err.0.starts_with("test: "), "{err}");
-        assert!(
-            device.inner.check("again").is_ok(),
-            "errors are reported once"
-        );
+        assert!(device.inner.check("again").is_ok(), "errors are reported once");
         // Out-of-range indices are refused before Embree sees them.
         let mut b = SceneBuilder::new(&device, BuildQuality::Medium, false).unwrap();
         assert!(b.attach_triangles(&[[0.0; 3]; 3], &[[0, 1, 3]]).is_err());

@@ -1,4 +1,5 @@
-//! Image files: the film written as PNG (8-bit sRGB), atomically, and read back for comparisons.
+//! Image files: the film written as PNG (8-bit sRGB, clamped) or OpenEXR (linear, 32-bit float,
+//! unclamped HDR), atomically, and read back for comparisons.
 
 use crate::error::{Error, Result};
 use crate::film::Film;
@@ -10,6 +11,8 @@ use std::path::Path;
 pub enum ImageFormat {
     /// 8-bit sRGB PNG, values clamped to [0, 1].
     Png,
+    /// OpenEXR, linear RGB 32-bit float, values as rendered.
+    Exr,
 }
 
 impl ImageFormat {
@@ -21,9 +24,10 @@ impl ImageFormat {
             .unwrap_or_default();
         match ext.as_str() {
             "png" => Ok(ImageFormat::Png),
+            "exr" => Ok(ImageFormat::Exr),
             other => Err(Error::parse(
                 path,
-                format!("unsupported image format {other:?}; use .png"),
+                format!("unsupported image format {other:?}; use .png or .exr"),
             )),
         }
     }
@@ -44,6 +48,26 @@ pub fn write_film(film: &Film, pending: PendingOutput) -> Result<()> {
             )
             .map_err(|e| Error::parse(pending.target(), format!("PNG encoding failed: {e}")))?;
             pending.commit_bytes(&bytes)
+        }
+        ImageFormat::Exr => {
+            // The encoder takes the floats as native-endian bytes.
+            let raw: Vec<u8> = film
+                .pixels()
+                .iter()
+                .flat_map(|p| p.to_array())
+                .flat_map(f32::to_ne_bytes)
+                .collect();
+            let mut bytes = std::io::Cursor::new(Vec::new());
+            let encoder = image::codecs::openexr::OpenExrEncoder::new(&mut bytes);
+            image::ImageEncoder::write_image(
+                encoder,
+                &raw,
+                film.width(),
+                film.height(),
+                image::ExtendedColorType::Rgb32F,
+            )
+            .map_err(|e| Error::parse(pending.target(), format!("EXR encoding failed: {e}")))?;
+            pending.commit_bytes(bytes.get_ref())
         }
     }
 }

@@ -29,6 +29,7 @@ pub mod math;
 pub mod output;
 pub mod render;
 pub mod scene;
+pub mod texture;
 
 pub use accel::{Accel, Accelerator, Backend};
 pub use camera::CameraSpec;

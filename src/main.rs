@@ -7,7 +7,13 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rayme::accel::{embree_origin, Accel, Backend, BuildOptions, BuildQuality};
 use rayme::camera::CameraSpec;
 use rayme::error::{Error, Result};
+use rayme::load::settings::Settings;
+use rayme::load::{load_scene_with, LoadOptions};
 use rayme::output::PendingOutput;
+use rayme::render::optics::FresnelModel;
+use rayme::render::{AntiAliasing, WhittedSettings};
+use rayme::scene::{Light, LightKind, Scene};
+use rayme::texture::Filter;
 use rayme::{load_scene, Renderer};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -58,6 +64,55 @@ struct CameraArgs {
 }
 
 #[derive(Args)]
+struct ShadingArgs {
+    /// Maximum recursion depth (camera rays are depth 0).
+    #[arg(long, default_value_t = 5)]
+    max_depth: u32,
+    /// Secondary rays whose weight is below this are not traced.
+    #[arg(long, default_value_t = 1.0 / 256.0)]
+    min_contribution: f32,
+    /// Anti-aliasing: none, 4, 8, 16 or adaptive.
+    #[arg(long, default_value_t = AntiAliasing::None)]
+    aa: AntiAliasing,
+    /// Adaptive AA adds samples where the first 4 differ by more than this (0-1, display values).
+    #[arg(long, default_value_t = 0.05)]
+    aa_threshold: f32,
+    /// Fresnel formula at dielectric interfaces: schlick or exact.
+    #[arg(long, default_value_t = FresnelModel::Schlick)]
+    fresnel: FresnelModel,
+    /// Multiplies every reflection's strength.
+    #[arg(long, default_value_t = 1.0)]
+    reflection_scale: f32,
+    /// Multiplies every refraction's strength.
+    #[arg(long, default_value_t = 1.0)]
+    refraction_scale: f32,
+    /// Dim secondary rays' radiance by 1/(1 + K·distance), as the original method did (0 = off).
+    #[arg(long, value_name = "K", default_value_t = 0.0)]
+    secondary_falloff: f32,
+    /// Texture filtering: nearest, bilinear or trilinear (mip-mapped, ray-cone footprint).
+    #[arg(long, default_value_t = Filter::Trilinear)]
+    texture_filter: Filter,
+    /// Background colour "r,g,b" (linear).
+    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
+    background: Option<Vec3>,
+    /// Global ambient light "r,g,b" (OpenGL default 0.2,0.2,0.2).
+    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
+    ambient: Option<Vec3>,
+    /// Scene-settings JSON with lights (default: SCENE.rayme.json next to the scene, if any).
+    #[arg(long, value_name = "FILE")]
+    settings: Option<PathBuf>,
+    /// Add a white point light at "x,y,z" (repeatable).
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
+    point_light: Vec<Vec3>,
+    /// Add a white directional light travelling along "dx,dy,dz" (repeatable).
+    #[arg(long, value_name = "DX,DY,DZ", value_parser = parse_vec3, allow_hyphen_values = true)]
+    directional_light: Vec<Vec3>,
+    /// Crease angle in degrees for normals generated for meshes that have none.
+    #[arg(long, value_name = "DEG", default_value_t = rayme::load::normals::DEFAULT_CREASE_ANGLE_DEG)]
+    crease_angle: f32,
+}
+
+#[derive(Args)]
 struct RenderArgs {
     /// Scene file.
     scene: PathBuf,
@@ -88,6 +143,11 @@ struct RenderArgs {
     /// Write the camera used to this JSON file (reusable with --camera).
     #[arg(long, value_name = "FILE")]
     save_camera: Option<PathBuf>,
+    #[command(flatten)]
+    shading: ShadingArgs,
+    /// Print render statistics (rays by kind, lights skipped, cut-offs) after writing the image.
+    #[arg(long)]
+    stats: bool,
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
@@ -132,11 +192,7 @@ struct BenchArgs {
 fn parse_vec3(s: &str) -> std::result::Result<Vec3, String> {
     let v: Vec<f32> = s
         .split(',')
-        .map(|t| {
-            t.trim()
-                .parse::<f32>()
-                .map_err(|_| format!("{t:?} is not a number"))
-        })
+        .map(|t| t.trim().parse::<f32>().map_err(|_| format!("{t:?} is not a number")))
         .collect::<std::result::Result<_, _>>()?;
     match v[..] {
         [x, y, z] if x.is_finite() && y.is_finite() && z.is_finite() => Ok(Vec3::new(x, y, z)),
@@ -190,6 +246,69 @@ fn resolve_camera(args: &CameraArgs, default: CameraSpec) -> Result<CameraSpec> 
     Ok(cam)
 }
 
+/// Loads the scene with the shading options' loader settings, lights and ambient light.
+fn load_lit_scene(path: &Path, shading: &ShadingArgs, quiet: bool) -> Result<Scene> {
+    if !(0.0..=180.0).contains(&shading.crease_angle) {
+        return Err(Error::Invalid(format!(
+            "--crease-angle {} is not in 0..180",
+            shading.crease_angle
+        )));
+    }
+    let mut scene = load_scene_with(
+        path,
+        &LoadOptions {
+            crease_angle_deg: shading.crease_angle,
+        },
+    )?;
+    let settings_path = shading.settings.clone().or_else(|| Settings::sibling_of(path));
+    if let Some(p) = settings_path {
+        Settings::load(&p)?.apply(&mut scene);
+        if !quiet {
+            eprintln!("rayme: lights from {}", p.display());
+        }
+    }
+    for &position in &shading.point_light {
+        scene.lights.push(Light {
+            name: "cli point".into(),
+            ..Light::point(position, Vec3::ONE)
+        });
+    }
+    for &direction in &shading.directional_light {
+        let direction = direction
+            .try_normalize()
+            .ok_or_else(|| Error::Invalid("--directional-light direction is zero".into()))?;
+        scene.lights.push(Light {
+            name: "cli directional".into(),
+            kind: LightKind::Directional { direction },
+            ..Light::point(Vec3::ZERO, Vec3::ONE)
+        });
+    }
+    if let Some(a) = shading.ambient {
+        if a.min_element() < 0.0 {
+            return Err(Error::Invalid("--ambient must not be negative".into()));
+        }
+        scene.ambient = a;
+    }
+    for w in &scene.warnings {
+        eprintln!("rayme: warning: {w}");
+    }
+    Ok(scene)
+}
+
+fn whitted_settings(s: &ShadingArgs) -> WhittedSettings {
+    let defaults = WhittedSettings::default();
+    WhittedSettings {
+        max_depth: s.max_depth,
+        min_contribution: s.min_contribution,
+        fresnel: s.fresnel,
+        reflection_scale: s.reflection_scale,
+        refraction_scale: s.refraction_scale,
+        secondary_falloff: s.secondary_falloff,
+        texture_filter: s.texture_filter,
+        background: s.background.unwrap_or(defaults.background),
+    }
+}
+
 fn render(args: RenderArgs) -> Result<()> {
     rayme::image_io::ImageFormat::from_path(&args.output)?;
     let backend = args.backend.unwrap_or_else(Backend::default_available);
@@ -200,7 +319,7 @@ fn render(args: RenderArgs) -> Result<()> {
     }
     // Reserve the output first: an unwritable path fails before any work.
     let pending = PendingOutput::create(&args.output)?;
-    let scene = load_scene(&args.scene)?;
+    let scene = load_lit_scene(&args.scene, &args.shading, args.quiet)?;
     let default_camera = scene
         .cameras
         .first()
@@ -214,7 +333,10 @@ fn render(args: RenderArgs) -> Result<()> {
     let accel = Accel::build_with(&scene, backend, options)?;
     let mut renderer = Renderer::new(&scene, &accel)
         .resolution(args.width, args.height)
-        .camera(camera);
+        .camera(camera)
+        .settings(whitted_settings(&args.shading))
+        .anti_aliasing(args.shading.aa)
+        .aa_threshold(args.shading.aa_threshold);
     if let Some(t) = args.threads {
         renderer = renderer.threads(t);
     }
@@ -225,18 +347,16 @@ fn render(args: RenderArgs) -> Result<()> {
         ProgressBar::new(0)
     };
     bar.set_style(
-        ProgressStyle::with_template(
-            "{spinner} rendering [{bar:40}] {pos}/{len} tiles {elapsed_precise} eta {eta}",
-        )
-        .expect("valid template")
-        .progress_chars("=> "),
+        ProgressStyle::with_template("{spinner} rendering [{bar:40}] {pos}/{len} tiles {elapsed_precise} eta {eta}")
+            .expect("valid template")
+            .progress_chars("=> "),
     );
     let on_progress = |done: usize, total: usize| {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
     };
     let renderer = renderer.progress(&on_progress);
-    let film = renderer.render()?;
+    let (film, stats) = renderer.render_with_stats()?;
     bar.finish_and_clear();
     rayme::image_io::write_film(&film, pending)?;
     if let Some(path) = &args.save_camera {
@@ -249,6 +369,9 @@ fn render(args: RenderArgs) -> Result<()> {
             args.width,
             args.height
         );
+    }
+    if args.stats {
+        print_stdout(&stats.report());
     }
     Ok(())
 }
@@ -263,11 +386,7 @@ fn info(path: &Path) -> Result<()> {
         out,
         "meshes     {} ({} primitives)",
         scene.meshes.len(),
-        scene
-            .meshes
-            .iter()
-            .map(|m| m.primitives.len())
-            .sum::<usize>()
+        scene.meshes.iter().map(|m| m.primitives.len()).sum::<usize>()
     );
     outln!(out, "instances  {}", scene.instances.len());
     outln!(
@@ -276,9 +395,13 @@ fn info(path: &Path) -> Result<()> {
         scene.unique_triangle_count(),
         scene.instanced_triangle_count()
     );
-    outln!(out,
+    outln!(
+        out,
         "faces      {} read, {} polygons triangulated, {} with <3 vertices skipped, {} zero-area skipped",
-        s.faces_read, s.polygons_triangulated, s.skipped_short_faces, s.skipped_degenerate
+        s.faces_read,
+        s.polygons_triangulated,
+        s.skipped_short_faces,
+        s.skipped_degenerate
     );
     outln!(out, "materials  {}", scene.materials.len());
     outln!(out, "lights     {}", scene.lights.len());
@@ -321,11 +444,7 @@ fn view_light(path: &Path) -> Result<Option<Vec3>> {
 }
 
 fn bench(args: BenchArgs) -> Result<()> {
-    let pending_json = args
-        .json
-        .as_deref()
-        .map(PendingOutput::create)
-        .transpose()?;
+    let pending_json = args.json.as_deref().map(PendingOutput::create).transpose()?;
     let start = Instant::now();
     let scene = load_scene(&args.scene)?;
     let load_seconds = start.elapsed().as_secs_f64();

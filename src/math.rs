@@ -179,9 +179,7 @@ mod tests {
         let n = Vec3::new(0.3, -0.5, 0.8).normalize();
         let count = 20000u32;
         let mean: f32 = (0..count)
-            .map(|i| {
-                cosine_direction(n, unit_float(hash32(2 * i)), unit_float(hash32(2 * i + 1))).dot(n)
-            })
+            .map(|i| cosine_direction(n, unit_float(hash32(2 * i)), unit_float(hash32(2 * i + 1))).dot(n))
             .sum::<f32>()
             / count as f32;
         assert!((mean - 2.0 / 3.0).abs() < 0.01, "mean cos {mean}");

@@ -28,11 +28,7 @@ impl PendingOutput {
         let name = target
             .file_name()
             .ok_or_else(|| Error::parse(target, "has no file name"))?;
-        let temp = dir.join(format!(
-            ".{}.{}.tmp",
-            name.to_string_lossy(),
-            std::process::id()
-        ));
+        let temp = dir.join(format!(".{}.{}.tmp", name.to_string_lossy(), std::process::id()));
         let file = File::create(&temp).map_err(|e| Error::io(target, e))?;
         Ok(PendingOutput {
             target: target.to_path_buf(),
@@ -114,9 +110,6 @@ mod tests {
         let err = PendingOutput::create(Path::new("/nonexistent-dir/x/out.png"))
             .err()
             .unwrap();
-        assert!(
-            err.to_string().contains("/nonexistent-dir/x/out.png"),
-            "{err}"
-        );
+        assert!(err.to_string().contains("/nonexistent-dir/x/out.png"), "{err}");
     }
 }

@@ -242,10 +242,7 @@ fn backends_agree_on_committed_scenes() {
 
 #[test]
 fn backends_agree_on_the_monastery() {
-    let (Some(obj), Some(view)) = (
-        common::monastery("monastery"),
-        common::monastery_view("monastery"),
-    ) else {
+    let (Some(obj), Some(view)) = (common::monastery("monastery"), common::monastery_view("monastery")) else {
         return;
     };
     let scene = load_scene(&obj).unwrap();
@@ -274,19 +271,14 @@ fn embree_packets_match_single_rays() {
         match (single, hits[i]) {
             (None, None) => {}
             (Some(a), Some(b))
-                if (a.geometry, a.triangle) == (b.geometry, b.triangle)
-                    && (a.t - b.t).abs() <= 1e-5 * a.t => {}
+                if (a.geometry, a.triangle) == (b.geometry, b.triangle) && (a.t - b.t).abs() <= 1e-5 * a.t => {}
             _ => differ += 1,
         }
         if accel.occluded(&segments[i]) != blocked[i] {
             differ += 1;
         }
     }
-    assert!(
-        hits.iter().any(|h| h.is_some())
-            && blocked.iter().any(|&b| b)
-            && blocked.iter().any(|&b| !b)
-    );
+    assert!(hits.iter().any(|h| h.is_some()) && blocked.iter().any(|&b| b) && blocked.iter().any(|&b| !b));
     assert!(
         differ <= 1,
         "{differ} of {} packet results differ from single rays",

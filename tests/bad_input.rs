@@ -43,10 +43,7 @@ fn render_fails(scene: &Path, extra: &[&str]) -> String {
         .unwrap()
         .map(|e| e.unwrap().path())
         .collect();
-    assert!(
-        leftovers.is_empty(),
-        "no temporary files left: {leftovers:?}"
-    );
+    assert!(leftovers.is_empty(), "no temporary files left: {leftovers:?}");
     stderr
 }
 
@@ -60,15 +57,9 @@ fn expect(stderr: &str, needles: &[&str]) {
 fn missing_file_and_unknown_extension() {
     let dir = tempfile::tempdir().unwrap();
     let missing = dir.path().join("nothing.obj");
-    expect(
-        &render_fails(&missing, &[]),
-        &["nothing.obj", "No such file"],
-    );
+    expect(&render_fails(&missing, &[]), &["nothing.obj", "No such file"]);
     let stl = common::write(dir.path(), "model.stl", "solid x\nendsolid x\n");
-    expect(
-        &render_fails(&stl, &[]),
-        &["model.stl", "unknown scene format .stl"],
-    );
+    expect(&render_fails(&stl, &[]), &["model.stl", "unknown scene format .stl"]);
     let noext = common::write(dir.path(), "model", "");
     expect(&render_fails(&noext, &[]), &["model", "no file extension"]);
 }
@@ -78,23 +69,11 @@ fn malformed_obj_and_mtl() {
     let dir = tempfile::tempdir().unwrap();
     let p = common::write(dir.path(), "short.obj", "v 1 2\nf 1 1 1\n");
     expect(&render_fails(&p, &[]), &["short.obj", "malformed OBJ"]);
-    let p = common::write(
-        dir.path(),
-        "range.obj",
-        "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n",
-    );
+    let p = common::write(dir.path(), "range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n");
     expect(&render_fails(&p, &[]), &["range.obj"]);
-    let p = common::write(
-        dir.path(),
-        "nan.obj",
-        "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n",
-    );
+    let p = common::write(dir.path(), "nan.obj", "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n");
     expect(&render_fails(&p, &[]), &["nan.obj", "NaN or infinite"]);
-    let p = common::write(
-        dir.path(),
-        "inf.obj",
-        "v 0 0 0\nv 1 0 0\nv 0 inf 0\nf 1 2 3\n",
-    );
+    let p = common::write(dir.path(), "inf.obj", "v 0 0 0\nv 1 0 0\nv 0 inf 0\nf 1 2 3\n");
     expect(&render_fails(&p, &[]), &["inf.obj", "NaN or infinite"]);
     let p = common::write(
         dir.path(),
@@ -116,11 +95,7 @@ fn malformed_gltf() {
     let dir = tempfile::tempdir().unwrap();
     let p = common::write(dir.path(), "notjson.gltf", "{ not json");
     expect(&render_fails(&p, &[]), &["notjson.gltf", "malformed glTF"]);
-    let p = common::write(
-        dir.path(),
-        "truncated.glb",
-        b"glTF\x02\x00\x00\x00\xff\x00\x00\x00JSON",
-    );
+    let p = common::write(dir.path(), "truncated.glb", b"glTF\x02\x00\x00\x00\xff\x00\x00\x00JSON");
     expect(&render_fails(&p, &[]), &["truncated.glb", "malformed glTF"]);
 
     // Missing .bin.
@@ -177,10 +152,7 @@ fn malformed_gltf() {
 #[test]
 fn bad_options_fail_before_work() {
     let scene = common::scene_path("cornell-box.gltf");
-    expect(
-        &render_fails(&scene, &["--width", "100000"]),
-        &["too large"],
-    );
+    expect(&render_fails(&scene, &["--width", "100000"]), &["too large"]);
     expect(&render_fails(&scene, &["--width", "0"]), &["no pixels"]);
     expect(&render_fails(&scene, &["--threads", "0"]), &["threads"]);
     expect(

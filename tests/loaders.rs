@@ -15,18 +15,11 @@ fn obj_polygons_lines_and_materials() {
     let s = &scene.stats;
     // 1 floor quad + 6 cube quads + 1 pyramid quad are polygons; the one `l` element is skipped.
     assert_eq!(
-        (
-            s.polygons_triangulated,
-            s.skipped_short_faces,
-            s.skipped_degenerate
-        ),
+        (s.polygons_triangulated, s.skipped_short_faces, s.skipped_degenerate),
         (8, 1, 0)
     );
     // 8 quads → 16 triangles, 4 pyramid sides, 12×24×2 − 2×24 sphere triangles.
-    assert_eq!(
-        scene.unique_triangle_count(),
-        16 + 4 + (12 * 24 * 2 - 2 * 24)
-    );
+    assert_eq!(scene.unique_triangle_count(), 16 + 4 + (12 * 24 * 2 - 2 * 24));
     assert_eq!(scene.instances.len(), 1);
     let m = |name: &str| scene.materials.iter().find(|m| m.name == name).unwrap();
     assert!(
@@ -61,10 +54,7 @@ fn obj_extra_mtl_keys_and_degenerate_faces() {
     let scene = load_scene(&obj).unwrap();
     // f 1 2 4 is collinear, f 1 1 3 repeats a vertex: both zero-area; `f 2` has one vertex.
     assert_eq!(
-        (
-            scene.stats.skipped_degenerate,
-            scene.stats.skipped_short_faces
-        ),
+        (scene.stats.skipped_degenerate, scene.stats.skipped_short_faces),
         (2, 1)
     );
     assert_eq!(scene.unique_triangle_count(), 1);
@@ -91,15 +81,9 @@ fn monastery_counts_match_its_readme() {
     assert_eq!(scene.stats.faces_read, 124_990);
     assert_eq!(scene.unique_triangle_count(), 124_789 - 83);
     let b = scene.bounds();
+    assert!(close(b.min, Vec3::new(-69.69, -0.02, -61.54), 0.01) && close(b.max, Vec3::new(54.84, 30.34, 59.46), 0.01));
     assert!(
-        close(b.min, Vec3::new(-69.69, -0.02, -61.54), 0.01)
-            && close(b.max, Vec3::new(54.84, 30.34, 59.46), 0.01)
-    );
-    assert!(
-        scene.meshes[0]
-            .primitives
-            .iter()
-            .all(|p| p.normals.is_empty()),
+        scene.meshes[0].primitives.iter().all(|p| p.normals.is_empty()),
         "the monastery has no normals"
     );
 }
@@ -127,27 +111,16 @@ fn gltf_and_glb_give_the_same_scene() {
 #[test]
 fn gltf_instancing_transforms_camera_and_point_light() {
     let scene = load_scene(&common::scene_path("cornell-box.gltf")).unwrap();
-    let boxes: Vec<_> = scene
-        .instances
-        .iter()
-        .filter(|i| i.name.ends_with("-box"))
-        .collect();
+    let boxes: Vec<_> = scene.instances.iter().filter(|i| i.name.ends_with("-box")).collect();
     assert_eq!(boxes.len(), 2);
     assert_eq!(boxes[0].mesh, boxes[1].mesh, "both boxes place one mesh");
-    assert_eq!(
-        scene.meshes.len(),
-        3,
-        "room, lamp panel, box: stored once each"
-    );
+    assert_eq!(scene.meshes.len(), 3, "room, lamp panel, box: stored once each");
     // The tall box: unit cube scaled 3.3 in y, lifted 1.65: it stands on the floor.
     let tall = boxes.iter().find(|i| i.name == "tall-box").unwrap();
     let b = scene.meshes[tall.mesh as usize]
         .bounds()
         .transformed(&tall.object_to_world);
-    assert!(
-        (b.min.y - 0.0).abs() < 1e-5 && (b.max.y - 3.3).abs() < 1e-5,
-        "{b:?}"
-    );
+    assert!((b.min.y - 0.0).abs() < 1e-5 && (b.max.y - 3.3).abs() < 1e-5, "{b:?}");
     // The camera node: eye (0, 2.75, 10.5) looking down -z.
     let cam = scene.cameras[0];
     assert!(close(cam.eye, Vec3::new(0.0, 2.75, 10.5), 1e-5));
@@ -159,11 +132,7 @@ fn gltf_instancing_transforms_camera_and_point_light() {
         LightKind::Point { position } => assert!(close(position, Vec3::new(0.0, 5.15, 0.0), 1e-5)),
         other => panic!("expected a point light, got {other:?}"),
     }
-    assert!(close(
-        light.diffuse,
-        Vec3::new(1.0, 0.95, 0.85) * 18.0,
-        1e-4
-    ));
+    assert!(close(light.diffuse, Vec3::new(1.0, 0.95, 0.85) * 18.0, 1e-4));
     assert_eq!(light.attenuation, [0.0, 0.0, 1.0]);
     let lamp = scene.materials.iter().find(|m| m.name == "lamp").unwrap();
     assert!(!lamp.cast_shadow, "castShadow from material extras");
@@ -173,11 +142,7 @@ fn gltf_instancing_transforms_camera_and_point_light() {
 #[test]
 fn gltf_hierarchy_external_buffer_materials_and_lights() {
     let scene = load_scene(&common::scene_path("mirror-table.gltf")).unwrap();
-    let legs: Vec<_> = scene
-        .instances
-        .iter()
-        .filter(|i| i.name.starts_with("leg"))
-        .collect();
+    let legs: Vec<_> = scene.instances.iter().filter(|i| i.name.starts_with("leg")).collect();
     assert_eq!(legs.len(), 4);
     assert!(legs.iter().all(|l| l.mesh == legs[0].mesh));
     // leg0 at (-1.4, 0.45, -0.8) under the table node at (0, 0, -0.5).
@@ -187,11 +152,7 @@ fn gltf_hierarchy_external_buffer_materials_and_lights() {
     assert_eq!(m("glass").refractive_index, Some(1.5));
     assert_eq!(m("glass").opacity, 0.0, "full transmission");
     assert_eq!(m("mirror").reflective_color, Some(Vec3::splat(0.9)));
-    assert!(m("floor")
-        .diffuse_texture
-        .as_deref()
-        .unwrap()
-        .ends_with("checker.png"));
+    assert!(m("floor").diffuse_texture.as_deref().unwrap().ends_with("checker.png"));
     assert_eq!(
         m("chrome").shininess,
         128.0,
@@ -207,45 +168,27 @@ fn gltf_hierarchy_external_buffer_materials_and_lights() {
         } => {
             assert!(close(position, Vec3::new(-3.0, 5.0, 2.5), 1e-5));
             let expect_dir = (Vec3::new(-0.45, 1.0, -0.5) - position).normalize();
-            assert!(
-                close(direction, expect_dir, 1e-5),
-                "{direction} vs {expect_dir}"
-            );
+            assert!(close(direction, expect_dir, 1e-5), "{direction} vs {expect_dir}");
             assert!((cutoff_deg - 0.45f32.to_degrees()).abs() < 1e-3);
             // cos(mid)^e = 1/2 halfway between the inner (0.25) and outer (0.45) cone angles.
-            assert!(
-                (0.35f32.cos().powf(exponent) - 0.5).abs() < 1e-4,
-                "exponent {exponent}"
-            );
+            assert!((0.35f32.cos().powf(exponent) - 0.5).abs() < 1e-4, "exponent {exponent}");
         }
         other => panic!("expected a spot light, got {other:?}"),
     }
     let sky = scene.lights.iter().find(|l| l.name == "sky").unwrap();
     match sky.kind {
         LightKind::Directional { direction } => {
-            assert!(close(
-                direction,
-                Vec3::new(0.3, -1.0, -0.4).normalize(),
-                1e-5
-            ))
+            assert!(close(direction, Vec3::new(0.3, -1.0, -0.4).normalize(), 1e-5))
         }
         other => panic!("expected a directional light, got {other:?}"),
     }
-    assert_eq!(
-        scene.lights.iter().find(|l| l.name == "key").unwrap().range,
-        Some(40.0)
-    );
+    assert_eq!(scene.lights.iter().find(|l| l.name == "key").unwrap().range, Some(40.0));
 }
 
 #[test]
 fn gltf_non_indexed_strips_and_fans() {
     let dir = tempfile::tempdir().unwrap();
-    let quad = [
-        [0.0, 0.0, 0.0],
-        [1.0, 0.0, 0.0],
-        [0.0, 1.0, 0.0],
-        [1.0, 1.0, 0.0],
-    ];
+    let quad = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0]];
     // Non-indexed triangles.
     let doc = common::gltf_doc(dir.path(), "plain", &common::TRIANGLE, None);
     let scene = load_scene(&common::write_gltf(dir.path(), "plain", &doc)).unwrap();
@@ -254,18 +197,12 @@ fn gltf_non_indexed_strips_and_fans() {
     let mut doc = common::gltf_doc(dir.path(), "strip", &quad, None);
     doc["meshes"][0]["primitives"][0]["mode"] = serde_json::json!(5);
     let scene = load_scene(&common::write_gltf(dir.path(), "strip", &doc)).unwrap();
-    assert_eq!(
-        scene.meshes[0].primitives[0].triangles,
-        vec![[0, 1, 2], [2, 1, 3]]
-    );
+    assert_eq!(scene.meshes[0].primitives[0].triangles, vec![[0, 1, 2], [2, 1, 3]]);
     // A fan.
     let mut doc = common::gltf_doc(dir.path(), "fan", &quad, None);
     doc["meshes"][0]["primitives"][0]["mode"] = serde_json::json!(6);
     let scene = load_scene(&common::write_gltf(dir.path(), "fan", &doc)).unwrap();
-    assert_eq!(
-        scene.meshes[0].primitives[0].triangles,
-        vec![[0, 1, 2], [0, 2, 3]]
-    );
+    assert_eq!(scene.meshes[0].primitives[0].triangles, vec![[0, 1, 2], [0, 2, 3]]);
     // Lines are skipped and counted.
     let mut doc = common::gltf_doc(dir.path(), "lines", &quad, None);
     doc["meshes"][0]["primitives"][0]["mode"] = serde_json::json!(1);

@@ -87,11 +87,7 @@ fn images_do_not_depend_on_thread_count() {
                 one == two && two == three,
                 "{backend} {name}: thread count changed the image"
             );
-            assert_eq!(
-                one.to_srgb8(),
-                render_scene(name, backend, 2).to_srgb8(),
-                "runs differ"
-            );
+            assert_eq!(one.to_srgb8(), render_scene(name, backend, 2).to_srgb8(), "runs differ");
         }
     }
 }
@@ -116,10 +112,7 @@ fn backends_render_the_same_image() {
             a.pixels().len()
         );
         // Pixels on a corner hit two walls at the same distance; which one wins is a tie.
-        assert!(
-            differing * 100 <= a.pixels().len(),
-            "{name}: {differing} pixels differ"
-        );
+        assert!(differing * 100 <= a.pixels().len(), "{name}: {differing} pixels differ");
     }
 }
 
@@ -130,10 +123,7 @@ fn cli_render_info_and_camera_round_trip() {
     let out1 = dir.path().join("a.png");
     let cam = dir.path().join("cam.json");
     let run = |args: &[&std::ffi::OsStr]| {
-        let r = Command::new(common::rayme_bin())
-            .args(args)
-            .output()
-            .unwrap();
+        let r = Command::new(common::rayme_bin()).args(args).output().unwrap();
         assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
         String::from_utf8_lossy(&r.stdout).into_owned()
     };

@@ -31,16 +31,8 @@ impl BvhAccel {
         for (i, inst) in scene.instances.iter().enumerate() {
             let base = table.instance_base(i as u32);
             let m = inst.object_to_world;
-            for (p, prim) in scene.meshes[inst.mesh as usize]
-                .primitives
-                .iter()
-                .enumerate()
-            {
-                let world: Vec<Vec3A> = prim
-                    .positions
-                    .iter()
-                    .map(|&v| m.transform_point3(v).into())
-                    .collect();
+            for (p, prim) in scene.meshes[inst.mesh as usize].primitives.iter().enumerate() {
+                let world: Vec<Vec3A> = prim.positions.iter().map(|&v| m.transform_point3(v).into()).collect();
                 for (t, &[a, b, c]) in prim.triangles.iter().enumerate() {
                     triangles.push(Triangle {
                         v0: world[a as usize],
@@ -65,30 +57,13 @@ impl BvhAccel {
         };
         let mut build_time = Duration::ZERO;
         let bvh = build_cwbvh_from_tris(&triangles, params, &mut build_time);
-        let triangles: Vec<Triangle> = bvh
-            .primitive_indices
-            .iter()
-            .map(|&i| triangles[i as usize])
-            .collect();
-        let ids = bvh
-            .primitive_indices
-            .iter()
-            .map(|&i| ids[i as usize])
-            .collect();
-        BvhAccel {
-            bvh,
-            triangles,
-            ids,
-        }
+        let triangles: Vec<Triangle> = bvh.primitive_indices.iter().map(|&i| triangles[i as usize]).collect();
+        let ids = bvh.primitive_indices.iter().map(|&i| ids[i as usize]).collect();
+        BvhAccel { bvh, triangles, ids }
     }
 
     fn to_bvh_ray(ray: &Ray) -> BvhRay {
-        BvhRay::new(
-            ray.origin.into(),
-            ray.direction.into(),
-            ray.t_min,
-            ray.t_max,
-        )
+        BvhRay::new(ray.origin.into(), ray.direction.into(), ray.t_min, ray.t_max)
     }
 }
 
@@ -138,8 +113,7 @@ impl WatertightRay {
         let mut e2 = bx * ay - by * ax;
         if e0 == 0.0 || e1 == 0.0 || e2 == 0.0 {
             // On an edge in single precision: decide it exactly enough in double.
-            let f =
-                |p: f32, q: f32, r: f32, w: f32| (p as f64 * q as f64 - r as f64 * w as f64) as f32;
+            let f = |p: f32, q: f32, r: f32, w: f32| (p as f64 * q as f64 - r as f64 * w as f64) as f32;
             e0 = f(cx, by, cy, bx);
             e1 = f(ax, cy, ay, cx);
             e2 = f(bx, ay, by, ax);
@@ -170,17 +144,15 @@ impl Accelerator for BvhAccel {
         let tris = &self.triangles;
         let mut hit = RayHit::none();
         let mut uv = (0.0, 0.0);
-        let found = self
-            .bvh
-            .ray_traverse(Self::to_bvh_ray(ray), &mut hit, |r, id| {
-                match wt.intersect(&tris[id], r.tmax) {
-                    Some((t, u, v)) => {
-                        uv = (u, v);
-                        t
-                    }
-                    None => f32::INFINITY,
+        let found = self.bvh.ray_traverse(Self::to_bvh_ray(ray), &mut hit, |r, id| {
+            match wt.intersect(&tris[id], r.tmax) {
+                Some((t, u, v)) => {
+                    uv = (u, v);
+                    t
                 }
-            });
+                None => f32::INFINITY,
+            }
+        });
         if !found {
             return None;
         }
@@ -202,8 +174,7 @@ impl Accelerator for BvhAccel {
         let tris = &self.triangles;
         let t_end = ray.t_max.next_up();
         !self.bvh.ray_traverse_miss(Self::to_bvh_ray(ray), |_, id| {
-            wt.intersect(&tris[id], t_end)
-                .map_or(f32::INFINITY, |(t, _, _)| t)
+            wt.intersect(&tris[id], t_end).map_or(f32::INFINITY, |(t, _, _)| t)
         })
     }
 }
@@ -224,20 +195,13 @@ mod tests {
     fn watertight_hit_gives_distance_and_barycentrics() {
         let t = tri([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]);
         let ray = Ray::new(Vec3::new(0.2, 0.3, 2.0), Vec3::new(0.0, 0.0, -1.0));
-        let (d, u, v) = WatertightRay::new(&ray)
-            .intersect(&t, f32::INFINITY)
-            .unwrap();
+        let (d, u, v) = WatertightRay::new(&ray).intersect(&t, f32::INFINITY).unwrap();
         assert!((d - 2.0).abs() < 1e-6 && (u - 0.2).abs() < 1e-6 && (v - 0.3).abs() < 1e-6);
         // Back side, oblique direction: same point.
         let o = Vec3::new(0.2, 0.3, 0.0) - Vec3::new(0.3, -0.2, 1.0) * 1.5;
         let ray = Ray::new(o, Vec3::new(0.3, -0.2, 1.0).normalize());
-        let (d, u, v) = WatertightRay::new(&ray)
-            .intersect(&t, f32::INFINITY)
-            .unwrap();
-        assert!(
-            (ray.at(d) - Vec3::new(0.2, 0.3, 0.0)).length() < 1e-5,
-            "{d} {u} {v}"
-        );
+        let (d, u, v) = WatertightRay::new(&ray).intersect(&t, f32::INFINITY).unwrap();
+        assert!((ray.at(d) - Vec3::new(0.2, 0.3, 0.0)).length() < 1e-5, "{d} {u} {v}");
         assert!(
             WatertightRay::new(&ray).intersect(&t, 0.5 * d).is_none(),
             "t_max respected"

@@ -4,8 +4,7 @@
 
 use super::{Accelerator, BuildOptions, BuildQuality, GeometryTable, Hit};
 use crate::embree::{
-    self, Device, RTCHit, RTCRay, RTCRay16, RTCRayHit, RTCRayHit16, SceneBuilder, ValidMask,
-    INVALID_GEOMETRY_ID,
+    self, Device, RTCHit, RTCRay, RTCRay16, RTCRayHit, RTCRayHit16, SceneBuilder, ValidMask, INVALID_GEOMETRY_ID,
 };
 use crate::error::{Error, Result};
 use crate::math::Ray;
@@ -25,11 +24,7 @@ fn backend_err(e: embree::EmbreeError) -> Error {
     Error::Backend(e.to_string())
 }
 
-fn attach_mesh(
-    builder: &mut SceneBuilder,
-    mesh: &Mesh,
-    transform: Option<&Mat4>,
-) -> Result<Vec<u32>> {
+fn attach_mesh(builder: &mut SceneBuilder, mesh: &Mesh, transform: Option<&Mat4>) -> Result<Vec<u32>> {
     let mut ids = Vec::with_capacity(mesh.primitives.len());
     for prim in &mesh.primitives {
         let positions: Vec<[f32; 3]> = match transform {

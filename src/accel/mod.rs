@@ -63,10 +63,7 @@ impl GeometryTable {
                 primitive: p,
             }));
         }
-        GeometryTable {
-            entries,
-            instance_base,
-        }
+        GeometryTable { entries, instance_base }
     }
 
     /// What geometry id `id` stands for.

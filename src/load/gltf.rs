@@ -10,7 +10,8 @@
 use super::{check_finite, is_degenerate};
 use crate::camera::CameraSpec;
 use crate::error::{Error, Result};
-use crate::scene::{Instance, Light, LightKind, LoadStats, Material, Mesh, Primitive, Scene};
+use crate::scene::{Instance, Light, LightKind, LoadStats, Material, Mesh, Primitive, Scene, UvTransform};
+use crate::texture::{Texture, WrapMode};
 use glam::{Mat4, Vec2, Vec3};
 use gltf::mesh::Mode;
 use std::path::Path;
@@ -21,17 +22,18 @@ const MAX_NODE_DEPTH: usize = 256;
 /// Loads a `.gltf` or `.glb` file.
 pub fn load_gltf(path: &Path) -> Result<Scene> {
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-    let gltf = gltf::Gltf::from_slice(&bytes)
-        .map_err(|e| Error::parse(path, format!("malformed glTF: {e}")))?;
+    let gltf = gltf::Gltf::from_slice(&bytes).map_err(|e| Error::parse(path, format!("malformed glTF: {e}")))?;
     let base = path.parent().unwrap_or_else(|| Path::new("."));
     let document = gltf.document;
     let buffers = gltf::import_buffers(&document, Some(base), gltf.blob)
         .map_err(|e| Error::parse(path, format!("buffer: {e}")))?;
 
     let mut stats = LoadStats::default();
+    let mut warnings = Vec::new();
+    let (textures, texture_index) = load_textures(&document, &buffers, base, &mut warnings);
     let mut materials: Vec<Material> = document
         .materials()
-        .map(|m| convert_material(path, &m, base))
+        .map(|m| convert_material(path, &m, &texture_index))
         .collect::<Result<_>>()?;
     let default_material = materials.len() as u32;
     materials.push(Material::default());
@@ -40,8 +42,7 @@ pub fn load_gltf(path: &Path) -> Result<Scene> {
     for mesh in document.meshes() {
         let mut primitives = Vec::new();
         for prim in mesh.primitives() {
-            if let Some(p) = convert_primitive(path, &prim, &buffers, default_material, &mut stats)?
-            {
+            if let Some(p) = convert_primitive(path, &prim, &buffers, default_material, &mut stats)? {
                 primitives.push(p);
             }
         }
@@ -55,12 +56,12 @@ pub fn load_gltf(path: &Path) -> Result<Scene> {
         source: path.to_path_buf(),
         meshes,
         materials,
+        textures,
         stats,
+        warnings,
         ..Scene::default()
     };
-    let root = document
-        .default_scene()
-        .or_else(|| document.scenes().next());
+    let root = document.default_scene().or_else(|| document.scenes().next());
     if let Some(root) = root {
         let mut stack = Vec::new();
         for node in root.nodes() {
@@ -70,13 +71,7 @@ pub fn load_gltf(path: &Path) -> Result<Scene> {
     Ok(scene)
 }
 
-fn visit_node(
-    path: &Path,
-    node: &gltf::Node,
-    parent: Mat4,
-    stack: &mut Vec<usize>,
-    scene: &mut Scene,
-) -> Result<()> {
+fn visit_node(path: &Path, node: &gltf::Node, parent: Mat4, stack: &mut Vec<usize>, scene: &mut Scene) -> Result<()> {
     if stack.contains(&node.index()) || stack.len() >= MAX_NODE_DEPTH {
         return Err(Error::parse(
             path,
@@ -129,11 +124,7 @@ fn visit_node(
 
 /// Checks that every element of an accessor lies inside its buffer view and buffer, so reading it
 /// cannot go out of bounds.
-fn check_accessor(
-    path: &Path,
-    accessor: &gltf::Accessor,
-    buffers: &[gltf::buffer::Data],
-) -> Result<()> {
+fn check_accessor(path: &Path, accessor: &gltf::Accessor, buffers: &[gltf::buffer::Data]) -> Result<()> {
     let Some(view) = accessor.view() else {
         return Ok(());
     };
@@ -177,11 +168,7 @@ fn convert_primitive(
         .ok_or_else(|| Error::parse(path, "a mesh primitive has no POSITION attribute"))?
         .map(Vec3::from_array)
         .collect();
-    check_finite(
-        path,
-        "vertex position",
-        positions.iter().flat_map(|p| p.to_array()),
-    )?;
+    check_finite(path, "vertex position", positions.iter().flat_map(|p| p.to_array()))?;
     let mut normals: Vec<Vec3> = reader
         .read_normals()
         .map(|n| n.map(Vec3::from_array).collect())
@@ -189,11 +176,7 @@ fn convert_primitive(
     if normals.len() != positions.len() {
         normals.clear();
     }
-    check_finite(
-        path,
-        "vertex normal",
-        normals.iter().flat_map(|n| n.to_array()),
-    )?;
+    check_finite(path, "vertex normal", normals.iter().flat_map(|n| n.to_array()))?;
     let mut uvs: Vec<Vec2> = reader
         .read_tex_coords(0)
         .map(|t| t.into_f32().map(Vec2::from_array).collect())
@@ -201,11 +184,7 @@ fn convert_primitive(
     if uvs.len() != positions.len() {
         uvs.clear();
     }
-    check_finite(
-        path,
-        "texture coordinate",
-        uvs.iter().flat_map(|t| t.to_array()),
-    )?;
+    check_finite(path, "texture coordinate", uvs.iter().flat_map(|t| t.to_array()))?;
 
     let n = positions.len() as u32;
     let indices: Vec<u32> = match reader.read_indices() {
@@ -219,10 +198,7 @@ fn convert_primitive(
         ));
     }
     let corners: Vec<[u32; 3]> = match prim.mode() {
-        Mode::Triangles => indices
-            .chunks_exact(3)
-            .map(|c| [c[0], c[1], c[2]])
-            .collect(),
+        Mode::Triangles => indices.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
         Mode::TriangleStrip => (2..indices.len())
             .map(|i| {
                 if i % 2 == 0 {
@@ -253,10 +229,7 @@ fn convert_primitive(
     if triangles.is_empty() {
         return Ok(None);
     }
-    let material = prim
-        .material()
-        .index()
-        .map_or(default_material, |i| i as u32);
+    let material = prim.material().index().map_or(default_material, |i| i as u32);
     Ok(Some(Primitive {
         positions,
         normals,
@@ -264,6 +237,79 @@ fn convert_primitive(
         triangles,
         material,
     }))
+}
+
+fn wrap_mode(mode: gltf::texture::WrappingMode) -> WrapMode {
+    match mode {
+        gltf::texture::WrappingMode::ClampToEdge => WrapMode::ClampToEdge,
+        gltf::texture::WrappingMode::MirroredRepeat => WrapMode::MirroredRepeat,
+        gltf::texture::WrappingMode::Repeat => WrapMode::Repeat,
+    }
+}
+
+/// The encoded bytes of a glTF image: a file next to the glTF, a data URI, or a buffer view.
+fn image_bytes(
+    image: &gltf::Image,
+    buffers: &[gltf::buffer::Data],
+    base: &Path,
+) -> std::result::Result<Vec<u8>, String> {
+    match image.source() {
+        gltf::image::Source::Uri { uri, .. } => {
+            if let Some(rest) = uri.strip_prefix("data:") {
+                let data = rest
+                    .split_once(";base64,")
+                    .map(|(_, d)| d)
+                    .ok_or("data URI is not base64")?;
+                base64::decode(data).map_err(|e| format!("bad base64 image data: {e}"))
+            } else {
+                let p = base.join(uri.replace("%20", " "));
+                std::fs::read(&p).map_err(|e| format!("{}: {e}", p.display()))
+            }
+        }
+        gltf::image::Source::View { view, .. } => {
+            let buffer = buffers.get(view.buffer().index()).ok_or("image buffer missing")?;
+            buffer
+                .get(view.offset()..view.offset() + view.length())
+                .map(<[u8]>::to_vec)
+                .ok_or_else(|| "image buffer view out of range".to_string())
+        }
+    }
+}
+
+/// Decodes every glTF texture once; one that cannot be loaded becomes a warning and materials
+/// using it render with their plain base colour. Returns the textures and, per glTF texture
+/// index, its index among them.
+fn load_textures(
+    document: &gltf::Document,
+    buffers: &[gltf::buffer::Data],
+    base: &Path,
+    warnings: &mut Vec<String>,
+) -> (Vec<Texture>, Vec<Option<u32>>) {
+    let mut textures = Vec::new();
+    let mut index = Vec::new();
+    for tex in document.textures() {
+        let image = tex.source();
+        let name = image
+            .name()
+            .map(str::to_string)
+            .unwrap_or_else(|| format!("image {}", image.index()));
+        let decoded =
+            image_bytes(&image, buffers, base).and_then(|bytes| super::texture::decode_texture(&name, &bytes));
+        match decoded {
+            Ok(mut t) => {
+                let sampler = tex.sampler();
+                t.wrap_s = wrap_mode(sampler.wrap_s());
+                t.wrap_t = wrap_mode(sampler.wrap_t());
+                textures.push(t);
+                index.push(Some(textures.len() as u32 - 1));
+            }
+            Err(e) => {
+                warnings.push(format!("texture {name}: {e}; rendering without it"));
+                index.push(None);
+            }
+        }
+    }
+    (textures, index)
 }
 
 fn extras_value(extras: &gltf::json::Extras, key: &str) -> Option<serde_json::Value> {
@@ -280,10 +326,7 @@ fn extras_color(extras: &gltf::json::Extras, key: &str) -> Option<Vec3> {
     match extras_value(extras, key)? {
         serde_json::Value::Number(n) => n.as_f64().map(|v| Vec3::splat(v as f32)),
         serde_json::Value::Array(a) if a.len() >= 3 => {
-            let c: Option<Vec<f32>> = a[..3]
-                .iter()
-                .map(|v| v.as_f64().map(|x| x as f32))
-                .collect();
+            let c: Option<Vec<f32>> = a[..3].iter().map(|v| v.as_f64().map(|x| x as f32)).collect();
             c.map(|c| Vec3::new(c[0], c[1], c[2]))
         }
         _ => None,
@@ -295,7 +338,7 @@ fn extras_color(extras: &gltf::json::Extras, key: &str) -> Option<Vec3> {
 /// diffuse = base colour × (1 − metallic); specular = mix(0.04, base colour, metallic) × (1 − roughness);
 /// shininess = the Blinn-Phong exponent 2/α² − 2 with α = roughness², clamped to OpenGL's 0–128;
 /// opacity = base alpha when alphaMode is BLEND, × (1 − transmission).
-fn convert_material(path: &Path, m: &gltf::Material, base: &Path) -> Result<Material> {
+fn convert_material(path: &Path, m: &gltf::Material, texture_index: &[Option<u32>]) -> Result<Material> {
     let pbr = m.pbr_metallic_roughness();
     let [r, g, b, a] = pbr.base_color_factor();
     let base_color = Vec3::new(r, g, b);
@@ -322,14 +365,21 @@ fn convert_material(path: &Path, m: &gltf::Material, base: &Path) -> Result<Mate
         .map(|v| v as f32)
         .or(m.ior())
         .filter(|n| n.is_finite() && *n > 0.0);
-    let diffuse_texture =
-        pbr.base_color_texture()
-            .and_then(|info| match info.texture().source().source() {
-                gltf::image::Source::Uri { uri, .. } if !uri.starts_with("data:") => {
-                    Some(base.join(uri).to_string_lossy().into_owned())
-                }
-                _ => None,
-            });
+    let base_texture = pbr.base_color_texture();
+    let diffuse_texture = base_texture
+        .as_ref()
+        .and_then(|info| texture_index.get(info.texture().index()).copied().flatten());
+    let uv_transform = base_texture
+        .as_ref()
+        .and_then(|info| info.texture_transform())
+        .map(|t| {
+            UvTransform::from_offset_rotation_scale(
+                Vec2::from_array(t.offset()),
+                t.rotation(),
+                Vec2::from_array(t.scale()),
+            )
+        })
+        .unwrap_or(UvTransform::IDENTITY);
     let material = Material {
         name: m.name().unwrap_or_default().to_string(),
         ambient: base_color * (1.0 - metallic),
@@ -342,14 +392,10 @@ fn convert_material(path: &Path, m: &gltf::Material, base: &Path) -> Result<Mate
         reflective_color: extras_color(extras, "reflectiveColor"),
         cast_shadow: extras_bool(extras, "castShadow").unwrap_or(true),
         diffuse_texture,
+        uv_transform,
         ..Material::default()
     };
-    let values = [
-        material.ambient,
-        material.diffuse,
-        material.specular,
-        material.emission,
-    ];
+    let values = [material.ambient, material.diffuse, material.specular, material.emission];
     if !values.iter().all(|v| v.is_finite()) || !material.opacity.is_finite() {
         return Err(Error::parse(
             path,

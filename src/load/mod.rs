@@ -1,7 +1,10 @@
 //! Loaders: files in, [`Scene`] out. The format is chosen by extension.
 
 mod gltf;
+pub mod normals;
 mod obj;
+pub mod settings;
+pub mod texture;
 
 pub use self::gltf::load_gltf;
 pub use self::obj::load_obj;
@@ -11,29 +14,9 @@ use crate::scene::Scene;
 use glam::{DVec3, Vec3};
 use std::path::Path;
 
-/// Loads a scene file (`.obj`, `.gltf`, `.glb`).
+/// Loads a scene file (`.obj`, `.gltf`, `.glb`) with default options.
 pub fn load_scene(path: &Path) -> Result<Scene> {
-    let ext = path
-        .extension()
-        .map(|e| e.to_string_lossy().to_ascii_lowercase())
-        .unwrap_or_default();
-    let scene = match ext.as_str() {
-        "obj" => load_obj(path)?,
-        "gltf" | "glb" => load_gltf(path)?,
-        "" => {
-            return Err(Error::parse(
-                path,
-                "no file extension; expected .obj, .gltf or .glb",
-            ))
-        }
-        other => {
-            return Err(Error::parse(
-                path,
-                format!("unknown scene format .{other}; expected .obj, .gltf or .glb"),
-            ))
-        }
-    };
-    Ok(scene)
+    load_scene_with(path, &LoadOptions::default())
 }
 
 /// Fails with a message naming `what` when any value is NaN or infinite.
@@ -53,4 +36,43 @@ fn is_degenerate(positions: &[Vec3], [a, b, c]: [u32; 3]) -> bool {
     let p = |i: u32| positions[i as usize].as_dvec3();
     let (pa, pb, pc): (DVec3, DVec3, DVec3) = (p(a), p(b), p(c));
     (pb - pa).cross(pc - pa).length_squared() == 0.0
+}
+
+/// Options for loading a scene.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LoadOptions {
+    /// Crease angle in degrees for generated normals (meshes without normals get smooth ones;
+    /// edges sharper than this stay hard).
+    pub crease_angle_deg: f32,
+}
+
+impl Default for LoadOptions {
+    fn default() -> Self {
+        LoadOptions {
+            crease_angle_deg: normals::DEFAULT_CREASE_ANGLE_DEG,
+        }
+    }
+}
+
+/// Loads a scene file with `options`: the format's loader, then normal generation.
+pub fn load_scene_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
+    let mut scene = match path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .as_deref()
+    {
+        Some("obj") => load_obj(path)?,
+        Some("gltf") | Some("glb") => load_gltf(path)?,
+        None | Some("") => return Err(Error::parse(path, "no file extension; expected .obj, .gltf or .glb")),
+        Some(other) => {
+            return Err(Error::parse(
+                path,
+                format!("unknown scene format .{other}; expected .obj, .gltf or .glb"),
+            ))
+        }
+    };
+    for mesh in &mut scene.meshes {
+        normals::generate_missing_normals(&mut mesh.primitives, options.crease_angle_deg);
+    }
+    Ok(scene)
 }

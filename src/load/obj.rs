@@ -31,8 +31,7 @@ pub fn load_obj(path: &Path) -> Result<Scene> {
         let mtl_path = dir.join(mtl_name);
         match std::fs::File::open(&mtl_path) {
             Ok(f) => tobj::load_mtl_buf(&mut BufReader::new(f)).inspect_err(|e| {
-                *mtl_failure.borrow_mut() =
-                    Some(Error::parse(&mtl_path, format!("malformed MTL: {e}")));
+                *mtl_failure.borrow_mut() = Some(Error::parse(&mtl_path, format!("malformed MTL: {e}")));
             }),
             Err(e) => {
                 *mtl_failure.borrow_mut() = Some(Error::io(&mtl_path, e));
@@ -40,16 +39,16 @@ pub fn load_obj(path: &Path) -> Result<Scene> {
             }
         }
     });
-    let (models, materials) =
-        loaded.map_err(|e| Error::parse(path, format!("malformed OBJ: {e}")))?;
+    let (models, materials) = loaded.map_err(|e| Error::parse(path, format!("malformed OBJ: {e}")))?;
     if let Some(err) = mtl_failure.into_inner() {
         return Err(err);
     }
     let materials = materials.map_err(|e| Error::parse(path, format!("material library: {e}")))?;
 
+    let mut textures = TextureCache::default();
     let mut scene_materials: Vec<Material> = materials
         .iter()
-        .map(|m| convert_material(m, &dir))
+        .map(|m| convert_material(m, &dir, &mut textures))
         .collect::<Result<_>>()?;
     let default_material = scene_materials.len() as u32;
     scene_materials.push(Material::default());
@@ -77,27 +76,20 @@ pub fn load_obj(path: &Path) -> Result<Scene> {
         instances: vec![Instance::new(mesh.name.clone(), 0, Mat4::IDENTITY)],
         meshes: vec![mesh],
         materials: scene_materials,
+        textures: textures.textures,
+        warnings: textures.warnings,
         stats,
         ..Scene::default()
     })
 }
 
-fn convert_mesh(
-    path: &Path,
-    mesh: &tobj::Mesh,
-    material: u32,
-    stats: &mut LoadStats,
-) -> Result<Option<Primitive>> {
+fn convert_mesh(path: &Path, mesh: &tobj::Mesh, material: u32, stats: &mut LoadStats) -> Result<Option<Primitive>> {
     let positions: Vec<Vec3> = mesh
         .positions
         .chunks_exact(3)
         .map(|c| Vec3::new(c[0], c[1], c[2]))
         .collect();
-    check_finite(
-        path,
-        "vertex position",
-        positions.iter().flat_map(|p| p.to_array()),
-    )?;
+    check_finite(path, "vertex position", positions.iter().flat_map(|p| p.to_array()))?;
     let normals: Vec<Vec3> = if mesh.normals.len() == mesh.positions.len() {
         mesh.normals
             .chunks_exact(3)
@@ -106,24 +98,13 @@ fn convert_mesh(
     } else {
         Vec::new()
     };
-    check_finite(
-        path,
-        "vertex normal",
-        normals.iter().flat_map(|n| n.to_array()),
-    )?;
+    check_finite(path, "vertex normal", normals.iter().flat_map(|n| n.to_array()))?;
     let uvs: Vec<Vec2> = if mesh.texcoords.len() / 2 == positions.len() {
-        mesh.texcoords
-            .chunks_exact(2)
-            .map(|c| Vec2::new(c[0], c[1]))
-            .collect()
+        mesh.texcoords.chunks_exact(2).map(|c| Vec2::new(c[0], c[1])).collect()
     } else {
         Vec::new()
     };
-    check_finite(
-        path,
-        "texture coordinate",
-        uvs.iter().flat_map(|t| t.to_array()),
-    )?;
+    check_finite(path, "texture coordinate", uvs.iter().flat_map(|t| t.to_array()))?;
 
     let n_vertices = positions.len() as u32;
     let mut triangles = Vec::with_capacity(mesh.indices.len() / 3);
@@ -204,15 +185,44 @@ fn parse_color(m: &tobj::Material, key: &str) -> Result<Option<Vec3>> {
     }
 }
 
-fn convert_material(m: &tobj::Material, dir: &Path) -> Result<Material> {
+/// Texture files loaded once each; a file that cannot be read becomes a warning and the
+/// material renders with its plain diffuse colour.
+#[derive(Default)]
+struct TextureCache {
+    by_path: std::collections::HashMap<PathBuf, Option<u32>>,
+    textures: Vec<crate::texture::Texture>,
+    warnings: Vec<String>,
+}
+
+impl TextureCache {
+    fn get(&mut self, path: PathBuf, clamp: bool) -> Option<u32> {
+        if let Some(found) = self.by_path.get(&path) {
+            return *found;
+        }
+        let index = match super::texture::load_texture_file(&path) {
+            Ok(mut t) => {
+                if clamp {
+                    t.wrap_s = crate::texture::WrapMode::ClampToEdge;
+                    t.wrap_t = crate::texture::WrapMode::ClampToEdge;
+                }
+                self.textures.push(t);
+                Some(self.textures.len() as u32 - 1)
+            }
+            Err(e) => {
+                self.warnings.push(format!("{e}; rendering without this texture"));
+                None
+            }
+        };
+        self.by_path.insert(path, index);
+        index
+    }
+}
+
+fn convert_material(m: &tobj::Material, dir: &Path, textures: &mut TextureCache) -> Result<Material> {
     let defaults = Material::default();
     let mut opacity = m.dissolve.unwrap_or(1.0);
     if m.dissolve.is_none() {
-        if let Some(tr) = m
-            .unknown_param
-            .get("Tr")
-            .and_then(|t| t.trim().parse::<f32>().ok())
-        {
+        if let Some(tr) = m.unknown_param.get("Tr").and_then(|t| t.trim().parse::<f32>().ok()) {
             opacity = 1.0 - tr;
         }
     }
@@ -248,14 +258,18 @@ fn convert_material(m: &tobj::Material, dir: &Path) -> Result<Material> {
     };
     let scalar = |v: Option<f32>, name: &str| -> Result<Option<f32>> {
         match v {
-            Some(x) if !x.is_finite() => Err(Error::Invalid(format!(
-                "material {}: {name} is not finite",
-                m.name
-            ))),
+            Some(x) if !x.is_finite() => Err(Error::Invalid(format!("material {}: {name} is not finite", m.name))),
             other => Ok(other),
         }
     };
-    let diffuse_texture = m.diffuse_texture.as_ref().map(|t| resolve(dir, t));
+    let diffuse_texture = m.diffuse_texture.as_ref().and_then(|t| {
+        let clamp = t
+            .split_whitespace()
+            .collect::<Vec<_>>()
+            .windows(2)
+            .any(|w| w[0] == "-clamp" && w[1] == "on");
+        textures.get(resolve(dir, t), clamp)
+    });
     Ok(Material {
         name: m.name.clone(),
         ambient: color(m.ambient, defaults.ambient),
@@ -270,18 +284,19 @@ fn convert_material(m: &tobj::Material, dir: &Path) -> Result<Material> {
         cast_shadow,
         illum: m.illumination_model.map(u32::from),
         diffuse_texture,
+        uv_transform: crate::scene::UvTransform::IDENTITY,
         texture_mode,
         blend_color: parse_color(m, "rayme_blend_color")?.unwrap_or(Vec3::ZERO),
     })
 }
 
-fn resolve(dir: &Path, name: &str) -> String {
+fn resolve(dir: &Path, name: &str) -> PathBuf {
     // MTL map statements may carry options (`-s 1 1 1 file.png`); the file name comes last.
     let file = name.split_whitespace().last().unwrap_or(name);
     let p = PathBuf::from(file.replace('\\', "/"));
     if p.is_absolute() {
-        p.to_string_lossy().into_owned()
+        p
     } else {
-        dir.join(p).to_string_lossy().into_owned()
+        dir.join(p)
     }
 }

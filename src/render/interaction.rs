@@ -1,23 +1,31 @@
-//! The surface point a hit stands for: world-space position, normals, texture coordinates and
-//! material, reconstructed from the hit's ids and barycentrics (backend-independent).
+//! The surface point a hit stands for: world-space position (with its floating-point error
+//! bound), normals, texture coordinates and material, reconstructed from the hit's ids and
+//! barycentrics (backend-independent).
 
+use super::spawn::gamma;
 use crate::accel::{GeometryTable, Hit};
 use crate::math::Ray;
 use crate::scene::{Primitive, Scene};
-use glam::{Vec2, Vec3};
+use glam::{Mat4, Vec2, Vec3};
 
 /// Shading data at a ray-surface intersection.
 #[derive(Clone, Copy, Debug)]
 pub struct SurfaceInteraction {
     /// World-space hit point (barycentric interpolation of the transformed corners).
     pub p: Vec3,
+    /// Conservative bound on the absolute error of each coordinate of `p`.
+    pub p_error: Vec3,
     /// Unit geometric normal, flipped to face the incoming ray.
     pub ng: Vec3,
     /// Unit shading normal (interpolated vertex normal, or `ng`), on `ng`'s side.
     pub ns: Vec3,
     /// Texture coordinates (zero when the mesh has none).
     pub uv: Vec2,
-    /// True when the ray hit the side the triangle's winding faces.
+    /// World-space area of the triangle (for texture level of detail).
+    pub world_area: f32,
+    /// Texture-space area of the triangle (zero without texture coordinates).
+    pub uv_area: f32,
+    /// True when the ray hit the side the triangle's winding faces (entering a closed solid).
     pub front_face: bool,
     /// Index into [`Scene::materials`].
     pub material: u32,
@@ -25,22 +33,32 @@ pub struct SurfaceInteraction {
     pub instance: u32,
 }
 
+/// Transforms a point and bounds the rounding error of doing so in f32 (pbrt's rule).
+#[inline]
+fn transform_with_error(m: &Mat4, p: Vec3) -> (Vec3, Vec3) {
+    let out = m.transform_point3(p);
+    let abs = Mat4::from_cols(m.x_axis.abs(), m.y_axis.abs(), m.z_axis.abs(), m.w_axis.abs());
+    let err = gamma(3) * abs.transform_point3(p.abs());
+    (out, err)
+}
+
 /// Reconstructs the surface point of `hit` on `ray`.
-pub fn surface_interaction(
-    scene: &Scene,
-    table: &GeometryTable,
-    ray: &Ray,
-    hit: &Hit,
-) -> SurfaceInteraction {
+pub fn surface_interaction(scene: &Scene, table: &GeometryTable, ray: &Ray, hit: &Hit) -> SurfaceInteraction {
     let geo = table.get(hit.geometry);
     let inst = &scene.instances[geo.instance as usize];
     let prim: &Primitive = &scene.meshes[inst.mesh as usize].primitives[geo.primitive as usize];
     let [a, b, c] = prim.triangles[hit.triangle as usize];
     let (w0, w1, w2) = (1.0 - hit.u - hit.v, hit.u, hit.v);
     let m = &inst.object_to_world;
-    let [p0, p1, p2] = prim.corners(hit.triangle).map(|p| m.transform_point3(p));
+    let [(p0, e0), (p1, e1), (p2, e2)] = prim.corners(hit.triangle).map(|p| transform_with_error(m, p));
     let p = w0 * p0 + w1 * p1 + w2 * p2;
+    // Interpolation error (pbrt: γ(7) of the summed magnitudes) plus the corners' own errors.
+    let p_error = gamma(7) * ((w0 * p0).abs() + (w1 * p1).abs() + (w2 * p2).abs())
+        + w0.abs() * e0
+        + w1.abs() * e1
+        + w2.abs() * e2;
     let n_raw = (p1 - p0).cross(p2 - p0);
+    let world_area = 0.5 * n_raw.length();
     let mut ng = n_raw.normalize_or_zero();
     let front_face = ng.dot(ray.direction) < 0.0;
     if !front_face {
@@ -58,17 +76,21 @@ pub fn surface_interaction(
             w => w,
         }
     };
-    let uv = if prim.uvs.is_empty() {
-        Vec2::ZERO
+    let (uv, uv_area) = if prim.uvs.is_empty() {
+        (Vec2::ZERO, 0.0)
     } else {
         let t = |i: u32| prim.uvs[i as usize];
-        w0 * t(a) + w1 * t(b) + w2 * t(c)
+        let (t0, t1, t2) = (t(a), t(b), t(c));
+        (w0 * t0 + w1 * t1 + w2 * t2, 0.5 * (t1 - t0).perp_dot(t2 - t0).abs())
     };
     SurfaceInteraction {
         p,
+        p_error,
         ng,
         ns,
         uv,
+        world_area,
+        uv_area,
         front_face,
         material: prim.material,
         instance: geo.instance,

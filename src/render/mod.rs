@@ -1,23 +1,31 @@
-//! Rendering: camera rays over image tiles in parallel, shaded by an integrator, into a film.
+//! Rendering: camera rays over image tiles in parallel, shaded by the Whitted integrator, into
+//! a film.
 
-mod integrator;
 mod interaction;
+pub mod lighting;
+pub mod optics;
+pub mod sampling;
+pub mod spawn;
+mod stats;
 mod tiles;
+mod whitted;
 
-pub use integrator::{HeadlightIntegrator, Integrator};
 pub use interaction::{surface_interaction, SurfaceInteraction};
+pub use sampling::AntiAliasing;
+pub use stats::RenderStats;
 pub use tiles::{Tile, TILE_SIZE};
+pub use whitted::{apply_texture, WhittedIntegrator, WhittedSettings, SHADOW_REFERENCE_THICKNESS};
 
 use crate::accel::{Accel, AccelVisitor, Accelerator};
 use crate::camera::{CameraSpec, PinholeCamera};
 use crate::error::{Error, Result};
 use crate::film::Film;
 use crate::scene::Scene;
-use glam::Vec3;
+use optics::FresnelModel;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-/// Largest accepted image side, and pixel count (checked before allocating the film).
+/// Largest accepted image side (checked before allocating the film).
 pub const MAX_IMAGE_SIDE: u32 = 65_536;
 /// Largest accepted number of pixels (about 1 GiB of linear film).
 pub const MAX_IMAGE_PIXELS: u64 = 1 << 26;
@@ -28,7 +36,7 @@ pub const MAX_IMAGE_PIXELS: u64 = 1 << 26;
 /// # fn main() -> rayme::Result<()> {
 /// let scene = rayme::load_scene(std::path::Path::new("scenes/cornell-box.gltf"))?;
 /// let accel = rayme::Accel::build(&scene, rayme::Backend::default_available())?;
-/// let film = rayme::Renderer::new(&scene, &accel).resolution(320, 240).render()?;
+/// let film = rayme::Renderer::new(&scene, &accel).resolution(320, 240).max_depth(6).render()?;
 /// rayme::save_film(&film, std::path::Path::new("out.png"))?;
 /// # Ok(()) }
 /// ```
@@ -39,7 +47,9 @@ pub struct Renderer<'a> {
     width: u32,
     height: u32,
     threads: Option<usize>,
-    background: Vec3,
+    settings: WhittedSettings,
+    aa: AntiAliasing,
+    aa_threshold: f32,
     progress: Option<&'a (dyn Fn(usize, usize) + Sync)>,
 }
 
@@ -53,7 +63,9 @@ impl<'a> Renderer<'a> {
             width: 640,
             height: 480,
             threads: None,
-            background: Vec3::new(0.05, 0.05, 0.08),
+            settings: WhittedSettings::default(),
+            aa: AntiAliasing::None,
+            aa_threshold: 0.05,
             progress: None,
         }
     }
@@ -77,9 +89,46 @@ impl<'a> Renderer<'a> {
         self
     }
 
+    /// All integrator parameters at once.
+    pub fn settings(mut self, settings: WhittedSettings) -> Self {
+        self.settings = settings;
+        self
+    }
+
+    /// Maximum recursion depth (camera rays are depth 0).
+    pub fn max_depth(mut self, depth: u32) -> Self {
+        self.settings.max_depth = depth;
+        self
+    }
+
+    /// Smallest weight a secondary ray must carry to be traced.
+    pub fn min_contribution(mut self, weight: f32) -> Self {
+        self.settings.min_contribution = weight;
+        self
+    }
+
+    /// Fresnel formula.
+    pub fn fresnel(mut self, model: FresnelModel) -> Self {
+        self.settings.fresnel = model;
+        self
+    }
+
     /// Colour of rays that hit nothing.
-    pub fn background(mut self, color: Vec3) -> Self {
-        self.background = color;
+    pub fn background(mut self, color: glam::Vec3) -> Self {
+        self.settings.background = color;
+        self
+    }
+
+    /// Anti-aliasing mode.
+    pub fn anti_aliasing(mut self, aa: AntiAliasing) -> Self {
+        self.aa = aa;
+        self
+    }
+
+    /// Adaptive AA refines a pixel when its first samples differ by more than this (0–1, on
+    /// display-encoded values).
+    pub fn aa_threshold(mut self, threshold: f32) -> Self {
+        self.aa_threshold = threshold;
         self
     }
 
@@ -96,16 +145,13 @@ impl<'a> Renderer<'a> {
             .unwrap_or_else(|| CameraSpec::framing(&self.scene.bounds()))
     }
 
-    /// Checks the image size before anything is allocated.
+    /// Checks every parameter before anything is allocated.
     pub fn validate(&self) -> Result<()> {
         let (w, h) = (self.width, self.height);
         if w == 0 || h == 0 {
             return Err(Error::Invalid(format!("image size {w}x{h} has no pixels")));
         }
-        if w > MAX_IMAGE_SIDE
-            || h > MAX_IMAGE_SIDE
-            || u64::from(w) * u64::from(h) > MAX_IMAGE_PIXELS
-        {
+        if w > MAX_IMAGE_SIDE || h > MAX_IMAGE_SIDE || u64::from(w) * u64::from(h) > MAX_IMAGE_PIXELS {
             return Err(Error::Invalid(format!(
                 "image size {w}x{h} is too large (at most {MAX_IMAGE_SIDE} per side and {MAX_IMAGE_PIXELS} pixels)"
             )));
@@ -113,14 +159,41 @@ impl<'a> Renderer<'a> {
         if self.threads == Some(0) {
             return Err(Error::Invalid("--threads must be at least 1".into()));
         }
+        let s = &self.settings;
+        let finite_nonneg = |v: f32| v.is_finite() && v >= 0.0;
+        if !finite_nonneg(s.min_contribution)
+            || !finite_nonneg(s.reflection_scale)
+            || !finite_nonneg(s.refraction_scale)
+            || !finite_nonneg(s.secondary_falloff)
+            || !finite_nonneg(self.aa_threshold)
+            || !s.background.is_finite()
+        {
+            return Err(Error::Invalid(
+                "min contribution, reflection/refraction scales, secondary falloff and AA threshold must be finite and not negative"
+                    .into(),
+            ));
+        }
+        if s.max_depth > 64 {
+            return Err(Error::Invalid(format!(
+                "--max-depth {} is above the limit of 64",
+                s.max_depth
+            )));
+        }
         self.resolved_camera().validate().map_err(Error::Invalid)
     }
 
     /// Renders the image.
     pub fn render(&self) -> Result<Film> {
+        self.render_with_stats().map(|(film, _)| film)
+    }
+
+    /// Renders the image and returns what the render did.
+    pub fn render_with_stats(&self) -> Result<(Film, RenderStats)> {
         self.validate()?;
-        let integrator = HeadlightIntegrator::new(self.scene, self.background);
-        let camera = PinholeCamera::new(&self.resolved_camera(), self.width, self.height);
+        let spec = self.resolved_camera();
+        let camera = PinholeCamera::new(&spec, self.width, self.height);
+        let pixel_spread = 2.0 * (0.5 * spec.vfov_deg.to_radians()).tan() / self.height as f32;
+        let integrator = WhittedIntegrator::new(self.scene, self.settings, spec.eye, pixel_spread);
         let threads = self.threads.unwrap_or_else(rayon::current_num_threads);
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -136,34 +209,45 @@ impl<'a> Renderer<'a> {
     }
 }
 
-struct TileJob<'r, 'a, I: Integrator> {
+struct TileJob<'r, 'a> {
     renderer: &'r Renderer<'a>,
     camera: PinholeCamera,
-    integrator: &'r I,
+    integrator: &'r WhittedIntegrator<'r>,
 }
 
-impl<I: Integrator> AccelVisitor for TileJob<'_, '_, I> {
-    type Output = Film;
+impl AccelVisitor for TileJob<'_, '_> {
+    type Output = (Film, RenderStats);
 
-    fn visit<A: Accelerator>(self, accel: &A) -> Film {
+    fn visit<A: Accelerator>(self, accel: &A) -> (Film, RenderStats) {
         let r = self.renderer;
         let tiles = tiles::tiles(r.width, r.height);
         let done = AtomicUsize::new(0);
-        let rendered: Vec<Vec<Vec3>> = tiles
+        let rendered: Vec<(Vec<glam::Vec3>, RenderStats)> = tiles
             .par_iter()
             .map(|tile| {
-                let pixels = tiles::render_tile(tile, &self.camera, accel, self.integrator);
+                let mut stats = RenderStats::default();
+                let pixels = tiles::render_tile(
+                    tile,
+                    &self.camera,
+                    accel,
+                    self.integrator,
+                    r.aa,
+                    r.aa_threshold,
+                    &mut stats,
+                );
                 let n = done.fetch_add(1, Ordering::Relaxed) + 1;
                 if let Some(cb) = r.progress {
                     cb(n, tiles.len());
                 }
-                pixels
+                (pixels, stats)
             })
             .collect();
         let mut film = Film::new(r.width, r.height);
-        for (tile, pixels) in tiles.iter().zip(rendered) {
+        let mut stats = RenderStats::default();
+        for (tile, (pixels, s)) in tiles.iter().zip(rendered) {
             tile.write_into(&mut film, &pixels);
+            stats.merge(&s);
         }
-        film
+        (film, stats)
     }
 }

@@ -1,7 +1,10 @@
 //! Image tiles: the unit of parallel work. Camera rays in a tile are traced in 4×4 pixel
-//! blocks so packet backends see coherent rays.
+//! blocks so packet backends see coherent rays; each pixel's samples follow the
+//! anti-aliasing pattern, and adaptive AA refines only the pixels whose samples disagree.
 
-use super::integrator::Integrator;
+use super::sampling::{needs_refinement, AntiAliasing, PATTERN_16};
+use super::stats::RenderStats;
+use super::whitted::WhittedIntegrator;
 use crate::accel::{Accelerator, Hit};
 use crate::camera::PinholeCamera;
 use crate::film::Film;
@@ -64,24 +67,73 @@ pub fn tiles(width: u32, height: u32) -> Vec<Tile> {
     out
 }
 
-/// Renders one tile: camera rays through pixel centres, closest hits in one batch, shading.
-pub fn render_tile<A: Accelerator, I: Integrator>(
-    tile: &Tile,
+/// Traces and shades the samples at `offsets` of every pixel in `pixels`; returns the sample
+/// values pixel-major.
+fn shade_samples<A: Accelerator>(
+    pixels: &[(u32, u32)],
+    offsets: &[[f32; 2]],
     camera: &PinholeCamera,
     accel: &A,
-    integrator: &I,
+    integrator: &WhittedIntegrator,
+    stats: &mut RenderStats,
 ) -> Vec<Vec3> {
-    let pixels = tile.pixels();
     let rays: Vec<Ray> = pixels
         .iter()
-        .map(|&(x, y)| camera.ray(x as f32 + 0.5, y as f32 + 0.5))
+        .flat_map(|&(x, y)| {
+            offsets
+                .iter()
+                .map(move |o| camera.ray(x as f32 + o[0], y as f32 + o[1]))
+        })
         .collect();
     let mut hits: Vec<Option<Hit>> = vec![None; rays.len()];
     accel.intersect_many(&rays, &mut hits);
+    stats.primary_rays += rays.len() as u64;
     rays.iter()
         .zip(hits)
-        .map(|(ray, hit)| integrator.shade_primary(accel, ray, hit))
+        .map(|(ray, hit)| {
+            let l = integrator.radiance(accel, ray, hit, stats);
+            if l.is_finite() {
+                l
+            } else {
+                stats.non_finite_samples += 1;
+                Vec3::ZERO
+            }
+        })
         .collect()
+}
+
+/// Renders one tile; returns its pixel values in [`Tile::pixels`] order.
+pub fn render_tile<A: Accelerator>(
+    tile: &Tile,
+    camera: &PinholeCamera,
+    accel: &A,
+    integrator: &WhittedIntegrator,
+    aa: AntiAliasing,
+    aa_threshold: f32,
+    stats: &mut RenderStats,
+) -> Vec<Vec3> {
+    let pixels = tile.pixels();
+    let first = aa.first_pass();
+    let n = first.len();
+    let samples = shade_samples(&pixels, first, camera, accel, integrator, stats);
+    let mut values: Vec<Vec3> = samples.chunks(n).map(|s| s.iter().sum::<Vec3>() / n as f32).collect();
+    if aa == AntiAliasing::Adaptive {
+        let refine: Vec<usize> = (0..pixels.len())
+            .filter(|&i| needs_refinement(&samples[i * n..(i + 1) * n], aa_threshold))
+            .collect();
+        if !refine.is_empty() {
+            stats.pixels_refined += refine.len() as u64;
+            let which: Vec<(u32, u32)> = refine.iter().map(|&i| pixels[i]).collect();
+            let more = shade_samples(&which, &PATTERN_16, camera, accel, integrator, stats);
+            let total = (n + PATTERN_16.len()) as f32;
+            for (k, &i) in refine.iter().enumerate() {
+                let first_sum: Vec3 = samples[i * n..(i + 1) * n].iter().sum();
+                let extra_sum: Vec3 = more[k * PATTERN_16.len()..(k + 1) * PATTERN_16.len()].iter().sum();
+                values[i] = (first_sum + extra_sum) / total;
+            }
+        }
+    }
+    values
 }
 
 #[cfg(test)]

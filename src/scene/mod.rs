@@ -5,7 +5,7 @@ mod light;
 mod material;
 
 pub use light::{Light, LightKind};
-pub use material::{Material, TextureMode};
+pub use material::{reflectivity_from_shininess, Material, TextureMode, UvTransform, DEFAULT_REFRACTIVE_INDEX};
 
 use crate::camera::CameraSpec;
 use crate::math::Bounds3;
@@ -116,7 +116,7 @@ pub struct LoadStats {
 }
 
 /// A loaded scene.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct Scene {
     /// The file it came from.
     pub source: PathBuf,
@@ -126,12 +126,38 @@ pub struct Scene {
     pub instances: Vec<Instance>,
     /// Materials, referenced by [`Primitive::material`]. Never empty after loading.
     pub materials: Vec<Material>,
-    /// Lights from the file (glTF KHR_lights_punctual), in world space.
+    /// Textures, referenced by [`Material::diffuse_texture`].
+    pub textures: Vec<crate::texture::Texture>,
+    /// Lights (glTF KHR_lights_punctual, a settings file, or the command line), in world space.
     pub lights: Vec<Light>,
+    /// OpenGL's global ambient light (`GL_LIGHT_MODEL_AMBIENT`, default 0.2 grey).
+    pub ambient: Vec3,
     /// Cameras from the file, in world space.
     pub cameras: Vec<CameraSpec>,
     /// What the loader read and skipped.
     pub stats: LoadStats,
+    /// Problems the loader worked around (a missing texture, say), for the user to see.
+    pub warnings: Vec<String>,
+}
+
+/// OpenGL's default global ambient light.
+pub const DEFAULT_AMBIENT: Vec3 = Vec3::splat(0.2);
+
+impl Default for Scene {
+    fn default() -> Self {
+        Scene {
+            source: PathBuf::new(),
+            meshes: Vec::new(),
+            instances: Vec::new(),
+            materials: Vec::new(),
+            textures: Vec::new(),
+            lights: Vec::new(),
+            ambient: DEFAULT_AMBIENT,
+            cameras: Vec::new(),
+            stats: LoadStats::default(),
+            warnings: Vec::new(),
+        }
+    }
 }
 
 impl Scene {

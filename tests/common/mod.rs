@@ -26,10 +26,7 @@ pub fn shared_file(relative: &str, test: &str) -> Option<PathBuf> {
     if p.is_file() {
         Some(p)
     } else {
-        eprintln!(
-            "{test}: skipped: {} not present (set RAYME_SHARED_DIR)",
-            p.display()
-        );
+        eprintln!("{test}: skipped: {} not present (set RAYME_SHARED_DIR)", p.display());
         None
     }
 }
@@ -58,29 +55,15 @@ pub fn rayme_bin() -> PathBuf {
 
 /// A minimal glTF document (one mesh, one node) over `positions` and optional `indices`,
 /// with its buffer written to `dir/<name>.bin`; returned as JSON so tests can break it.
-pub fn gltf_doc(
-    dir: &Path,
-    name: &str,
-    positions: &[[f32; 3]],
-    indices: Option<&[u32]>,
-) -> serde_json::Value {
-    let mut bin: Vec<u8> = positions
-        .iter()
-        .flatten()
-        .flat_map(|f| f.to_le_bytes())
-        .collect();
+pub fn gltf_doc(dir: &Path, name: &str, positions: &[[f32; 3]], indices: Option<&[u32]>) -> serde_json::Value {
+    let mut bin: Vec<u8> = positions.iter().flatten().flat_map(|f| f.to_le_bytes()).collect();
     let pos_len = bin.len();
     let mut views = vec![serde_json::json!({"buffer": 0, "byteOffset": 0, "byteLength": pos_len})];
     let lo: Vec<f32> = (0..3)
         .map(|k| positions.iter().map(|p| p[k]).fold(f32::INFINITY, f32::min))
         .collect();
     let hi: Vec<f32> = (0..3)
-        .map(|k| {
-            positions
-                .iter()
-                .map(|p| p[k])
-                .fold(f32::NEG_INFINITY, f32::max)
-        })
+        .map(|k| positions.iter().map(|p| p[k]).fold(f32::NEG_INFINITY, f32::max))
         .collect();
     let mut accessors = vec![serde_json::json!({
         "bufferView": 0, "componentType": 5126, "count": positions.len(), "type": "VEC3",
@@ -89,10 +72,9 @@ pub fn gltf_doc(
     let mut primitive = serde_json::json!({"attributes": {"POSITION": 0}});
     if let Some(idx) = indices {
         bin.extend(idx.iter().flat_map(|i| i.to_le_bytes()));
-        views.push(
-            serde_json::json!({"buffer": 0, "byteOffset": pos_len, "byteLength": idx.len() * 4}),
-        );
-        accessors.push(serde_json::json!({"bufferView": 1, "componentType": 5125, "count": idx.len(), "type": "SCALAR"}));
+        views.push(serde_json::json!({"buffer": 0, "byteOffset": pos_len, "byteLength": idx.len() * 4}));
+        accessors
+            .push(serde_json::json!({"bufferView": 1, "componentType": 5125, "count": idx.len(), "type": "SCALAR"}));
         primitive["indices"] = serde_json::json!(1);
     }
     std::fs::write(dir.join(format!("{name}.bin")), &bin).unwrap();
@@ -110,11 +92,7 @@ pub fn gltf_doc(
 
 /// Writes a glTF document to `dir/<name>.gltf`.
 pub fn write_gltf(dir: &Path, name: &str, doc: &serde_json::Value) -> PathBuf {
-    write(
-        dir,
-        &format!("{name}.gltf"),
-        serde_json::to_string_pretty(doc).unwrap(),
-    )
+    write(dir, &format!("{name}.gltf"), serde_json::to_string_pretty(doc).unwrap())
 }
 
 /// One unit right triangle in the z = 0 plane.

@@ -1,0 +1,183 @@
+//! OpenGL's fixed-function light model, evaluated per light at a surface point, and the tests
+//! that skip a light before any shadow ray is cast.
+
+use crate::scene::{Light, LightKind};
+use glam::Vec3;
+
+/// A light's attenuated intensity below this fraction of full scale counts as invisible.
+pub const FAINT_LIGHT: f32 = 1.0 / 4096.0;
+
+/// Why a light does not reach a point at all.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Unreachable {
+    /// Farther than the light's range.
+    OutOfRange,
+    /// Outside a spot light's cone.
+    OutsideCone,
+    /// Attenuated below [`FAINT_LIGHT`].
+    Faint,
+}
+
+/// How a light reaches a point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LightArrival {
+    /// Unit direction from the point to the light.
+    pub to_light: Vec3,
+    /// Distance to the light (`f32::INFINITY` for directional lights).
+    pub distance: f32,
+    /// Light position, for point and spot lights.
+    pub position: Option<Vec3>,
+    /// OpenGL attenuation × spot factor.
+    pub falloff: f32,
+}
+
+/// OpenGL's attenuation 1 / (constant + linear·d + quadratic·d²).
+#[inline]
+pub fn attenuation(coefficients: [f32; 3], d: f32) -> f32 {
+    let [kc, kl, kq] = coefficients;
+    1.0 / (kc + kl * d + kq * d * d)
+}
+
+/// OpenGL's spot factor: 0 outside the cutoff cone, else max(−L·axis, 0)^exponent.
+#[inline]
+pub fn spot_factor(to_light: Vec3, axis: Vec3, cutoff_deg: f32, exponent: f32) -> f32 {
+    let cos_angle = (-to_light).dot(axis);
+    if cos_angle < cutoff_deg.to_radians().cos() {
+        0.0
+    } else {
+        cos_angle.max(0.0).powf(exponent)
+    }
+}
+
+/// Where `light` comes from as seen from `p`, or why it cannot reach `p`.
+pub fn arrive(light: &Light, p: Vec3) -> Result<LightArrival, Unreachable> {
+    let (to_light, distance, position, mut falloff) = match light.kind {
+        LightKind::Directional { direction } => (-direction, f32::INFINITY, None, 1.0),
+        LightKind::Point { position } | LightKind::Spot { position, .. } => {
+            let d = position - p;
+            let distance = d.length();
+            if light.range.is_some_and(|r| distance > r) {
+                return Err(Unreachable::OutOfRange);
+            }
+            (
+                d / distance,
+                distance,
+                Some(position),
+                attenuation(light.attenuation, distance),
+            )
+        }
+    };
+    if let LightKind::Spot {
+        direction,
+        cutoff_deg,
+        exponent,
+        ..
+    } = light.kind
+    {
+        let s = spot_factor(to_light, direction, cutoff_deg, exponent);
+        if s == 0.0 {
+            return Err(Unreachable::OutsideCone);
+        }
+        falloff *= s;
+    }
+    let peak = light
+        .diffuse
+        .max_element()
+        .max(light.specular.max_element())
+        .max(light.ambient.max_element());
+    if !(falloff * peak >= FAINT_LIGHT) {
+        return Err(Unreachable::Faint);
+    }
+    Ok(LightArrival {
+        to_light,
+        distance,
+        position,
+        falloff,
+    })
+}
+
+/// OpenGL's diffuse and specular terms of one light for unit normal `n`, unit view direction
+/// `v` (towards the eye) and unit light direction `l`, before attenuation and shadowing:
+/// diffuse = kd·Ld·max(N·L, 0); specular = ks·Ls·max(N·H, 0)^shininess with H = (L + V)/|L + V|
+/// (OpenGL's half vector with a local viewer), and no specular where N·L ≤ 0.
+#[inline]
+pub fn phong_terms(n: Vec3, v: Vec3, l: Vec3, light: &Light, kd: Vec3, ks: Vec3, shininess: f32) -> (Vec3, Vec3) {
+    let n_dot_l = n.dot(l);
+    if n_dot_l <= 0.0 {
+        return (Vec3::ZERO, Vec3::ZERO);
+    }
+    let diffuse = kd * light.diffuse * n_dot_l;
+    let specular = if ks == Vec3::ZERO {
+        Vec3::ZERO
+    } else {
+        let h = (l + v).normalize_or_zero();
+        ks * light.specular * n.dot(h).max(0.0).powf(shininess)
+    };
+    (diffuse, specular)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn point(position: Vec3, attenuation: [f32; 3]) -> Light {
+        Light {
+            attenuation,
+            ..Light::point(position, Vec3::ONE)
+        }
+    }
+
+    #[test]
+    fn attenuation_terms() {
+        assert_eq!(attenuation([1.0, 0.0, 0.0], 7.0), 1.0);
+        assert!((attenuation([0.0, 0.5, 0.0], 4.0) - 0.5).abs() < 1e-7);
+        assert!((attenuation([0.0, 0.0, 1.0], 4.0) - 1.0 / 16.0).abs() < 1e-7);
+        assert!((attenuation([1.0, 1.0, 1.0], 2.0) - 1.0 / 7.0).abs() < 1e-7);
+    }
+
+    #[test]
+    fn range_cone_and_faintness_cull_lights() {
+        let mut l = point(Vec3::new(0.0, 10.0, 0.0), [1.0, 0.0, 0.0]);
+        l.range = Some(5.0);
+        assert_eq!(arrive(&l, Vec3::ZERO), Err(Unreachable::OutOfRange));
+        assert!(arrive(&l, Vec3::new(0.0, 6.0, 0.0)).is_ok());
+        let faint = point(Vec3::new(0.0, 100.0, 0.0), [0.0, 0.0, 1.0]);
+        assert_eq!(arrive(&faint, Vec3::ZERO), Err(Unreachable::Faint));
+        let spot = Light {
+            kind: LightKind::Spot {
+                position: Vec3::new(0.0, 1.0, 0.0),
+                direction: -Vec3::Y,
+                cutoff_deg: 30.0,
+                exponent: 2.0,
+            },
+            ..Light::point(Vec3::ZERO, Vec3::ONE)
+        };
+        // 29° off-axis is inside, 31° outside.
+        let at = |deg: f32| Vec3::new(deg.to_radians().tan(), 0.0, 0.0);
+        let inside = arrive(&spot, at(29.0)).unwrap();
+        assert!((inside.falloff - 29f32.to_radians().cos().powi(2)).abs() < 1e-5);
+        assert_eq!(arrive(&spot, at(31.0)), Err(Unreachable::OutsideCone));
+        let sun = Light {
+            kind: LightKind::Directional {
+                direction: Vec3::new(0.0, -1.0, 0.0),
+            },
+            ..Light::point(Vec3::ZERO, Vec3::ONE)
+        };
+        let a = arrive(&sun, Vec3::new(5.0, 5.0, 5.0)).unwrap();
+        assert_eq!((a.to_light, a.distance, a.falloff), (Vec3::Y, f32::INFINITY, 1.0));
+    }
+
+    #[test]
+    fn phong_terms_by_hand() {
+        let l = Light::point(Vec3::ZERO, Vec3::new(1.0, 0.5, 0.25));
+        let n = Vec3::Y;
+        let light_dir = Vec3::new(0.0, 1.0, 1.0).normalize();
+        let view = Vec3::new(0.0, 1.0, -1.0).normalize(); // mirror direction: N·H = 1
+        let (d, s) = phong_terms(n, view, light_dir, &l, Vec3::splat(0.5), Vec3::ONE, 20.0);
+        let cos = 45f32.to_radians().cos();
+        assert!((d - Vec3::new(0.5, 0.25, 0.125) * cos).length() < 1e-6);
+        assert!((s - Vec3::new(1.0, 0.5, 0.25)).length() < 1e-5, "highlight peak");
+        let (d, s) = phong_terms(n, view, -light_dir, &l, Vec3::ONE, Vec3::ONE, 20.0);
+        assert_eq!((d, s), (Vec3::ZERO, Vec3::ZERO), "light below the horizon");
+    }
+}

@@ -1,0 +1,81 @@
+//! Spawning secondary and shadow rays without self-intersection: the origin is pushed off the
+//! surface by the floating-point error bound of the hit point (pbrt's method), not by a fixed
+//! epsilon, so the offset scales with the coordinates and vanishes where the point is exact.
+
+use crate::math::Ray;
+use glam::Vec3;
+
+/// pbrt's γ(n) = nε/(1 − nε) with ε = 2⁻²⁴, the bound on n rounding errors.
+#[inline]
+pub const fn gamma(n: i32) -> f32 {
+    let e = f32::EPSILON * 0.5;
+    (n as f32 * e) / (1.0 - n as f32 * e)
+}
+
+/// `p` moved along `n` (towards the side `w` points to) by the projection of its error box
+/// `p_error` onto `n`, then rounded one ulp further away.
+#[inline]
+pub fn offset_origin(p: Vec3, p_error: Vec3, n: Vec3, w: Vec3) -> Vec3 {
+    let d = n.abs().dot(p_error);
+    let mut offset = d * n;
+    if w.dot(n) < 0.0 {
+        offset = -offset;
+    }
+    let mut po = p + offset;
+    for i in 0..3 {
+        if offset[i] > 0.0 {
+            po[i] = po[i].next_up();
+        } else if offset[i] < 0.0 {
+            po[i] = po[i].next_down();
+        }
+    }
+    po
+}
+
+/// A ray leaving the surface point (`p`, `p_error`, geometric normal `ng`) along unit `dir`.
+#[inline]
+pub fn spawn_ray(p: Vec3, p_error: Vec3, ng: Vec3, dir: Vec3) -> Ray {
+    Ray::new(offset_origin(p, p_error, ng, dir), dir)
+}
+
+/// Relative margin by which shadow rays stop short of a point light.
+pub const SHADOW_EPSILON: f32 = 1e-4;
+
+/// A shadow ray from the surface point towards `target`: unit direction, stopping short of the
+/// target by [`SHADOW_EPSILON`] of the distance. Returns the ray and the full distance.
+#[inline]
+pub fn spawn_ray_to(p: Vec3, p_error: Vec3, ng: Vec3, target: Vec3) -> (Ray, f32) {
+    let origin = offset_origin(p, p_error, ng, target - p);
+    let d = target - origin;
+    let dist = d.length();
+    (Ray::segment(origin, d / dist, dist * (1.0 - SHADOW_EPSILON)), dist)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn offset_moves_to_the_requested_side_and_scales_with_error() {
+        let p = Vec3::new(1000.0, 2.0, 3.0);
+        let err = Vec3::splat(1e-3);
+        let n = Vec3::Y;
+        let up = offset_origin(p, err, n, Vec3::new(0.3, 1.0, 0.0));
+        let down = offset_origin(p, err, n, Vec3::new(0.3, -1.0, 0.0));
+        assert!(up.y > p.y && down.y < p.y);
+        assert!((up.y - p.y) >= 1e-3 && (up.y - p.y) < 1.1e-3);
+        assert_eq!(up.x, p.x, "no offset along a tangent direction");
+        // An exact point (zero error) still moves by one ulp, never stays on the surface.
+        let exact = offset_origin(p, Vec3::ZERO, n, n);
+        assert_eq!(exact.y, p.y, "zero error: zero offset");
+        assert!(gamma(3) > 0.0 && gamma(3) < 2e-7);
+    }
+
+    #[test]
+    fn shadow_rays_stop_short_of_the_light() {
+        let (ray, dist) = spawn_ray_to(Vec3::ZERO, Vec3::splat(1e-6), Vec3::Y, Vec3::new(0.0, 10.0, 0.0));
+        assert!((dist - 10.0).abs() < 1e-4);
+        assert!(ray.t_max < dist && ray.t_max > dist * (1.0 - 2.0 * SHADOW_EPSILON));
+        assert!((ray.direction.length() - 1.0).abs() < 1e-6);
+    }
+}

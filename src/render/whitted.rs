@@ -1,0 +1,508 @@
+//! Whitted's recursive ray tracing with OpenGL's light model.
+//!
+//! At each hit: OpenGL/Phong local shading from every light that can reach the point (shadow
+//! rays only for those), the diffuse texture applied by its OpenGL texture mode, then a mirror
+//! ray weighted by the material's reflectance, and for transparent materials a reflected and a
+//! refracted ray weighted by Fresnel (R + T = 1). Recursion ends at the maximum depth or when a
+//! ray's weight falls below the minimum contribution.
+
+use super::interaction::{surface_interaction, SurfaceInteraction};
+use super::lighting::{arrive, phong_terms, Unreachable, FAINT_LIGHT};
+use super::optics::{fresnel, reflect, refract, FresnelModel};
+use super::spawn::{offset_origin, spawn_ray, spawn_ray_to, SHADOW_EPSILON};
+use super::stats::RenderStats;
+use crate::accel::{Accelerator, GeometryTable, Hit};
+use crate::math::Ray;
+use crate::scene::{Light, Material, Scene, TextureMode};
+use crate::texture::Filter;
+use glam::{Vec3, Vec4};
+
+/// Distance (scene units) over which a transparent material's `opacity` is the fraction of
+/// light a shadow ray loses: light travelling `d` inside keeps (1 − opacity)^(d / this).
+pub const SHADOW_REFERENCE_THICKNESS: f32 = 1.0;
+
+/// Most surfaces a transparent-shadow walk passes before giving up (counted as blocked).
+const MAX_SHADOW_HITS: u32 = 64;
+
+/// Deepest nesting of transparent media tracked along a ray.
+const MAX_MEDIA: usize = 8;
+
+/// Parameters of the Whitted integrator.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WhittedSettings {
+    /// Rays deeper than this (primary = depth 0) are not traced.
+    pub max_depth: u32,
+    /// A secondary ray whose weight (largest channel) is below this is not traced.
+    pub min_contribution: f32,
+    /// Fresnel formula at dielectric interfaces.
+    pub fresnel: FresnelModel,
+    /// Multiplies every reflection weight.
+    pub reflection_scale: f32,
+    /// Multiplies every refraction weight.
+    pub refraction_scale: f32,
+    /// The original method's dimming of secondary contributions with distance: a secondary ray's
+    /// radiance is multiplied by 1 / (1 + falloff × distance). 0 (the default) turns it off,
+    /// since radiance does not fade in empty space.
+    pub secondary_falloff: f32,
+    /// Texture filtering.
+    pub texture_filter: Filter,
+    /// Radiance of rays that hit nothing.
+    pub background: Vec3,
+}
+
+impl Default for WhittedSettings {
+    fn default() -> Self {
+        WhittedSettings {
+            max_depth: 5,
+            min_contribution: 1.0 / 256.0,
+            fresnel: FresnelModel::Schlick,
+            reflection_scale: 1.0,
+            refraction_scale: 1.0,
+            secondary_falloff: 0.0,
+            texture_filter: Filter::Trilinear,
+            background: Vec3::new(0.05, 0.05, 0.08),
+        }
+    }
+}
+
+/// Per-material facts decided once per scene, so each hit does only the work it needs.
+#[derive(Clone, Copy, Debug)]
+struct MaterialInfo {
+    /// Mirror weight of the opaque part (annotation or estimate × opacity × reflection scale).
+    mirror: Vec3,
+    /// 1 − opacity.
+    transparency: f32,
+    /// Index of refraction (given or default).
+    ior: f32,
+    /// Texture index, if the material has a texture that loaded.
+    texture: Option<u32>,
+    /// Texels (width × height) of that texture, scaled by the UV transform's area scale.
+    texel_area: f32,
+}
+
+/// The transparent media a ray is inside, innermost last.
+#[derive(Clone, Copy, Debug, Default)]
+struct Media {
+    materials: [u32; MAX_MEDIA],
+    iors: [f32; MAX_MEDIA],
+    len: usize,
+}
+
+impl Media {
+    fn current_ior(&self) -> f32 {
+        if self.len == 0 {
+            1.0
+        } else {
+            self.iors[self.len - 1]
+        }
+    }
+
+    fn push(&mut self, material: u32, ior: f32) {
+        if self.len < MAX_MEDIA {
+            self.materials[self.len] = material;
+            self.iors[self.len] = ior;
+            self.len += 1;
+        }
+    }
+
+    /// The media after leaving `material` (removing its innermost entry, if present).
+    fn without(&self, material: u32) -> Media {
+        let mut out = *self;
+        if let Some(i) = (0..self.len).rev().find(|&i| self.materials[i] == material) {
+            out.materials.copy_within(i + 1..self.len, i);
+            out.iors.copy_within(i + 1..self.len, i);
+            out.len -= 1;
+        }
+        out
+    }
+}
+
+/// State carried down one branch of the ray tree.
+#[derive(Clone, Copy, Debug)]
+struct PathState {
+    depth: u32,
+    /// Product of the weights from the camera to this ray.
+    weight: Vec3,
+    media: Media,
+    /// Ray-cone width at the ray's origin and spread angle (texture level of detail).
+    cone_width: f32,
+    cone_spread: f32,
+}
+
+/// The Whitted integrator for one scene.
+pub struct WhittedIntegrator<'a> {
+    scene: &'a Scene,
+    table: GeometryTable,
+    lights: Vec<Light>,
+    settings: WhittedSettings,
+    materials: Vec<MaterialInfo>,
+    /// Whether shadow rays must walk through surfaces (transparent or non-casting ones exist).
+    walk_shadows: bool,
+    /// Angle subtended by one pixel (ray-cone spread of camera rays).
+    pixel_spread: f32,
+}
+
+impl<'a> WhittedIntegrator<'a> {
+    /// Prepares `scene` for rendering; `eye` places the headlight used when the scene has no
+    /// light, and `pixel_spread` is the angle one pixel subtends.
+    pub fn new(scene: &'a Scene, settings: WhittedSettings, eye: Vec3, pixel_spread: f32) -> Self {
+        let lights = if scene.lights.is_empty() {
+            vec![Light {
+                name: "headlight".into(),
+                ..Light::point(eye, Vec3::ONE)
+            }]
+        } else {
+            scene.lights.clone()
+        };
+        let materials: Vec<MaterialInfo> = scene
+            .materials
+            .iter()
+            .map(|m: &Material| {
+                let texture = m.diffuse_texture.filter(|&t| (t as usize) < scene.textures.len());
+                let texel_area = texture.map_or(0.0, |t| {
+                    let tex = &scene.textures[t as usize];
+                    (tex.width() * tex.height()) as f32 * m.uv_transform.area_scale()
+                });
+                MaterialInfo {
+                    mirror: m.mirror_reflectance() * m.opacity * settings.reflection_scale,
+                    transparency: 1.0 - m.opacity,
+                    ior: m.index_of_refraction(),
+                    texture,
+                    texel_area,
+                }
+            })
+            .collect();
+        let walk_shadows = scene.materials.iter().any(|m| m.is_transparent() || !m.cast_shadow)
+            || scene.instances.iter().any(|i| i.cast_shadow == Some(false));
+        WhittedIntegrator {
+            scene,
+            table: GeometryTable::new(scene),
+            lights,
+            settings,
+            materials,
+            walk_shadows,
+            pixel_spread,
+        }
+    }
+
+    /// The lights in use (the scene's, or the headlight).
+    pub fn lights(&self) -> &[Light] {
+        &self.lights
+    }
+
+    /// Radiance along a camera ray whose closest hit the caller already traced.
+    pub fn radiance<A: Accelerator>(&self, accel: &A, ray: &Ray, hit: Option<Hit>, stats: &mut RenderStats) -> Vec3 {
+        let path = PathState {
+            depth: 0,
+            weight: Vec3::ONE,
+            media: Media::default(),
+            cone_width: 0.0,
+            cone_spread: self.pixel_spread,
+        };
+        self.shade(accel, ray, hit, &path, stats)
+    }
+
+    fn casts_shadow(&self, si: &SurfaceInteraction) -> bool {
+        let material = &self.scene.materials[si.material as usize];
+        self.scene.instances[si.instance as usize]
+            .cast_shadow
+            .unwrap_or(material.cast_shadow)
+    }
+
+    fn trace<A: Accelerator>(&self, accel: &A, ray: &Ray, path: &PathState, stats: &mut RenderStats) -> (Vec3, f32) {
+        let hit = accel.intersect(ray);
+        let t = hit.map_or(f32::INFINITY, |h| h.t);
+        (self.shade(accel, ray, hit, path, stats), t)
+    }
+
+    fn shade<A: Accelerator>(
+        &self,
+        accel: &A,
+        ray: &Ray,
+        hit: Option<Hit>,
+        path: &PathState,
+        stats: &mut RenderStats,
+    ) -> Vec3 {
+        let Some(hit) = hit else {
+            return self.settings.background;
+        };
+        let si = surface_interaction(self.scene, &self.table, ray, &hit);
+        let material = &self.scene.materials[si.material as usize];
+        let info = self.materials[si.material as usize];
+        let v = -ray.direction;
+        // The shading normal must face the viewer; fall back to the geometric one if not.
+        let n = if si.ns.dot(v) > 0.0 { si.ns } else { si.ng };
+
+        let (mut primary, specular) = self.local_light(accel, &si, material, n, v, stats);
+        if let Some(t) = info.texture {
+            let cone_width = path.cone_width + path.cone_spread * hit.t;
+            let texel = self.texel(t, &si, &info, material, n.dot(v), cone_width);
+            stats.texture_lookups += 1;
+            primary = apply_texture(material.texture_mode, primary, texel, material.blend_color);
+        }
+        let mut color = primary * material.opacity + specular;
+
+        let wants_mirror = info.mirror.max_element() > 0.0;
+        let wants_dielectric = info.transparency > 0.0;
+        if !wants_mirror && !wants_dielectric {
+            return color;
+        }
+        if path.depth >= self.settings.max_depth {
+            stats.depth_cutoffs += 1;
+            return color;
+        }
+        let cone_width = path.cone_width + path.cone_spread * hit.t;
+        let child = |weight: Vec3, media: Media| PathState {
+            depth: path.depth + 1,
+            weight: path.weight * weight,
+            media,
+            cone_width,
+            cone_spread: path.cone_spread,
+        };
+
+        let mut reflect_weight = info.mirror;
+        let mut refraction = None;
+        if wants_dielectric {
+            // Entering through the front face: from the current medium into the material.
+            // Leaving through the back face: from the material into what surrounds it.
+            let (n_i, n_t, outside) = if si.front_face {
+                let mut inside = path.media;
+                inside.push(si.material, info.ior);
+                (path.media.current_ior(), info.ior, inside)
+            } else {
+                let outside = path.media.without(si.material);
+                (info.ior, outside.current_ior(), outside)
+            };
+            let r = fresnel(self.settings.fresnel, n.dot(v), n_i, n_t);
+            reflect_weight += Vec3::splat(info.transparency * r * self.settings.reflection_scale);
+            if r >= 1.0 {
+                stats.total_internal_reflections += 1;
+            } else {
+                let dir = refract(ray.direction, n, n_i / n_t)
+                    .filter(|d| d.dot(si.ng) < 0.0)
+                    .or_else(|| refract(ray.direction, si.ng, n_i / n_t));
+                if let Some(dir) = dir {
+                    let w = Vec3::splat(info.transparency * (1.0 - r) * self.settings.refraction_scale);
+                    refraction = Some((dir, w, outside));
+                } else {
+                    stats.total_internal_reflections += 1;
+                }
+            }
+        }
+
+        if reflect_weight.max_element() > 0.0 {
+            let state = child(reflect_weight, path.media);
+            if state.weight.max_element() < self.settings.min_contribution {
+                stats.contribution_cutoffs += 1;
+            } else {
+                let mut dir = reflect(ray.direction, n);
+                if dir.dot(si.ng) <= 0.0 {
+                    dir = reflect(ray.direction, si.ng);
+                }
+                stats.reflection_rays += 1;
+                let ray = spawn_ray(si.p, si.p_error, si.ng, dir);
+                let (l, t) = self.trace(accel, &ray, &state, stats);
+                color += reflect_weight * l * self.falloff(t);
+            }
+        }
+        if let Some((dir, w, media)) = refraction {
+            let state = child(w, media);
+            if state.weight.max_element() < self.settings.min_contribution {
+                stats.contribution_cutoffs += 1;
+            } else {
+                stats.refraction_rays += 1;
+                let ray = spawn_ray(si.p, si.p_error, si.ng, dir);
+                let (l, t) = self.trace(accel, &ray, &state, stats);
+                color += w * l * self.falloff(t);
+            }
+        }
+        color
+    }
+
+    fn falloff(&self, t: f32) -> f32 {
+        if self.settings.secondary_falloff > 0.0 && t.is_finite() {
+            1.0 / (1.0 + self.settings.secondary_falloff * t)
+        } else {
+            1.0
+        }
+    }
+
+    /// OpenGL lighting at the point: (emission + ambient + diffuse, specular), shadowed.
+    fn local_light<A: Accelerator>(
+        &self,
+        accel: &A,
+        si: &SurfaceInteraction,
+        m: &Material,
+        n: Vec3,
+        v: Vec3,
+        stats: &mut RenderStats,
+    ) -> (Vec3, Vec3) {
+        let mut primary = m.emission + self.scene.ambient * m.ambient;
+        let mut specular = Vec3::ZERO;
+        for light in &self.lights {
+            let arrival = match arrive(light, si.p) {
+                Ok(a) => a,
+                Err(reason) => {
+                    match reason {
+                        Unreachable::OutOfRange => stats.lights_skipped_range += 1,
+                        Unreachable::OutsideCone => stats.lights_skipped_cone += 1,
+                        Unreachable::Faint => stats.lights_skipped_faint += 1,
+                    }
+                    continue;
+                }
+            };
+            primary += arrival.falloff * light.ambient * m.ambient;
+            let l = arrival.to_light;
+            if n.dot(l) <= 0.0 || si.ng.dot(l) <= 0.0 {
+                stats.lights_skipped_behind += 1;
+                continue;
+            }
+            let visibility = self.shadow(accel, si, l, arrival.position, stats);
+            if visibility <= 0.0 {
+                continue;
+            }
+            let (d, s) = phong_terms(n, v, l, light, m.diffuse, m.specular, m.shininess);
+            primary += (arrival.falloff * visibility) * d;
+            specular += (arrival.falloff * visibility) * s;
+        }
+        (primary, specular)
+    }
+
+    /// Fraction of light that reaches `si` from direction `l` (light at `position`, or a
+    /// directional light): 0 behind an opaque occluder; through transparent occluders the light
+    /// keeps (1 − opacity)^(distance inside / reference thickness) of each one.
+    fn shadow<A: Accelerator>(
+        &self,
+        accel: &A,
+        si: &SurfaceInteraction,
+        l: Vec3,
+        position: Option<Vec3>,
+        stats: &mut RenderStats,
+    ) -> f32 {
+        let mut ray = match position {
+            Some(p) => spawn_ray_to(si.p, si.p_error, si.ng, p).0,
+            None => spawn_ray(si.p, si.p_error, si.ng, l),
+        };
+        if !self.walk_shadows {
+            stats.shadow_rays += 1;
+            return if accel.occluded(&ray) { 0.0 } else { 1.0 };
+        }
+        let mut transmittance = 1.0f32;
+        let mut media = Media::default();
+        let mut segment_start = ray.origin;
+        for _ in 0..MAX_SHADOW_HITS {
+            stats.shadow_rays += 1;
+            let Some(hit) = accel.intersect(&ray) else {
+                return transmittance;
+            };
+            let hsi = surface_interaction(self.scene, &self.table, &ray, &hit);
+            if self.casts_shadow(&hsi) {
+                let info = &self.materials[hsi.material as usize];
+                if info.transparency <= 0.0 {
+                    return 0.0;
+                }
+                // Attenuate the segment just travelled by the medium it was in.
+                let inside = if hsi.front_face {
+                    (media.len > 0).then(|| media.materials[media.len - 1])
+                } else {
+                    Some(hsi.material)
+                };
+                if let Some(mat) = inside {
+                    let t = self.materials[mat as usize].transparency;
+                    let d = (hsi.p - segment_start).length();
+                    transmittance *= t.powf(d / SHADOW_REFERENCE_THICKNESS);
+                }
+                media = if hsi.front_face {
+                    let mut m = media;
+                    m.push(hsi.material, info.ior);
+                    m
+                } else {
+                    media.without(hsi.material)
+                };
+                if transmittance < FAINT_LIGHT {
+                    return 0.0;
+                }
+            }
+            segment_start = hsi.p;
+            let origin = offset_origin(hsi.p, hsi.p_error, hsi.ng, l);
+            let t_max = match position {
+                Some(p) => (p - origin).length() * (1.0 - SHADOW_EPSILON),
+                None => f32::INFINITY,
+            };
+            ray = Ray::segment(origin, l, t_max);
+        }
+        0.0
+    }
+
+    /// The texel for the hit, filtered by the ray cone's footprint (Akenine-Möller et al. 2019:
+    /// λ = ½·log2(texels × uv area / world area) + log2(cone width / |cos θ|)).
+    fn texel(
+        &self,
+        texture: u32,
+        si: &SurfaceInteraction,
+        info: &MaterialInfo,
+        m: &Material,
+        cos_theta: f32,
+        cone_width: f32,
+    ) -> Vec4 {
+        let tex = &self.scene.textures[texture as usize];
+        let lod = if si.uv_area > 0.0 && si.world_area > 0.0 && cone_width > 0.0 {
+            0.5 * (info.texel_area * si.uv_area / si.world_area).log2()
+                + (cone_width / cos_theta.abs().max(1e-4)).log2()
+        } else {
+            0.0
+        };
+        tex.sample(m.uv_transform.apply(si.uv), lod, self.settings.texture_filter)
+    }
+}
+
+/// OpenGL's texture environment: how the texel (`Ct`, `At`) combines with the lit colour `Cf`
+/// (specular is added afterwards, as with `GL_SEPARATE_SPECULAR_COLOR`).
+pub fn apply_texture(mode: TextureMode, lit: Vec3, texel: Vec4, blend_color: Vec3) -> Vec3 {
+    let ct = texel.truncate();
+    match mode {
+        TextureMode::Modulate => lit * ct,
+        TextureMode::Replace => ct,
+        TextureMode::Blend => lit * (Vec3::ONE - ct) + blend_color * ct,
+        TextureMode::Decal => lit * (1.0 - texel.w) + ct * texel.w,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn texture_modes_follow_opengl() {
+        let lit = Vec3::new(0.5, 0.4, 0.2);
+        let texel = Vec4::new(0.2, 0.6, 1.0, 0.25);
+        let cc = Vec3::new(1.0, 0.0, 0.5);
+        assert!((apply_texture(TextureMode::Modulate, lit, texel, cc) - Vec3::new(0.1, 0.24, 0.2)).length() < 1e-6);
+        assert_eq!(
+            apply_texture(TextureMode::Replace, lit, texel, cc),
+            Vec3::new(0.2, 0.6, 1.0)
+        );
+        let blend = apply_texture(TextureMode::Blend, lit, texel, cc);
+        assert!((blend - Vec3::new(0.5 * 0.8 + 0.2, 0.4 * 0.4, 0.5)).length() < 1e-6);
+        let decal = apply_texture(TextureMode::Decal, lit, texel, cc);
+        assert!((decal - (lit * 0.75 + Vec3::new(0.2, 0.6, 1.0) * 0.25)).length() < 1e-6);
+    }
+
+    #[test]
+    fn media_stack_tracks_nesting() {
+        let mut m = Media::default();
+        assert_eq!(m.current_ior(), 1.0);
+        m.push(3, 1.5);
+        m.push(7, 1.33);
+        assert_eq!(m.current_ior(), 1.33);
+        let out = m.without(7);
+        assert_eq!(out.current_ior(), 1.5);
+        assert_eq!(
+            m.without(3).current_ior(),
+            1.33,
+            "leaving an outer medium keeps the inner one"
+        );
+        assert_eq!(out.without(3).current_ior(), 1.0);
+        assert_eq!(Media::default().without(9).len, 0);
+    }
+}
