@@ -260,8 +260,8 @@ def cornell():
     g.node("lamp-panel", mesh=panel)
     g.node("tall-box", mesh=cube, translation=[-0.9, 1.65, -0.8], rotation=yrot(18), scale=[1.6, 3.3, 1.6])
     g.node("short-box", mesh=cube, translation=[0.95, 0.825, 0.7], rotation=yrot(-17), scale=[1.6, 1.65, 1.6])
-    light = g.light(type="point", name="ceiling", color=[1.0, 0.95, 0.85], intensity=18.0)
-    g.node("light", translation=[0.0, h - 0.35, 0.0], extensions={"KHR_lights_punctual": {"light": light}})
+    light = g.light(type="point", name="ceiling", color=[1.0, 0.95, 0.85], intensity=12.0)
+    g.node("light", translation=[0.0, h - 0.7, 0.0], extensions={"KHR_lights_punctual": {"light": light}})
     cam = g.camera(39.3, 4 / 3)
     eye, target = (0.0, 2.75, 10.5), (0.0, 2.75, 0.0)
     g.node("camera", camera=cam, translation=list(eye), rotation=look_at_quaternion(eye, target))
@@ -302,9 +302,15 @@ def mirror_table():
     glass = g.material("glass", (1.0, 1.0, 1.0), roughness=0.0, ior=1.5, transmission=1.0)
     chrome = g.material("chrome", (0.8, 0.8, 0.85), metallic=1.0, roughness=0.05)
 
+    side = g.material("side-wall", (0.55, 0.62, 0.72))
+    ceiling = g.material("ceiling", (0.85, 0.85, 0.82))
     room = g.mesh("room", [
-        (quad([(-6, 0, 6), (6, 0, 6), (6, 0, -6), (-6, 0, -6)], (0, 1, 0), uv_scale=6), floor),
-        (quad([(-6, 0, -3), (6, 0, -3), (6, 6, -3), (-6, 6, -3)], (0, 0, 1)), wall),
+        (quad([(-5, 0, 6), (5, 0, 6), (5, 0, -3), (-5, 0, -3)], (0, 1, 0), uv_scale=6), floor),
+        (quad([(-5, 0, -3), (5, 0, -3), (5, 5, -3), (-5, 5, -3)], (0, 0, 1)), wall),
+        (quad([(5, 0, 6), (-5, 0, 6), (-5, 5, 6), (5, 5, 6)], (0, 0, -1)), wall),          # behind the camera
+        (quad([(-5, 0, 6), (-5, 0, -3), (-5, 5, -3), (-5, 5, 6)], (1, 0, 0)), side),
+        (quad([(5, 0, -3), (5, 0, 6), (5, 5, 6), (5, 5, -3)], (-1, 0, 0)), side),
+        (quad([(-5, 5, -3), (5, 5, -3), (5, 5, 6), (-5, 5, 6)], (0, -1, 0)), ceiling),
     ])
     top = g.mesh("table-top", [(box(3.0, 0.1, 1.8), wood)])
     leg = g.mesh("table-leg", [(box(0.1, 0.9, 0.1), wood)])
@@ -324,8 +330,8 @@ def mirror_table():
     g.node("mirror", mesh=mirror_mesh)
     g.node("glass-ball", mesh=ball, translation=[-0.45, 1.35, -0.3])
     g.node("chrome-ball", mesh=chrome_ball, translation=[0.6, 1.25, -0.7])
-    point = g.light(type="point", name="key", color=[1.0, 0.97, 0.9], intensity=30.0, range=40.0)
-    g.node("key-light", translation=[2.5, 4.5, 3.0], extensions={"KHR_lights_punctual": {"light": point}})
+    point = g.light(type="point", name="key", color=[1.0, 0.97, 0.9], intensity=22.0, range=40.0)
+    g.node("key-light", translation=[2.5, 4.2, 3.0], extensions={"KHR_lights_punctual": {"light": point}})
     spot = g.light(type="spot", name="spot", color=[1.0, 0.9, 0.7], intensity=40.0,
                    spot={"innerConeAngle": 0.25, "outerConeAngle": 0.45})
     eye_s, tgt_s = (-3.0, 5.0, 2.5), (-0.45, 1.0, -0.5)
@@ -409,6 +415,21 @@ Ns 20
 """
     with open(os.path.join(OUT, "still-life.mtl"), "w") as f:
         f.write(mtl)
+    settings = {
+        "ambient": [0.15, 0.15, 0.17],
+        "camera": {"eye": [3.2, 3.0, 5.2], "target": [0.3, 0.4, -0.3], "up": [0, 1, 0], "vfov_deg": 40},
+        "lights": [
+            {"type": "point", "name": "key", "position": [3.0, 5.0, 3.0], "color": [0.9, 0.85, 0.8],
+             "attenuation": [1.0, 0.0, 0.01]},
+            {"type": "spot", "name": "rim", "position": [-3.5, 4.0, -2.5], "direction": [3.5, -4.0, 2.5],
+             "cutoff_deg": 25, "exponent": 6, "color": [0.5, 0.55, 0.7]},
+            {"type": "directional", "name": "fill", "direction": [0.2, -1.0, -0.3], "diffuse": [0.15, 0.15, 0.2],
+             "specular": [0, 0, 0]},
+        ],
+    }
+    with open(os.path.join(OUT, "still-life.rayme.json"), "w") as f:
+        json.dump(settings, f, indent=1)
+        f.write("\n")
 
 
 if __name__ == "__main__":

@@ -78,11 +78,18 @@ pub fn save_film(film: &Film, path: &Path) -> Result<()> {
     write_film(film, PendingOutput::create(path)?)
 }
 
-/// Reads an 8-bit image as linear RGB (sRGB decoded).
+/// Reads an image as linear RGB: EXR values as stored, 8-bit images sRGB-decoded.
 pub fn load_film(path: &Path) -> Result<Film> {
-    let img = image::open(path)
-        .map_err(|e| Error::parse(path, format!("cannot read image: {e}")))?
-        .to_rgb8();
+    let decoded = image::open(path).map_err(|e| Error::parse(path, format!("cannot read image: {e}")))?;
+    if ImageFormat::from_path(path).ok() == Some(ImageFormat::Exr) {
+        let img = decoded.to_rgb32f();
+        let mut film = Film::new(img.width(), img.height());
+        for (x, y, p) in img.enumerate_pixels() {
+            film.set(x, y, glam::Vec3::new(p[0], p[1], p[2]));
+        }
+        return Ok(film);
+    }
+    let img = decoded.to_rgb8();
     let mut film = Film::new(img.width(), img.height());
     for (x, y, p) in img.enumerate_pixels() {
         let c = glam::Vec3::new(

@@ -204,7 +204,7 @@ mod tests {
     fn checker(n: usize) -> Texture {
         let texels = (0..n * n)
             .map(|i| {
-                if (i % n + i / n) % 2 == 0 {
+                if (i % n + i / n).is_multiple_of(2) {
                     Vec4::ONE
                 } else {
                     Vec4::new(0.0, 0.0, 0.0, 1.0)

@@ -64,9 +64,12 @@ fn obj_extra_mtl_keys_and_degenerate_faces() {
     assert_eq!(m.reflective_color, Some(Vec3::new(0.3, 0.4, 0.5)));
     assert!(!m.cast_shadow);
     assert_eq!(m.texture_mode, rayme::scene::TextureMode::Decal);
-    assert_eq!(
-        m.diffuse_texture.as_deref(),
-        Some(dir.path().join("tex/wood.png").to_str().unwrap())
+    // The texture file does not exist: a warning naming it, and the plain colour.
+    assert_eq!(m.diffuse_texture, None);
+    assert!(
+        scene.warnings.iter().any(|w| w.contains("tex/wood.png")),
+        "{:?}",
+        scene.warnings
     );
 }
 
@@ -82,9 +85,17 @@ fn monastery_counts_match_its_readme() {
     assert_eq!(scene.unique_triangle_count(), 124_789 - 83);
     let b = scene.bounds();
     assert!(close(b.min, Vec3::new(-69.69, -0.02, -61.54), 0.01) && close(b.max, Vec3::new(54.84, 30.34, 59.46), 0.01));
+    let raw = rayme::load::load_obj(&obj).unwrap();
     assert!(
-        scene.meshes[0].primitives.iter().all(|p| p.normals.is_empty()),
+        raw.meshes[0].primitives.iter().all(|p| p.normals.is_empty()),
         "the monastery has no normals"
+    );
+    assert!(
+        scene.meshes[0]
+            .primitives
+            .iter()
+            .all(|p| p.normals.len() == p.positions.len()),
+        "load_scene generates them"
     );
 }
 
@@ -129,10 +140,10 @@ fn gltf_instancing_transforms_camera_and_point_light() {
     // The point light: colour × intensity, inverse-square falloff.
     let light = &scene.lights[0];
     match light.kind {
-        LightKind::Point { position } => assert!(close(position, Vec3::new(0.0, 5.15, 0.0), 1e-5)),
+        LightKind::Point { position } => assert!(close(position, Vec3::new(0.0, 4.8, 0.0), 1e-5)),
         other => panic!("expected a point light, got {other:?}"),
     }
-    assert!(close(light.diffuse, Vec3::new(1.0, 0.95, 0.85) * 18.0, 1e-4));
+    assert!(close(light.diffuse, Vec3::new(1.0, 0.95, 0.85) * 12.0, 1e-4));
     assert_eq!(light.attenuation, [0.0, 0.0, 1.0]);
     let lamp = scene.materials.iter().find(|m| m.name == "lamp").unwrap();
     assert!(!lamp.cast_shadow, "castShadow from material extras");
@@ -152,7 +163,10 @@ fn gltf_hierarchy_external_buffer_materials_and_lights() {
     assert_eq!(m("glass").refractive_index, Some(1.5));
     assert_eq!(m("glass").opacity, 0.0, "full transmission");
     assert_eq!(m("mirror").reflective_color, Some(Vec3::splat(0.9)));
-    assert!(m("floor").diffuse_texture.as_deref().unwrap().ends_with("checker.png"));
+    let floor_texture = m("floor").diffuse_texture.expect("the checker texture loads");
+    let tex = &scene.textures[floor_texture as usize];
+    assert_eq!((tex.width(), tex.height(), tex.level_count()), (64, 64, 7));
+    assert!(scene.warnings.is_empty(), "{:?}", scene.warnings);
     assert_eq!(
         m("chrome").shininess,
         128.0,
@@ -191,22 +205,22 @@ fn gltf_non_indexed_strips_and_fans() {
     let quad = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0]];
     // Non-indexed triangles.
     let doc = common::gltf_doc(dir.path(), "plain", &common::TRIANGLE, None);
-    let scene = load_scene(&common::write_gltf(dir.path(), "plain", &doc)).unwrap();
+    let scene = rayme::load::load_gltf(&common::write_gltf(dir.path(), "plain", &doc)).unwrap();
     assert_eq!(scene.meshes[0].primitives[0].triangles, vec![[0, 1, 2]]);
     // A strip of 4 vertices is 2 triangles with consistent winding.
     let mut doc = common::gltf_doc(dir.path(), "strip", &quad, None);
     doc["meshes"][0]["primitives"][0]["mode"] = serde_json::json!(5);
-    let scene = load_scene(&common::write_gltf(dir.path(), "strip", &doc)).unwrap();
+    let scene = rayme::load::load_gltf(&common::write_gltf(dir.path(), "strip", &doc)).unwrap();
     assert_eq!(scene.meshes[0].primitives[0].triangles, vec![[0, 1, 2], [2, 1, 3]]);
     // A fan.
     let mut doc = common::gltf_doc(dir.path(), "fan", &quad, None);
     doc["meshes"][0]["primitives"][0]["mode"] = serde_json::json!(6);
-    let scene = load_scene(&common::write_gltf(dir.path(), "fan", &doc)).unwrap();
+    let scene = rayme::load::load_gltf(&common::write_gltf(dir.path(), "fan", &doc)).unwrap();
     assert_eq!(scene.meshes[0].primitives[0].triangles, vec![[0, 1, 2], [0, 2, 3]]);
     // Lines are skipped and counted.
     let mut doc = common::gltf_doc(dir.path(), "lines", &quad, None);
     doc["meshes"][0]["primitives"][0]["mode"] = serde_json::json!(1);
-    let scene = load_scene(&common::write_gltf(dir.path(), "lines", &doc)).unwrap();
+    let scene = rayme::load::load_gltf(&common::write_gltf(dir.path(), "lines", &doc)).unwrap();
     assert_eq!(scene.unique_triangle_count(), 0);
     assert_eq!(scene.stats.skipped_short_faces, 4);
 }

@@ -9,6 +9,7 @@ use rayme::{Film, Renderer};
 use std::process::Command;
 
 /// A 20×20 quad at z = 0 facing +z, diffuse `kd`.
+/// No ambient light, no specular: only the headlight's diffuse term remains.
 fn wall_scene(kd: Vec3) -> Scene {
     let positions = vec![
         Vec3::new(-10.0, -10.0, 0.0),
@@ -30,14 +31,16 @@ fn wall_scene(kd: Vec3) -> Scene {
         instances: vec![Instance::new("wall", 0, glam::Mat4::IDENTITY)],
         materials: vec![Material {
             diffuse: kd,
+            ambient: Vec3::ZERO,
             ..Material::default()
         }],
+        ambient: Vec3::ZERO,
         ..Scene::default()
     }
 }
 
 #[test]
-fn headlight_matches_the_cosine_law_per_pixel() {
+fn headlight_at_the_eye_follows_the_cosine_law_per_pixel() {
     let kd = Vec3::new(0.8, 0.5, 0.2);
     let scene = wall_scene(kd);
     let camera = CameraSpec {

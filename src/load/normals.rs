@@ -1,8 +1,9 @@
 //! Smooth vertex normals for meshes that have none, with a crease angle so hard edges stay hard.
 //!
 //! Corners at the same position (welded by exact coordinates, so UV seams do not split the
-//! shading) average the area-weighted normals of the faces around them whose normal lies within
-//! the crease angle of the corner's own face. Each distinct (vertex, normal) pair becomes a
+//! shading) average the normals of the faces around them whose normal lies within the crease
+//! angle of the corner's own face, each weighted by the face's angle at that corner (Thürmer &
+//! Wüthrich), so the result does not depend on how a polygon was triangulated. Each distinct (vertex, normal) pair becomes a
 //! vertex of the output.
 
 use crate::scene::Primitive;
@@ -24,8 +25,7 @@ pub fn generate_missing_normals(primitives: &mut [Primitive], crease_angle_deg: 
 /// Replaces the primitive's vertices with ones carrying smooth normals.
 pub fn smooth_normals(prim: &mut Primitive, crease_angle_deg: f32) {
     let cos_crease = crease_angle_deg.clamp(0.0, 180.0).to_radians().cos();
-    // Area-weighted (unnormalised cross product) and unit face normals.
-    let face_n: Vec<Vec3> = prim
+    let face_unit: Vec<Vec3> = prim
         .triangles
         .iter()
         .map(|&[a, b, c]| {
@@ -34,10 +34,16 @@ pub fn smooth_normals(prim: &mut Primitive, crease_angle_deg: f32) {
                 prim.positions[b as usize],
                 prim.positions[c as usize],
             );
-            (pb - pa).cross(pc - pa)
+            (pb - pa).cross(pc - pa).normalize_or_zero()
         })
         .collect();
-    let face_unit: Vec<Vec3> = face_n.iter().map(|n| n.normalize_or_zero()).collect();
+    // The angle of face f at its corner in position group g.
+    let corner_angle = |f: usize, g: u32, group: &[u32]| -> f32 {
+        let tri = prim.triangles[f];
+        let k = tri.iter().position(|&v| group[v as usize] == g).unwrap_or(0);
+        let p = |i: usize| prim.positions[tri[i % 3] as usize];
+        (p(k + 1) - p(k)).angle_between(p(k + 2) - p(k))
+    };
     // Weld by position: position → faces touching it.
     let mut weld: HashMap<[u32; 3], u32> = HashMap::with_capacity(prim.positions.len());
     let group: Vec<u32> = prim
@@ -71,7 +77,7 @@ pub fn smooth_normals(prim: &mut Primitive, crease_angle_deg: f32) {
             let sum: Vec3 = faces_at[group[v as usize] as usize]
                 .iter()
                 .filter(|&&g| face_unit[g as usize].dot(own) >= cos_crease)
-                .map(|&g| face_n[g as usize])
+                .map(|&g| face_unit[g as usize] * corner_angle(g as usize, group[v as usize], &group))
                 .sum();
             let n = sum.try_normalize().unwrap_or(own);
             let key = (v, n.to_array().map(f32::to_bits));
@@ -152,7 +158,8 @@ mod tests {
         let n = 16;
         let mut positions = Vec::new();
         for i in 0..=n {
-            let a = std::f32::consts::TAU * i as f32 / n as f32;
+            // The seam column (i = n) repeats column 0's coordinates exactly, as UV seams do.
+            let a = std::f32::consts::TAU * (i % n) as f32 / n as f32;
             let p = Vec3::new(a.cos(), 0.0, a.sin());
             positions.push(p);
             positions.push(p + Vec3::Y);

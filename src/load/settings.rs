@@ -7,12 +7,13 @@
 //!     {"type": "point", "position": [0, 5, 0], "color": [1, 1, 1], "attenuation": [1, 0, 0.01]},
 //!     {"type": "spot", "position": [2, 4, 2], "direction": [-1, -2, -1], "cutoff_deg": 30, "exponent": 8},
 //!     {"type": "directional", "direction": [0.3, -1, 0.2], "diffuse": [0.5, 0.5, 0.5]}
-//!   ] }
+//!   ],
+//!   "camera": {"eye": [3, 3, 5], "target": [0, 0, 0], "up": [0, 1, 0], "vfov_deg": 40} }
 //! ```
 //!
 //! Per light: `color` sets diffuse and specular unless they are given; `ambient` defaults to
 //! black, `attenuation` (constant, linear, quadratic) to [1, 0, 0], `range` to none. Lights are
-//! added to the scene's own. `rayme render` reads `SCENE.rayme.json` next to the scene when it
+//! added to the scene's own; the camera is used when the scene file has none. `rayme render` reads `SCENE.rayme.json` next to the scene when it
 //! exists, or the file given with `--settings`.
 
 use crate::error::{Error, Result};
@@ -61,6 +62,8 @@ pub struct Settings {
     /// Lights to add.
     #[serde(default)]
     pub lights: Vec<LightSpec>,
+    /// A camera for scenes whose file has none (OBJ).
+    pub camera: Option<crate::camera::CameraSpec>,
 }
 
 impl LightSpec {
@@ -156,6 +159,9 @@ impl Settings {
         {
             return Err(Error::parse(path, "ambient must be finite and not negative"));
         }
+        if let Some(c) = &settings.camera {
+            c.validate().map_err(|m| Error::parse(path, format!("camera: {m}")))?;
+        }
         Ok(settings)
     }
 
@@ -165,10 +171,14 @@ impl Settings {
         p.is_file().then_some(p)
     }
 
-    /// Adds the lights to `scene` and sets its ambient light.
+    /// Adds the lights to `scene`, sets its ambient light, and gives it the camera when it has
+    /// none.
     pub fn apply(&self, scene: &mut Scene) {
         if let Some(a) = self.ambient {
             scene.ambient = a;
+        }
+        if let (Some(c), true) = (self.camera, scene.cameras.is_empty()) {
+            scene.cameras.push(c);
         }
         scene
             .lights

@@ -85,7 +85,8 @@ pub fn arrive(light: &Light, p: Vec3) -> Result<LightArrival, Unreachable> {
         .max_element()
         .max(light.specular.max_element())
         .max(light.ambient.max_element());
-    if !(falloff * peak >= FAINT_LIGHT) {
+    // NaN (0 × ∞ at a light on the surface) counts as faint too.
+    if falloff * peak < FAINT_LIGHT || (falloff * peak).is_nan() {
         return Err(Unreachable::Faint);
     }
     Ok(LightArrival {

@@ -161,20 +161,23 @@ mod tests {
 
     #[test]
     fn schlick_tracks_exact_at_small_contrast_and_departs_at_large() {
-        let max_diff = |n2: f32| {
-            (0..=90)
-                .map(|deg| {
-                    let c = (deg as f32).to_radians().cos();
+        // Largest |Schlick − exact| for incidence angles up to `max_deg`.
+        let max_diff = |n2: f32, max_deg: u32| {
+            (0..=max_deg * 10)
+                .map(|tenth| {
+                    let c = (tenth as f32 / 10.0).to_radians().cos();
                     (fresnel(FresnelModel::Schlick, c, 1.0, n2) - fresnel(FresnelModel::Exact, c, 1.0, n2)).abs()
                 })
                 .fold(0.0f32, f32::max)
         };
-        let small = max_diff(1.1);
-        let glass = max_diff(1.5);
-        let large = max_diff(4.0);
-        assert!(small < 0.01, "index 1.1: {small}");
-        assert!(glass < 0.05, "index 1.5: {glass}");
-        assert!(large > 0.1, "index 4.0 should expose Schlick's error: {large}");
-        assert!(small < glass && glass < large);
+        let small = max_diff(1.1, 45);
+        let glass = max_diff(1.5, 45);
+        let large = max_diff(8.0, 45);
+        assert!(small < 1e-3, "index 1.1: {small}");
+        assert!(glass < 1e-2, "index 1.5: {glass}");
+        assert!(large > 5.0 * small && large > 8e-3, "index 8: {large}");
+        // Towards grazing incidence Schlick departs even at small contrast (0.13 at 75° for
+        // n = 1.1), which is why the exact formula is offered.
+        assert!(max_diff(1.1, 75) > 0.1);
     }
 }

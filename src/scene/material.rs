@@ -174,7 +174,7 @@ mod tests {
             ..Material::default()
         };
         assert_eq!(glass.index_of_refraction(), DEFAULT_REFRACTIVE_INDEX);
-        assert!(DEFAULT_REFRACTIVE_INDEX > 1.33 && DEFAULT_REFRACTIVE_INDEX < 1.5);
+        const { assert!(DEFAULT_REFRACTIVE_INDEX > 1.33 && DEFAULT_REFRACTIVE_INDEX < 1.5) };
     }
 
     #[test]

@@ -97,3 +97,95 @@ pub fn write_gltf(dir: &Path, name: &str, doc: &serde_json::Value) -> PathBuf {
 
 /// One unit right triangle in the z = 0 plane.
 pub const TRIANGLE: [[f32; 3]; 3] = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+
+/// Scene-building helpers for closed-form render tests.
+pub mod build {
+    use glam::{Mat4, Vec3};
+    use rayme::scene::{Instance, Light, Material, Mesh, Primitive, Scene};
+
+    /// A quad with corners in counter-clockwise order seen from its front.
+    pub fn quad(corners: [Vec3; 4], material: u32) -> Primitive {
+        Primitive {
+            positions: corners.to_vec(),
+            uvs: vec![
+                glam::Vec2::new(0.0, 1.0),
+                glam::Vec2::new(1.0, 1.0),
+                glam::Vec2::new(1.0, 0.0),
+                glam::Vec2::new(0.0, 0.0),
+            ],
+            triangles: vec![[0, 1, 2], [0, 2, 3]],
+            material,
+            ..Default::default()
+        }
+    }
+
+    /// A closed axis-aligned box, faces wound outwards.
+    pub fn cuboid(min: Vec3, max: Vec3, material: u32) -> Primitive {
+        let c = |i: u32| {
+            Vec3::new(
+                if i & 1 == 0 { min.x } else { max.x },
+                if i & 2 == 0 { min.y } else { max.y },
+                if i & 4 == 0 { min.z } else { max.z },
+            )
+        };
+        let quads = [
+            [0, 2, 3, 1],
+            [4, 5, 7, 6],
+            [0, 1, 5, 4],
+            [2, 6, 7, 3],
+            [0, 4, 6, 2],
+            [1, 3, 7, 5],
+        ];
+        Primitive {
+            positions: (0..8).map(c).collect(),
+            triangles: quads
+                .iter()
+                .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
+                .collect(),
+            material,
+            ..Default::default()
+        }
+    }
+
+    /// A horizontal floor quad at height `y`, facing up, half-size `s`.
+    pub fn floor(y: f32, s: f32, material: u32) -> Primitive {
+        quad(
+            [
+                Vec3::new(-s, y, s),
+                Vec3::new(s, y, s),
+                Vec3::new(s, y, -s),
+                Vec3::new(-s, y, -s),
+            ],
+            material,
+        )
+    }
+
+    /// A black, non-reflective, opaque material (only what a test sets shows).
+    pub fn black() -> Material {
+        Material {
+            ambient: Vec3::ZERO,
+            diffuse: Vec3::ZERO,
+            specular: Vec3::ZERO,
+            ..Material::default()
+        }
+    }
+
+    /// A scene of one instance per primitive, no global ambient.
+    pub fn scene(primitives: Vec<Primitive>, materials: Vec<Material>, lights: Vec<Light>) -> Scene {
+        let mut s = Scene {
+            materials,
+            lights,
+            ambient: Vec3::ZERO,
+            ..Scene::default()
+        };
+        for p in primitives {
+            s.instances
+                .push(Instance::new("", s.meshes.len() as u32, Mat4::IDENTITY));
+            s.meshes.push(Mesh {
+                name: String::new(),
+                primitives: vec![p],
+            });
+        }
+        s
+    }
+}

@@ -1,0 +1,618 @@
+//! The Whitted light model against closed forms: OpenGL lighting per pixel, shadows through
+//! transparent slabs, mirrors, Fresnel-weighted glass, recursion limits, culling, textures, AA.
+mod common;
+
+use common::build;
+use glam::{Vec2, Vec3, Vec4};
+use rayme::accel::{Accel, Backend};
+use rayme::camera::{CameraSpec, PinholeCamera};
+use rayme::render::optics::FresnelModel;
+use rayme::render::{AntiAliasing, RenderStats, WhittedSettings};
+use rayme::scene::{Light, LightKind, Material, Scene, TextureMode};
+use rayme::texture::{Filter, Texture};
+use rayme::{Film, Renderer};
+
+fn render(
+    scene: &Scene,
+    camera: CameraSpec,
+    (w, h): (u32, u32),
+    settings: WhittedSettings,
+    aa: AntiAliasing,
+) -> (Film, RenderStats) {
+    let accel = Accel::build(scene, Backend::default_available()).unwrap();
+    Renderer::new(scene, &accel)
+        .resolution(w, h)
+        .camera(camera)
+        .settings(settings)
+        .anti_aliasing(aa)
+        .render_with_stats()
+        .unwrap()
+}
+
+fn black_background() -> WhittedSettings {
+    WhittedSettings {
+        background: Vec3::ZERO,
+        ..WhittedSettings::default()
+    }
+}
+
+/// OpenGL's fixed-function lighting, written out independently of rayme's code.
+fn opengl_reference(p: Vec3, n: Vec3, v: Vec3, m: &Material, lights: &[Light], global_ambient: Vec3) -> Vec3 {
+    let mut c = m.emission + global_ambient * m.ambient;
+    for l in lights {
+        let (dir_to_light, dist, spot_axis) = match l.kind {
+            LightKind::Directional { direction } => (-direction, None, None),
+            LightKind::Point { position } => ((position - p).normalize(), Some((position - p).length()), None),
+            LightKind::Spot {
+                position,
+                direction,
+                cutoff_deg,
+                exponent,
+            } => (
+                (position - p).normalize(),
+                Some((position - p).length()),
+                Some((direction, cutoff_deg, exponent)),
+            ),
+        };
+        let att = dist.map_or(1.0, |d| {
+            1.0 / (l.attenuation[0] + l.attenuation[1] * d + l.attenuation[2] * d * d)
+        });
+        let spot = match spot_axis {
+            None => 1.0,
+            Some((axis, cutoff, e)) => {
+                let cos = (-dir_to_light).dot(axis);
+                if cos < cutoff.to_radians().cos() {
+                    0.0
+                } else {
+                    cos.powf(e)
+                }
+            }
+        };
+        let ndl = n.dot(dir_to_light).max(0.0);
+        let h = (dir_to_light + v).normalize();
+        let spec = if ndl > 0.0 {
+            n.dot(h).max(0.0).powf(m.shininess)
+        } else {
+            0.0
+        };
+        c += att * spot * (l.ambient * m.ambient + l.diffuse * m.diffuse * ndl + l.specular * m.specular * spec);
+    }
+    c
+}
+
+#[test]
+fn lit_plane_matches_the_opengl_formula_per_pixel() {
+    let m = Material {
+        ambient: Vec3::new(0.2, 0.1, 0.05),
+        diffuse: Vec3::new(0.7, 0.5, 0.3),
+        specular: Vec3::new(0.5, 0.5, 0.5),
+        shininess: 30.0,
+        ..Material::default()
+    };
+    let point = |att: [f32; 3]| Light {
+        ambient: Vec3::splat(0.1),
+        attenuation: att,
+        ..Light::point(Vec3::new(1.0, 2.0, 3.0), Vec3::new(1.0, 0.9, 0.8))
+    };
+    let spot = Light {
+        kind: LightKind::Spot {
+            position: Vec3::new(0.0, 0.0, 4.0),
+            direction: Vec3::new(0.1, 0.0, -1.0).normalize(),
+            cutoff_deg: 25.0,
+            exponent: 5.0,
+        },
+        attenuation: [1.0, 0.1, 0.0],
+        ..Light::point(Vec3::ZERO, Vec3::ONE)
+    };
+    let sun = Light {
+        kind: LightKind::Directional {
+            direction: Vec3::new(0.3, -0.4, -1.0).normalize(),
+        },
+        ..Light::point(Vec3::ZERO, Vec3::new(0.6, 0.6, 0.7))
+    };
+    let configs: Vec<(&str, Vec<Light>)> = vec![
+        ("point constant", vec![point([1.0, 0.0, 0.0])]),
+        ("point linear", vec![point([0.0, 0.5, 0.0])]),
+        ("point quadratic", vec![point([0.0, 0.0, 0.2])]),
+        ("spot at its cutoff", vec![spot.clone()]),
+        ("directional", vec![sun.clone()]),
+        ("all", vec![point([1.0, 0.1, 0.01]), spot, sun]),
+    ];
+    let camera = CameraSpec {
+        eye: Vec3::new(0.5, -1.5, 5.0),
+        target: Vec3::new(0.0, 0.3, 0.0),
+        up: Vec3::Y,
+        vfov_deg: 60.0,
+    };
+    let (w, h) = (80, 60);
+    let cam = PinholeCamera::new(&camera, w, h);
+    for (name, lights) in configs {
+        let wall = build::quad(
+            [
+                Vec3::new(-20.0, -20.0, 0.0),
+                Vec3::new(20.0, -20.0, 0.0),
+                Vec3::new(20.0, 20.0, 0.0),
+                Vec3::new(-20.0, 20.0, 0.0),
+            ],
+            0,
+        );
+        let mut scene = build::scene(vec![wall], vec![m.clone()], lights.clone());
+        scene.ambient = Vec3::splat(0.2);
+        let (film, stats) = render(&scene, camera, (w, h), WhittedSettings::default(), AntiAliasing::None);
+        let mut bad = 0;
+        let mut max_err = 0.0f32;
+        for y in 0..h {
+            for x in 0..w {
+                let ray = cam.ray(x as f32 + 0.5, y as f32 + 0.5);
+                let p = ray.at(-ray.origin.z / ray.direction.z);
+                let expected = opengl_reference(p, Vec3::Z, -ray.direction, &m, &lights, scene.ambient);
+                let err = (film.get(x, y) - expected).abs().max_element();
+                max_err = max_err.max(err.min(1.0));
+                if err > 1e-3 * expected.max_element().max(1.0) {
+                    bad += 1;
+                }
+            }
+        }
+        // Only pixels straddling the spot's cutoff may round to the other side.
+        let allowed = if name.contains("spot") || name == "all" {
+            (w * h) as usize / 100
+        } else {
+            0
+        };
+        assert!(
+            bad <= allowed,
+            "{name}: {bad} pixels differ from the formula (max error {max_err})"
+        );
+        if name.starts_with("spot") {
+            assert!(
+                stats.lights_skipped_cone > 500,
+                "{name}: the cutoff must be in view: {stats:?}"
+            );
+        }
+    }
+}
+
+/// A floor lit at 45° by a directional light, with a slab above it casting its shadow onto the
+/// part of the floor the camera sees (the slab itself is out of view).
+fn slab_scene(slab: Material, thickness: f32) -> (Scene, CameraSpec) {
+    let floor_m = Material {
+        ambient: Vec3::ZERO,
+        diffuse: Vec3::splat(0.8),
+        specular: Vec3::ZERO,
+        ..Material::default()
+    };
+    let floor = build::floor(0.0, 20.0, 0);
+    let slab_box = build::cuboid(Vec3::new(-5.0, 2.0, -5.0), Vec3::new(5.0, 2.0 + thickness, 5.0), 1);
+    let sun = Light {
+        kind: LightKind::Directional {
+            direction: Vec3::new(1.0, -1.0, 0.0).normalize(),
+        },
+        ..Light::point(Vec3::ZERO, Vec3::ONE)
+    };
+    let scene = build::scene(vec![floor, slab_box], vec![floor_m, slab], vec![sun]);
+    // The camera sits below the slab looking straight down at x = 2; the light reaching that
+    // spot crosses the slab from its bottom face to its top face.
+    let camera = CameraSpec {
+        eye: Vec3::new(2.0, 1.0, 0.0),
+        target: Vec3::new(2.0, 0.0, 0.0),
+        up: Vec3::Z,
+        vfov_deg: 20.0,
+    };
+    (scene, camera)
+}
+
+#[test]
+fn transparent_slab_dims_its_shadow_by_thickness() {
+    let lit = 0.8 * std::f32::consts::FRAC_1_SQRT_2; // kd × cos 45°
+    let opacity = 0.6f32;
+    for thickness in [0.02f32, 0.5, 1.5] {
+        let glass = Material {
+            opacity,
+            refractive_index: Some(1.5),
+            ..build::black()
+        };
+        let (scene, camera) = slab_scene(glass, thickness);
+        let (film, _) = render(&scene, camera, (16, 16), WhittedSettings::default(), AntiAliasing::None);
+        // The light crosses the slab diagonally: path length thickness·√2.
+        let expected = lit
+            * (1.0 - opacity).powf(thickness * std::f32::consts::SQRT_2 / rayme::render::SHADOW_REFERENCE_THICKNESS);
+        let got = film.get(8, 8).x;
+        assert!(
+            (got - expected).abs() < 1e-4,
+            "thickness {thickness}: {got} vs {expected}"
+        );
+        assert!(got > 0.0, "a transparent occluder never casts a black shadow");
+        if thickness < 0.05 {
+            assert!(got > 0.95 * lit, "thin glass barely darkens: {got} vs {lit}");
+        }
+    }
+    // An opaque slab casts a black shadow.
+    let (scene, camera) = slab_scene(build::black(), 0.5);
+    let (film, _) = render(&scene, camera, (16, 16), WhittedSettings::default(), AntiAliasing::None);
+    assert_eq!(film.get(8, 8), Vec3::ZERO);
+}
+
+#[test]
+fn objects_with_cast_shadow_false_cast_none() {
+    let lit = 0.8 * std::f32::consts::FRAC_1_SQRT_2;
+    let (scene, camera) = slab_scene(
+        Material {
+            cast_shadow: false,
+            ..build::black()
+        },
+        0.5,
+    );
+    let (film, _) = render(&scene, camera, (16, 16), WhittedSettings::default(), AntiAliasing::None);
+    assert!((film.get(8, 8).x - lit).abs() < 1e-5);
+    // The per-node annotation works the same way, and overrides the material.
+    let (mut scene, camera) = slab_scene(build::black(), 0.5);
+    scene.instances[1].cast_shadow = Some(false);
+    let (film, _) = render(&scene, camera, (16, 16), WhittedSettings::default(), AntiAliasing::None);
+    assert!((film.get(8, 8).x - lit).abs() < 1e-5);
+}
+
+/// Camera → mirror (at z = 0, facing +z, tilted view) → emissive wall. The mirror reflects the
+/// wall with its reflectance.
+#[test]
+fn mirror_reflects_with_its_reflectance() {
+    let e = Vec3::new(0.9, 0.6, 0.3);
+    let mirror = Material {
+        reflective_color: Some(Vec3::new(0.6, 0.5, 0.4)),
+        ..build::black()
+    };
+    let wall = Material {
+        emission: e,
+        ..build::black()
+    };
+    let m = build::quad(
+        [
+            Vec3::new(-5.0, -5.0, 0.0),
+            Vec3::new(5.0, -5.0, 0.0),
+            Vec3::new(5.0, 5.0, 0.0),
+            Vec3::new(-5.0, 5.0, 0.0),
+        ],
+        0,
+    );
+    // The wall behind the camera, facing the mirror.
+    let w = build::quad(
+        [
+            Vec3::new(50.0, -50.0, 10.0),
+            Vec3::new(-50.0, -50.0, 10.0),
+            Vec3::new(-50.0, 50.0, 10.0),
+            Vec3::new(50.0, 50.0, 10.0),
+        ],
+        1,
+    );
+    let scene = build::scene(vec![m, w], vec![mirror, wall], vec![]);
+    let camera = CameraSpec {
+        eye: Vec3::new(0.0, 0.0, 3.0),
+        target: Vec3::new(0.2, 0.1, 0.0),
+        up: Vec3::Y,
+        vfov_deg: 30.0,
+    };
+    let (film, stats) = render(&scene, camera, (20, 20), black_background(), AntiAliasing::None);
+    let expected = e * Vec3::new(0.6, 0.5, 0.4);
+    for p in film.pixels() {
+        assert!((*p - expected).abs().max_element() < 1e-5, "{p} vs {expected}");
+    }
+    assert_eq!(stats.reflection_rays, 400);
+    // --reflection-scale trims it.
+    let half = WhittedSettings {
+        reflection_scale: 0.5,
+        ..black_background()
+    };
+    let (film, _) = render(&scene, camera, (20, 20), half, AntiAliasing::None);
+    assert!((film.get(10, 10) - 0.5 * expected).abs().max_element() < 1e-5);
+}
+
+/// A glass pane (index 1.5, fully transparent) before an emissive wall, seen at normal
+/// incidence: each face transmits T = 1 − R with R = 0.04, and the light bouncing inside adds
+/// a geometric series: E·T²/(1 − R²).
+#[test]
+fn glass_pane_transmits_by_fresnel() {
+    let e = Vec3::splat(0.8);
+    let glass = Material {
+        opacity: 0.0,
+        refractive_index: Some(1.5),
+        ..build::black()
+    };
+    let wall = Material {
+        emission: e,
+        ..build::black()
+    };
+    let pane = build::cuboid(Vec3::new(-5.0, -5.0, -0.1), Vec3::new(5.0, 5.0, 0.0), 0);
+    let w = build::quad(
+        [
+            Vec3::new(-50.0, -50.0, -3.0),
+            Vec3::new(50.0, -50.0, -3.0),
+            Vec3::new(50.0, 50.0, -3.0),
+            Vec3::new(-50.0, 50.0, -3.0),
+        ],
+        1,
+    );
+    let scene = build::scene(vec![pane, w], vec![glass, wall], vec![]);
+    let camera = CameraSpec {
+        eye: Vec3::new(0.0, 0.0, 2.0),
+        target: Vec3::ZERO,
+        up: Vec3::Y,
+        vfov_deg: 1.0,
+    };
+    let (r, t) = (0.04f32, 0.96f32);
+    for model in [FresnelModel::Schlick, FresnelModel::Exact] {
+        let deep = WhittedSettings {
+            max_depth: 30,
+            min_contribution: 1e-7,
+            fresnel: model,
+            ..black_background()
+        };
+        let (film, stats) = render(&scene, camera, (3, 3), deep, AntiAliasing::None);
+        let got = film.get(1, 1).x;
+        let expected = e.x * t * t / (1.0 - r * r);
+        assert!((got - expected).abs() < 2e-4, "{model}: {got} vs {expected}");
+        assert!(stats.refraction_rays >= 18, "two refractions per pixel at least");
+        let trimmed = WhittedSettings {
+            refraction_scale: 0.5,
+            ..deep
+        };
+        let (film, _) = render(&scene, camera, (3, 3), trimmed, AntiAliasing::None);
+        let expected = e.x * 0.25 * t * t / (1.0 - r * r);
+        assert!(
+            (film.get(1, 1).x - expected).abs() < 2e-4,
+            "refraction scale applies per refraction"
+        );
+    }
+}
+
+#[test]
+fn recursion_stops_at_depth_and_contribution() {
+    // Two parallel mirrors facing each other: an infinite ray tree without the limits.
+    let mirror = Material {
+        reflective_color: Some(Vec3::splat(0.5)),
+        emission: Vec3::splat(0.1),
+        ..build::black()
+    };
+    let a = build::quad(
+        [
+            Vec3::new(-50.0, -50.0, 0.0),
+            Vec3::new(50.0, -50.0, 0.0),
+            Vec3::new(50.0, 50.0, 0.0),
+            Vec3::new(-50.0, 50.0, 0.0),
+        ],
+        0,
+    );
+    let b = build::quad(
+        [
+            Vec3::new(50.0, -50.0, 4.0),
+            Vec3::new(-50.0, -50.0, 4.0),
+            Vec3::new(-50.0, 50.0, 4.0),
+            Vec3::new(50.0, 50.0, 4.0),
+        ],
+        0,
+    );
+    let scene = build::scene(vec![a, b], vec![mirror], vec![]);
+    let camera = CameraSpec {
+        eye: Vec3::new(0.0, 0.0, 2.0),
+        target: Vec3::new(0.0, 0.0, 0.0),
+        up: Vec3::Y,
+        vfov_deg: 10.0,
+    };
+    let pixels = 16u64;
+    let depth3 = WhittedSettings {
+        max_depth: 3,
+        min_contribution: 1e-6,
+        ..black_background()
+    };
+    let (film, stats) = render(&scene, camera, (4, 4), depth3, AntiAliasing::None);
+    assert_eq!(stats.reflection_rays, 3 * pixels);
+    assert_eq!(stats.depth_cutoffs, pixels);
+    // The ray tree's sum: 0.1·(1 + 0.5 + 0.25 + 0.125).
+    assert!((film.get(2, 2).x - 0.1 * 1.875).abs() < 1e-5);
+    // Weights 0.5, 0.25, 0.125 pass a 0.1 threshold; 0.0625 does not.
+    let cut = WhittedSettings {
+        max_depth: 30,
+        min_contribution: 0.1,
+        ..black_background()
+    };
+    let (_, stats) = render(&scene, camera, (4, 4), cut, AntiAliasing::None);
+    assert_eq!(stats.reflection_rays, 3 * pixels);
+    assert_eq!(stats.contribution_cutoffs, pixels);
+    assert_eq!(stats.non_finite_samples, 0);
+}
+
+#[test]
+fn unreachable_lights_are_skipped_before_any_shadow_ray() {
+    let m = Material {
+        diffuse: Vec3::ONE,
+        ..build::black()
+    };
+    let floor = build::floor(0.0, 10.0, 0);
+    let camera = CameraSpec {
+        eye: Vec3::new(0.0, 3.0, 0.01),
+        target: Vec3::ZERO,
+        up: Vec3::Z,
+        vfov_deg: 40.0,
+    };
+    let far = Light {
+        range: Some(5.0),
+        ..Light::point(Vec3::new(0.0, 50.0, 0.0), Vec3::ONE)
+    };
+    let away = Light {
+        kind: LightKind::Spot {
+            position: Vec3::new(0.0, 2.0, 0.0),
+            direction: Vec3::Y,
+            cutoff_deg: 30.0,
+            exponent: 1.0,
+        },
+        ..Light::point(Vec3::ZERO, Vec3::ONE)
+    };
+    let below = Light {
+        kind: LightKind::Directional { direction: Vec3::Y },
+        ..Light::point(Vec3::ZERO, Vec3::ONE)
+    };
+    let scene = build::scene(vec![floor], vec![m], vec![far, away, below]);
+    let (film, stats) = render(&scene, camera, (8, 8), black_background(), AntiAliasing::None);
+    assert_eq!(stats.shadow_rays, 0, "{stats:?}");
+    assert_eq!(
+        (
+            stats.lights_skipped_range,
+            stats.lights_skipped_cone,
+            stats.lights_skipped_behind
+        ),
+        (64, 64, 64)
+    );
+    assert!(film.pixels().iter().all(|p| *p == Vec3::ZERO));
+}
+
+#[test]
+fn texture_modes_on_a_textured_quad() {
+    // A 2×2 texture: red, green / blue, white (alpha ½ on white).
+    let texels = vec![
+        Vec4::new(1.0, 0.0, 0.0, 1.0),
+        Vec4::new(0.0, 1.0, 0.0, 1.0),
+        Vec4::new(0.0, 0.0, 1.0, 1.0),
+        Vec4::new(1.0, 1.0, 1.0, 0.5),
+    ];
+    let texture = Texture::new("quads", 2, 2, texels.clone());
+    let camera = CameraSpec {
+        eye: Vec3::new(0.0, 0.0, 2.0),
+        target: Vec3::ZERO,
+        up: Vec3::Y,
+        vfov_deg: 40.0,
+    };
+    let quad = build::quad(
+        [
+            Vec3::new(-0.5, -0.5, 0.0),
+            Vec3::new(0.5, -0.5, 0.0),
+            Vec3::new(0.5, 0.5, 0.0),
+            Vec3::new(-0.5, 0.5, 0.0),
+        ],
+        0,
+    );
+    let lit = Vec3::new(0.5, 0.4, 0.3); // emission stands in for the lit colour (no lights needed)
+    let settings = WhittedSettings {
+        texture_filter: Filter::Nearest,
+        ..black_background()
+    };
+    for mode in [
+        TextureMode::Replace,
+        TextureMode::Modulate,
+        TextureMode::Blend,
+        TextureMode::Decal,
+    ] {
+        let m = Material {
+            emission: lit,
+            diffuse_texture: Some(0),
+            texture_mode: mode,
+            blend_color: Vec3::new(0.0, 0.5, 1.0),
+            ..build::black()
+        };
+        let mut scene = build::scene(
+            vec![quad.clone()],
+            vec![m.clone()],
+            vec![Light {
+                diffuse: Vec3::ZERO,
+                specular: Vec3::ZERO,
+                ..Light::point(Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO)
+            }],
+        );
+        scene.textures.push(texture.clone());
+        let (film, stats) = render(&scene, camera, (40, 40), settings, AntiAliasing::None);
+        assert!(stats.texture_lookups > 0);
+        // The quad spans pixels ~[6, 34); sample the middle of each quadrant.
+        for (px, py, texel) in [
+            (14u32, 14u32, texels[0]),
+            (26, 14, texels[1]),
+            (14, 26, texels[2]),
+            (26, 26, texels[3]),
+        ] {
+            let expected = rayme::render::apply_texture(mode, lit, texel, m.blend_color);
+            let got = film.get(px, py);
+            assert!(
+                (got - expected).abs().max_element() < 1e-5,
+                "{mode:?} at {px},{py}: {got} vs {expected}"
+            );
+        }
+    }
+    assert_eq!(
+        rayme::render::apply_texture(TextureMode::Replace, lit, texels[1], Vec3::ZERO),
+        Vec3::Y
+    );
+    let _ = Vec2::ZERO;
+}
+
+#[test]
+fn adaptive_aa_refines_edges_not_flat_regions() {
+    let m = Material {
+        diffuse: Vec3::splat(0.7),
+        ..build::black()
+    };
+    let sun = Light {
+        kind: LightKind::Directional { direction: -Vec3::Y },
+        ..Light::point(Vec3::ZERO, Vec3::ONE)
+    };
+    let flat = build::scene(vec![build::floor(0.0, 100.0, 0)], vec![m.clone()], vec![sun.clone()]);
+    let camera = CameraSpec {
+        eye: Vec3::new(0.0, 5.0, 0.01),
+        target: Vec3::ZERO,
+        up: Vec3::Z,
+        vfov_deg: 30.0,
+    };
+    let (_, stats) = render(&flat, camera, (32, 32), black_background(), AntiAliasing::Adaptive);
+    assert_eq!(stats.pixels_refined, 0, "a flat region needs no extra samples");
+    assert_eq!(stats.primary_rays, 32 * 32 * 4);
+    // A small floor against the black background has an edge.
+    let edged = build::scene(vec![build::floor(0.0, 0.7, 0)], vec![m], vec![sun]);
+    let (adaptive, stats) = render(&edged, camera, (32, 32), black_background(), AntiAliasing::Adaptive);
+    assert!(
+        stats.pixels_refined > 0 && stats.pixels_refined < 32 * 32 / 4,
+        "{stats:?}"
+    );
+    let (x16, _) = render(&edged, camera, (32, 32), black_background(), AntiAliasing::X16);
+    let (x4, _) = render(&edged, camera, (32, 32), black_background(), AntiAliasing::X4);
+    let (none, _) = render(&edged, camera, (32, 32), black_background(), AntiAliasing::None);
+    let err = |f: &Film| {
+        f.pixels()
+            .iter()
+            .zip(x16.pixels())
+            .map(|(a, b)| (*a - *b).length_squared())
+            .sum::<f32>()
+    };
+    assert!(
+        err(&adaptive) < err(&x4) && err(&x4) < err(&none),
+        "adaptive {} 4x {} none {}",
+        err(&adaptive),
+        err(&x4),
+        err(&none)
+    );
+    let (again, _) = render(&edged, camera, (32, 32), black_background(), AntiAliasing::Adaptive);
+    assert_eq!(adaptive, again, "deterministic");
+}
+
+#[test]
+fn exr_keeps_linear_hdr_values() {
+    let m = Material {
+        emission: Vec3::new(3.0, 0.25, 1.5),
+        ..build::black()
+    };
+    let scene = build::scene(
+        vec![build::floor(0.0, 100.0, 0)],
+        vec![m],
+        vec![Light::point(Vec3::new(0.0, 5.0, 0.0), Vec3::ZERO)],
+    );
+    let camera = CameraSpec {
+        eye: Vec3::new(0.0, 5.0, 0.01),
+        target: Vec3::ZERO,
+        up: Vec3::Z,
+        vfov_deg: 30.0,
+    };
+    let (film, _) = render(&scene, camera, (8, 6), black_background(), AntiAliasing::None);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("hdr.exr");
+    rayme::save_film(&film, &path).unwrap();
+    let back = rayme::image_io::load_film(&path).unwrap();
+    assert_eq!((back.width(), back.height()), (8, 6));
+    for (a, b) in film.pixels().iter().zip(back.pixels()) {
+        assert!((*a - *b).abs().max_element() < 1e-6, "{a} vs {b}");
+    }
+    assert!(back.get(3, 3).x > 2.9, "values above 1 survive");
+}
