@@ -616,3 +616,115 @@ fn exr_keeps_linear_hdr_values() {
     }
     assert!(back.get(3, 3).x > 2.9, "values above 1 survive");
 }
+
+#[test]
+fn secondary_falloff_dims_reflections_with_distance() {
+    // The mirror test scene: the wall is 10 units from the mirror along the reflected rays
+    // near the image centre; 1/(1 + k·d) with k = 0.1 halves the reflection.
+    let e = Vec3::splat(0.8);
+    let mirror = Material {
+        reflective_color: Some(Vec3::ONE),
+        ..build::black()
+    };
+    let wall = Material {
+        emission: e,
+        ..build::black()
+    };
+    let m = build::quad(
+        [
+            Vec3::new(-5.0, -5.0, 0.0),
+            Vec3::new(5.0, -5.0, 0.0),
+            Vec3::new(5.0, 5.0, 0.0),
+            Vec3::new(-5.0, 5.0, 0.0),
+        ],
+        0,
+    );
+    let w = build::quad(
+        [
+            Vec3::new(50.0, -50.0, 10.0),
+            Vec3::new(-50.0, -50.0, 10.0),
+            Vec3::new(-50.0, 50.0, 10.0),
+            Vec3::new(50.0, 50.0, 10.0),
+        ],
+        1,
+    );
+    let scene = build::scene(vec![m, w], vec![mirror, wall], vec![]);
+    let camera = CameraSpec {
+        eye: Vec3::new(0.0, 0.0, 3.0),
+        target: Vec3::ZERO,
+        up: Vec3::Y,
+        vfov_deg: 1.0,
+    };
+    let (off, _) = render(&scene, camera, (3, 3), black_background(), AntiAliasing::None);
+    assert!(
+        (off.get(1, 1).x - 0.8).abs() < 1e-5,
+        "off by default: radiance does not fade"
+    );
+    let on = WhittedSettings {
+        secondary_falloff: 0.1,
+        ..black_background()
+    };
+    let (film, _) = render(&scene, camera, (3, 3), on, AntiAliasing::None);
+    assert!((film.get(1, 1).x - 0.4).abs() < 1e-3, "{}", film.get(1, 1).x);
+}
+
+#[test]
+fn trilinear_filtering_averages_distant_texture_detail() {
+    // A 64×64 checker on a floor seen from far away: each pixel covers many texels, so
+    // trilinear filtering returns the mean (0.5); nearest sampling aliases to 0 or 1.
+    let texels: Vec<Vec4> = (0..64 * 64)
+        .map(|i: usize| {
+            if (i % 64 + i / 64) % 2 == 0 {
+                Vec4::ONE
+            } else {
+                Vec4::new(0.0, 0.0, 0.0, 1.0)
+            }
+        })
+        .collect();
+    let m = Material {
+        emission: Vec3::ONE,
+        diffuse_texture: Some(0),
+        texture_mode: TextureMode::Modulate,
+        ..build::black()
+    };
+    let mut scene = build::scene(
+        vec![build::floor(0.0, 1.0, 0)],
+        vec![m],
+        vec![Light::point(Vec3::new(0.0, 9.0, 0.0), Vec3::ZERO)],
+    );
+    scene.textures.push(Texture::new("checker", 64, 64, texels));
+    let camera = CameraSpec {
+        eye: Vec3::new(0.0, 30.0, 0.001),
+        target: Vec3::ZERO,
+        up: Vec3::Z,
+        vfov_deg: 3.0,
+    };
+    let centre = |filter: Filter| {
+        let (film, _) = render(
+            &scene,
+            camera,
+            (8, 8),
+            WhittedSettings {
+                texture_filter: filter,
+                ..black_background()
+            },
+            AntiAliasing::None,
+        );
+        film.pixels().iter().map(|p| p.x).collect::<Vec<f32>>()
+    };
+    let tri = centre(Filter::Trilinear);
+    assert!(tri.iter().all(|&v| (v - 0.5).abs() < 0.05), "trilinear: {tri:?}");
+    let nearest = centre(Filter::Nearest);
+    assert!(nearest.iter().all(|&v| v == 0.0 || v == 1.0), "nearest: {nearest:?}");
+    // Close up (a pixel covers less than a texel) trilinear shows the texels themselves.
+    let near_cam = CameraSpec {
+        eye: Vec3::new(0.0, 0.3, 0.001),
+        target: Vec3::ZERO,
+        up: Vec3::Z,
+        vfov_deg: 20.0,
+    };
+    let (film, _) = render(&scene, near_cam, (8, 8), black_background(), AntiAliasing::None);
+    let spread = film.pixels().iter().map(|p| p.x).fold(0.0f32, f32::max)
+        - film.pixels().iter().map(|p| p.x).fold(1.0f32, f32::min);
+    assert!(spread > 0.6, "magnified checker keeps its contrast: {spread}");
+}
