@@ -224,3 +224,41 @@ fn gltf_non_indexed_strips_and_fans() {
     assert_eq!(scene.unique_triangle_count(), 0);
     assert_eq!(scene.stats.skipped_short_faces, 4);
 }
+
+#[test]
+fn gltf_texture_transform_sampler_and_embedded_texture() {
+    let dir = tempfile::tempdir().unwrap();
+    // A 2×1 PNG: red, blue.
+    let img = image::RgbaImage::from_raw(2, 1, vec![255, 0, 0, 255, 0, 0, 255, 255]).unwrap();
+    img.save(dir.path().join("tex.png")).unwrap();
+    let mut doc = common::gltf_doc(dir.path(), "t", &common::TRIANGLE, Some(&[0, 1, 2]));
+    doc["images"] = serde_json::json!([{"uri": "tex.png"}, {"uri": "missing.png"}]);
+    doc["samplers"] = serde_json::json!([{"wrapS": 33071, "wrapT": 33648}]);
+    doc["textures"] = serde_json::json!([{"source": 0, "sampler": 0}, {"source": 1}]);
+    doc["extensionsUsed"] = serde_json::json!(["KHR_texture_transform"]);
+    doc["materials"] = serde_json::json!([
+        {"pbrMetallicRoughness": {"baseColorTexture": {"index": 0, "extensions": {"KHR_texture_transform": {"offset": [0.5, 0.0], "scale": [2.0, 2.0]}}}}},
+        {"pbrMetallicRoughness": {"baseColorTexture": {"index": 1}}}
+    ]);
+    doc["meshes"][0]["primitives"][0]["material"] = serde_json::json!(0);
+    let scene = load_scene(&common::write_gltf(dir.path(), "t", &doc)).unwrap();
+    let m = &scene.materials[0];
+    let t = &scene.textures[m.diffuse_texture.unwrap() as usize];
+    assert_eq!((t.width(), t.height()), (2, 1));
+    assert_eq!(t.wrap_s, rayme::texture::WrapMode::ClampToEdge);
+    assert_eq!(t.wrap_t, rayme::texture::WrapMode::MirroredRepeat);
+    assert_eq!(
+        m.uv_transform.apply(glam::Vec2::new(0.25, 0.5)),
+        glam::Vec2::new(1.0, 1.0)
+    );
+    // The texel at u = 0.25 is red, linear 1.0.
+    let red = t.sample(glam::Vec2::new(0.25, 0.5), 0.0, rayme::texture::Filter::Nearest);
+    assert_eq!(red, glam::Vec4::new(1.0, 0.0, 0.0, 1.0));
+    // The missing image is a warning, not an error; its material falls back to its colour.
+    assert_eq!(scene.materials[1].diffuse_texture, None);
+    assert!(
+        scene.warnings.iter().any(|w| w.contains("missing.png")),
+        "{:?}",
+        scene.warnings
+    );
+}
