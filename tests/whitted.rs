@@ -674,7 +674,7 @@ fn trilinear_filtering_averages_distant_texture_detail() {
     // trilinear filtering returns the mean (0.5); nearest sampling aliases to 0 or 1.
     let texels: Vec<Vec4> = (0..64 * 64)
         .map(|i: usize| {
-            if (i % 64 + i / 64) % 2 == 0 {
+            if (i % 64 + i / 64).is_multiple_of(2) {
                 Vec4::ONE
             } else {
                 Vec4::new(0.0, 0.0, 0.0, 1.0)

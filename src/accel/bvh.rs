@@ -14,8 +14,15 @@ use obvhs::BvhBuildParams;
 use std::time::Duration;
 
 /// The obvhs CWBVH over all of a scene's triangles in world space.
+///
+/// obvhs's node test ignores boxes whose exit distance is below a fixed 1e-4 (its `EPSILON`),
+/// which would miss close hits in small scenes. The BVH is therefore built in a copy of world
+/// space scaled by a power of two (exact in floating point) that brings the scene's diagonal
+/// near 2^13; rays and distances are scaled on the way in and out.
 pub struct BvhAccel {
     bvh: CwBvh,
+    /// World-to-BVH scale (a power of two).
+    scale: f32,
     /// Triangles in BVH leaf order (so a leaf's triangles are adjacent in memory).
     triangles: Vec<Triangle>,
     /// For each triangle in leaf order: (geometry id, triangle index within its primitive).
@@ -46,9 +53,21 @@ impl BvhAccel {
         if triangles.is_empty() {
             return BvhAccel {
                 bvh: CwBvh::default(),
+                scale: 1.0,
                 triangles,
                 ids,
             };
+        }
+        let diagonal = scene.bounds().diagonal();
+        let scale = if diagonal > 0.0 && diagonal.is_finite() {
+            2f32.powi((13.0 - diagonal.log2()).round().clamp(-100.0, 100.0) as i32)
+        } else {
+            1.0
+        };
+        for t in &mut triangles {
+            t.v0 *= scale;
+            t.v1 *= scale;
+            t.v2 *= scale;
         }
         let params = match quality {
             BuildQuality::Low => BvhBuildParams::fast_build(),
@@ -59,7 +78,22 @@ impl BvhAccel {
         let bvh = build_cwbvh_from_tris(&triangles, params, &mut build_time);
         let triangles: Vec<Triangle> = bvh.primitive_indices.iter().map(|&i| triangles[i as usize]).collect();
         let ids = bvh.primitive_indices.iter().map(|&i| ids[i as usize]).collect();
-        BvhAccel { bvh, triangles, ids }
+        BvhAccel {
+            bvh,
+            scale,
+            triangles,
+            ids,
+        }
+    }
+
+    /// The ray in the BVH's scaled space (directions keep their length, so t scales too).
+    fn scaled(&self, ray: &Ray) -> Ray {
+        Ray {
+            origin: ray.origin * self.scale,
+            direction: ray.direction,
+            t_min: ray.t_min * self.scale,
+            t_max: ray.t_max * self.scale,
+        }
     }
 
     fn to_bvh_ray(ray: &Ray) -> BvhRay {
@@ -140,6 +174,7 @@ impl Accelerator for BvhAccel {
         if self.triangles.is_empty() {
             return None;
         }
+        let ray = &self.scaled(ray);
         let wt = WatertightRay::new(ray);
         let tris = &self.triangles;
         let mut hit = RayHit::none();
@@ -158,7 +193,7 @@ impl Accelerator for BvhAccel {
         }
         let (geometry, triangle) = self.ids[hit.primitive_id as usize];
         Some(Hit {
-            t: hit.t,
+            t: hit.t / self.scale,
             u: uv.0,
             v: uv.1,
             geometry,
@@ -170,6 +205,7 @@ impl Accelerator for BvhAccel {
         if self.triangles.is_empty() {
             return false;
         }
+        let ray = &self.scaled(ray);
         let wt = WatertightRay::new(ray);
         let tris = &self.triangles;
         let t_end = ray.t_max.next_up();

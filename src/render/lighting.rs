@@ -56,6 +56,10 @@ pub fn arrive(light: &Light, p: Vec3) -> Result<LightArrival, Unreachable> {
         LightKind::Point { position } | LightKind::Spot { position, .. } => {
             let d = position - p;
             let distance = d.length();
+            if !(distance > 0.0) {
+                // A light exactly at the point has no direction to shade with.
+                return Err(Unreachable::Faint);
+            }
             if light.range.is_some_and(|r| distance > r) {
                 return Err(Unreachable::OutOfRange);
             }

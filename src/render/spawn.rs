@@ -42,13 +42,19 @@ pub fn spawn_ray(p: Vec3, p_error: Vec3, ng: Vec3, dir: Vec3) -> Ray {
 pub const SHADOW_EPSILON: f32 = 1e-4;
 
 /// A shadow ray from the surface point towards `target`: unit direction, stopping short of the
-/// target by [`SHADOW_EPSILON`] of the distance. Returns the ray and the full distance.
+/// target by [`SHADOW_EPSILON`] of the distance. Returns the ray and the full distance. When the
+/// offset origin reaches or passes the target (a light within the point's error bound), the
+/// ray is empty (`t_max = 0`): nothing can lie between them.
 #[inline]
 pub fn spawn_ray_to(p: Vec3, p_error: Vec3, ng: Vec3, target: Vec3) -> (Ray, f32) {
-    let origin = offset_origin(p, p_error, ng, target - p);
+    let towards = (target - p).try_normalize().unwrap_or(ng);
+    let origin = offset_origin(p, p_error, ng, towards);
     let d = target - origin;
     let dist = d.length();
-    (Ray::segment(origin, d / dist, dist * (1.0 - SHADOW_EPSILON)), dist)
+    match d.try_normalize() {
+        Some(dir) if dir.dot(towards) > 0.0 => (Ray::segment(origin, dir, dist * (1.0 - SHADOW_EPSILON)), dist),
+        _ => (Ray::segment(origin, towards, 0.0), 0.0),
+    }
 }
 
 #[cfg(test)]
@@ -77,5 +83,14 @@ mod tests {
         assert!((dist - 10.0).abs() < 1e-4);
         assert!(ray.t_max < dist && ray.t_max > dist * (1.0 - 2.0 * SHADOW_EPSILON));
         assert!((ray.direction.length() - 1.0).abs() < 1e-6);
+        // A light inside the error bound: an empty but well-formed ray, never NaN.
+        let (ray, dist) = spawn_ray_to(
+            Vec3::new(1e6, 0.0, 0.0),
+            Vec3::splat(0.5),
+            Vec3::Y,
+            Vec3::new(1e6, 0.25, 0.0),
+        );
+        assert!(ray.direction.is_finite() && ray.origin.is_finite());
+        assert_eq!((ray.t_max, dist), (0.0, 0.0));
     }
 }

@@ -426,7 +426,8 @@ impl<'a> WhittedIntegrator<'a> {
             segment_start = hsi.p;
             let origin = offset_origin(hsi.p, hsi.p_error, hsi.ng, l);
             let t_max = match position {
-                Some(p) => (p - origin).length() * (1.0 - SHADOW_EPSILON),
+                // Past the light already (the offset overshot it): nothing left to cross.
+                Some(p) => ((p - origin).dot(l).max(0.0)) * (1.0 - SHADOW_EPSILON),
                 None => f32::INFINITY,
             };
             ray = Ray::segment(origin, l, t_max);
