@@ -56,7 +56,7 @@ pub fn arrive(light: &Light, p: Vec3) -> Result<LightArrival, Unreachable> {
         LightKind::Point { position } | LightKind::Spot { position, .. } => {
             let d = position - p;
             let distance = d.length();
-            if !(distance > 0.0) {
+            if distance <= 0.0 || distance.is_nan() {
                 // A light exactly at the point has no direction to shade with.
                 return Err(Unreachable::Faint);
             }
