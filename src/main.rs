@@ -216,6 +216,13 @@ fn print_stdout(text: &str) {
 }
 
 fn main() -> ExitCode {
+    // A bug must still fail with one line, not a backtrace dump.
+    // (Parser panics the loaders catch and report as errors stay quiet.)
+    std::panic::set_hook(Box::new(|info| {
+        if !rayme::load::is_catching_parser_panic() {
+            eprintln!("rayme: internal error: {info}");
+        }
+    }));
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Render(args) => render(args),

@@ -81,6 +81,14 @@ fn malformed_obj_and_mtl() {
         "mtllib gone.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
     );
     expect(&render_fails(&p, &[]), &["gone.mtl", "No such file"]);
+    // Found by fuzzing: a two-number colour used to panic inside tobj.
+    common::write(dir.path(), "two.mtl", "newmtl a\nKe 0 1\n");
+    let p = common::write(
+        dir.path(),
+        "two.obj",
+        "mtllib two.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+    );
+    expect(&render_fails(&p, &[]), &["two.mtl", "Ke needs 1 or 3 numbers"]);
     common::write(dir.path(), "bad.mtl", "newmtl a\nKd 1 x 1\n");
     let p = common::write(
         dir.path(),
@@ -132,6 +140,20 @@ fn malformed_gltf() {
         &["overrun.gltf"],
     );
 
+    // Wrong accessor types: float indices, 2-component positions.
+    let mut doc = common::gltf_doc(dir.path(), "g", &common::TRIANGLE, Some(&[0, 1, 2]));
+    doc["accessors"][1]["componentType"] = serde_json::json!(5126);
+    expect(
+        &render_fails(&common::write_gltf(dir.path(), "floatidx", &doc), &[]),
+        &["floatidx.gltf"],
+    );
+    let mut doc = common::gltf_doc(dir.path(), "h", &common::TRIANGLE, Some(&[0, 1, 2]));
+    doc["accessors"][0]["type"] = serde_json::json!("VEC2");
+    expect(
+        &render_fails(&common::write_gltf(dir.path(), "vec2pos", &doc), &[]),
+        &["vec2pos.gltf"],
+    );
+
     // A cyclic node graph.
     let mut doc = common::gltf_doc(dir.path(), "e", &common::TRIANGLE, Some(&[0, 1, 2]));
     doc["nodes"] = serde_json::json!([{"mesh": 0, "children": [1]}, {"children": [0]}]);
@@ -139,6 +161,11 @@ fn malformed_gltf() {
         &render_fails(&common::write_gltf(dir.path(), "cycle", &doc), &[]),
         &["cycle.gltf"],
     );
+
+    // Found by fuzzing: a primitive naming accessors the file does not have made the gltf
+    // crate's validator panic; it is a clean error.
+    let p = common::root().join("tests/hostile/missing-accessors.gltf");
+    expect(&render_fails(&p, &[]), &["missing-accessors.gltf", "malformed glTF"]);
 
     // A mesh index that does not exist.
     let mut doc = common::gltf_doc(dir.path(), "f", &common::TRIANGLE, Some(&[0, 1, 2]));

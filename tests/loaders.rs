@@ -44,7 +44,7 @@ fn obj_extra_mtl_keys_and_degenerate_faces() {
     common::write(
         dir.path(),
         "a.mtl",
-        "newmtl m\nKd 1 0 0\nKe 0.5 0.5 0.5\nTr 0.25\nmap_Kd -s 2 2 1 tex/wood.png\nrayme_reflective 0.3 0.4 0.5\nrayme_cast_shadow 0\nrayme_texture_mode decal\n",
+        "newmtl m\nKd 1 0 0\nKe 0.5\nTr 0.25\nmap_Kd -s 2 2 1 tex/wood.png\nrayme_reflective 0.3 0.4 0.5\nrayme_cast_shadow 0\nrayme_texture_mode decal\n",
     );
     let obj = common::write(
         dir.path(),
@@ -59,7 +59,7 @@ fn obj_extra_mtl_keys_and_degenerate_faces() {
     );
     assert_eq!(scene.unique_triangle_count(), 1);
     let m = &scene.materials[0];
-    assert_eq!(m.emission, Vec3::splat(0.5));
+    assert_eq!(m.emission, Vec3::splat(0.5), "a one-value colour is grey (MTL spec)");
     assert_eq!(m.opacity, 0.75, "Tr is 1 - d");
     assert_eq!(m.reflective_color, Some(Vec3::new(0.3, 0.4, 0.5)));
     assert!(!m.cast_shadow);

@@ -87,10 +87,12 @@ impl BvhAccel {
     }
 
     /// The ray in the BVH's scaled space (directions keep their length, so t scales too).
+    /// Negative zeros in the direction become positive: obvhs orders children by the sign test
+    /// `d < 0` but inverts −0 to −∞, which disagree and lose hits.
     fn scaled(&self, ray: &Ray) -> Ray {
         Ray {
             origin: ray.origin * self.scale,
-            direction: ray.direction,
+            direction: ray.direction + Vec3::ZERO,
             t_min: ray.t_min * self.scale,
             t_max: ray.t_max * self.scale,
         }
@@ -242,6 +244,40 @@ mod tests {
             WatertightRay::new(&ray).intersect(&t, 0.5 * d).is_none(),
             "t_max respected"
         );
+    }
+
+    #[test]
+    fn negative_zero_directions_still_hit() {
+        use crate::scene::{Instance, Mesh, Primitive, Scene};
+        // A wall at x = 0 and rays travelling along -x with a -0.0 component.
+        let prim = Primitive {
+            positions: vec![
+                Vec3::new(0.0, -1.0, -1.0),
+                Vec3::new(0.0, 1.0, -1.0),
+                Vec3::new(0.0, 1.0, 1.0),
+                Vec3::new(0.0, -1.0, 1.0),
+            ],
+            triangles: vec![[0, 1, 2], [0, 2, 3]],
+            ..Default::default()
+        };
+        let scene = Scene {
+            meshes: vec![Mesh {
+                name: String::new(),
+                primitives: vec![prim],
+            }],
+            instances: vec![Instance::new("", 0, glam::Mat4::IDENTITY)],
+            ..Scene::default()
+        };
+        let accel = BvhAccel::build(&scene, BuildQuality::Medium);
+        for d in [
+            Vec3::new(-1.0, -0.0, -0.0),
+            Vec3::new(-1.0, 0.0, -0.0),
+            Vec3::new(-1.0, -0.0, 0.0),
+        ] {
+            let ray = Ray::new(Vec3::new(2.0, 0.1, 0.2), d);
+            assert_eq!(accel.intersect(&ray).map(|h| h.t), Some(2.0), "{d:?}");
+            assert!(accel.occluded(&ray));
+        }
     }
 
     #[test]

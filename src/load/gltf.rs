@@ -22,7 +22,10 @@ const MAX_NODE_DEPTH: usize = 256;
 /// Loads a `.gltf` or `.glb` file.
 pub fn load_gltf(path: &Path) -> Result<Scene> {
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-    let gltf = gltf::Gltf::from_slice(&bytes).map_err(|e| Error::parse(path, format!("malformed glTF: {e}")))?;
+    // The gltf crate's validator can panic on some malformed documents: that is an error too.
+    let gltf = super::catching_parser_panics(|| gltf::Gltf::from_slice(&bytes))
+        .ok_or_else(|| Error::parse(path, "malformed glTF (the parser gave up)"))?
+        .map_err(|e| Error::parse(path, format!("malformed glTF: {e}")))?;
     let base = path.parent().unwrap_or_else(|| Path::new("."));
     let document = gltf.document;
     let buffers = gltf::import_buffers(&document, Some(base), gltf.blob)
@@ -156,11 +159,39 @@ fn convert_primitive(
     default_material: u32,
     stats: &mut LoadStats,
 ) -> Result<Option<Primitive>> {
-    for (_, accessor) in prim.attributes() {
+    use gltf::accessor::{DataType, Dimensions};
+    use gltf::mesh::Semantic;
+    let kind = |a: &gltf::Accessor| (a.dimensions(), a.data_type());
+    for (semantic, accessor) in prim.attributes() {
         check_accessor(path, &accessor, buffers)?;
+        let ok = match semantic {
+            Semantic::Positions | Semantic::Normals => kind(&accessor) == (Dimensions::Vec3, DataType::F32),
+            Semantic::TexCoords(_) => {
+                matches!(
+                    kind(&accessor),
+                    (Dimensions::Vec2, DataType::F32 | DataType::U8 | DataType::U16)
+                )
+            }
+            _ => true, // not read
+        };
+        if !ok {
+            return Err(Error::parse(
+                path,
+                format!("accessor {} has the wrong type for {semantic:?}", accessor.index()),
+            ));
+        }
     }
     if let Some(indices) = prim.indices() {
         check_accessor(path, &indices, buffers)?;
+        if !matches!(
+            kind(&indices),
+            (Dimensions::Scalar, DataType::U8 | DataType::U16 | DataType::U32)
+        ) {
+            return Err(Error::parse(
+                path,
+                format!("index accessor {} is not unsigned integers", indices.index()),
+            ));
+        }
     }
     let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
     let positions: Vec<Vec3> = reader

@@ -76,3 +76,22 @@ pub fn load_scene_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
     }
     Ok(scene)
 }
+
+thread_local! {
+    static CATCHING_PARSER_PANIC: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Runs a third-party parser, turning a panic inside it (a bug it has on some hostile input)
+/// into `None`. While it runs, [`is_catching_parser_panic`] is true on this thread, so a
+/// program's panic hook can stay quiet about a panic that becomes an ordinary error.
+pub fn catching_parser_panics<T>(parse: impl FnOnce() -> T) -> Option<T> {
+    CATCHING_PARSER_PANIC.with(|c| c.set(true));
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(parse)).ok();
+    CATCHING_PARSER_PANIC.with(|c| c.set(false));
+    result
+}
+
+/// True while [`catching_parser_panics`] runs on this thread.
+pub fn is_catching_parser_panic() -> bool {
+    CATCHING_PARSER_PANIC.with(|c| c.get())
+}

@@ -27,18 +27,29 @@ pub fn load_obj(path: &Path) -> Result<Scene> {
     };
     // tobj does not say which MTL file failed; remember it ourselves.
     let mtl_failure: RefCell<Option<Error>> = RefCell::new(None);
-    let loaded = tobj::load_obj_buf(&mut reader, &options, |mtl_name| {
+    let load_mtl = |mtl_name: &Path| {
         let mtl_path = dir.join(mtl_name);
-        match std::fs::File::open(&mtl_path) {
-            Ok(f) => tobj::load_mtl_buf(&mut BufReader::new(f)).inspect_err(|e| {
-                *mtl_failure.borrow_mut() = Some(Error::parse(&mtl_path, format!("malformed MTL: {e}")));
-            }),
+        let text = match std::fs::read(&mtl_path) {
+            Ok(bytes) => String::from_utf8_lossy(&bytes).into_owned(),
             Err(e) => {
                 *mtl_failure.borrow_mut() = Some(Error::io(&mtl_path, e));
-                Err(tobj::LoadError::OpenFileFailed)
+                return Err(tobj::LoadError::OpenFileFailed);
             }
-        }
-    });
+        };
+        let normalised = match normalise_mtl(&text) {
+            Ok(t) => t,
+            Err(m) => {
+                *mtl_failure.borrow_mut() = Some(Error::parse(&mtl_path, format!("malformed MTL: {m}")));
+                return Err(tobj::LoadError::MaterialParseError);
+            }
+        };
+        tobj::load_mtl_buf(&mut normalised.as_bytes()).inspect_err(|e| {
+            *mtl_failure.borrow_mut() = Some(Error::parse(&mtl_path, format!("malformed MTL: {e}")));
+        })
+    };
+    // Defence in depth: a parser panic on a hostile file becomes an error, not a crash.
+    let loaded = super::catching_parser_panics(|| tobj::load_obj_buf(&mut reader, &options, load_mtl))
+        .ok_or_else(|| Error::parse(path, "malformed OBJ or MTL (the parser gave up)"))?;
     let (models, materials) = loaded.map_err(|e| Error::parse(path, format!("malformed OBJ: {e}")))?;
     if let Some(err) = mtl_failure.into_inner() {
         return Err(err);
@@ -159,6 +170,30 @@ fn convert_mesh(path: &Path, mesh: &tobj::Mesh, material: u32, stats: &mut LoadS
         triangles,
         material,
     }))
+}
+
+/// Colour statements (`Ka Kd Ks Ke Tf`) may give one value for grey (the MTL spec: g and b
+/// default to r); tobj needs three. Rewrites one-value colours and rejects two-value ones.
+fn normalise_mtl(text: &str) -> std::result::Result<String, String> {
+    let mut out = String::with_capacity(text.len() + 64);
+    for (n, line) in text.lines().enumerate() {
+        let mut words = line.split_whitespace();
+        let key = words.next();
+        if let Some(k @ ("Ka" | "Kd" | "Ks" | "Ke" | "Tf")) = key {
+            let values: Vec<&str> = words.collect();
+            match values.len() {
+                1 => {
+                    out.push_str(&format!("{k} {v} {v} {v}\n", v = values[0]));
+                    continue;
+                }
+                0 | 2 => return Err(format!("line {}: {k} needs 1 or 3 numbers", n + 1)),
+                _ => {}
+            }
+        }
+        out.push_str(line);
+        out.push('\n');
+    }
+    Ok(out)
 }
 
 fn color(c: Option<[f32; 3]>, default: Vec3) -> Vec3 {

@@ -1,0 +1,39 @@
+//! OBJ + MTL loader: the input is split at the first NUL byte into an OBJ file and the MTL file
+//! `f.mtl` it may reference (`mtllib f.mtl`). Loading must return Ok or Err, never panic.
+#![no_main]
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    quiet_caught_parser_panics();
+    let (obj, mtl) = match data.iter().position(|&b| b == 0) {
+        Some(i) => (&data[..i], &data[i + 1..]),
+        None => (data, &[][..]),
+    };
+    let dir = tempfile::tempdir().expect("temp dir");
+    std::fs::write(dir.path().join("f.mtl"), mtl).expect("write mtl");
+    let path = dir.path().join("f.obj");
+    std::fs::write(&path, obj).expect("write obj");
+    if let Ok(scene) = rayme::load_scene(&path) {
+        // Whatever loads must be internally consistent.
+        for mesh in &scene.meshes {
+            for p in &mesh.primitives {
+                assert!(p.triangles.iter().flatten().all(|&i| (i as usize) < p.positions.len()));
+                assert!((p.material as usize) < scene.materials.len());
+            }
+        }
+    }
+});
+
+/// libfuzzer-sys aborts on any panic, even one rayme catches and reports as an error (a
+/// third-party parser bug on hostile input). Keep its hook for every other panic.
+fn quiet_caught_parser_panics() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let fuzzer_hook = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !rayme::load::is_catching_parser_panic() {
+                fuzzer_hook(info);
+            }
+        }));
+    });
+}

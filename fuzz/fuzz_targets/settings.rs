@@ -1,0 +1,36 @@
+//! Camera files and scene-settings files: parsing and validation must return Ok or Err, never
+//! panic; what validates must build a camera and lights without NaN.
+#![no_main]
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    quiet_caught_parser_panics();
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = dir.path().join("f.json");
+    std::fs::write(&path, data).expect("write");
+    if let Ok(cam) = rayme::camera::CameraSpec::load(&path) {
+        let c = rayme::camera::PinholeCamera::new(&cam, 16, 9);
+        assert!(c.ray(8.0, 4.5).direction.is_finite());
+    }
+    if let Ok(settings) = rayme::load::settings::Settings::load(&path) {
+        let mut scene = rayme::Scene::default();
+        settings.apply(&mut scene);
+        for l in &scene.lights {
+            assert!(l.diffuse.is_finite() && l.specular.is_finite());
+        }
+    }
+});
+
+/// libfuzzer-sys aborts on any panic, even one rayme catches and reports as an error (a
+/// third-party parser bug on hostile input). Keep its hook for every other panic.
+fn quiet_caught_parser_panics() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let fuzzer_hook = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !rayme::load::is_catching_parser_panic() {
+                fuzzer_hook(info);
+            }
+        }));
+    });
+}
