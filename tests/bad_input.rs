@@ -77,6 +77,25 @@ fn malformed_obj_and_mtl() {
     expect(&render_fails(&p, &[]), &["inf.obj", "NaN or infinite"]);
     let p = common::write(
         dir.path(),
+        "nanuv.obj",
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 NaN\nf 1/1 2/1 3/1\n",
+    );
+    expect(&render_fails(&p, &[]), &["nanuv.obj", "texture coordinate is NaN"]);
+    let p = common::write(
+        dir.path(),
+        "nannormal.obj",
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 inf 1\nf 1//1 2//1 3//1\n",
+    );
+    expect(&render_fails(&p, &[]), &["nannormal.obj", "normal is NaN"]);
+    // Not UTF-8 (a Latin-1 object name): still loads, the name decoded lossily.
+    let p = common::write(
+        dir.path(),
+        "latin1.obj",
+        b"o caf\xe9\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n".as_slice(),
+    );
+    assert_eq!(rayme::load_scene(&p).unwrap().unique_triangle_count(), 1);
+    let p = common::write(
+        dir.path(),
         "nomtl.obj",
         "mtllib gone.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
     );
@@ -152,6 +171,21 @@ fn malformed_gltf() {
     expect(
         &render_fails(&common::write_gltf(dir.path(), "vec2pos", &doc), &[]),
         &["vec2pos.gltf"],
+    );
+
+    // An absurd element count is refused before anything is allocated for it.
+    let mut doc = common::gltf_doc(dir.path(), "i", &common::TRIANGLE, Some(&[0, 1, 2]));
+    doc["accessors"][0]["count"] = serde_json::json!(4_000_000_000_000u64);
+    expect(
+        &render_fails(&common::write_gltf(dir.path(), "absurd", &doc), &[]),
+        &["absurd.gltf"],
+    );
+    let mut doc = common::gltf_doc(dir.path(), "j", &common::TRIANGLE, Some(&[0, 1, 2]));
+    doc["accessors"][0] = serde_json::json!({"componentType": 5126, "count": 3_000_000_000u64, "type": "VEC3", "min": [0,0,0], "max": [1,1,0],
+        "sparse": {"count": 1, "indices": {"bufferView": 1, "componentType": 5125}, "values": {"bufferView": 0}}});
+    expect(
+        &render_fails(&common::write_gltf(dir.path(), "sparse", &doc), &[]),
+        &["sparse.gltf"],
     );
 
     // A cyclic node graph.

@@ -476,3 +476,75 @@ fn committed_scenes_render_without_non_finite_samples() {
         }
     }
 }
+
+#[test]
+fn shadow_rays_starting_on_edges_and_vertices_do_not_hit_their_surface() {
+    use rayme::accel::{Accelerator, GeometryTable, Hit};
+    use rayme::math::Ray;
+    let (scene, _, _) = floor_scene(30.0);
+    // Barycentric positions at the three vertices, the three edge midpoints and the centre.
+    let spots = [
+        (0.0, 0.0),
+        (1.0, 0.0),
+        (0.0, 1.0),
+        (0.5, 0.0),
+        (0.0, 0.5),
+        (0.5, 0.5),
+        (1.0 / 3.0, 1.0 / 3.0),
+    ];
+    for &offset in &[0.0f32, 1e3, 1e5] {
+        let m = Mat4::from_translation(Vec3::splat(offset));
+        let camera = CameraSpec {
+            eye: Vec3::Y,
+            target: Vec3::ZERO,
+            up: Vec3::Z,
+            vfov_deg: 40.0,
+        };
+        let (s, _) = transform_scene(&scene, &camera, m);
+        let table = GeometryTable::new(&s);
+        for (name, backend, options) in configurations() {
+            let accel = Accel::build_with(&s, backend, options).unwrap();
+            let mut blocked = 0;
+            let mut total = 0;
+            for geometry in 0..table.len() as u32 {
+                for triangle in 0..2u32 {
+                    for &(u, v) in &spots {
+                        let hit = Hit {
+                            t: 1.0,
+                            u,
+                            v,
+                            geometry,
+                            triangle,
+                        };
+                        // The incoming direction only orients the normal: arriving from above.
+                        let probe = Ray::new(Vec3::ZERO, -Vec3::Y);
+                        let si = rayme::render::surface_interaction(&s, &table, &probe, &hit);
+                        for light in [
+                            Vec3::new(0.0, 5.0, 0.0),
+                            Vec3::new(30.0, 1.0, -20.0),
+                            Vec3::new(-3.0, 0.05, 4.0),
+                        ] {
+                            let (ray, _) =
+                                rayme::render::spawn::spawn_ray_to(si.p, si.p_error, si.ng, m.transform_point3(light));
+                            total += 1;
+                            if accel.occluded(&ray) {
+                                blocked += 1;
+                                if std::env::var_os("RAYME_DBG").is_some() {
+                                    eprintln!(
+                                        "{name}: uv ({u},{v}) light {light} origin {} hit {:?}",
+                                        ray.origin,
+                                        accel.intersect(&ray)
+                                    );
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+            assert_eq!(
+                blocked, 0,
+                "{name}: {blocked} of {total} shadow rays from vertices/edges hit the floor at offset {offset}"
+            );
+        }
+    }
+}

@@ -16,6 +16,9 @@ use glam::{Mat4, Vec2, Vec3};
 use gltf::mesh::Mode;
 use std::path::Path;
 
+/// Most elements accepted in one accessor (checked before anything is read or allocated).
+const MAX_ACCESSOR_COUNT: usize = 1 << 28;
+
 /// Deepest node hierarchy accepted; deeper (or cyclic) graphs are rejected as malformed.
 const MAX_NODE_DEPTH: usize = 256;
 
@@ -128,16 +131,36 @@ fn visit_node(path: &Path, node: &gltf::Node, parent: Mat4, stack: &mut Vec<usiz
 /// Checks that every element of an accessor lies inside its buffer view and buffer, so reading it
 /// cannot go out of bounds.
 fn check_accessor(path: &Path, accessor: &gltf::Accessor, buffers: &[gltf::buffer::Data]) -> Result<()> {
+    // Sparse accessors (no buffer view) are materialised element by element: bound them too.
+    if accessor.count() > MAX_ACCESSOR_COUNT {
+        return Err(Error::parse(
+            path,
+            format!(
+                "accessor {} has {} elements, more than the {MAX_ACCESSOR_COUNT} accepted",
+                accessor.index(),
+                accessor.count()
+            ),
+        ));
+    }
     let Some(view) = accessor.view() else {
         return Ok(());
     };
     let elem = accessor.size();
     let stride = view.stride().unwrap_or(elem);
     let count = accessor.count();
+    // Checked: an absurd count must fail here, before anything is allocated for it.
     let needed = if count == 0 {
-        0
+        Some(0)
     } else {
-        accessor.offset() + stride * (count - 1) + elem
+        stride
+            .checked_mul(count - 1)
+            .and_then(|n| n.checked_add(accessor.offset() + elem))
+    };
+    let Some(needed) = needed else {
+        return Err(Error::parse(
+            path,
+            format!("accessor {} has an absurd element count {count}", accessor.index()),
+        ));
     };
     let buffer_len = buffers.get(view.buffer().index()).map_or(0, |b| b.len());
     if needed > view.length() || view.offset() + view.length() > buffer_len {

@@ -11,13 +11,15 @@ use crate::error::{Error, Result};
 use crate::scene::{Instance, LoadStats, Material, Mesh, Primitive, Scene, TextureMode};
 use glam::{Mat4, Vec2, Vec3};
 use std::cell::RefCell;
-use std::io::BufReader;
 use std::path::{Path, PathBuf};
 
 /// Loads an OBJ file (and the MTL files it references) into a one-instance scene.
 pub fn load_obj(path: &Path) -> Result<Scene> {
-    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
-    let mut reader = BufReader::new(file);
+    // Names in real files are not always UTF-8 (Latin-1 exports): decode lossily, so a name
+    // never stops a model from loading.
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let text = String::from_utf8_lossy(&bytes);
+    let mut reader = text.as_bytes();
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let options = tobj::LoadOptions {
         single_index: true,

@@ -57,10 +57,12 @@ pub fn surface_interaction(scene: &Scene, table: &GeometryTable, ray: &Ray, hit:
         + w0.abs() * e0
         + w1.abs() * e1
         + w2.abs() * e2;
-    // The backend computed the hit with rounding of its own, proportional to the coordinates'
-    // magnitude; floor every component's bound by it, so a point whose coordinates happen to be
-    // exact (a floor at y = 0) still leaves its surface.
-    let p_error = p_error.max(Vec3::splat(gamma(7) * p.abs().max_element()));
+    // The backend computed the hit with rounding of its own, proportional to the magnitude of
+    // the triangle's coordinates; floor every component's bound by it, so a point whose
+    // coordinates happen to be exact (a floor at y = 0, a vertex at the origin) still leaves
+    // its surface.
+    let magnitude = p0.abs().max(p1.abs()).max(p2.abs()).max_element();
+    let p_error = p_error.max(Vec3::splat(gamma(7) * magnitude));
     let n_raw = (p1 - p0).cross(p2 - p0);
     let world_area = 0.5 * n_raw.length();
     let mut ng = n_raw.normalize_or_zero();
