@@ -295,23 +295,7 @@ fn instanced_and_flattened_meshes_give_the_same_hits() {
         scene.instance_counts().iter().any(|&c| c > 1),
         "the scene must exercise instancing"
     );
-    let mut flat = scene.clone();
-    flat.meshes.clear();
-    flat.instances.clear();
-    for inst in &scene.instances {
-        let mut mesh = scene.meshes[inst.mesh as usize].clone();
-        for p in &mut mesh.primitives {
-            for v in &mut p.positions {
-                *v = inst.object_to_world.transform_point3(*v);
-            }
-        }
-        flat.instances.push(rayme::scene::Instance::new(
-            inst.name.clone(),
-            flat.meshes.len() as u32,
-            glam::Mat4::IDENTITY,
-        ));
-        flat.meshes.push(mesh);
-    }
+    let flat = common::flatten_instances(&scene);
     let backend = Backend::default_available();
     let a = Accel::build(&scene, backend).unwrap();
     let b = Accel::build(&flat, backend).unwrap();

@@ -257,28 +257,7 @@ fn translated_renders_stay_close_to_the_original() {
     let path = common::scene_path("cornell-box.gltf");
     let mut scene = rayme::load_scene(&path).unwrap();
     // Bake instances so the translation applies to vertices (as a far-away file would be).
-    let mut flat = scene.clone();
-    flat.meshes.clear();
-    flat.instances.clear();
-    for inst in &scene.instances {
-        let mut mesh = scene.meshes[inst.mesh as usize].clone();
-        for p in &mut mesh.primitives {
-            let nm = inst.normal_matrix();
-            for v in &mut p.positions {
-                *v = inst.object_to_world.transform_point3(*v);
-            }
-            for n in &mut p.normals {
-                *n = (nm * *n).normalize();
-            }
-        }
-        flat.instances.push(rayme::scene::Instance::new(
-            "",
-            flat.meshes.len() as u32,
-            Mat4::IDENTITY,
-        ));
-        flat.meshes.push(mesh);
-    }
-    scene = flat;
+    scene = common::flatten_instances(&scene);
     let camera = scene.cameras[0];
     let size = (96, 72);
     // Minimum PSNR against the untranslated render, per offset.

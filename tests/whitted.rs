@@ -251,17 +251,15 @@ fn objects_with_cast_shadow_false_cast_none() {
     assert!((film.get(8, 8).x - lit).abs() < 1e-5);
 }
 
-/// Camera → mirror (at z = 0, facing +z, tilted view) → emissive wall. The mirror reflects the
-/// wall with its reflectance.
-#[test]
-fn mirror_reflects_with_its_reflectance() {
-    let e = Vec3::new(0.9, 0.6, 0.3);
+/// A 10×10 mirror at z = 0 facing +z with `reflectance`, and a large wall emitting `emission`
+/// at z = 10 facing it (behind the camera).
+fn mirror_scene(reflectance: Vec3, emission: Vec3) -> Scene {
     let mirror = Material {
-        reflective_color: Some(Vec3::new(0.6, 0.5, 0.4)),
+        reflective_color: Some(reflectance),
         ..build::black()
     };
     let wall = Material {
-        emission: e,
+        emission,
         ..build::black()
     };
     let m = build::quad(
@@ -273,7 +271,6 @@ fn mirror_reflects_with_its_reflectance() {
         ],
         0,
     );
-    // The wall behind the camera, facing the mirror.
     let w = build::quad(
         [
             Vec3::new(50.0, -50.0, 10.0),
@@ -283,7 +280,15 @@ fn mirror_reflects_with_its_reflectance() {
         ],
         1,
     );
-    let scene = build::scene(vec![m, w], vec![mirror, wall], vec![]);
+    build::scene(vec![m, w], vec![mirror, wall], vec![])
+}
+
+/// Camera → mirror (at z = 0, facing +z, tilted view) → emissive wall. The mirror reflects the
+/// wall with its reflectance.
+#[test]
+fn mirror_reflects_with_its_reflectance() {
+    let e = Vec3::new(0.9, 0.6, 0.3);
+    let scene = mirror_scene(Vec3::new(0.6, 0.5, 0.4), e);
     let camera = CameraSpec {
         eye: Vec3::new(0.0, 0.0, 3.0),
         target: Vec3::new(0.2, 0.1, 0.0),
@@ -622,33 +627,7 @@ fn secondary_falloff_dims_reflections_with_distance() {
     // The mirror test scene: the wall is 10 units from the mirror along the reflected rays
     // near the image centre; 1/(1 + k·d) with k = 0.1 halves the reflection.
     let e = Vec3::splat(0.8);
-    let mirror = Material {
-        reflective_color: Some(Vec3::ONE),
-        ..build::black()
-    };
-    let wall = Material {
-        emission: e,
-        ..build::black()
-    };
-    let m = build::quad(
-        [
-            Vec3::new(-5.0, -5.0, 0.0),
-            Vec3::new(5.0, -5.0, 0.0),
-            Vec3::new(5.0, 5.0, 0.0),
-            Vec3::new(-5.0, 5.0, 0.0),
-        ],
-        0,
-    );
-    let w = build::quad(
-        [
-            Vec3::new(50.0, -50.0, 10.0),
-            Vec3::new(-50.0, -50.0, 10.0),
-            Vec3::new(-50.0, 50.0, 10.0),
-            Vec3::new(50.0, 50.0, 10.0),
-        ],
-        1,
-    );
-    let scene = build::scene(vec![m, w], vec![mirror, wall], vec![]);
+    let scene = mirror_scene(Vec3::ONE, e);
     let camera = CameraSpec {
         eye: Vec3::new(0.0, 0.0, 3.0),
         target: Vec3::ZERO,

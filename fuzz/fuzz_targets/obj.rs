@@ -3,6 +3,10 @@
 #![no_main]
 use libfuzzer_sys::fuzz_target;
 
+#[path = "quiet.rs"]
+mod quiet;
+use quiet::quiet_caught_parser_panics;
+
 fuzz_target!(|data: &[u8]| {
     quiet_caught_parser_panics();
     let (obj, mtl) = match data.iter().position(|&b| b == 0) {
@@ -23,17 +27,3 @@ fuzz_target!(|data: &[u8]| {
         }
     }
 });
-
-/// libfuzzer-sys aborts on any panic, even one rayme catches and reports as an error (a
-/// third-party parser bug on hostile input). Keep its hook for every other panic.
-fn quiet_caught_parser_panics() {
-    static ONCE: std::sync::Once = std::sync::Once::new();
-    ONCE.call_once(|| {
-        let fuzzer_hook = std::panic::take_hook();
-        std::panic::set_hook(Box::new(move |info| {
-            if !rayme::load::is_catching_parser_panic() {
-                fuzzer_hook(info);
-            }
-        }));
-    });
-}

@@ -189,3 +189,30 @@ pub mod build {
         s
     }
 }
+
+/// The scene with every instance baked into its own world-space copy of the mesh (normals
+/// transformed too), each placed by an identity instance, in the same order.
+pub fn flatten_instances(scene: &rayme::Scene) -> rayme::Scene {
+    let mut flat = scene.clone();
+    flat.meshes.clear();
+    flat.instances.clear();
+    for inst in &scene.instances {
+        let mut mesh = scene.meshes[inst.mesh as usize].clone();
+        let normal_matrix = inst.normal_matrix();
+        for p in &mut mesh.primitives {
+            for v in &mut p.positions {
+                *v = inst.object_to_world.transform_point3(*v);
+            }
+            for n in &mut p.normals {
+                *n = (normal_matrix * *n).normalize();
+            }
+        }
+        flat.instances.push(rayme::scene::Instance::new(
+            inst.name.clone(),
+            flat.meshes.len() as u32,
+            glam::Mat4::IDENTITY,
+        ));
+        flat.meshes.push(mesh);
+    }
+    flat
+}
