@@ -254,6 +254,53 @@ fn unwritable_or_unknown_output_fails_before_rendering() {
 }
 
 #[test]
+fn unusable_textures_are_warnings_with_a_fallback_colour() {
+    let dir = tempfile::tempdir().unwrap();
+    // A PNG signature and an IHDR chunk claiming a 0×0 image; a truncated JPEG; a text file.
+    let mut zero = b"\x89PNG\r\n\x1a\n\x00\x00\x00\x0dIHDR".to_vec();
+    zero.extend([0, 0, 0, 0, 0, 0, 0, 0, 8, 2, 0, 0, 0, 0, 0, 0, 0]);
+    std::fs::write(dir.path().join("zero.png"), zero).unwrap();
+    std::fs::write(dir.path().join("cut.jpg"), b"\xff\xd8\xff\xe0\x00\x10JFIF").unwrap();
+    std::fs::write(dir.path().join("text.png"), b"not an image").unwrap();
+    common::write(
+        dir.path(),
+        "t.mtl",
+        "newmtl a\nmap_Kd zero.png\nnewmtl b\nmap_Kd cut.jpg\nnewmtl c\nmap_Kd text.png\n",
+    );
+    let obj = common::write(
+        dir.path(),
+        "t.obj",
+        "mtllib t.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nusemtl a\nf 1/1 2/1 3/1\nusemtl b\nf 1/1 2/1 3/1\nusemtl c\nf 1/1 2/1 3/1\n",
+    );
+    let scene = rayme::load_scene(&obj).unwrap();
+    assert!(scene.materials.iter().all(|m| m.diffuse_texture.is_none()));
+    for name in ["zero.png", "cut.jpg", "text.png"] {
+        assert!(
+            scene.warnings.iter().any(|w| w.contains(name)),
+            "no warning for {name}: {:?}",
+            scene.warnings
+        );
+    }
+    // The CLI renders it, says why on stderr, and exits 0.
+    let out = dir.path().join("out.png");
+    let r = Command::new(common::rayme_bin())
+        .arg("render")
+        .arg(&obj)
+        .arg("-o")
+        .arg(&out)
+        .args(["--width", "8", "--height", "8", "-q"])
+        .output()
+        .unwrap();
+    assert!(r.status.success());
+    assert!(
+        String::from_utf8_lossy(&r.stderr).contains("warning"),
+        "{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    assert!(out.is_file());
+}
+
+#[test]
 fn library_errors_name_the_file() {
     let dir = tempfile::tempdir().unwrap();
     let p = common::write(dir.path(), "x.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n");
