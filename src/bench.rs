@@ -7,11 +7,11 @@
 //! along that normal; the same lowbias32 hash seeds the random directions. Rays are generated
 //! once, untimed; the timed loop is ray set-up plus the backend call.
 
-use crate::accel::{Accel, AccelVisitor, Accelerator, Backend, BuildOptions, GeometryTable, Hit};
+use crate::accel::{Accel, AccelVisitor, Accelerator, Backend, BuildOptions, Hit};
 use crate::camera::{CameraSpec, PinholeCamera};
 use crate::error::{Error, Result};
 use crate::math::{cosine_direction, hash32, unit_float, Ray};
-use crate::render::surface_interaction;
+use crate::render::{surface_interaction, ShadingGeometry};
 use crate::scene::Scene;
 use glam::Vec3;
 use rayon::prelude::*;
@@ -48,14 +48,14 @@ impl RaySets {
             .flat_map(|y| (0..width).map(move |x| (x, y)))
             .map(|(x, y)| cam.ray(x as f32 + 0.5, y as f32 + 0.5))
             .collect();
-        let table = GeometryTable::new(scene);
+        let geometry = ShadingGeometry::new(scene);
         let mut shadow = Vec::new();
         let mut secondary = Vec::new();
         for (pixel, ray) in primary.iter().enumerate() {
             let Some(hit) = accel.intersect(ray) else {
                 continue;
             };
-            let si = surface_interaction(scene, &table, ray, &hit);
+            let si = surface_interaction(scene, &geometry, ray, &hit);
             let origin = ray.at(hit.t) + si.ng * 1e-3;
             let to_light = light - origin;
             let dist = to_light.length();

@@ -5,7 +5,7 @@ use glam::Vec3;
 use rayme::accel::{Accel, Accelerator, Backend, BuildOptions, GeometryTable, Hit};
 use rayme::camera::{CameraSpec, PinholeCamera};
 use rayme::math::{cosine_direction, hash32, unit_float, Ray};
-use rayme::render::surface_interaction;
+use rayme::render::{surface_interaction, ShadingGeometry};
 use rayme::{load_scene, Scene};
 
 /// Largest tolerated rate of hit/miss or distance disagreements.
@@ -130,14 +130,14 @@ fn random_rays(scene: &Scene, n: u32, seed: u32) -> Vec<Ray> {
 
 /// Cosine-distributed rays leaving the camera-ray hit points (offset along the normal).
 fn bounce_rays(scene: &Scene, accel: &Accel, primary: &[Ray], seed: u32) -> Vec<Ray> {
-    let table = GeometryTable::new(scene);
+    let geometry = ShadingGeometry::new(scene);
     let offset = 1e-4 * scene.bounds().diagonal();
     primary
         .iter()
         .enumerate()
         .filter_map(|(i, ray)| {
             let hit: Hit = accel.intersect(ray)?;
-            let si = surface_interaction(scene, &table, ray, &hit);
+            let si = surface_interaction(scene, &geometry, ray, &hit);
             let h = hash32(seed ^ i as u32);
             let d = cosine_direction(si.ng, unit_float(h), unit_float(hash32(h)));
             Some(Ray::new(si.p + si.ng * offset, d))

@@ -458,7 +458,7 @@ fn committed_scenes_render_without_non_finite_samples() {
 
 #[test]
 fn shadow_rays_starting_on_edges_and_vertices_do_not_hit_their_surface() {
-    use rayme::accel::{Accelerator, GeometryTable, Hit};
+    use rayme::accel::{Accelerator, Hit};
     use rayme::math::Ray;
     let (scene, _, _) = floor_scene(30.0);
     // Barycentric positions at the three vertices, the three edge midpoints and the centre.
@@ -480,24 +480,24 @@ fn shadow_rays_starting_on_edges_and_vertices_do_not_hit_their_surface() {
             vfov_deg: 40.0,
         };
         let (s, _) = transform_scene(&scene, &camera, m);
-        let table = GeometryTable::new(&s);
+        let geometry = rayme::render::ShadingGeometry::new(&s);
         for (name, backend, options) in configurations() {
             let accel = Accel::build_with(&s, backend, options).unwrap();
             let mut blocked = 0;
             let mut total = 0;
-            for geometry in 0..table.len() as u32 {
+            for id in 0..geometry.table().len() as u32 {
                 for triangle in 0..2u32 {
                     for &(u, v) in &spots {
                         let hit = Hit {
                             t: 1.0,
                             u,
                             v,
-                            geometry,
+                            geometry: id,
                             triangle,
                         };
                         // The incoming direction only orients the normal: arriving from above.
                         let probe = Ray::new(Vec3::ZERO, -Vec3::Y);
-                        let si = rayme::render::surface_interaction(&s, &table, &probe, &hit);
+                        let si = rayme::render::surface_interaction(&s, &geometry, &probe, &hit);
                         for light in [
                             Vec3::new(0.0, 5.0, 0.0),
                             Vec3::new(30.0, 1.0, -20.0),

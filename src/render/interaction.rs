@@ -6,7 +6,7 @@ use super::spawn::gamma;
 use crate::accel::{GeometryTable, Hit};
 use crate::math::Ray;
 use crate::scene::{Primitive, Scene};
-use glam::{Mat4, Vec2, Vec3};
+use glam::{Mat3, Mat4, Vec2, Vec3};
 
 /// Shading data at a ray-surface intersection.
 #[derive(Clone, Copy, Debug)]
@@ -42,9 +42,32 @@ fn transform_with_error(m: &Mat4, p: Vec3) -> (Vec3, Vec3) {
     (out, err)
 }
 
-/// Reconstructs the surface point of `hit` on `ray`.
-pub fn surface_interaction(scene: &Scene, table: &GeometryTable, ray: &Ray, hit: &Hit) -> SurfaceInteraction {
-    let geo = table.get(hit.geometry);
+/// What reconstructing surface points needs besides the scene, computed once per scene: the
+/// hit-id table and each instance's normal matrix (so no hit inverts a matrix).
+#[derive(Clone, Debug)]
+pub struct ShadingGeometry {
+    table: GeometryTable,
+    normal_matrices: Vec<Mat3>,
+}
+
+impl ShadingGeometry {
+    /// Prepares `scene`.
+    pub fn new(scene: &Scene) -> ShadingGeometry {
+        ShadingGeometry {
+            table: GeometryTable::new(scene),
+            normal_matrices: scene.instances.iter().map(|i| i.normal_matrix()).collect(),
+        }
+    }
+
+    /// The hit-id table.
+    pub fn table(&self) -> &GeometryTable {
+        &self.table
+    }
+}
+
+/// Reconstructs the surface point of `hit` on `ray` (`geometry` prepared from `scene`).
+pub fn surface_interaction(scene: &Scene, geometry: &ShadingGeometry, ray: &Ray, hit: &Hit) -> SurfaceInteraction {
+    let geo = geometry.table.get(hit.geometry);
     let inst = &scene.instances[geo.instance as usize];
     let prim: &Primitive = &scene.meshes[inst.mesh as usize].primitives[geo.primitive as usize];
     let [a, b, c] = prim.triangles[hit.triangle as usize];
@@ -75,7 +98,7 @@ pub fn surface_interaction(scene: &Scene, table: &GeometryTable, ray: &Ray, hit:
     } else {
         let n = |i: u32| prim.normals[i as usize];
         let local = w0 * n(a) + w1 * n(b) + w2 * n(c);
-        let world = (inst.normal_matrix() * local).normalize_or_zero();
+        let world = (geometry.normal_matrices[geo.instance as usize] * local).normalize_or_zero();
         match world {
             w if w == Vec3::ZERO => ng,
             w if w.dot(ng) < 0.0 => -w,

@@ -10,7 +10,7 @@ mod stats;
 mod tiles;
 mod whitted;
 
-pub use interaction::{surface_interaction, SurfaceInteraction};
+pub use interaction::{surface_interaction, ShadingGeometry, SurfaceInteraction};
 pub use sampling::AntiAliasing;
 pub use stats::RenderStats;
 pub use tiles::{Tile, TILE_SIZE};

@@ -6,12 +6,12 @@
 //! refracted ray weighted by Fresnel (R + T = 1). Recursion ends at the maximum depth or when a
 //! ray's weight falls below the minimum contribution.
 
-use super::interaction::{surface_interaction, SurfaceInteraction};
+use super::interaction::{surface_interaction, ShadingGeometry, SurfaceInteraction};
 use super::lighting::{arrive, phong_terms, Unreachable, FAINT_LIGHT};
 use super::optics::{fresnel, reflect, refract, FresnelModel};
 use super::spawn::{offset_origin, spawn_ray, spawn_ray_to, SHADOW_EPSILON};
 use super::stats::RenderStats;
-use crate::accel::{Accelerator, GeometryTable, Hit};
+use crate::accel::{Accelerator, Hit};
 use crate::math::Ray;
 use crate::scene::{Light, Material, Scene, TextureMode};
 use crate::texture::Filter;
@@ -132,7 +132,7 @@ struct PathState {
 /// The Whitted integrator for one scene.
 pub struct WhittedIntegrator<'a> {
     scene: &'a Scene,
-    table: GeometryTable,
+    geometry: ShadingGeometry,
     lights: Vec<Light>,
     settings: WhittedSettings,
     materials: Vec<MaterialInfo>,
@@ -176,7 +176,7 @@ impl<'a> WhittedIntegrator<'a> {
             || scene.instances.iter().any(|i| i.cast_shadow == Some(false));
         WhittedIntegrator {
             scene,
-            table: GeometryTable::new(scene),
+            geometry: ShadingGeometry::new(scene),
             lights,
             settings,
             materials,
@@ -226,7 +226,7 @@ impl<'a> WhittedIntegrator<'a> {
         let Some(hit) = hit else {
             return self.settings.background;
         };
-        let si = surface_interaction(self.scene, &self.table, ray, &hit);
+        let si = surface_interaction(self.scene, &self.geometry, ray, &hit);
         let material = &self.scene.materials[si.material as usize];
         let info = self.materials[si.material as usize];
         let v = -ray.direction;
@@ -395,7 +395,7 @@ impl<'a> WhittedIntegrator<'a> {
             let Some(hit) = accel.intersect(&ray) else {
                 return transmittance;
             };
-            let hsi = surface_interaction(self.scene, &self.table, &ray, &hit);
+            let hsi = surface_interaction(self.scene, &self.geometry, &ray, &hit);
             if self.casts_shadow(&hsi) {
                 let info = &self.materials[hsi.material as usize];
                 if info.transparency <= 0.0 {
