@@ -33,21 +33,21 @@ pub struct SurfaceInteraction {
     pub instance: u32,
 }
 
-/// Transforms a point and bounds the rounding error of doing so in f32 (pbrt's rule).
+/// Transforms a point by `m` and bounds the rounding error of doing so in f32 (pbrt's rule);
+/// `abs_m` is `m` with every entry made non-negative.
 #[inline]
-fn transform_with_error(m: &Mat4, p: Vec3) -> (Vec3, Vec3) {
-    let out = m.transform_point3(p);
-    let abs = Mat4::from_cols(m.x_axis.abs(), m.y_axis.abs(), m.z_axis.abs(), m.w_axis.abs());
-    let err = gamma(3) * abs.transform_point3(p.abs());
-    (out, err)
+fn transform_with_error(m: &Mat4, abs_m: &Mat4, p: Vec3) -> (Vec3, Vec3) {
+    (m.transform_point3(p), gamma(3) * abs_m.transform_point3(p.abs()))
 }
 
 /// What reconstructing surface points needs besides the scene, computed once per scene: the
-/// hit-id table and each instance's normal matrix (so no hit inverts a matrix).
+/// hit-id table and, per instance, the normal matrix and the entrywise-absolute transform used
+/// for error bounds (so no hit inverts or rebuilds a matrix).
 #[derive(Clone, Debug)]
 pub struct ShadingGeometry {
     table: GeometryTable,
     normal_matrices: Vec<Mat3>,
+    abs_transforms: Vec<Mat4>,
 }
 
 impl ShadingGeometry {
@@ -56,6 +56,14 @@ impl ShadingGeometry {
         ShadingGeometry {
             table: GeometryTable::new(scene),
             normal_matrices: scene.instances.iter().map(|i| i.normal_matrix()).collect(),
+            abs_transforms: scene
+                .instances
+                .iter()
+                .map(|i| {
+                    let m = &i.object_to_world;
+                    Mat4::from_cols(m.x_axis.abs(), m.y_axis.abs(), m.z_axis.abs(), m.w_axis.abs())
+                })
+                .collect(),
         }
     }
 
@@ -72,8 +80,8 @@ pub fn surface_interaction(scene: &Scene, geometry: &ShadingGeometry, ray: &Ray,
     let prim: &Primitive = &scene.meshes[inst.mesh as usize].primitives[geo.primitive as usize];
     let [a, b, c] = prim.triangles[hit.triangle as usize];
     let (w0, w1, w2) = (1.0 - hit.u - hit.v, hit.u, hit.v);
-    let m = &inst.object_to_world;
-    let [(p0, e0), (p1, e1), (p2, e2)] = prim.corners(hit.triangle).map(|p| transform_with_error(m, p));
+    let (m, abs_m) = (&inst.object_to_world, &geometry.abs_transforms[geo.instance as usize]);
+    let [(p0, e0), (p1, e1), (p2, e2)] = prim.corners(hit.triangle).map(|p| transform_with_error(m, abs_m, p));
     let p = w0 * p0 + w1 * p1 + w2 * p2;
     // Interpolation error (pbrt: γ(7) of the summed magnitudes) plus the corners' own errors.
     let p_error = gamma(7) * ((w0 * p0).abs() + (w1 * p1).abs() + (w2 * p2).abs())

@@ -234,8 +234,9 @@ impl<'a> WhittedIntegrator<'a> {
         let n = if si.ns.dot(v) > 0.0 { si.ns } else { si.ng };
 
         let (mut primary, specular) = self.local_light(accel, &si, material, n, v, stats);
+        // Ray-cone width at the hit: texture footprint here, origin width of the secondary rays.
+        let cone_width = path.cone_width + path.cone_spread * hit.t;
         if let Some(t) = info.texture {
-            let cone_width = path.cone_width + path.cone_spread * hit.t;
             let texel = self.texel(t, &si, &info, material, n.dot(v), cone_width);
             stats.texture_lookups += 1;
             primary = apply_texture(material.texture_mode, primary, texel, material.blend_color);
@@ -251,7 +252,6 @@ impl<'a> WhittedIntegrator<'a> {
             stats.depth_cutoffs += 1;
             return color;
         }
-        let cone_width = path.cone_width + path.cone_spread * hit.t;
         let child = |weight: Vec3, media: Media| PathState {
             depth: path.depth + 1,
             weight: path.weight * weight,
