@@ -47,6 +47,11 @@ impl Film {
         &self.pixels
     }
 
+    /// All pixels, row-major, for writing.
+    pub fn pixels_mut(&mut self) -> &mut [Vec3] {
+        &mut self.pixels
+    }
+
     /// Number of pixels with a NaN or infinite component.
     pub fn non_finite_count(&self) -> usize {
         self.pixels.iter().filter(|p| !p.is_finite()).count()

@@ -18,6 +18,7 @@
 pub mod accel;
 pub mod bench;
 pub mod camera;
+pub mod compare;
 #[cfg(rayme_embree)]
 #[allow(unsafe_code)]
 mod embree;
@@ -27,6 +28,7 @@ pub mod image_io;
 pub mod load;
 pub mod math;
 pub mod output;
+pub mod profile;
 pub mod render;
 pub mod scene;
 pub mod texture;

@@ -48,6 +48,8 @@ pub struct ShadingGeometry {
     table: GeometryTable,
     normal_matrices: Vec<Mat3>,
     abs_transforms: Vec<Mat4>,
+    /// Instances placed by the identity (most OBJ scenes): corners need no transform.
+    identity: Vec<bool>,
 }
 
 impl ShadingGeometry {
@@ -63,6 +65,11 @@ impl ShadingGeometry {
                     let m = &i.object_to_world;
                     Mat4::from_cols(m.x_axis.abs(), m.y_axis.abs(), m.z_axis.abs(), m.w_axis.abs())
                 })
+                .collect(),
+            identity: scene
+                .instances
+                .iter()
+                .map(|i| i.object_to_world == Mat4::IDENTITY)
                 .collect(),
         }
     }
@@ -81,7 +88,11 @@ pub fn surface_interaction(scene: &Scene, geometry: &ShadingGeometry, ray: &Ray,
     let [a, b, c] = prim.triangles[hit.triangle as usize];
     let (w0, w1, w2) = (1.0 - hit.u - hit.v, hit.u, hit.v);
     let (m, abs_m) = (&inst.object_to_world, &geometry.abs_transforms[geo.instance as usize]);
-    let [(p0, e0), (p1, e1), (p2, e2)] = prim.corners(hit.triangle).map(|p| transform_with_error(m, abs_m, p));
+    let [(p0, e0), (p1, e1), (p2, e2)] = if geometry.identity[geo.instance as usize] {
+        prim.corners(hit.triangle).map(|p| (p, Vec3::ZERO))
+    } else {
+        prim.corners(hit.triangle).map(|p| transform_with_error(m, abs_m, p))
+    };
     let p = w0 * p0 + w1 * p1 + w2 * p2;
     // Interpolation error (pbrt: γ(7) of the summed magnitudes) plus the corners' own errors.
     let p_error = gamma(7) * ((w0 * p0).abs() + (w1 * p1).abs() + (w2 * p2).abs())

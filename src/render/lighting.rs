@@ -101,18 +101,41 @@ pub fn arrive(light: &Light, p: Vec3) -> Result<LightArrival, Unreachable> {
     })
 }
 
+/// Unit direction from `p` towards `light`, whether or not the light reaches `p` (`None` for a
+/// light exactly at `p`).
+pub fn direction_to(light: &Light, p: Vec3) -> Option<Vec3> {
+    match light.position() {
+        None => match light.kind {
+            LightKind::Directional { direction } => Some(-direction),
+            _ => None,
+        },
+        Some(position) => (position - p).try_normalize(),
+    }
+}
+
 /// OpenGL's diffuse and specular terms of one light for unit normal `n`, unit view direction
 /// `v` (towards the eye) and unit light direction `l`, before attenuation and shadowing:
 /// diffuse = kd·Ld·max(N·L, 0); specular = ks·Ls·max(N·H, 0)^shininess with H = (L + V)/|L + V|
-/// (OpenGL's half vector with a local viewer), and no specular where N·L ≤ 0.
+/// (OpenGL's half vector with a local viewer), and no specular where N·L ≤ 0. With
+/// `skip_black_specular` the specular term of a black `ks` is not evaluated at all.
 #[inline]
-pub fn phong_terms(n: Vec3, v: Vec3, l: Vec3, light: &Light, kd: Vec3, ks: Vec3, shininess: f32) -> (Vec3, Vec3) {
+#[allow(clippy::too_many_arguments)]
+pub fn phong_terms(
+    n: Vec3,
+    v: Vec3,
+    l: Vec3,
+    light: &Light,
+    kd: Vec3,
+    ks: Vec3,
+    shininess: f32,
+    skip_black_specular: bool,
+) -> (Vec3, Vec3) {
     let n_dot_l = n.dot(l);
     if n_dot_l <= 0.0 {
         return (Vec3::ZERO, Vec3::ZERO);
     }
     let diffuse = kd * light.diffuse * n_dot_l;
-    let specular = if ks == Vec3::ZERO {
+    let specular = if skip_black_specular && ks == Vec3::ZERO {
         Vec3::ZERO
     } else {
         let h = (l + v).normalize_or_zero();
@@ -178,11 +201,11 @@ mod tests {
         let n = Vec3::Y;
         let light_dir = Vec3::new(0.0, 1.0, 1.0).normalize();
         let view = Vec3::new(0.0, 1.0, -1.0).normalize(); // mirror direction: N·H = 1
-        let (d, s) = phong_terms(n, view, light_dir, &l, Vec3::splat(0.5), Vec3::ONE, 20.0);
+        let (d, s) = phong_terms(n, view, light_dir, &l, Vec3::splat(0.5), Vec3::ONE, 20.0, true);
         let cos = 45f32.to_radians().cos();
         assert!((d - Vec3::new(0.5, 0.25, 0.125) * cos).length() < 1e-6);
         assert!((s - Vec3::new(1.0, 0.5, 0.25)).length() < 1e-5, "highlight peak");
-        let (d, s) = phong_terms(n, view, -light_dir, &l, Vec3::ONE, Vec3::ONE, 20.0);
+        let (d, s) = phong_terms(n, view, -light_dir, &l, Vec3::ONE, Vec3::ONE, 20.0, true);
         assert_eq!((d, s), (Vec3::ZERO, Vec3::ZERO), "light below the horizon");
     }
 }

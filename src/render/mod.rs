@@ -1,10 +1,12 @@
 //! Rendering: camera rays over image tiles in parallel, shaded by the Whitted integrator, into
 //! a film.
 
+mod direct;
 mod interaction;
 pub mod lighting;
 pub mod optics;
 pub mod sampling;
+mod skip;
 pub mod spawn;
 mod stats;
 mod tiles;
@@ -12,8 +14,10 @@ mod whitted;
 
 pub use interaction::{surface_interaction, ShadingGeometry, SurfaceInteraction};
 pub use sampling::AntiAliasing;
-pub use stats::RenderStats;
-pub use tiles::{Tile, TILE_SIZE};
+pub use direct::{BatchScratch, HitPoint};
+pub use skip::SkipWork;
+pub use stats::{timer_read_cost_ns, RayKind, RenderStats, Timings};
+pub use tiles::{Tile, TileContext, TileScratch, TILE_SIZE};
 pub use whitted::{apply_texture, WhittedIntegrator, WhittedSettings, SHADOW_REFERENCE_THICKNESS};
 
 use crate::accel::{Accel, AccelVisitor, Accelerator};
@@ -24,6 +28,11 @@ use crate::scene::Scene;
 use optics::FresnelModel;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Recursion depth of reference renders.
+pub const REFERENCE_MAX_DEPTH: u32 = 16;
+/// Minimum contribution of reference renders (far below one 8-bit step).
+pub const REFERENCE_MIN_CONTRIBUTION: f32 = 1e-5;
 
 /// Largest accepted image side (checked before allocating the film).
 pub const MAX_IMAGE_SIDE: u32 = 65_536;
@@ -51,6 +60,7 @@ pub struct Renderer<'a> {
     aa: AntiAliasing,
     aa_threshold: f32,
     progress: Option<&'a (dyn Fn(usize, usize) + Sync)>,
+    profile: bool,
 }
 
 impl<'a> Renderer<'a> {
@@ -67,6 +77,7 @@ impl<'a> Renderer<'a> {
             aa: AntiAliasing::None,
             aa_threshold: 0.05,
             progress: None,
+            profile: false,
         }
     }
 
@@ -132,10 +143,43 @@ impl<'a> Renderer<'a> {
         self
     }
 
+    /// The reference quality that `rayme compare` and `rayme bench-quality` measure error
+    /// against: 256 samples per pixel ([`AntiAliasing::Reference`]), recursion depth
+    /// [`REFERENCE_MAX_DEPTH`] and minimum contribution [`REFERENCE_MIN_CONTRIBUTION`].
+    pub fn reference(mut self) -> Self {
+        self.aa = AntiAliasing::Reference;
+        self.settings.max_depth = REFERENCE_MAX_DEPTH;
+        self.settings.min_contribution = REFERENCE_MIN_CONTRIBUTION;
+        self
+    }
+
+    /// Which unneeded work to skip (all by default); see [`SkipWork`].
+    pub fn skip(mut self, skip: SkipWork) -> Self {
+        self.settings.skip = skip;
+        self
+    }
+
+    /// Time every backend call and every tile (see [`RenderStats::timings`]). Off by default:
+    /// the clock reads cost a little (`rayme render --stats` reports how much).
+    pub fn profile(mut self, on: bool) -> Self {
+        self.profile = on;
+        self
+    }
+
     /// Called with (tiles done, tiles total) as tiles finish.
     pub fn progress(mut self, callback: &'a (dyn Fn(usize, usize) + Sync)) -> Self {
         self.progress = Some(callback);
         self
+    }
+
+    /// The integrator parameters in use.
+    pub fn settings_ref(&self) -> &WhittedSettings {
+        &self.settings
+    }
+
+    /// Worker threads the render will use.
+    pub fn thread_count(&self) -> usize {
+        self.threads.unwrap_or_else(rayon::current_num_threads)
     }
 
     /// The camera this renderer will use.
@@ -194,7 +238,7 @@ impl<'a> Renderer<'a> {
         let camera = PinholeCamera::new(&spec, self.width, self.height);
         let pixel_spread = 2.0 * (0.5 * spec.vfov_deg.to_radians()).tan() / self.height as f32;
         let integrator = WhittedIntegrator::new(self.scene, self.settings, spec.eye, pixel_spread);
-        let threads = self.threads.unwrap_or_else(rayon::current_num_threads);
+        let threads = self.thread_count();
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .start_handler(|_| crate::accel::prepare_thread())
@@ -220,34 +264,38 @@ impl AccelVisitor for TileJob<'_, '_> {
 
     fn visit<A: Accelerator>(self, accel: &A) -> (Film, RenderStats) {
         let r = self.renderer;
-        let tiles = tiles::tiles(r.width, r.height);
-        let done = AtomicUsize::new(0);
-        let rendered: Vec<(Vec<glam::Vec3>, RenderStats)> = tiles
-            .par_iter()
-            .map(|tile| {
-                let mut stats = RenderStats::default();
-                let pixels = tiles::render_tile(
-                    tile,
-                    &self.camera,
-                    accel,
-                    self.integrator,
-                    r.aa,
-                    r.aa_threshold,
-                    &mut stats,
-                );
-                let n = done.fetch_add(1, Ordering::Relaxed) + 1;
-                if let Some(cb) = r.progress {
-                    cb(n, tiles.len());
-                }
-                (pixels, stats)
-            })
-            .collect();
         let mut film = Film::new(r.width, r.height);
-        let mut stats = RenderStats::default();
-        for (tile, (pixels, s)) in tiles.iter().zip(rendered) {
-            tile.write_into(&mut film, &pixels);
-            stats.merge(&s);
-        }
+        let tiles = tiles::tiles_of(&mut film);
+        let total = tiles.len();
+        let done = AtomicUsize::new(0);
+        let context = TileContext {
+            camera: &self.camera,
+            accel,
+            integrator: self.integrator,
+            aa: r.aa,
+            aa_threshold: r.aa_threshold,
+        };
+        let stats = tiles
+            .into_par_iter()
+            .map_init(
+                || (TileScratch::default(), RenderStats::new(r.profile)),
+                |(scratch, stats), (tile, mut rows)| {
+                    context.render_tile(&tile, &mut rows, scratch, stats);
+                    let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+                    if let Some(cb) = r.progress {
+                        cb(n, total);
+                    }
+                    // Hand the worker's counters over once per tile (cheap: no atomics).
+                    std::mem::replace(stats, RenderStats::new(r.profile))
+                },
+            )
+            .reduce(
+                || RenderStats::new(r.profile),
+                |mut a, b| {
+                    a.merge(&b);
+                    a
+                },
+            );
         (film, stats)
     }
 }

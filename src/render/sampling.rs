@@ -17,6 +17,9 @@ pub enum AntiAliasing {
     /// The 4 rotated-grid samples first; where they differ by more than the threshold, the 16
     /// samples of the 16× pattern as well (20 in all).
     Adaptive,
+    /// The reference: a 16×16 grid of sub-pixel cell centres (256 samples), the box-filtered
+    /// pixel integral to well under 8-bit precision on ordinary edges.
+    Reference,
 }
 
 impl std::str::FromStr for AntiAliasing {
@@ -28,8 +31,9 @@ impl std::str::FromStr for AntiAliasing {
             "8" => Ok(AntiAliasing::X8),
             "16" => Ok(AntiAliasing::X16),
             "adaptive" => Ok(AntiAliasing::Adaptive),
+            "reference" | "256" => Ok(AntiAliasing::Reference),
             other => Err(crate::Error::Invalid(format!(
-                "unknown anti-aliasing {other:?}; expected none, 4, 8, 16 or adaptive"
+                "unknown anti-aliasing {other:?}; expected none, 4, 8, 16, adaptive or reference"
             ))),
         }
     }
@@ -43,6 +47,7 @@ impl std::fmt::Display for AntiAliasing {
             AntiAliasing::X8 => "8",
             AntiAliasing::X16 => "16",
             AntiAliasing::Adaptive => "adaptive",
+            AntiAliasing::Reference => "reference",
         })
     }
 }
@@ -94,9 +99,24 @@ impl AntiAliasing {
             AntiAliasing::X4 | AntiAliasing::Adaptive => &PATTERN_4,
             AntiAliasing::X8 => &PATTERN_8,
             AntiAliasing::X16 => &PATTERN_16,
+            AntiAliasing::Reference => &REFERENCE_PATTERN,
         }
     }
 }
+
+/// Side of the reference grid.
+const REFERENCE_GRID: usize = 16;
+
+/// The reference pattern: cell centres of a 16×16 grid, row-major.
+static REFERENCE_PATTERN: std::sync::LazyLock<Vec<[f32; 2]>> = std::sync::LazyLock::new(|| {
+    let cell = 1.0 / REFERENCE_GRID as f32;
+    (0..REFERENCE_GRID * REFERENCE_GRID)
+        .map(|i| {
+            let (x, y) = (i % REFERENCE_GRID, i / REFERENCE_GRID);
+            [(x as f32 + 0.5) * cell, (y as f32 + 0.5) * cell]
+        })
+        .collect()
+});
 
 /// Whether samples disagree enough for adaptive AA to refine the pixel: the largest difference of
 /// any channel between two samples, measured after display encoding (sRGB, clamped), exceeds
@@ -143,6 +163,10 @@ mod tests {
                 "centred"
             );
         }
+        let reference = AntiAliasing::Reference.first_pass();
+        assert_eq!(reference.len(), 256);
+        let mean = reference.iter().fold([0.0f32, 0.0], |a, s| [a[0] + s[0], a[1] + s[1]]);
+        assert!((mean[0] / 256.0 - 0.5).abs() < 1e-6 && (mean[1] / 256.0 - 0.5).abs() < 1e-6);
         // A regular 2×2 grid is not n-rooks.
         assert!(!is_n_rooks(&[[0.25, 0.25], [0.75, 0.25], [0.25, 0.75], [0.75, 0.75]]));
     }

@@ -1,6 +1,72 @@
 //! Render statistics: counted per tile (no shared atomics on the hot path) and summed.
+//!
+//! Besides the counts of rays and of work skipped, a profiled render ([`crate::Renderer::profile`])
+//! times every backend call by ray kind, and each tile as a whole; shading is the tile time that
+//! was not spent in the backend. Timing is per worker (each tile owns its accumulator), so the
+//! hot path never touches shared state.
 
 use serde::Serialize;
+use std::time::Instant;
+
+/// The kind of ray a backend call traces (for the intersection-time split).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RayKind {
+    /// Camera rays.
+    Primary,
+    /// Shadow rays (occlusion queries and transparent-shadow walks).
+    Shadow,
+    /// Reflected and refracted rays.
+    Secondary,
+}
+
+/// Thread-time accumulated by a profiled render, in nanoseconds summed over all workers.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct Timings {
+    /// Inside the backend tracing camera rays.
+    pub intersect_primary_ns: u64,
+    /// Inside the backend tracing shadow rays.
+    pub intersect_shadow_ns: u64,
+    /// Inside the backend tracing reflected and refracted rays.
+    pub intersect_secondary_ns: u64,
+    /// Whole tiles (camera rays, intersection, shading, sampling).
+    pub tiles_ns: u64,
+    /// Clock reads the profiling made (its cost is [`Timings::overhead_ns`]).
+    pub timer_reads: u64,
+}
+
+impl Timings {
+    /// All intersection time.
+    pub fn intersect_ns(&self) -> u64 {
+        self.intersect_primary_ns + self.intersect_shadow_ns + self.intersect_secondary_ns
+    }
+
+    /// Tile time outside the backend: lighting, textures, sampling, ray setup.
+    pub fn shade_ns(&self) -> u64 {
+        self.tiles_ns.saturating_sub(self.intersect_ns())
+    }
+
+    /// Estimated thread-time the clock reads themselves cost, given one read's cost.
+    pub fn overhead_ns(&self, read_cost_ns: f64) -> f64 {
+        self.timer_reads as f64 * read_cost_ns
+    }
+}
+
+/// The cost of one clock read on this machine in nanoseconds (median of a few short runs).
+pub fn timer_read_cost_ns() -> f64 {
+    const READS: u32 = 20_000;
+    let mut runs: Vec<f64> = (0..5)
+        .map(|_| {
+            let start = Instant::now();
+            let mut last = start;
+            for _ in 0..READS {
+                last = std::hint::black_box(Instant::now());
+            }
+            (last - start).as_nanos() as f64 / f64::from(READS)
+        })
+        .collect();
+    runs.sort_by(f64::total_cmp);
+    runs[runs.len() / 2]
+}
 
 /// What a render did and what it skipped.
 #[derive(Clone, Debug, Default, PartialEq, Eq, Serialize)]
@@ -9,6 +75,9 @@ pub struct RenderStats {
     pub primary_rays: u64,
     /// Shadow rays traced (each segment of a transparent-shadow walk counts).
     pub shadow_rays: u64,
+    /// Shadow rays answered by one any-hit query because the scene has no transparent or
+    /// non-shadow-casting surface (no transparent-shadow walk).
+    pub shadow_rays_any_hit: u64,
     /// Light evaluations skipped before any shadow ray: beyond the light's range.
     pub lights_skipped_range: u64,
     /// ... outside a spot cone.
@@ -27,31 +96,90 @@ pub struct RenderStats {
     pub depth_cutoffs: u64,
     /// Secondary rays not traced because their contribution was below the minimum.
     pub contribution_cutoffs: u64,
+    /// Hits on surfaces that neither reflect nor transmit: no secondary ray was considered.
+    pub secondary_skipped: u64,
+    /// Hits on opaque surfaces: no Fresnel or refraction work.
+    pub refraction_skipped: u64,
     /// Texture lookups.
     pub texture_lookups: u64,
+    /// Hits on untextured materials: no lookup.
+    pub texture_lookups_skipped: u64,
+    /// Lit light evaluations whose specular term was skipped (black specular colour).
+    pub specular_skipped: u64,
     /// Pixels that adaptive anti-aliasing refined with more samples.
     pub pixels_refined: u64,
+    /// Camera samples adaptive anti-aliasing did not take (flat pixels left unrefined).
+    pub aa_samples_skipped: u64,
     /// Samples whose value was NaN or infinite (replaced by black).
     pub non_finite_samples: u64,
+    /// Time split of a profiled render (zero otherwise).
+    pub timings: Timings,
+    /// Whether backend calls are timed (set by the renderer; not a count).
+    #[serde(skip)]
+    pub profiling: bool,
 }
 
 impl RenderStats {
-    /// Adds `other`'s counts to these.
+    /// Empty counters; `profiling` turns on the timing of backend calls.
+    pub fn new(profiling: bool) -> RenderStats {
+        RenderStats {
+            profiling,
+            ..RenderStats::default()
+        }
+    }
+
+    /// Runs the backend call `f`, adding its duration to `kind`'s intersection time when
+    /// profiling.
+    #[inline]
+    pub fn timed<R>(&mut self, kind: RayKind, f: impl FnOnce() -> R) -> R {
+        if !self.profiling {
+            return f();
+        }
+        let start = Instant::now();
+        let r = f();
+        let ns = start.elapsed().as_nanos() as u64;
+        self.timings.timer_reads += 2;
+        match kind {
+            RayKind::Primary => self.timings.intersect_primary_ns += ns,
+            RayKind::Shadow => self.timings.intersect_shadow_ns += ns,
+            RayKind::Secondary => self.timings.intersect_secondary_ns += ns,
+        }
+        r
+    }
+
+    /// Adds `other`'s counts and times to these.
     pub fn merge(&mut self, other: &RenderStats) {
-        self.primary_rays += other.primary_rays;
-        self.shadow_rays += other.shadow_rays;
-        self.lights_skipped_range += other.lights_skipped_range;
-        self.lights_skipped_cone += other.lights_skipped_cone;
-        self.lights_skipped_faint += other.lights_skipped_faint;
-        self.lights_skipped_behind += other.lights_skipped_behind;
-        self.reflection_rays += other.reflection_rays;
-        self.refraction_rays += other.refraction_rays;
-        self.total_internal_reflections += other.total_internal_reflections;
-        self.depth_cutoffs += other.depth_cutoffs;
-        self.contribution_cutoffs += other.contribution_cutoffs;
-        self.texture_lookups += other.texture_lookups;
-        self.pixels_refined += other.pixels_refined;
-        self.non_finite_samples += other.non_finite_samples;
+        macro_rules! add {
+            ($($field:ident),+) => { $(self.$field += other.$field;)+ };
+        }
+        add!(
+            primary_rays,
+            shadow_rays,
+            shadow_rays_any_hit,
+            lights_skipped_range,
+            lights_skipped_cone,
+            lights_skipped_faint,
+            lights_skipped_behind,
+            reflection_rays,
+            refraction_rays,
+            total_internal_reflections,
+            depth_cutoffs,
+            contribution_cutoffs,
+            secondary_skipped,
+            refraction_skipped,
+            texture_lookups,
+            texture_lookups_skipped,
+            specular_skipped,
+            pixels_refined,
+            aa_samples_skipped,
+            non_finite_samples
+        );
+        let (t, o) = (&mut self.timings, &other.timings);
+        t.intersect_primary_ns += o.intersect_primary_ns;
+        t.intersect_shadow_ns += o.intersect_shadow_ns;
+        t.intersect_secondary_ns += o.intersect_secondary_ns;
+        t.tiles_ns += o.tiles_ns;
+        t.timer_reads += o.timer_reads;
     }
 
     /// Light evaluations skipped before a shadow ray, for any reason.
@@ -59,15 +187,22 @@ impl RenderStats {
         self.lights_skipped_range + self.lights_skipped_cone + self.lights_skipped_faint + self.lights_skipped_behind
     }
 
-    /// A human-readable summary.
+    /// All rays traced.
+    pub fn total_rays(&self) -> u64 {
+        self.primary_rays + self.shadow_rays + self.reflection_rays + self.refraction_rays
+    }
+
+    /// A human-readable summary of the counts.
     pub fn report(&self) -> String {
         format!(
-            "rays: {} primary, {} shadow, {} reflected, {} refracted ({} total internal reflections)\n\
+            "rays: {} primary, {} shadow ({} as plain any-hit queries), {} reflected, {} refracted ({} total internal reflections)\n\
              lights skipped before a shadow ray: {} (range {}, cone {}, faint {}, behind {})\n\
-             secondary rays cut: {} by depth, {} by contribution\n\
-             texture lookups: {}; pixels refined by adaptive AA: {}; non-finite samples: {}\n",
+             secondary rays cut: {} by depth, {} by contribution; hits needing none: {}; opaque hits (no refraction work): {}\n\
+             texture lookups: {} ({} untextured hits skipped); specular terms skipped (black specular): {}\n\
+             adaptive AA: {} pixels refined, {} samples not taken; non-finite samples: {}\n",
             self.primary_rays,
             self.shadow_rays,
+            self.shadow_rays_any_hit,
             self.reflection_rays,
             self.refraction_rays,
             self.total_internal_reflections,
@@ -78,9 +213,51 @@ impl RenderStats {
             self.lights_skipped_behind,
             self.depth_cutoffs,
             self.contribution_cutoffs,
+            self.secondary_skipped,
+            self.refraction_skipped,
             self.texture_lookups,
+            self.texture_lookups_skipped,
+            self.specular_skipped,
             self.pixels_refined,
+            self.aa_samples_skipped,
             self.non_finite_samples
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn timing_only_when_profiling() {
+        let mut quiet = RenderStats::new(false);
+        assert_eq!(quiet.timed(RayKind::Shadow, || 7), 7);
+        assert_eq!(quiet.timings, Timings::default());
+        let mut loud = RenderStats::new(true);
+        loud.timed(RayKind::Secondary, || std::thread::sleep(std::time::Duration::from_millis(2)));
+        assert!(loud.timings.intersect_secondary_ns >= 2_000_000);
+        assert_eq!(loud.timings.intersect_primary_ns + loud.timings.intersect_shadow_ns, 0);
+        assert_eq!(loud.timings.timer_reads, 2);
+        let mut sum = RenderStats::default();
+        sum.merge(&loud);
+        sum.merge(&loud);
+        assert_eq!(sum.timings.intersect_secondary_ns, 2 * loud.timings.intersect_secondary_ns);
+        assert_eq!(sum.timings.timer_reads, 4);
+    }
+
+    #[test]
+    fn shade_time_is_tile_time_outside_the_backend() {
+        let t = Timings {
+            intersect_primary_ns: 10,
+            intersect_shadow_ns: 20,
+            intersect_secondary_ns: 5,
+            tiles_ns: 100,
+            timer_reads: 8,
+        };
+        assert_eq!(t.intersect_ns(), 35);
+        assert_eq!(t.shade_ns(), 65);
+        assert_eq!(t.overhead_ns(25.0), 200.0);
+        assert!(timer_read_cost_ns() > 0.0);
     }
 }

@@ -3,13 +3,15 @@
 //! anti-aliasing pattern, and adaptive AA refines only the pixels whose samples disagree.
 
 use super::sampling::{needs_refinement, AntiAliasing, PATTERN_16};
-use super::stats::RenderStats;
+use super::direct::BatchScratch;
+use super::stats::{RayKind, RenderStats};
 use super::whitted::WhittedIntegrator;
 use crate::accel::{Accelerator, Hit};
 use crate::camera::PinholeCamera;
-use crate::film::Film;
 use crate::math::Ray;
+use crate::film::Film;
 use glam::Vec3;
+use std::time::Instant;
 
 /// Tile side in pixels.
 pub const TILE_SIZE: u32 = 16;
@@ -31,6 +33,13 @@ impl Tile {
     /// Pixels in the tile in tracing order: 4×4 blocks, each row-major, blocks row-major.
     pub fn pixels(&self) -> Vec<(u32, u32)> {
         let mut out = Vec::with_capacity(((self.x1 - self.x0) * (self.y1 - self.y0)) as usize);
+        self.pixels_into(&mut out);
+        out
+    }
+
+    /// [`Tile::pixels`] into a reused buffer.
+    pub fn pixels_into(&self, out: &mut Vec<(u32, u32)>) {
+        out.clear();
         for by in (self.y0..self.y1).step_by(4) {
             for bx in (self.x0..self.x1).step_by(4) {
                 for y in by..(by + 4).min(self.y1) {
@@ -40,15 +49,29 @@ impl Tile {
                 }
             }
         }
-        out
     }
 
-    /// Copies values (in [`Tile::pixels`] order) into the film.
-    pub fn write_into(&self, film: &mut Film, values: &[Vec3]) {
-        for ((x, y), v) in self.pixels().into_iter().zip(values) {
-            film.set(x, y, *v);
+}
+
+/// The tiles covering the film, each with its rows of the film's pixels (disjoint borrows, so
+/// tiles can be rendered in parallel straight into the film).
+pub fn tiles_of(film: &mut Film) -> Vec<(Tile, Vec<&mut [Vec3]>)> {
+    let (width, height) = (film.width(), film.height());
+    let mut out: Vec<(Tile, Vec<&mut [Vec3]>)> = tiles(width, height)
+        .into_iter()
+        .map(|t| (t, Vec::with_capacity(TILE_SIZE as usize)))
+        .collect();
+    let per_band = width.div_ceil(TILE_SIZE) as usize;
+    for (y, row) in film.pixels_mut().chunks_mut(width as usize).enumerate() {
+        let band = y / TILE_SIZE as usize;
+        let mut rest = row;
+        for (tile, rows) in &mut out[band * per_band..(band + 1) * per_band] {
+            let (mine, others) = rest.split_at_mut((tile.x1 - tile.x0) as usize);
+            rows.push(mine);
+            rest = others;
         }
     }
+    out
 }
 
 /// The tiles covering a `width` × `height` image, row-major.
@@ -67,73 +90,101 @@ pub fn tiles(width: u32, height: u32) -> Vec<Tile> {
     out
 }
 
-/// Traces and shades the samples at `offsets` of every pixel in `pixels`; returns the sample
-/// values pixel-major.
-fn shade_samples<A: Accelerator>(
-    pixels: &[(u32, u32)],
-    offsets: &[[f32; 2]],
-    camera: &PinholeCamera,
-    accel: &A,
-    integrator: &WhittedIntegrator,
-    stats: &mut RenderStats,
-) -> Vec<Vec3> {
-    let rays: Vec<Ray> = pixels
-        .iter()
-        .flat_map(|&(x, y)| {
-            offsets
-                .iter()
-                .map(move |o| camera.ray(x as f32 + o[0], y as f32 + o[1]))
-        })
-        .collect();
-    let mut hits: Vec<Option<Hit>> = vec![None; rays.len()];
-    accel.intersect_many(&rays, &mut hits);
-    stats.primary_rays += rays.len() as u64;
-    rays.iter()
-        .zip(hits)
-        .map(|(ray, hit)| {
-            let l = integrator.radiance(accel, ray, hit, stats);
-            if l.is_finite() {
-                l
-            } else {
-                stats.non_finite_samples += 1;
-                Vec3::ZERO
-            }
-        })
-        .collect()
+/// Per-worker buffers reused from tile to tile.
+#[derive(Default)]
+pub struct TileScratch {
+    pixels: Vec<(u32, u32)>,
+    rays: Vec<Ray>,
+    hits: Vec<Option<Hit>>,
+    values: Vec<Vec3>,
+    batch: BatchScratch,
 }
 
-/// Renders one tile; returns its pixel values in [`Tile::pixels`] order.
-pub fn render_tile<A: Accelerator>(
-    tile: &Tile,
-    camera: &PinholeCamera,
-    accel: &A,
-    integrator: &WhittedIntegrator,
-    aa: AntiAliasing,
-    aa_threshold: f32,
-    stats: &mut RenderStats,
-) -> Vec<Vec3> {
-    let pixels = tile.pixels();
-    let first = aa.first_pass();
-    let n = first.len();
-    let samples = shade_samples(&pixels, first, camera, accel, integrator, stats);
-    let mut values: Vec<Vec3> = samples.chunks(n).map(|s| s.iter().sum::<Vec3>() / n as f32).collect();
-    if aa == AntiAliasing::Adaptive {
-        let refine: Vec<usize> = (0..pixels.len())
-            .filter(|&i| needs_refinement(&samples[i * n..(i + 1) * n], aa_threshold))
-            .collect();
-        if !refine.is_empty() {
-            stats.pixels_refined += refine.len() as u64;
-            let which: Vec<(u32, u32)> = refine.iter().map(|&i| pixels[i]).collect();
-            let more = shade_samples(&which, &PATTERN_16, camera, accel, integrator, stats);
-            let total = (n + PATTERN_16.len()) as f32;
-            for (k, &i) in refine.iter().enumerate() {
-                let first_sum: Vec3 = samples[i * n..(i + 1) * n].iter().sum();
-                let extra_sum: Vec3 = more[k * PATTERN_16.len()..(k + 1) * PATTERN_16.len()].iter().sum();
-                values[i] = (first_sum + extra_sum) / total;
+/// What every tile of one render shares.
+pub struct TileContext<'r, A> {
+    /// The camera.
+    pub camera: &'r PinholeCamera,
+    /// The backend.
+    pub accel: &'r A,
+    /// The integrator.
+    pub integrator: &'r WhittedIntegrator<'r>,
+    /// Anti-aliasing mode.
+    pub aa: AntiAliasing,
+    /// Adaptive AA threshold.
+    pub aa_threshold: f32,
+}
+
+impl<A: Accelerator> TileContext<'_, A> {
+    /// Traces and shades the samples at `offsets` of every pixel in `pixels`; leaves the sample
+    /// values pixel-major in `scratch.values`.
+    fn shade_samples(
+        &self,
+        pixels: &[(u32, u32)],
+        offsets: &[[f32; 2]],
+        scratch: &mut TileScratch,
+        stats: &mut RenderStats,
+    ) {
+        let camera = self.camera;
+        scratch.rays.clear();
+        for &(x, y) in pixels {
+            for o in offsets {
+                scratch.rays.push(camera.ray(x as f32 + o[0], y as f32 + o[1]));
+            }
+        }
+        scratch.hits.clear();
+        scratch.hits.resize(scratch.rays.len(), None);
+        let (rays, hits) = (&scratch.rays, &mut scratch.hits);
+        stats.timed(RayKind::Primary, || self.accel.intersect_many(rays, hits));
+        stats.primary_rays += rays.len() as u64;
+        self.integrator
+            .radiance_batch(self.accel, rays, hits, &mut scratch.values, &mut scratch.batch, stats);
+        for l in &mut scratch.values {
+            if !l.is_finite() {
+                stats.non_finite_samples += 1;
+                *l = Vec3::ZERO;
             }
         }
     }
-    values
+
+    /// Renders one tile into `rows`: the tile's rows of the film, `rows[y - y0][x - x0]`.
+    pub fn render_tile(&self, tile: &Tile, rows: &mut [&mut [Vec3]], scratch: &mut TileScratch, stats: &mut RenderStats) {
+        let start = stats.profiling.then(Instant::now);
+        let mut pixels = std::mem::take(&mut scratch.pixels);
+        tile.pixels_into(&mut pixels);
+        let first = self.aa.first_pass();
+        let n = first.len();
+        self.shade_samples(&pixels, first, scratch, stats);
+        let samples = std::mem::take(&mut scratch.values);
+        for (&(x, y), s) in pixels.iter().zip(samples.chunks(n)) {
+            rows[(y - tile.y0) as usize][(x - tile.x0) as usize] = s.iter().sum::<Vec3>() / n as f32;
+        }
+        if self.aa == AntiAliasing::Adaptive {
+            let skip_flat = self.integrator.settings().skip.aa;
+            let refine: Vec<usize> = (0..pixels.len())
+                .filter(|&i| !skip_flat || needs_refinement(&samples[i * n..(i + 1) * n], self.aa_threshold))
+                .collect();
+            stats.pixels_refined += refine.len() as u64;
+            stats.aa_samples_skipped += ((pixels.len() - refine.len()) * PATTERN_16.len()) as u64;
+            if !refine.is_empty() {
+                let which: Vec<(u32, u32)> = refine.iter().map(|&i| pixels[i]).collect();
+                self.shade_samples(&which, &PATTERN_16, scratch, stats);
+                let more = &scratch.values;
+                let total = (n + PATTERN_16.len()) as f32;
+                for (k, &i) in refine.iter().enumerate() {
+                    let first_sum: Vec3 = samples[i * n..(i + 1) * n].iter().sum();
+                    let extra_sum: Vec3 = more[k * PATTERN_16.len()..(k + 1) * PATTERN_16.len()].iter().sum();
+                    let (x, y) = pixels[i];
+                    rows[(y - tile.y0) as usize][(x - tile.x0) as usize] = (first_sum + extra_sum) / total;
+                }
+            }
+        }
+        scratch.values = samples;
+        scratch.pixels = pixels;
+        if let Some(start) = start {
+            stats.timings.tiles_ns += start.elapsed().as_nanos() as u64;
+            stats.timings.timer_reads += 2;
+        }
+    }
 }
 
 #[cfg(test)]

@@ -6,23 +6,21 @@
 //! refracted ray weighted by Fresnel (R + T = 1). Recursion ends at the maximum depth or when a
 //! ray's weight falls below the minimum contribution.
 
-use super::interaction::{surface_interaction, ShadingGeometry, SurfaceInteraction};
-use super::lighting::{arrive, phong_terms, Unreachable, FAINT_LIGHT};
+use super::direct::{BatchScratch, HitPoint};
+use super::interaction::{ShadingGeometry, SurfaceInteraction};
 use super::optics::{fresnel, reflect, refract, FresnelModel};
-use super::spawn::{offset_origin, spawn_ray, spawn_ray_to, SHADOW_EPSILON};
-use super::stats::RenderStats;
+use super::skip::SkipWork;
+use super::spawn::spawn_ray;
+use super::stats::{RayKind, RenderStats};
 use crate::accel::{Accelerator, Hit};
 use crate::math::Ray;
 use crate::scene::{Light, Material, Scene, TextureMode};
-use crate::texture::Filter;
+use crate::texture::{Filter, Texture};
 use glam::{Vec3, Vec4};
 
 /// Distance (scene units) over which a transparent material's `opacity` is the fraction of
 /// light a shadow ray loses: light travelling `d` inside keeps (1 − opacity)^(d / this).
 pub const SHADOW_REFERENCE_THICKNESS: f32 = 1.0;
-
-/// Most surfaces a transparent-shadow walk passes before giving up (counted as blocked).
-const MAX_SHADOW_HITS: u32 = 64;
 
 /// Deepest nesting of transparent media tracked along a ray.
 const MAX_MEDIA: usize = 8;
@@ -48,6 +46,8 @@ pub struct WhittedSettings {
     pub texture_filter: Filter,
     /// Radiance of rays that hit nothing.
     pub background: Vec3,
+    /// Which unneeded work to skip (all by default).
+    pub skip: SkipWork,
 }
 
 impl Default for WhittedSettings {
@@ -61,35 +61,36 @@ impl Default for WhittedSettings {
             secondary_falloff: 0.0,
             texture_filter: Filter::Trilinear,
             background: Vec3::new(0.05, 0.05, 0.08),
+            skip: SkipWork::ALL,
         }
     }
 }
 
 /// Per-material facts decided once per scene, so each hit does only the work it needs.
 #[derive(Clone, Copy, Debug)]
-struct MaterialInfo {
+pub(super) struct MaterialInfo {
     /// Mirror weight of the opaque part (annotation or estimate × opacity × reflection scale).
-    mirror: Vec3,
+    pub(super) mirror: Vec3,
     /// 1 − opacity.
-    transparency: f32,
+    pub(super) transparency: f32,
     /// Index of refraction (given or default).
-    ior: f32,
+    pub(super) ior: f32,
     /// Texture index, if the material has a texture that loaded.
-    texture: Option<u32>,
+    pub(super) texture: Option<u32>,
     /// Texels (width × height) of that texture, scaled by the UV transform's area scale.
-    texel_area: f32,
+    pub(super) texel_area: f32,
 }
 
 /// The transparent media a ray is inside, innermost last.
 #[derive(Clone, Copy, Debug, Default)]
-struct Media {
-    materials: [u32; MAX_MEDIA],
+pub(super) struct Media {
+    pub(super) materials: [u32; MAX_MEDIA],
     iors: [f32; MAX_MEDIA],
-    len: usize,
+    pub(super) len: usize,
 }
 
 impl Media {
-    fn current_ior(&self) -> f32 {
+    pub(super) fn current_ior(&self) -> f32 {
         if self.len == 0 {
             1.0
         } else {
@@ -97,7 +98,7 @@ impl Media {
         }
     }
 
-    fn push(&mut self, material: u32, ior: f32) {
+    pub(super) fn push(&mut self, material: u32, ior: f32) {
         if self.len < MAX_MEDIA {
             self.materials[self.len] = material;
             self.iors[self.len] = ior;
@@ -106,7 +107,7 @@ impl Media {
     }
 
     /// The media after leaving `material` (removing its innermost entry, if present).
-    fn without(&self, material: u32) -> Media {
+    pub(super) fn without(&self, material: u32) -> Media {
         let mut out = *self;
         if let Some(i) = (0..self.len).rev().find(|&i| self.materials[i] == material) {
             out.materials.copy_within(i + 1..self.len, i);
@@ -131,15 +132,18 @@ struct PathState {
 
 /// The Whitted integrator for one scene.
 pub struct WhittedIntegrator<'a> {
-    scene: &'a Scene,
-    geometry: ShadingGeometry,
-    lights: Vec<Light>,
-    settings: WhittedSettings,
-    materials: Vec<MaterialInfo>,
-    /// Whether shadow rays must walk through surfaces (transparent or non-casting ones exist).
-    walk_shadows: bool,
+    pub(super) scene: &'a Scene,
+    pub(super) geometry: ShadingGeometry,
+    pub(super) lights: Vec<Light>,
+    pub(super) settings: WhittedSettings,
+    pub(super) materials: Vec<MaterialInfo>,
+    /// Whether shadow rays must walk through surfaces (transparent or non-casting ones exist,
+    /// or the skip is off).
+    pub(super) walk_shadows: bool,
     /// Angle subtended by one pixel (ray-cone spread of camera rays).
     pixel_spread: f32,
+    /// A 1×1 white texture: what an untextured lookup costs when the shading skip is off.
+    white: Texture,
 }
 
 impl<'a> WhittedIntegrator<'a> {
@@ -173,7 +177,8 @@ impl<'a> WhittedIntegrator<'a> {
             })
             .collect();
         let walk_shadows = scene.materials.iter().any(|m| m.is_transparent() || !m.cast_shadow)
-            || scene.instances.iter().any(|i| i.cast_shadow == Some(false));
+            || scene.instances.iter().any(|i| i.cast_shadow == Some(false))
+            || !settings.skip.shadows;
         WhittedIntegrator {
             scene,
             geometry: ShadingGeometry::new(scene),
@@ -182,7 +187,13 @@ impl<'a> WhittedIntegrator<'a> {
             materials,
             walk_shadows,
             pixel_spread,
+            white: Texture::new("white", 1, 1, vec![Vec4::ONE]),
         }
+    }
+
+    /// The parameters in use.
+    pub fn settings(&self) -> &WhittedSettings {
+        &self.settings
     }
 
     /// The lights in use (the scene's, or the headlight).
@@ -192,25 +203,54 @@ impl<'a> WhittedIntegrator<'a> {
 
     /// Radiance along a camera ray whose closest hit the caller already traced.
     pub fn radiance<A: Accelerator>(&self, accel: &A, ray: &Ray, hit: Option<Hit>, stats: &mut RenderStats) -> Vec3 {
-        let path = PathState {
+        self.shade(accel, ray, hit, &self.camera_path(), stats)
+    }
+
+    /// Radiance along many camera rays at once (their closest hits already traced), written to
+    /// `out`. Equal to [`WhittedIntegrator::radiance`] per ray, but the shadow rays of all the
+    /// camera hits are traced together, light by light, so packet backends see coherent rays.
+    pub fn radiance_batch<A: Accelerator>(
+        &self,
+        accel: &A,
+        rays: &[Ray],
+        hits: &[Option<Hit>],
+        out: &mut Vec<Vec3>,
+        scratch: &mut BatchScratch,
+        stats: &mut RenderStats,
+    ) {
+        out.clear();
+        out.resize(rays.len(), self.settings.background);
+        scratch.points.clear();
+        scratch.index.clear();
+        for (i, (ray, hit)) in rays.iter().zip(hits).enumerate() {
+            if let Some(hit) = hit {
+                scratch.points.push(self.hit_point(ray, hit));
+                scratch.index.push(i as u32);
+            }
+        }
+        let mut local = std::mem::take(&mut scratch.local);
+        self.local_light_batch(accel, &mut local, scratch, stats);
+        let path = self.camera_path();
+        for (k, &i) in scratch.index.iter().enumerate() {
+            let i = i as usize;
+            let t = hits[i].map_or(0.0, |h| h.t);
+            out[i] = self.finish(accel, &rays[i], t, &scratch.points[k], local[k], &path, stats);
+        }
+        scratch.local = local;
+    }
+
+    fn camera_path(&self) -> PathState {
+        PathState {
             depth: 0,
             weight: Vec3::ONE,
             media: Media::default(),
             cone_width: 0.0,
             cone_spread: self.pixel_spread,
-        };
-        self.shade(accel, ray, hit, &path, stats)
-    }
-
-    fn casts_shadow(&self, si: &SurfaceInteraction) -> bool {
-        let material = &self.scene.materials[si.material as usize];
-        self.scene.instances[si.instance as usize]
-            .cast_shadow
-            .unwrap_or(material.cast_shadow)
+        }
     }
 
     fn trace<A: Accelerator>(&self, accel: &A, ray: &Ray, path: &PathState, stats: &mut RenderStats) -> (Vec3, f32) {
-        let hit = accel.intersect(ray);
+        let hit = stats.timed(RayKind::Secondary, || accel.intersect(ray));
         let t = hit.map_or(f32::INFINITY, |h| h.t);
         (self.shade(accel, ray, hit, path, stats), t)
     }
@@ -226,32 +266,63 @@ impl<'a> WhittedIntegrator<'a> {
         let Some(hit) = hit else {
             return self.settings.background;
         };
-        let si = surface_interaction(self.scene, &self.geometry, ray, &hit);
+        let hp = self.hit_point(ray, &hit);
+        let local = self.local_light(accel, &hp, stats);
+        self.finish(accel, ray, hit.t, &hp, local, path, stats)
+    }
+
+    /// Completes the shading of a hit whose local lighting `(primary, specular)` is known:
+    /// texture, then the reflected and refracted rays.
+    #[allow(clippy::too_many_arguments)]
+    fn finish<A: Accelerator>(
+        &self,
+        accel: &A,
+        ray: &Ray,
+        hit_t: f32,
+        hp: &HitPoint,
+        (mut primary, specular): (Vec3, Vec3),
+        path: &PathState,
+        stats: &mut RenderStats,
+    ) -> Vec3 {
+        let si = &hp.si;
+        let (n, v) = (hp.n, hp.v);
         let material = &self.scene.materials[si.material as usize];
         let info = self.materials[si.material as usize];
-        let v = -ray.direction;
-        // The shading normal must face the viewer; fall back to the geometric one if not.
-        let n = if si.ns.dot(v) > 0.0 { si.ns } else { si.ng };
-
-        let (mut primary, specular) = self.local_light(accel, &si, material, n, v, stats);
+        let skip = self.settings.skip;
         // Ray-cone width at the hit: texture footprint here, origin width of the secondary rays.
-        let cone_width = path.cone_width + path.cone_spread * hit.t;
+        let cone_width = path.cone_width + path.cone_spread * hit_t;
         if let Some(t) = info.texture {
-            let texel = self.texel(t, &si, &info, material, n.dot(v), cone_width);
+            let texel = self.texel(t, si, &info, material, n.dot(v), cone_width);
             stats.texture_lookups += 1;
             primary = apply_texture(material.texture_mode, primary, texel, material.blend_color);
+        } else if skip.shading {
+            stats.texture_lookups_skipped += 1;
+        } else {
+            // The work an untextured material would cost without the skip: a white texel.
+            let texel = self.white.sample(si.uv, 0.0, self.settings.texture_filter);
+            stats.texture_lookups += 1;
+            primary = apply_texture(TextureMode::Modulate, primary, texel, material.blend_color);
         }
         let mut color = primary * material.opacity + specular;
 
         let wants_mirror = info.mirror.max_element() > 0.0;
-        let wants_dielectric = info.transparency > 0.0;
+        let wants_dielectric = info.transparency > 0.0 || !skip.secondary;
+        if !wants_dielectric {
+            stats.refraction_skipped += 1;
+        }
         if !wants_mirror && !wants_dielectric {
+            stats.secondary_skipped += 1;
             return color;
         }
         if path.depth >= self.settings.max_depth {
             stats.depth_cutoffs += 1;
             return color;
         }
+        let min_contribution = if skip.secondary {
+            self.settings.min_contribution
+        } else {
+            0.0
+        };
         let child = |weight: Vec3, media: Media| PathState {
             depth: path.depth + 1,
             weight: path.weight * weight,
@@ -290,9 +361,9 @@ impl<'a> WhittedIntegrator<'a> {
             }
         }
 
-        if reflect_weight.max_element() > 0.0 {
+        if reflect_weight.max_element() > 0.0 || !skip.secondary {
             let state = child(reflect_weight, path.media);
-            if state.weight.max_element() < self.settings.min_contribution {
+            if state.weight.max_element() < min_contribution {
                 stats.contribution_cutoffs += 1;
             } else {
                 let mut dir = reflect(ray.direction, n);
@@ -307,7 +378,7 @@ impl<'a> WhittedIntegrator<'a> {
         }
         if let Some((dir, w, media)) = refraction {
             let state = child(w, media);
-            if state.weight.max_element() < self.settings.min_contribution {
+            if state.weight.max_element() < min_contribution {
                 stats.contribution_cutoffs += 1;
             } else {
                 stats.refraction_rays += 1;
@@ -325,114 +396,6 @@ impl<'a> WhittedIntegrator<'a> {
         } else {
             1.0
         }
-    }
-
-    /// OpenGL lighting at the point: (emission + ambient + diffuse, specular), shadowed.
-    fn local_light<A: Accelerator>(
-        &self,
-        accel: &A,
-        si: &SurfaceInteraction,
-        m: &Material,
-        n: Vec3,
-        v: Vec3,
-        stats: &mut RenderStats,
-    ) -> (Vec3, Vec3) {
-        let mut primary = m.emission + self.scene.ambient * m.ambient;
-        let mut specular = Vec3::ZERO;
-        for light in &self.lights {
-            let arrival = match arrive(light, si.p) {
-                Ok(a) => a,
-                Err(reason) => {
-                    match reason {
-                        Unreachable::OutOfRange => stats.lights_skipped_range += 1,
-                        Unreachable::OutsideCone => stats.lights_skipped_cone += 1,
-                        Unreachable::Faint => stats.lights_skipped_faint += 1,
-                    }
-                    continue;
-                }
-            };
-            primary += arrival.falloff * light.ambient * m.ambient;
-            let l = arrival.to_light;
-            if n.dot(l) <= 0.0 || si.ng.dot(l) <= 0.0 {
-                stats.lights_skipped_behind += 1;
-                continue;
-            }
-            let visibility = self.shadow(accel, si, l, arrival.position, stats);
-            if visibility <= 0.0 {
-                continue;
-            }
-            let (d, s) = phong_terms(n, v, l, light, m.diffuse, m.specular, m.shininess);
-            primary += (arrival.falloff * visibility) * d;
-            specular += (arrival.falloff * visibility) * s;
-        }
-        (primary, specular)
-    }
-
-    /// Fraction of light that reaches `si` from direction `l` (light at `position`, or a
-    /// directional light): 0 behind an opaque occluder; through transparent occluders the light
-    /// keeps (1 − opacity)^(distance inside / reference thickness) of each one.
-    fn shadow<A: Accelerator>(
-        &self,
-        accel: &A,
-        si: &SurfaceInteraction,
-        l: Vec3,
-        position: Option<Vec3>,
-        stats: &mut RenderStats,
-    ) -> f32 {
-        let mut ray = match position {
-            Some(p) => spawn_ray_to(si.p, si.p_error, si.ng, p).0,
-            None => spawn_ray(si.p, si.p_error, si.ng, l),
-        };
-        if !self.walk_shadows {
-            stats.shadow_rays += 1;
-            return if accel.occluded(&ray) { 0.0 } else { 1.0 };
-        }
-        let mut transmittance = 1.0f32;
-        let mut media = Media::default();
-        let mut segment_start = ray.origin;
-        for _ in 0..MAX_SHADOW_HITS {
-            stats.shadow_rays += 1;
-            let Some(hit) = accel.intersect(&ray) else {
-                return transmittance;
-            };
-            let hsi = surface_interaction(self.scene, &self.geometry, &ray, &hit);
-            if self.casts_shadow(&hsi) {
-                let info = &self.materials[hsi.material as usize];
-                if info.transparency <= 0.0 {
-                    return 0.0;
-                }
-                // Attenuate the segment just travelled by the medium it was in.
-                let inside = if hsi.front_face {
-                    (media.len > 0).then(|| media.materials[media.len - 1])
-                } else {
-                    Some(hsi.material)
-                };
-                if let Some(mat) = inside {
-                    let t = self.materials[mat as usize].transparency;
-                    let d = (hsi.p - segment_start).length();
-                    transmittance *= t.powf(d / SHADOW_REFERENCE_THICKNESS);
-                }
-                media = if hsi.front_face {
-                    let mut m = media;
-                    m.push(hsi.material, info.ior);
-                    m
-                } else {
-                    media.without(hsi.material)
-                };
-                if transmittance < FAINT_LIGHT {
-                    return 0.0;
-                }
-            }
-            segment_start = hsi.p;
-            let origin = offset_origin(hsi.p, hsi.p_error, hsi.ng, l);
-            let t_max = match position {
-                // Past the light already (the offset overshot it): nothing left to cross.
-                Some(p) => ((p - origin).dot(l).max(0.0)) * (1.0 - SHADOW_EPSILON),
-                None => f32::INFINITY,
-            };
-            ray = Ray::segment(origin, l, t_max);
-        }
-        0.0
     }
 
     /// The texel for the hit, filtered by the ray cone's footprint (Akenine-Möller et al. 2019:

@@ -60,4 +60,12 @@ impl Light {
             range: None,
         }
     }
+
+    /// Position of a point or spot light (`None` for a directional light).
+    pub fn position(&self) -> Option<Vec3> {
+        match self.kind {
+            LightKind::Directional { .. } => None,
+            LightKind::Point { position } | LightKind::Spot { position, .. } => Some(position),
+        }
+    }
 }

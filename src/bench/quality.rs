@@ -1,0 +1,320 @@
+//! Time against error (`rayme bench-quality`): renders a scene with a sweep of settings and
+//! measures each against a reference render ([`crate::Renderer::reference`]), giving the table,
+//! the Pareto front (no other setting is both faster and more accurate) and a plot.
+
+use crate::accel::Accel;
+use crate::camera::CameraSpec;
+use crate::compare::{compare, ImageError};
+use crate::error::Result;
+use crate::film::Film;
+use crate::render::{AntiAliasing, RenderStats, Renderer, WhittedSettings};
+use crate::scene::Scene;
+use serde::Serialize;
+use std::time::Instant;
+
+/// One point of the sweep.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct QualitySetting {
+    /// Anti-aliasing.
+    #[serde(serialize_with = "display")]
+    pub aa: AntiAliasing,
+    /// Adaptive AA threshold (ignored by the other modes).
+    pub aa_threshold: f32,
+    /// Maximum recursion depth.
+    pub max_depth: u32,
+    /// Minimum contribution.
+    pub min_contribution: f32,
+}
+
+fn display<S: serde::Serializer>(v: &AntiAliasing, s: S) -> std::result::Result<S::Ok, S::Error> {
+    s.collect_str(v)
+}
+
+impl QualitySetting {
+    /// A short label, e.g. `adaptive@0.05 d5 mc0.0039`.
+    pub fn label(&self) -> String {
+        let aa = if self.aa == AntiAliasing::Adaptive {
+            format!("adaptive@{}", self.aa_threshold)
+        } else {
+            format!("aa {}", self.aa)
+        };
+        format!("{aa} d{} mc{}", self.max_depth, self.min_contribution)
+    }
+}
+
+/// The standard sweep: anti-aliasing none/4/8/16 and adaptive at thresholds 0.2–0.02 (at the
+/// default depth and contribution); max depth 1–8 and min contribution 1e-1–1e-4 (at adaptive
+/// 0.05, so aliasing does not hide their effect).
+pub fn standard_sweep() -> Vec<QualitySetting> {
+    let d = WhittedSettings::default();
+    let base = QualitySetting {
+        aa: AntiAliasing::None,
+        aa_threshold: 0.05,
+        max_depth: d.max_depth,
+        min_contribution: d.min_contribution,
+    };
+    let mut out = Vec::new();
+    for aa in [
+        AntiAliasing::None,
+        AntiAliasing::X4,
+        AntiAliasing::X8,
+        AntiAliasing::X16,
+    ] {
+        out.push(QualitySetting { aa, ..base });
+    }
+    for t in [0.2, 0.1, 0.05, 0.02] {
+        out.push(QualitySetting {
+            aa: AntiAliasing::Adaptive,
+            aa_threshold: t,
+            ..base
+        });
+    }
+    let adaptive = QualitySetting {
+        aa: AntiAliasing::Adaptive,
+        ..base
+    };
+    for depth in 1..=8 {
+        if depth != base.max_depth {
+            out.push(QualitySetting {
+                max_depth: depth,
+                ..adaptive
+            });
+        }
+    }
+    for mc in [1e-1, 1e-2, 1e-3, 1e-4] {
+        out.push(QualitySetting {
+            min_contribution: mc,
+            ..adaptive
+        });
+    }
+    out
+}
+
+/// One measured setting.
+#[derive(Clone, Debug, Serialize)]
+pub struct QualityPoint {
+    /// Scene label.
+    pub scene: String,
+    /// The setting.
+    pub setting: QualitySetting,
+    /// Median render time (ms).
+    pub time_ms: f64,
+    /// Rays per frame.
+    pub rays: u64,
+    /// Error against the reference.
+    pub error: ImageError,
+    /// Whether no other point of the same scene is both faster and has a lower ꟻLIP error.
+    pub pareto: bool,
+}
+
+/// What every render of the sweep shares.
+pub struct QualityJob<'a> {
+    /// Scene label for the report.
+    pub name: String,
+    /// The scene.
+    pub scene: &'a Scene,
+    /// Its acceleration structure.
+    pub accel: &'a Accel,
+    /// Camera.
+    pub camera: CameraSpec,
+    /// Image size.
+    pub width: u32,
+    /// Image size.
+    pub height: u32,
+    /// Timed renders per setting (median).
+    pub reps: usize,
+}
+
+impl QualityJob<'_> {
+    fn renderer(&self) -> Renderer<'_> {
+        Renderer::new(self.scene, self.accel)
+            .camera(self.camera)
+            .resolution(self.width, self.height)
+    }
+
+    /// The reference render and its time in ms.
+    pub fn reference(&self) -> Result<(Film, f64)> {
+        let start = Instant::now();
+        let film = self.renderer().reference().render()?;
+        Ok((film, start.elapsed().as_secs_f64() * 1e3))
+    }
+
+    fn render(&self, s: &QualitySetting) -> Result<(Film, f64, RenderStats)> {
+        let mut times = Vec::new();
+        let mut last = None;
+        for _ in 0..self.reps.max(1) {
+            let start = Instant::now();
+            let (film, stats) = self
+                .renderer()
+                .anti_aliasing(s.aa)
+                .aa_threshold(s.aa_threshold)
+                .max_depth(s.max_depth)
+                .min_contribution(s.min_contribution)
+                .render_with_stats()?;
+            times.push(start.elapsed().as_secs_f64() * 1e3);
+            last = Some((film, stats));
+        }
+        times.sort_by(f64::total_cmp);
+        let (film, stats) = last.expect("at least one render");
+        Ok((film, times[times.len() / 2], stats))
+    }
+
+    /// Measures every setting against `reference`.
+    pub fn sweep(&self, reference: &Film, settings: &[QualitySetting]) -> Result<Vec<QualityPoint>> {
+        let mut points = Vec::new();
+        for s in settings {
+            let (film, time_ms, stats) = self.render(s)?;
+            points.push(QualityPoint {
+                scene: self.name.clone(),
+                setting: *s,
+                time_ms,
+                rays: stats.total_rays(),
+                error: compare(reference, &film)?,
+                pareto: false,
+            });
+        }
+        mark_pareto(&mut points);
+        Ok(points)
+    }
+}
+
+/// Marks the points no other point beats on both time and ꟻLIP error.
+pub fn mark_pareto(points: &mut [QualityPoint]) {
+    let snapshot: Vec<(f64, f64)> = points.iter().map(|p| (p.time_ms, p.error.flip_mean)).collect();
+    for (i, p) in points.iter_mut().enumerate() {
+        let (t, e) = snapshot[i];
+        p.pareto = !snapshot
+            .iter()
+            .enumerate()
+            .any(|(j, &(tj, ej))| j != i && tj <= t && ej <= e && (tj < t || ej < e));
+    }
+}
+
+/// The CSV table.
+pub fn csv(points: &[QualityPoint]) -> String {
+    let mut out =
+        String::from("scene,aa,aa_threshold,max_depth,min_contribution,time_ms,rays,rmse,psnr_db,flip_mean,pareto\n");
+    for p in points {
+        let s = &p.setting;
+        out += &format!(
+            "{},{},{},{},{},{:.3},{},{:.6},{:.3},{:.6},{}\n",
+            p.scene,
+            s.aa,
+            s.aa_threshold,
+            s.max_depth,
+            s.min_contribution,
+            p.time_ms,
+            p.rays,
+            p.error.rmse,
+            p.error.psnr_db,
+            p.error.flip_mean,
+            p.pareto
+        );
+    }
+    out
+}
+
+/// The Markdown table, plus per scene the adaptive-against-16× comparison: the fastest
+/// adaptive setting whose error is at most uniform 16×'s, and its time as a fraction of 16×'s.
+pub fn markdown(points: &[QualityPoint]) -> String {
+    let mut out = String::from(
+        "| scene | setting | time ms | rays | RMSE | PSNR dB | ꟻLIP | Pareto |\n|---|---|---|---|---|---|---|---|\n",
+    );
+    for p in points {
+        out += &format!(
+            "| {} | {} | {:.1} | {} | {:.5} | {:.2} | {:.5} | {} |\n",
+            p.scene,
+            p.setting.label(),
+            p.time_ms,
+            p.rays,
+            p.error.rmse,
+            p.error.psnr_db,
+            p.error.flip_mean,
+            if p.pareto { "yes" } else { "" }
+        );
+    }
+    out += "\n";
+    for line in adaptive_vs_16x(points) {
+        out += &line;
+        out += "\n";
+    }
+    out
+}
+
+/// Per scene: how the adaptive settings compare with uniform 16× at the same depth and
+/// contribution.
+pub fn adaptive_vs_16x(points: &[QualityPoint]) -> Vec<String> {
+    let mut scenes: Vec<&str> = points.iter().map(|p| p.scene.as_str()).collect();
+    scenes.dedup();
+    let d = WhittedSettings::default();
+    scenes
+        .into_iter()
+        .filter_map(|scene| {
+            let same = |p: &&QualityPoint| {
+                p.scene == scene && p.setting.max_depth == d.max_depth && p.setting.min_contribution == d.min_contribution
+            };
+            let x16 = points.iter().filter(same).find(|p| p.setting.aa == AntiAliasing::X16)?;
+            let best = points
+                .iter()
+                .filter(same)
+                .filter(|p| p.setting.aa == AntiAliasing::Adaptive && p.error.flip_mean <= x16.error.flip_mean)
+                .min_by(|a, b| a.time_ms.total_cmp(&b.time_ms));
+            Some(match best {
+                Some(a) => format!(
+                    "- {scene}: adaptive@{} reaches 16x's error (ꟻLIP {:.5} <= {:.5}) in {:.2}x its time ({:.1} ms vs {:.1} ms)",
+                    a.setting.aa_threshold,
+                    a.error.flip_mean,
+                    x16.error.flip_mean,
+                    a.time_ms / x16.time_ms,
+                    a.time_ms,
+                    x16.time_ms
+                ),
+                None => format!(
+                    "- {scene}: no adaptive threshold reached 16x's error (ꟻLIP {:.5})",
+                    x16.error.flip_mean
+                ),
+            })
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn point(time_ms: f64, flip: f64) -> QualityPoint {
+        QualityPoint {
+            scene: "s".into(),
+            setting: standard_sweep()[0],
+            time_ms,
+            rays: 0,
+            error: ImageError {
+                rmse: flip,
+                psnr_db: 0.0,
+                flip_mean: flip,
+            },
+            pareto: false,
+        }
+    }
+
+    #[test]
+    fn pareto_front_keeps_only_undominated_points() {
+        let mut p = vec![point(1.0, 0.5), point(2.0, 0.2), point(3.0, 0.3), point(4.0, 0.1), point(2.0, 0.6)];
+        mark_pareto(&mut p);
+        let front: Vec<bool> = p.iter().map(|q| q.pareto).collect();
+        assert_eq!(front, vec![true, true, false, true, false]);
+    }
+
+    #[test]
+    fn sweep_covers_the_asked_ranges() {
+        let s = standard_sweep();
+        for aa in [AntiAliasing::None, AntiAliasing::X4, AntiAliasing::X8, AntiAliasing::X16] {
+            assert!(s.iter().any(|q| q.aa == aa));
+        }
+        assert!((1..=8).all(|d| s.iter().any(|q| q.max_depth == d)));
+        for mc in [1e-1f32, 1e-2, 1e-3, 1e-4] {
+            assert!(s.iter().any(|q| q.min_contribution == mc));
+        }
+        assert!(s.iter().filter(|q| q.aa == AntiAliasing::Adaptive).count() >= 4);
+    }
+}

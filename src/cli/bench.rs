@@ -1,0 +1,224 @@
+//! `rayme bench`: build time and ray throughput per backend and thread count.
+
+use super::args::{load_lit_scene, whitted_settings, ShadingArgs};
+use super::print_stdout;
+use clap::Args;
+use rayme::accel::Accel;
+use rayme::bench::frame::{self, FrameConfig, FrameVariant};
+use rayme::render::SkipWork;
+use rayme::scene::Light;
+use glam::Vec3;
+use rayme::accel::{Backend, BuildOptions, BuildQuality};
+use rayme::camera::CameraSpec;
+use rayme::error::{Error, Result};
+use rayme::load_scene;
+use rayme::output::PendingOutput;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(Args)]
+pub struct BenchArgs {
+    /// Scene file.
+    pub scene: PathBuf,
+    /// View file: a camera file, optionally with "light": [x,y,z] for the shadow rays.
+    #[arg(long, value_name = "FILE")]
+    pub view: Option<PathBuf>,
+    /// Image width.
+    #[arg(long, default_value_t = 1920)]
+    pub width: u32,
+    /// Image height.
+    #[arg(long, default_value_t = 1080)]
+    pub height: u32,
+    /// Timed samples per configuration (median reported).
+    #[arg(long, default_value_t = 5)]
+    pub reps: usize,
+    /// Passes over the ray set per timed sample (time reported per pass).
+    #[arg(long, default_value_t = 10)]
+    pub inner: usize,
+    /// Backends to measure (default: all this build has).
+    #[arg(long, value_delimiter = ',')]
+    pub backends: Vec<Backend>,
+    /// BVH build quality: low, medium or high.
+    #[arg(long, default_value_t = BuildQuality::Medium)]
+    pub build_quality: BuildQuality,
+    /// Embree robust (watertight) mode.
+    #[arg(long)]
+    pub robust: bool,
+    /// Thread counts to measure, e.g. 1,2 (default: 1 and all cores).
+    #[arg(long, value_delimiter = ',')]
+    pub threads: Vec<usize>,
+    /// Also write the results as JSON.
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+}
+
+/// The optional `"light": [x, y, z]` of a view file.
+pub fn view_light(path: &Path) -> Result<Option<Vec3>> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let value: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| Error::parse(path, format!("not JSON: {e}")))?;
+    match value.get("light") {
+        None => Ok(None),
+        Some(l) => serde_json::from_value::<Vec3>(l.clone())
+            .map(Some)
+            .map_err(|e| Error::parse(path, format!("\"light\" is not [x, y, z]: {e}"))),
+    }
+}
+
+pub fn bench(args: BenchArgs) -> Result<()> {
+    let pending_json = args.json.as_deref().map(PendingOutput::create).transpose()?;
+    let start = Instant::now();
+    let scene = load_scene(&args.scene)?;
+    let load_seconds = start.elapsed().as_secs_f64();
+    let bounds = scene.bounds();
+    let (camera, light) = match &args.view {
+        Some(v) => (CameraSpec::load(v)?, view_light(v)?),
+        None => (CameraSpec::framing(&bounds), None),
+    };
+    let light = light.unwrap_or(bounds.center() + Vec3::Y * bounds.diagonal());
+    let backends = if args.backends.is_empty() {
+        Backend::available()
+    } else {
+        args.backends.clone()
+    };
+    let threads = if args.threads.is_empty() {
+        let all = std::thread::available_parallelism().map_or(1, |n| n.get());
+        if all > 1 {
+            vec![1, all]
+        } else {
+            vec![1]
+        }
+    } else {
+        args.threads.clone()
+    };
+    if threads.contains(&0) {
+        return Err(Error::Invalid("thread counts must be at least 1".into()));
+    }
+    let config = rayme::bench::BenchConfig {
+        camera,
+        light,
+        width: args.width,
+        height: args.height,
+        backends,
+        options: BuildOptions {
+            quality: args.build_quality,
+            robust: args.robust,
+        },
+        thread_counts: threads,
+        reps: args.reps,
+        inner: args.inner,
+    };
+    let report = rayme::bench::run(&scene, load_seconds, &config)?;
+    print_stdout(&report.table());
+    if let Some(pending) = pending_json {
+        let text = serde_json::to_string_pretty(&report).expect("report serialises");
+        pending.commit_bytes(text.as_bytes())?;
+    }
+    Ok(())
+}
+
+/// `rayme bench-frame` arguments.
+#[derive(Args)]
+pub struct BenchFrameArgs {
+    /// Scene file.
+    pub scene: PathBuf,
+    /// View file: a camera file, optionally with "light": [x,y,z] (added as a white point light
+    /// when no light is given otherwise).
+    #[arg(long, value_name = "FILE")]
+    pub view: Option<PathBuf>,
+    /// Image width.
+    #[arg(long, default_value_t = 1920)]
+    pub width: u32,
+    /// Image height.
+    #[arg(long, default_value_t = 1080)]
+    pub height: u32,
+    /// Timed frames per variant (median reported), after one warm-up each.
+    #[arg(long, default_value_t = 5)]
+    pub reps: usize,
+    /// Backends to measure (default: all this build has).
+    #[arg(long, value_delimiter = ',')]
+    pub backends: Vec<Backend>,
+    /// Variants per backend: plain, profiled, no-skip, or no-skip:LIST (LIST as --no-skip, with
+    /// '+' between names).
+    #[arg(long, value_delimiter = ',', default_value = "plain,profiled,no-skip")]
+    pub variants: Vec<String>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Also write the results as JSON.
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+    #[command(flatten)]
+    pub shading: ShadingArgs,
+}
+
+fn frame_variant(spec: &str, backend: Backend) -> Result<FrameVariant> {
+    let (skip, profile) = match spec {
+        "plain" => (SkipWork::ALL, false),
+        "profiled" => (SkipWork::ALL, true),
+        "no-skip" => (SkipWork::NONE, false),
+        other => match other.strip_prefix("no-skip:") {
+            Some(list) => (SkipWork::ALL.without(&list.replace('+', ","))?, false),
+            None => {
+                return Err(Error::Invalid(format!(
+                    "unknown variant {other:?}; expected plain, profiled, no-skip or no-skip:LIST"
+                )))
+            }
+        },
+    };
+    Ok(FrameVariant {
+        name: spec.to_string(),
+        backend,
+        skip,
+        profile,
+    })
+}
+
+/// Renders one frame repeatedly per variant and prints the median times and their ratios.
+pub fn bench_frame(args: BenchFrameArgs) -> Result<()> {
+    let pending_json = args.json.as_deref().map(PendingOutput::create).transpose()?;
+    let mut scene = load_lit_scene(&args.scene, &args.shading, true)?;
+    let (camera, light) = match &args.view {
+        Some(v) => (CameraSpec::load(v)?, view_light(v)?),
+        None => (CameraSpec::framing(&scene.bounds()), None),
+    };
+    if let (Some(position), true) = (light, scene.lights.is_empty()) {
+        scene.lights.push(Light {
+            name: "view light".into(),
+            ..Light::point(position, Vec3::ONE)
+        });
+    }
+    let backends = if args.backends.is_empty() {
+        Backend::available()
+    } else {
+        args.backends.clone()
+    };
+    let mut variants = Vec::new();
+    for &b in &backends {
+        for spec in &args.variants {
+            variants.push(frame_variant(spec, b)?);
+        }
+    }
+    let built: Vec<(Backend, Accel)> = backends
+        .iter()
+        .map(|&b| Ok((b, Accel::build(&scene, b)?)))
+        .collect::<Result<_>>()?;
+    let accels: Vec<(Backend, &Accel)> = built.iter().map(|(b, a)| (*b, a)).collect();
+    let config = FrameConfig {
+        camera,
+        width: args.width,
+        height: args.height,
+        settings: whitted_settings(&args.shading),
+        aa: args.shading.anti_aliasing(),
+        aa_threshold: args.shading.aa_threshold,
+        threads: args.threads,
+        reps: args.reps,
+    };
+    let results = frame::run(&scene, &accels, &config, &variants)?;
+    print_stdout(&frame::table(&results));
+    if let Some(pending) = pending_json {
+        let text = serde_json::to_string_pretty(&results).expect("results serialise");
+        pending.commit_bytes(text.as_bytes())?;
+    }
+    Ok(())
+}

@@ -1,0 +1,121 @@
+//! `rayme bench-quality`: time against error for a sweep of settings, per scene.
+
+use super::args::{load_lit_scene, ShadingArgs};
+use super::bench::view_light;
+use super::print_stdout;
+use clap::Args;
+use glam::Vec3;
+use rayme::accel::{Accel, Backend};
+use rayme::bench::{plot, quality};
+use rayme::camera::CameraSpec;
+use rayme::error::{Error, Result};
+use rayme::output::PendingOutput;
+use rayme::scene::Light;
+use std::path::{Path, PathBuf};
+
+/// `rayme bench-quality` arguments.
+#[derive(Args)]
+pub struct QualityArgs {
+    /// Scenes, each `SCENE` or `SCENE=VIEW` (a camera file, optionally with "light": [x,y,z]).
+    #[arg(required = true)]
+    pub scenes: Vec<String>,
+    /// Directory for quality.csv, quality.md, quality.png and the reference images.
+    #[arg(long, value_name = "DIR", default_value = "target/bench-quality")]
+    pub out_dir: PathBuf,
+    /// Image width.
+    #[arg(long, default_value_t = 480)]
+    pub width: u32,
+    /// Image height.
+    #[arg(long, default_value_t = 270)]
+    pub height: u32,
+    /// Timed renders per setting (median).
+    #[arg(long, default_value_t = 3)]
+    pub reps: usize,
+    /// Intersection backend (default: embree when built in).
+    #[arg(long)]
+    pub backend: Option<Backend>,
+    #[command(flatten)]
+    pub shading: ShadingArgs,
+}
+
+fn scene_name(path: &Path) -> String {
+    path.file_stem().map_or_else(|| "scene".into(), |s| s.to_string_lossy().into_owned())
+}
+
+fn write(dir: &Path, name: &str, bytes: &[u8]) -> Result<PathBuf> {
+    let path = dir.join(name);
+    PendingOutput::create(&path)?.commit_bytes(bytes)?;
+    Ok(path)
+}
+
+/// Runs the sweep on every scene and writes the table and the plot.
+pub fn bench_quality(args: QualityArgs) -> Result<()> {
+    std::fs::create_dir_all(&args.out_dir).map_err(|e| Error::io(&args.out_dir, e))?;
+    let backend = args.backend.unwrap_or_else(Backend::default_available);
+    let settings = quality::standard_sweep();
+    let mut points = Vec::new();
+    for spec in &args.scenes {
+        let (scene_path, view) = match spec.split_once('=') {
+            Some((s, v)) => (PathBuf::from(s), Some(PathBuf::from(v))),
+            None => (PathBuf::from(spec), None),
+        };
+        let mut scene = load_lit_scene(&scene_path, &args.shading, true)?;
+        let camera = match &view {
+            Some(v) => {
+                if let (Some(p), true) = (view_light(v)?, scene.lights.is_empty()) {
+                    scene.lights.push(Light {
+                        name: "view light".into(),
+                        ..Light::point(p, Vec3::ONE)
+                    });
+                }
+                CameraSpec::load(v)?
+            }
+            None => scene
+                .cameras
+                .first()
+                .copied()
+                .unwrap_or_else(|| CameraSpec::framing(&scene.bounds())),
+        };
+        let accel = Accel::build(&scene, backend)?;
+        let job = quality::QualityJob {
+            name: scene_name(&scene_path),
+            scene: &scene,
+            accel: &accel,
+            camera,
+            width: args.width,
+            height: args.height,
+            reps: args.reps,
+        };
+        eprintln!("rayme: {}: reference render...", job.name);
+        let (reference, ref_ms) = job.reference()?;
+        let ref_path = args.out_dir.join(format!("reference-{}.png", job.name));
+        rayme::save_film(&reference, &ref_path)?;
+        eprintln!(
+            "rayme: {}: reference in {:.0} ms; {} settings...",
+            job.name,
+            ref_ms,
+            settings.len()
+        );
+        points.extend(job.sweep(&reference, &settings)?);
+    }
+    write(&args.out_dir, "quality.csv", quality::csv(&points).as_bytes())?;
+    let md = quality::markdown(&points);
+    write(&args.out_dir, "quality.md", md.as_bytes())?;
+    let (w, h) = (1000, 700);
+    let (rgb, labelled) = plot::time_error_plot(&points, w, h)?;
+    let mut film = rayme::Film::new(w, h);
+    for (px, c) in film.pixels_mut().iter_mut().zip(rgb.chunks_exact(3)) {
+        *px = Vec3::new(
+            rayme::film::decode_srgb8(c[0]),
+            rayme::film::decode_srgb8(c[1]),
+            rayme::film::decode_srgb8(c[2]),
+        );
+    }
+    rayme::save_film(&film, &args.out_dir.join("quality.png"))?;
+    if !labelled {
+        eprintln!("rayme: warning: no font found for the plot's labels (set RAYME_PLOT_FONT to a .ttf); drawn without text");
+    }
+    print_stdout(&md);
+    eprintln!("rayme: wrote quality.csv, quality.md and quality.png in {}", args.out_dir.display());
+    Ok(())
+}

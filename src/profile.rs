@@ -1,0 +1,138 @@
+//! Where a whole run's time went: load, acceleration build, render (split into intersection
+//! by ray kind and shading), and the counts of rays and of work skipped. `rayme render
+//! --stats` prints it; `--stats-json` writes it for scripts and CI.
+
+use crate::render::{RenderStats, Timings};
+use serde::Serialize;
+
+/// The profile of one run.
+#[derive(Clone, Debug, Serialize)]
+pub struct RunProfile {
+    /// Scene file.
+    pub scene: String,
+    /// Backend name.
+    pub backend: String,
+    /// Image width.
+    pub width: u32,
+    /// Image height.
+    pub height: u32,
+    /// Worker threads.
+    pub threads: usize,
+    /// A one-line summary of the render settings.
+    pub settings: String,
+    /// Wall seconds loading the scene (parsing, normals, textures).
+    pub load_s: f64,
+    /// Wall seconds building the acceleration structure.
+    pub build_s: f64,
+    /// Wall seconds rendering.
+    pub render_s: f64,
+    /// Wall seconds writing the image.
+    pub write_s: f64,
+    /// Thread-seconds inside the backend for camera rays.
+    pub intersect_primary_s: f64,
+    /// Thread-seconds inside the backend for shadow rays.
+    pub intersect_shadow_s: f64,
+    /// Thread-seconds inside the backend for reflected and refracted rays.
+    pub intersect_secondary_s: f64,
+    /// Thread-seconds in tiles outside the backend (lighting, textures, sampling, ray setup).
+    pub shade_s: f64,
+    /// Rays traced per wall second of rendering, in millions.
+    pub mrays_per_s: f64,
+    /// Cost of one clock read (ns), measured on this machine at start-up.
+    pub timer_read_ns: f64,
+    /// Estimated thread-seconds the profiling's own clock reads cost.
+    pub timer_overhead_s: f64,
+    /// That estimate as a fraction of all tile thread-time.
+    pub timer_overhead_fraction: f64,
+    /// Counts of rays and of work done and skipped.
+    pub stats: RenderStats,
+}
+
+fn seconds(ns: u64) -> f64 {
+    ns as f64 * 1e-9
+}
+
+impl RunProfile {
+    /// Fills the derived figures from the render's statistics.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        scene: String,
+        backend: String,
+        (width, height): (u32, u32),
+        threads: usize,
+        settings: String,
+        (load_s, build_s, render_s, write_s): (f64, f64, f64, f64),
+        stats: RenderStats,
+        timer_read_ns: f64,
+    ) -> RunProfile {
+        let t: &Timings = &stats.timings;
+        let overhead = t.overhead_ns(timer_read_ns);
+        RunProfile {
+            scene,
+            backend,
+            width,
+            height,
+            threads,
+            settings,
+            load_s,
+            build_s,
+            render_s,
+            write_s,
+            intersect_primary_s: seconds(t.intersect_primary_ns),
+            intersect_shadow_s: seconds(t.intersect_shadow_ns),
+            intersect_secondary_s: seconds(t.intersect_secondary_ns),
+            shade_s: seconds(t.shade_ns()),
+            mrays_per_s: if render_s > 0.0 {
+                stats.total_rays() as f64 / render_s * 1e-6
+            } else {
+                0.0
+            },
+            timer_read_ns,
+            timer_overhead_s: overhead * 1e-9,
+            timer_overhead_fraction: if t.tiles_ns > 0 {
+                overhead / t.tiles_ns as f64
+            } else {
+                0.0
+            },
+            stats,
+        }
+    }
+
+    /// The human-readable report.
+    pub fn report(&self) -> String {
+        let tiles = seconds(self.stats.timings.tiles_ns).max(1e-12);
+        let share = |s: f64| 100.0 * s / tiles;
+        let s = &self.stats;
+        format!(
+            "time: load {:.3} s, build {:.3} s, render {:.3} s, write {:.3} s ({}x{}, {}, {} threads)\n\
+             render thread-time {:.3} s: intersect {:.3} s ({:.1}%: primary {:.3} s, shadow {:.3} s, secondary {:.3} s), shade {:.3} s ({:.1}%)\n\
+             throughput: {:.2} Mrays/s ({} rays: {:.2} per pixel)\n\
+             profiling overhead: {} clock reads x {:.1} ns = {:.4} s thread-time ({:.2}% of the render, estimated)\n\
+             {}",
+            self.load_s,
+            self.build_s,
+            self.render_s,
+            self.write_s,
+            self.width,
+            self.height,
+            self.backend,
+            self.threads,
+            tiles,
+            self.intersect_primary_s + self.intersect_shadow_s + self.intersect_secondary_s,
+            share(self.intersect_primary_s + self.intersect_shadow_s + self.intersect_secondary_s),
+            self.intersect_primary_s,
+            self.intersect_shadow_s,
+            self.intersect_secondary_s,
+            self.shade_s,
+            share(self.shade_s),
+            self.mrays_per_s,
+            s.total_rays(),
+            s.total_rays() as f64 / (f64::from(self.width) * f64::from(self.height)).max(1.0),
+            s.timings.timer_reads,
+            self.timer_read_ns,
+            self.timer_overhead_s,
+            100.0 * self.timer_overhead_fraction,
+            s.report()
+        )
+    }
+}

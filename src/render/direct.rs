@@ -1,0 +1,281 @@
+//! Direct lighting at a hit: which lights can reach it (culled before any shadow ray), their
+//! shadow rays — one at a time, or for a whole batch of camera hits light by light so packet
+//! backends trace coherent rays — and OpenGL/Phong shading from the visible ones.
+
+use super::interaction::{surface_interaction, SurfaceInteraction};
+use super::lighting::{arrive, direction_to, phong_terms, Unreachable, FAINT_LIGHT};
+use super::spawn::{offset_origin, spawn_ray, spawn_ray_to, SHADOW_EPSILON};
+use super::stats::{RayKind, RenderStats};
+use super::whitted::{Media, WhittedIntegrator, SHADOW_REFERENCE_THICKNESS};
+use crate::accel::{Accelerator, Hit};
+use crate::math::Ray;
+use glam::Vec3;
+
+/// Most surfaces a transparent-shadow walk passes before giving up (counted as blocked).
+const MAX_SHADOW_HITS: u32 = 64;
+
+/// A hit reconstructed for shading.
+#[derive(Clone, Copy, Debug)]
+pub struct HitPoint {
+    /// The surface point.
+    pub si: SurfaceInteraction,
+    /// Shading normal facing the viewer (the geometric normal where the shading one does not).
+    pub n: Vec3,
+    /// Unit direction towards the viewer.
+    pub v: Vec3,
+}
+
+/// A light that can reach a hit, waiting for its shadow ray's answer.
+#[derive(Clone, Copy, Debug)]
+struct LightRequest {
+    /// Which hit of the batch.
+    point: u32,
+    /// OpenGL attenuation × spot factor (0 when culling is off and the light cannot reach).
+    falloff: f32,
+    /// Unit direction to the light.
+    to_light: Vec3,
+}
+
+/// Reusable buffers for [`WhittedIntegrator::radiance_batch`] (one per worker, so batches
+/// allocate nothing once warm).
+#[derive(Default)]
+pub struct BatchScratch {
+    pub(super) points: Vec<HitPoint>,
+    pub(super) index: Vec<u32>,
+    pub(super) local: Vec<(Vec3, Vec3)>,
+    requests: Vec<LightRequest>,
+    shadow_rays: Vec<Ray>,
+    blocked: Vec<bool>,
+}
+
+impl WhittedIntegrator<'_> {
+    /// Reconstructs `hit` for shading.
+    pub(super) fn hit_point(&self, ray: &Ray, hit: &Hit) -> HitPoint {
+        let si = surface_interaction(self.scene, &self.geometry, ray, hit);
+        let v = -ray.direction;
+        // The shading normal must face the viewer; fall back to the geometric one if not.
+        let n = if si.ns.dot(v) > 0.0 { si.ns } else { si.ng };
+        HitPoint { si, n, v }
+    }
+
+    /// Emission and global ambient light of the hit's material.
+    fn unlit(&self, hp: &HitPoint) -> Vec3 {
+        let m = &self.scene.materials[hp.si.material as usize];
+        m.emission + self.scene.ambient * m.ambient
+    }
+
+    /// How light `index` reaches `hp`: adds its ambient term to `primary` and returns the
+    /// falloff and direction when a shadow ray is needed, or `None` when the light is culled.
+    fn request(&self, index: usize, hp: &HitPoint, primary: &mut Vec3, stats: &mut RenderStats) -> Option<(f32, Vec3)> {
+        let light = &self.lights[index];
+        let m = &self.scene.materials[hp.si.material as usize];
+        let cull = self.settings.skip.lights;
+        let (falloff, l) = match arrive(light, hp.si.p) {
+            Ok(a) => (a.falloff, a.to_light),
+            Err(reason) => {
+                if !cull {
+                    // Without culling the shadow ray is traced anyway; the light adds nothing.
+                    return direction_to(light, hp.si.p).map(|l| (0.0, l));
+                }
+                match reason {
+                    Unreachable::OutOfRange => stats.lights_skipped_range += 1,
+                    Unreachable::OutsideCone => stats.lights_skipped_cone += 1,
+                    Unreachable::Faint => stats.lights_skipped_faint += 1,
+                }
+                return None;
+            }
+        };
+        *primary += falloff * light.ambient * m.ambient;
+        if hp.n.dot(l) <= 0.0 || hp.si.ng.dot(l) <= 0.0 {
+            if !cull {
+                return Some((0.0, l));
+            }
+            stats.lights_skipped_behind += 1;
+            return None;
+        }
+        Some((falloff, l))
+    }
+
+    /// Adds light `index`'s diffuse and specular terms, scaled by `visibility`.
+    fn add_light(
+        &self,
+        index: usize,
+        hp: &HitPoint,
+        falloff: f32,
+        l: Vec3,
+        visibility: f32,
+        (primary, specular): &mut (Vec3, Vec3),
+        stats: &mut RenderStats,
+    ) {
+        if visibility <= 0.0 {
+            return;
+        }
+        let m = &self.scene.materials[hp.si.material as usize];
+        let skip_specular = self.settings.skip.shading;
+        if skip_specular && m.specular == Vec3::ZERO {
+            stats.specular_skipped += 1;
+        }
+        let (d, s) = phong_terms(
+            hp.n,
+            hp.v,
+            l,
+            &self.lights[index],
+            m.diffuse,
+            m.specular,
+            m.shininess,
+            skip_specular,
+        );
+        *primary += (falloff * visibility) * d;
+        *specular += (falloff * visibility) * s;
+    }
+
+    /// OpenGL lighting at one hit: (emission + ambient + diffuse, specular), shadowed.
+    pub(super) fn local_light<A: Accelerator>(&self, accel: &A, hp: &HitPoint, stats: &mut RenderStats) -> (Vec3, Vec3) {
+        let mut local = (self.unlit(hp), Vec3::ZERO);
+        for index in 0..self.lights.len() {
+            let Some((falloff, l)) = self.request(index, hp, &mut local.0, stats) else {
+                continue;
+            };
+            let visibility = self.shadow(accel, &hp.si, l, self.lights[index].position(), stats);
+            self.add_light(index, hp, falloff, l, visibility, &mut local, stats);
+        }
+        local
+    }
+
+    /// [`WhittedIntegrator::local_light`] for every hit in `scratch.points`, into `local`. With
+    /// opaque shadows, each light's shadow rays for all the hits go to the backend together.
+    pub(super) fn local_light_batch<A: Accelerator>(
+        &self,
+        accel: &A,
+        local: &mut Vec<(Vec3, Vec3)>,
+        scratch: &mut BatchScratch,
+        stats: &mut RenderStats,
+    ) {
+        local.clear();
+        local.extend(scratch.points.iter().map(|hp| (self.unlit(hp), Vec3::ZERO)));
+        if self.walk_shadows {
+            for (hp, out) in scratch.points.iter().zip(local.iter_mut()) {
+                for index in 0..self.lights.len() {
+                    if let Some((falloff, l)) = self.request(index, hp, &mut out.0, stats) {
+                        let visibility = self.shadow(accel, &hp.si, l, self.lights[index].position(), stats);
+                        self.add_light(index, hp, falloff, l, visibility, out, stats);
+                    }
+                }
+            }
+            return;
+        }
+        for index in 0..self.lights.len() {
+            let position = self.lights[index].position();
+            scratch.requests.clear();
+            scratch.shadow_rays.clear();
+            for (k, (hp, out)) in scratch.points.iter().zip(local.iter_mut()).enumerate() {
+                if let Some((falloff, to_light)) = self.request(index, hp, &mut out.0, stats) {
+                    scratch.requests.push(LightRequest {
+                        point: k as u32,
+                        falloff,
+                        to_light,
+                    });
+                    scratch.shadow_rays.push(shadow_ray(&hp.si, to_light, position));
+                }
+            }
+            let n = scratch.shadow_rays.len();
+            scratch.blocked.clear();
+            scratch.blocked.resize(n, false);
+            stats.shadow_rays += n as u64;
+            stats.shadow_rays_any_hit += n as u64;
+            let (rays, blocked) = (&scratch.shadow_rays, &mut scratch.blocked);
+            stats.timed(RayKind::Shadow, || accel.occluded_many(rays, blocked));
+            for (req, &blocked) in scratch.requests.iter().zip(&scratch.blocked) {
+                let k = req.point as usize;
+                let visibility = if blocked { 0.0 } else { 1.0 };
+                let hp = &scratch.points[k];
+                self.add_light(index, hp, req.falloff, req.to_light, visibility, &mut local[k], stats);
+            }
+        }
+    }
+
+    fn casts_shadow(&self, si: &SurfaceInteraction) -> bool {
+        let material = &self.scene.materials[si.material as usize];
+        self.scene.instances[si.instance as usize]
+            .cast_shadow
+            .unwrap_or(material.cast_shadow)
+    }
+
+    /// Fraction of light that reaches `si` from direction `l` (light at `position`, or a
+    /// directional light): 0 behind an opaque occluder; through transparent occluders the light
+    /// keeps (1 − opacity)^(distance inside / reference thickness) of each one.
+    pub(super) fn shadow<A: Accelerator>(
+        &self,
+        accel: &A,
+        si: &SurfaceInteraction,
+        l: Vec3,
+        position: Option<Vec3>,
+        stats: &mut RenderStats,
+    ) -> f32 {
+        let mut ray = shadow_ray(si, l, position);
+        if !self.walk_shadows {
+            stats.shadow_rays += 1;
+            stats.shadow_rays_any_hit += 1;
+            return if stats.timed(RayKind::Shadow, || accel.occluded(&ray)) {
+                0.0
+            } else {
+                1.0
+            };
+        }
+        let mut transmittance = 1.0f32;
+        let mut media = Media::default();
+        let mut segment_start = ray.origin;
+        for _ in 0..MAX_SHADOW_HITS {
+            stats.shadow_rays += 1;
+            let Some(hit) = stats.timed(RayKind::Shadow, || accel.intersect(&ray)) else {
+                return transmittance;
+            };
+            let hsi = surface_interaction(self.scene, &self.geometry, &ray, &hit);
+            if self.casts_shadow(&hsi) {
+                let info = &self.materials[hsi.material as usize];
+                if info.transparency <= 0.0 {
+                    return 0.0;
+                }
+                // Attenuate the segment just travelled by the medium it was in.
+                let inside = if hsi.front_face {
+                    (media.len > 0).then(|| media.materials[media.len - 1])
+                } else {
+                    Some(hsi.material)
+                };
+                if let Some(mat) = inside {
+                    let t = self.materials[mat as usize].transparency;
+                    let d = (hsi.p - segment_start).length();
+                    transmittance *= t.powf(d / SHADOW_REFERENCE_THICKNESS);
+                }
+                media = if hsi.front_face {
+                    let mut m = media;
+                    m.push(hsi.material, info.ior);
+                    m
+                } else {
+                    media.without(hsi.material)
+                };
+                if transmittance < FAINT_LIGHT {
+                    return 0.0;
+                }
+            }
+            segment_start = hsi.p;
+            let origin = offset_origin(hsi.p, hsi.p_error, hsi.ng, l);
+            let t_max = match position {
+                // Past the light already (the offset overshot it): nothing left to cross.
+                Some(p) => ((p - origin).dot(l).max(0.0)) * (1.0 - SHADOW_EPSILON),
+                None => f32::INFINITY,
+            };
+            ray = Ray::segment(origin, l, t_max);
+        }
+        0.0
+    }
+}
+
+/// The shadow ray from `si` towards a light at `position` (stopping short of it), or along `l`
+/// for a directional light.
+fn shadow_ray(si: &SurfaceInteraction, l: Vec3, position: Option<Vec3>) -> Ray {
+    match position {
+        Some(p) => spawn_ray_to(si.p, si.p_error, si.ng, p).0,
+        None => spawn_ray(si.p, si.p_error, si.ng, l),
+    }
+}

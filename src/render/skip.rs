@@ -1,0 +1,115 @@
+//! Which "skip what the scene doesn't need" decisions a render makes. All are on by default;
+//! turning them off (`rayme render --no-skip ...`) does the work anyway, with results that
+//! change nothing in the image (except adaptive AA, which then refines every pixel), so the
+//! gain of each decision can be measured side by side.
+
+use crate::error::{Error, Result};
+use std::fmt;
+use std::str::FromStr;
+
+/// Work-skipping switches (true = skip the unneeded work).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SkipWork {
+    /// Cull lights by range, spot cone, faintness and facing before any shadow ray.
+    pub lights: bool,
+    /// No texture lookup for untextured materials, no specular term for black specular.
+    pub shading: bool,
+    /// No reflection/refraction rays (or Fresnel work) for surfaces that neither reflect nor
+    /// transmit, and recursion cut by the minimum contribution.
+    pub secondary: bool,
+    /// Plain any-hit shadow queries when the scene has no transparent or non-shadow-casting
+    /// surface (no transparent-shadow walk).
+    pub shadows: bool,
+    /// Adaptive AA refines only pixels whose first samples disagree.
+    pub aa: bool,
+}
+
+impl SkipWork {
+    /// Every skip on (the default).
+    pub const ALL: SkipWork = SkipWork {
+        lights: true,
+        shading: true,
+        secondary: true,
+        shadows: true,
+        aa: true,
+    };
+    /// Every skip off: all work done.
+    pub const NONE: SkipWork = SkipWork {
+        lights: false,
+        shading: false,
+        secondary: false,
+        shadows: false,
+        aa: false,
+    };
+
+    /// These skips with the ones named in `spec` turned off: a comma-separated list of
+    /// `lights`, `shading`, `secondary`, `shadows`, `aa`, or `all`.
+    pub fn without(mut self, spec: &str) -> Result<SkipWork> {
+        for name in spec.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+            match name.to_ascii_lowercase().as_str() {
+                "all" => self = SkipWork::NONE,
+                "lights" => self.lights = false,
+                "shading" => self.shading = false,
+                "secondary" => self.secondary = false,
+                "shadows" => self.shadows = false,
+                "aa" => self.aa = false,
+                other => {
+                    return Err(Error::Invalid(format!(
+                        "unknown skip {other:?}; expected all, lights, shading, secondary, shadows or aa"
+                    )))
+                }
+            }
+        }
+        Ok(self)
+    }
+}
+
+impl Default for SkipWork {
+    fn default() -> Self {
+        SkipWork::ALL
+    }
+}
+
+/// Parses the list of skips to turn off (see [`SkipWork::without`]).
+impl FromStr for SkipWork {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<SkipWork> {
+        SkipWork::ALL.without(s)
+    }
+}
+
+impl fmt::Display for SkipWork {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let off: Vec<&str> = [
+            (self.lights, "lights"),
+            (self.shading, "shading"),
+            (self.secondary, "secondary"),
+            (self.shadows, "shadows"),
+            (self.aa, "aa"),
+        ]
+        .iter()
+        .filter(|(on, _)| !on)
+        .map(|(_, name)| *name)
+        .collect();
+        if off.is_empty() {
+            f.write_str("all skips on")
+        } else {
+            write!(f, "skips off: {}", off.join(","))
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_lists_and_rejects_unknown_names() {
+        assert_eq!("all".parse::<SkipWork>().unwrap(), SkipWork::NONE);
+        let s: SkipWork = "lights, aa".parse().unwrap();
+        assert!(!s.lights && !s.aa && s.shading && s.secondary && s.shadows);
+        assert_eq!(s.to_string(), "skips off: lights,aa");
+        assert_eq!(SkipWork::ALL.to_string(), "all skips on");
+        assert!("light".parse::<SkipWork>().is_err());
+    }
+}

@@ -1,0 +1,228 @@
+//! Profiling and work skipping: skipping changes the image by no more than the two cut-offs
+//! allow (rays under the minimum contribution, lights under the faint limit), only the work
+//! done (and the counts say what was skipped); batched shadow rays give the per-ray integrator's image; profiled
+//! renders give the same image and a consistent time split; `--stats-json` and `compare`.
+mod common;
+
+use rayme::accel::{Accel, Backend};
+use rayme::camera::PinholeCamera;
+use rayme::load::settings::Settings;
+use rayme::render::{AntiAliasing, RenderStats, SkipWork, WhittedIntegrator, WhittedSettings};
+use rayme::scene::{Light, Material};
+use rayme::{load_scene, Film, Renderer, Scene};
+use glam::Vec3;
+use std::process::Command;
+
+fn committed(name: &str) -> Scene {
+    let path = common::scene_path(name);
+    let mut scene = load_scene(&path).unwrap();
+    if let Some(s) = Settings::sibling_of(&path) {
+        Settings::load(&s).unwrap().apply(&mut scene);
+    }
+    scene
+}
+
+fn render(scene: &Scene, accel: &Accel, skip: SkipWork, aa: AntiAliasing, profile: bool) -> (Film, RenderStats) {
+    Renderer::new(scene, accel)
+        .resolution(96, 72)
+        .anti_aliasing(aa)
+        .skip(skip)
+        .profile(profile)
+        .render_with_stats()
+        .unwrap()
+}
+
+fn max_difference(a: &Film, b: &Film) -> f32 {
+    a.pixels()
+        .iter()
+        .zip(b.pixels())
+        .map(|(x, y)| (*x - *y).abs().max_element())
+        .fold(0.0, f32::max)
+}
+
+#[test]
+fn skipping_work_changes_the_image_only_within_the_cutoffs() {
+    for name in ["still-life.obj", "mirror-table.gltf", "cornell-box.gltf"] {
+        let scene = committed(name);
+        for backend in Backend::available() {
+            let accel = Accel::build(&scene, backend).unwrap();
+            let (skipping, s) = render(&scene, &accel, SkipWork::ALL, AntiAliasing::None, false);
+            let (working, w) = render(&scene, &accel, SkipWork::NONE, AntiAliasing::None, false);
+            // The exact skips change nothing; the minimum contribution (1/256 of a path's weight)
+            // and the faint-light limit (1/4096) bound what the two approximate ones drop.
+            let diff = max_difference(&skipping, &working);
+            // A cut ray carries under 1/256 of its path's weight and at most the brightest
+            // radiance in view; a few can be cut per pixel.
+            let brightest = working.pixels().iter().map(|p| p.max_element()).fold(1.0, f32::max);
+            let bound = if s.contribution_cutoffs > 0 || s.lights_skipped_faint > 0 {
+                4.0 * brightest / 256.0
+            } else {
+                0.0
+            };
+            assert!(diff <= bound, "{name} on {backend}: {diff} > {bound}");
+            // Doing the work means more rays and nothing counted as skipped.
+            assert!(w.total_rays() > s.total_rays(), "{name}: {} vs {}", w.total_rays(), s.total_rays());
+            assert_eq!(
+                (w.lights_skipped(), w.texture_lookups_skipped, w.specular_skipped),
+                (0, 0, 0)
+            );
+            assert_eq!(
+                (w.secondary_skipped, w.refraction_skipped, w.shadow_rays_any_hit),
+                (0, 0, 0)
+            );
+            assert!(w.texture_lookups >= s.texture_lookups + s.texture_lookups_skipped);
+            assert!(s.secondary_skipped + s.refraction_skipped > 0, "{name}: {s:?}");
+        }
+    }
+}
+
+#[test]
+fn each_skip_is_counted_where_the_scene_allows_it() {
+    let still = committed("still-life.obj");
+    let accel = Accel::build(&still, Backend::default_available()).unwrap();
+    let (_, s) = render(&still, &accel, SkipWork::ALL, AntiAliasing::Adaptive, false);
+    assert!(s.lights_skipped() > 0 && s.specular_skipped > 0, "{s:?}");
+    assert!(s.refraction_rays > 0 && s.refraction_skipped > 0, "{s:?}");
+    assert!(s.aa_samples_skipped > 0 && s.pixels_refined > 0, "{s:?}");
+    assert_eq!(
+        s.aa_samples_skipped + 16 * s.pixels_refined,
+        16 * 96 * 72,
+        "every pixel is refined or counted as not"
+    );
+    let (_, all) = render(&still, &accel, SkipWork::ALL.without("aa").unwrap(), AntiAliasing::Adaptive, false);
+    assert_eq!((all.pixels_refined, all.aa_samples_skipped), (96 * 72, 0));
+    let table = committed("mirror-table.gltf");
+    let accel = Accel::build(&table, Backend::default_available()).unwrap();
+    let (_, t) = render(&table, &accel, SkipWork::ALL, AntiAliasing::None, false);
+    assert!(t.texture_lookups > 0 && t.texture_lookups_skipped > 0, "{t:?}");
+    // Opaque, shadow-casting surfaces only: every shadow ray is one any-hit query.
+    let opaque = common::build::scene(
+        vec![
+            common::build::floor(0.0, 5.0, 0),
+            common::build::cuboid(Vec3::new(-0.5, 0.0, -0.5), Vec3::new(0.5, 1.0, 0.5), 0),
+        ],
+        vec![Material::default()],
+        vec![Light::point(Vec3::new(1.0, 4.0, 2.0), Vec3::ONE)],
+    );
+    let accel = Accel::build(&opaque, Backend::default_available()).unwrap();
+    let (_, c) = render(&opaque, &accel, SkipWork::ALL, AntiAliasing::None, false);
+    assert!(c.shadow_rays > 0 && c.shadow_rays_any_hit == c.shadow_rays, "{c:?}");
+    let (_, walk) = render(&opaque, &accel, SkipWork::ALL.without("shadows").unwrap(), AntiAliasing::None, false);
+    assert_eq!(walk.shadow_rays_any_hit, 0);
+    assert!(walk.shadow_rays >= c.shadow_rays);
+}
+
+#[test]
+fn batched_shadow_rays_match_the_per_ray_integrator() {
+    let scene = committed("still-life.obj");
+    let (w, h) = (64, 48);
+    for backend in Backend::available() {
+        let accel = Accel::build(&scene, backend).unwrap();
+        let renderer = Renderer::new(&scene, &accel).resolution(w, h);
+        let film = renderer.render().unwrap();
+        let spec = renderer.resolved_camera();
+        let camera = PinholeCamera::new(&spec, w, h);
+        let spread = 2.0 * (0.5 * spec.vfov_deg.to_radians()).tan() / h as f32;
+        let integrator = WhittedIntegrator::new(&scene, WhittedSettings::default(), spec.eye, spread);
+        let mut stats = RenderStats::default();
+        for y in 0..h {
+            for x in 0..w {
+                let ray = camera.ray(x as f32 + 0.5, y as f32 + 0.5);
+                let hit = rayme::Accelerator::intersect(&accel, &ray);
+                let single = integrator.radiance(&accel, &ray, hit, &mut stats);
+                assert_eq!(single, film.get(x, y), "pixel {x},{y} on {backend}");
+            }
+        }
+    }
+}
+
+#[test]
+fn profiling_changes_no_pixel_and_splits_time_consistently() {
+    let scene = committed("mirror-table.gltf");
+    let accel = Accel::build(&scene, Backend::default_available()).unwrap();
+    let (plain, p) = render(&scene, &accel, SkipWork::ALL, AntiAliasing::X4, false);
+    let (profiled, q) = render(&scene, &accel, SkipWork::ALL, AntiAliasing::X4, true);
+    assert_eq!(max_difference(&plain, &profiled), 0.0);
+    assert_eq!(p.timings, Default::default(), "no timing unless asked");
+    let t = &q.timings;
+    assert!(t.intersect_primary_ns > 0 && t.intersect_shadow_ns > 0 && t.intersect_secondary_ns > 0);
+    assert!(t.intersect_ns() <= t.tiles_ns, "{t:?}");
+    assert_eq!(t.shade_ns() + t.intersect_ns(), t.tiles_ns);
+    assert!(t.timer_reads > 0);
+    assert_eq!((p.total_rays(), p.shadow_rays), (q.total_rays(), q.shadow_rays));
+}
+
+#[test]
+fn stats_json_and_compare_from_the_cli() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = common::scene_path("cornell-box.gltf");
+    let run = |args: &[&str]| Command::new(common::rayme_bin()).args(args).output().unwrap();
+    let img = |n: &str| dir.path().join(n).to_string_lossy().into_owned();
+    let json = img("stats.json");
+    let out = run(&[
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        &img("a.png"),
+        "--width",
+        "64",
+        "--height",
+        "48",
+        "--stats",
+        "--stats-json",
+        &json,
+        "-q",
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("intersect") && text.contains("shade") && text.contains("profiling overhead"));
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(v["width"], 64);
+    assert_eq!(v["stats"]["primary_rays"], 64 * 48);
+    for key in ["load_s", "build_s", "render_s", "intersect_primary_s", "intersect_shadow_s", "shade_s"] {
+        assert!(v[key].as_f64().is_some_and(|x| x >= 0.0), "{key}: {}", v[key]);
+    }
+    // A 4x render against the plain one: some error, and a heat map.
+    let out = run(&[
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        &img("b.png"),
+        "--width",
+        "64",
+        "--height",
+        "48",
+        "--aa",
+        "4",
+        "-q",
+    ]);
+    assert!(out.status.success());
+    let out = run(&["compare", &img("b.png"), &img("a.png"), "--json", "--heatmap", &img("heat.png")]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let e: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(e["rmse"].as_f64().unwrap() > 0.0 && e["flip_mean"].as_f64().unwrap() > 0.0);
+    assert!(dir.path().join("heat.png").exists());
+    // Bad input: different sizes, a missing file, an unknown skip name.
+    let out = run(&[
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        &img("c.png"),
+        "--width",
+        "32",
+        "--height",
+        "48",
+        "-q",
+    ]);
+    assert!(out.status.success());
+    let out = run(&["compare", &img("a.png"), &img("c.png"), "--heatmap", &img("h2.png")]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("differ in size"));
+    assert!(!dir.path().join("h2.png").exists(), "no half-written heat map");
+    let out = run(&["compare", &img("a.png"), &img("missing.png")]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("missing.png"));
+    let out = run(&["render", scene.to_str().unwrap(), "-o", &img("d.png"), "--no-skip", "lite"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("unknown skip"));
+}
