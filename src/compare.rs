@@ -156,6 +156,9 @@ mod tests {
     #[test]
     fn size_mismatch_is_an_error() {
         let err = compare(&flat(4, 4, Vec3::ZERO), &flat(4, 5, Vec3::ZERO)).unwrap_err();
-        assert!(err.to_string().contains("4x4") && err.to_string().contains("4x5"), "{err}");
+        assert!(
+            err.to_string().contains("4x4") && err.to_string().contains("4x5"),
+            "{err}"
+        );
     }
 }

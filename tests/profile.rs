@@ -4,13 +4,13 @@
 //! renders give the same image and a consistent time split; `--stats-json` and `compare`.
 mod common;
 
+use glam::Vec3;
 use rayme::accel::{Accel, Backend};
 use rayme::camera::PinholeCamera;
 use rayme::load::settings::Settings;
 use rayme::render::{AntiAliasing, RenderStats, SkipWork, WhittedIntegrator, WhittedSettings};
 use rayme::scene::{Light, Material};
 use rayme::{load_scene, Film, Renderer, Scene};
-use glam::Vec3;
 use std::process::Command;
 
 fn committed(name: &str) -> Scene {
@@ -61,7 +61,12 @@ fn skipping_work_changes_the_image_only_within_the_cutoffs() {
             };
             assert!(diff <= bound, "{name} on {backend}: {diff} > {bound}");
             // Doing the work means more rays and nothing counted as skipped.
-            assert!(w.total_rays() > s.total_rays(), "{name}: {} vs {}", w.total_rays(), s.total_rays());
+            assert!(
+                w.total_rays() > s.total_rays(),
+                "{name}: {} vs {}",
+                w.total_rays(),
+                s.total_rays()
+            );
             assert_eq!(
                 (w.lights_skipped(), w.texture_lookups_skipped, w.specular_skipped),
                 (0, 0, 0)
@@ -89,7 +94,13 @@ fn each_skip_is_counted_where_the_scene_allows_it() {
         16 * 96 * 72,
         "every pixel is refined or counted as not"
     );
-    let (_, all) = render(&still, &accel, SkipWork::ALL.without("aa").unwrap(), AntiAliasing::Adaptive, false);
+    let (_, all) = render(
+        &still,
+        &accel,
+        SkipWork::ALL.without("aa").unwrap(),
+        AntiAliasing::Adaptive,
+        false,
+    );
     assert_eq!((all.pixels_refined, all.aa_samples_skipped), (96 * 72, 0));
     let table = committed("mirror-table.gltf");
     let accel = Accel::build(&table, Backend::default_available()).unwrap();
@@ -107,7 +118,13 @@ fn each_skip_is_counted_where_the_scene_allows_it() {
     let accel = Accel::build(&opaque, Backend::default_available()).unwrap();
     let (_, c) = render(&opaque, &accel, SkipWork::ALL, AntiAliasing::None, false);
     assert!(c.shadow_rays > 0 && c.shadow_rays_any_hit == c.shadow_rays, "{c:?}");
-    let (_, walk) = render(&opaque, &accel, SkipWork::ALL.without("shadows").unwrap(), AntiAliasing::None, false);
+    let (_, walk) = render(
+        &opaque,
+        &accel,
+        SkipWork::ALL.without("shadows").unwrap(),
+        AntiAliasing::None,
+        false,
+    );
     assert_eq!(walk.shadow_rays_any_hit, 0);
     assert!(walk.shadow_rays >= c.shadow_rays);
 }
@@ -179,7 +196,14 @@ fn stats_json_and_compare_from_the_cli() {
     let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert_eq!(v["width"], 64);
     assert_eq!(v["stats"]["primary_rays"], 64 * 48);
-    for key in ["load_s", "build_s", "render_s", "intersect_primary_s", "intersect_shadow_s", "shade_s"] {
+    for key in [
+        "load_s",
+        "build_s",
+        "render_s",
+        "intersect_primary_s",
+        "intersect_shadow_s",
+        "shade_s",
+    ] {
         assert!(v[key].as_f64().is_some_and(|x| x >= 0.0), "{key}: {}", v[key]);
     }
     // A 4x render against the plain one: some error, and a heat map.
@@ -197,7 +221,14 @@ fn stats_json_and_compare_from_the_cli() {
         "-q",
     ]);
     assert!(out.status.success());
-    let out = run(&["compare", &img("b.png"), &img("a.png"), "--json", "--heatmap", &img("heat.png")]);
+    let out = run(&[
+        "compare",
+        &img("b.png"),
+        &img("a.png"),
+        "--json",
+        "--heatmap",
+        &img("heat.png"),
+    ]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let e: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert!(e["rmse"].as_f64().unwrap() > 0.0 && e["flip_mean"].as_f64().unwrap() > 0.0);
@@ -222,7 +253,14 @@ fn stats_json_and_compare_from_the_cli() {
     let out = run(&["compare", &img("a.png"), &img("missing.png")]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("missing.png"));
-    let out = run(&["render", scene.to_str().unwrap(), "-o", &img("d.png"), "--no-skip", "lite"]);
+    let out = run(&[
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        &img("d.png"),
+        "--no-skip",
+        "lite",
+    ]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("unknown skip"));
 }

@@ -74,9 +74,11 @@ pub fn run(
     variants: &[FrameVariant],
 ) -> Result<Vec<FrameResult>> {
     let accel_for = |b: Backend| {
-        accels.iter().find(|(k, _)| *k == b).map(|(_, a)| *a).ok_or_else(|| {
-            crate::Error::Invalid(format!("bench-frame: backend {b} was not built"))
-        })
+        accels
+            .iter()
+            .find(|(k, _)| *k == b)
+            .map(|(_, a)| *a)
+            .ok_or_else(|| crate::Error::Invalid(format!("bench-frame: backend {b} was not built")))
     };
     let render = |v: &FrameVariant| -> Result<(f64, RenderStats)> {
         let mut r = Renderer::new(scene, accel_for(v.backend)?)

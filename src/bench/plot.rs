@@ -69,7 +69,11 @@ pub fn time_error_plot(points: &[QualityPoint], width: u32, height: u32) -> Resu
                 .collect();
             let series = chart
                 .draw_series(mine.iter().map(|p| {
-                    let style = if p.pareto { colour.filled() } else { colour.stroke_width(1) };
+                    let style = if p.pareto {
+                        colour.filled()
+                    } else {
+                        colour.stroke_width(1)
+                    };
                     Circle::new((p.time_ms, p.error.flip_mean), 5, style)
                 }))
                 .map_err(plot_err)?;

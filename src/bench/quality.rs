@@ -299,7 +299,13 @@ mod tests {
 
     #[test]
     fn pareto_front_keeps_only_undominated_points() {
-        let mut p = vec![point(1.0, 0.5), point(2.0, 0.2), point(3.0, 0.3), point(4.0, 0.1), point(2.0, 0.6)];
+        let mut p = vec![
+            point(1.0, 0.5),
+            point(2.0, 0.2),
+            point(3.0, 0.3),
+            point(4.0, 0.1),
+            point(2.0, 0.6),
+        ];
         mark_pareto(&mut p);
         let front: Vec<bool> = p.iter().map(|q| q.pareto).collect();
         assert_eq!(front, vec![true, true, false, true, false]);
@@ -308,7 +314,12 @@ mod tests {
     #[test]
     fn sweep_covers_the_asked_ranges() {
         let s = standard_sweep();
-        for aa in [AntiAliasing::None, AntiAliasing::X4, AntiAliasing::X8, AntiAliasing::X16] {
+        for aa in [
+            AntiAliasing::None,
+            AntiAliasing::X4,
+            AntiAliasing::X8,
+            AntiAliasing::X16,
+        ] {
             assert!(s.iter().any(|q| q.aa == aa));
         }
         assert!((1..=8).all(|d| s.iter().any(|q| q.max_depth == d)));

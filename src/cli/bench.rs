@@ -3,16 +3,16 @@
 use super::args::{load_lit_scene, whitted_settings, ShadingArgs};
 use super::print_stdout;
 use clap::Args;
-use rayme::accel::Accel;
-use rayme::bench::frame::{self, FrameConfig, FrameVariant};
-use rayme::render::SkipWork;
-use rayme::scene::Light;
 use glam::Vec3;
+use rayme::accel::Accel;
 use rayme::accel::{Backend, BuildOptions, BuildQuality};
+use rayme::bench::frame::{self, FrameConfig, FrameVariant};
 use rayme::camera::CameraSpec;
 use rayme::error::{Error, Result};
 use rayme::load_scene;
 use rayme::output::PendingOutput;
+use rayme::render::SkipWork;
+use rayme::scene::Light;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 

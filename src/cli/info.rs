@@ -59,4 +59,3 @@ pub fn info(path: &Path) -> Result<()> {
     print_stdout(&out);
     Ok(())
 }
-

@@ -39,7 +39,8 @@ pub struct QualityArgs {
 }
 
 fn scene_name(path: &Path) -> String {
-    path.file_stem().map_or_else(|| "scene".into(), |s| s.to_string_lossy().into_owned())
+    path.file_stem()
+        .map_or_else(|| "scene".into(), |s| s.to_string_lossy().into_owned())
 }
 
 fn write(dir: &Path, name: &str, bytes: &[u8]) -> Result<PathBuf> {
@@ -113,9 +114,14 @@ pub fn bench_quality(args: QualityArgs) -> Result<()> {
     }
     rayme::save_film(&film, &args.out_dir.join("quality.png"))?;
     if !labelled {
-        eprintln!("rayme: warning: no font found for the plot's labels (set RAYME_PLOT_FONT to a .ttf); drawn without text");
+        eprintln!(
+            "rayme: warning: no font found for the plot's labels (set RAYME_PLOT_FONT to a .ttf); drawn without text"
+        );
     }
     print_stdout(&md);
-    eprintln!("rayme: wrote quality.csv, quality.md and quality.png in {}", args.out_dir.display());
+    eprintln!(
+        "rayme: wrote quality.csv, quality.md and quality.png in {}",
+        args.out_dir.display()
+    );
     Ok(())
 }

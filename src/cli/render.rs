@@ -162,4 +162,3 @@ pub fn render(args: RenderArgs) -> Result<()> {
     }
     Ok(())
 }
-

@@ -71,9 +71,15 @@ pub fn load_scene_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
             ))
         }
     };
-    for mesh in &mut scene.meshes {
-        normals::generate_missing_normals(&mut mesh.primitives, options.crease_angle_deg);
-    }
+    // One parallel pass over every primitive of every mesh (not mesh by mesh), so a scene of
+    // many small meshes keeps all cores busy too.
+    use rayon::prelude::*;
+    scene
+        .meshes
+        .par_iter_mut()
+        .flat_map(|m| m.primitives.par_iter_mut())
+        .filter(|p| p.normals.is_empty())
+        .for_each(|p| normals::smooth_normals(p, options.crease_angle_deg));
     Ok(scene)
 }
 

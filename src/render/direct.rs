@@ -97,6 +97,7 @@ impl WhittedIntegrator<'_> {
     }
 
     /// Adds light `index`'s diffuse and specular terms, scaled by `visibility`.
+    #[allow(clippy::too_many_arguments)]
     fn add_light(
         &self,
         index: usize,
@@ -130,7 +131,12 @@ impl WhittedIntegrator<'_> {
     }
 
     /// OpenGL lighting at one hit: (emission + ambient + diffuse, specular), shadowed.
-    pub(super) fn local_light<A: Accelerator>(&self, accel: &A, hp: &HitPoint, stats: &mut RenderStats) -> (Vec3, Vec3) {
+    pub(super) fn local_light<A: Accelerator>(
+        &self,
+        accel: &A,
+        hp: &HitPoint,
+        stats: &mut RenderStats,
+    ) -> (Vec3, Vec3) {
         let mut local = (self.unlit(hp), Vec3::ZERO);
         for index in 0..self.lights.len() {
             let Some((falloff, l)) = self.request(index, hp, &mut local.0, stats) else {

@@ -12,9 +12,9 @@ mod stats;
 mod tiles;
 mod whitted;
 
+pub use direct::{BatchScratch, HitPoint};
 pub use interaction::{surface_interaction, ShadingGeometry, SurfaceInteraction};
 pub use sampling::AntiAliasing;
-pub use direct::{BatchScratch, HitPoint};
 pub use skip::SkipWork;
 pub use stats::{timer_read_cost_ns, RayKind, RenderStats, Timings};
 pub use tiles::{Tile, TileContext, TileScratch, TILE_SIZE};

@@ -235,14 +235,19 @@ mod tests {
         assert_eq!(quiet.timed(RayKind::Shadow, || 7), 7);
         assert_eq!(quiet.timings, Timings::default());
         let mut loud = RenderStats::new(true);
-        loud.timed(RayKind::Secondary, || std::thread::sleep(std::time::Duration::from_millis(2)));
+        loud.timed(RayKind::Secondary, || {
+            std::thread::sleep(std::time::Duration::from_millis(2))
+        });
         assert!(loud.timings.intersect_secondary_ns >= 2_000_000);
         assert_eq!(loud.timings.intersect_primary_ns + loud.timings.intersect_shadow_ns, 0);
         assert_eq!(loud.timings.timer_reads, 2);
         let mut sum = RenderStats::default();
         sum.merge(&loud);
         sum.merge(&loud);
-        assert_eq!(sum.timings.intersect_secondary_ns, 2 * loud.timings.intersect_secondary_ns);
+        assert_eq!(
+            sum.timings.intersect_secondary_ns,
+            2 * loud.timings.intersect_secondary_ns
+        );
         assert_eq!(sum.timings.timer_reads, 4);
     }
 

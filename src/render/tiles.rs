@@ -2,14 +2,14 @@
 //! blocks so packet backends see coherent rays; each pixel's samples follow the
 //! anti-aliasing pattern, and adaptive AA refines only the pixels whose samples disagree.
 
-use super::sampling::{needs_refinement, AntiAliasing, PATTERN_16};
 use super::direct::BatchScratch;
+use super::sampling::{needs_refinement, AntiAliasing, PATTERN_16};
 use super::stats::{RayKind, RenderStats};
 use super::whitted::WhittedIntegrator;
 use crate::accel::{Accelerator, Hit};
 use crate::camera::PinholeCamera;
-use crate::math::Ray;
 use crate::film::Film;
+use crate::math::Ray;
 use glam::Vec3;
 use std::time::Instant;
 
@@ -50,7 +50,6 @@ impl Tile {
             }
         }
     }
-
 }
 
 /// The tiles covering the film, each with its rows of the film's pixels (disjoint borrows, so
@@ -147,7 +146,13 @@ impl<A: Accelerator> TileContext<'_, A> {
     }
 
     /// Renders one tile into `rows`: the tile's rows of the film, `rows[y - y0][x - x0]`.
-    pub fn render_tile(&self, tile: &Tile, rows: &mut [&mut [Vec3]], scratch: &mut TileScratch, stats: &mut RenderStats) {
+    pub fn render_tile(
+        &self,
+        tile: &Tile,
+        rows: &mut [&mut [Vec3]],
+        scratch: &mut TileScratch,
+        stats: &mut RenderStats,
+    ) {
         let start = stats.profiling.then(Instant::now);
         let mut pixels = std::mem::take(&mut scratch.pixels);
         tile.pixels_into(&mut pixels);
