@@ -131,6 +131,53 @@ impl PinholeCamera {
         Ray::new(self.eye, (self.forward + self.right * u + self.up * v).normalize())
     }
 
+    /// The rays through `offsets` within each pixel of `pixels`, pixel-major, appended to `out`.
+    /// Bit-identical to [`PinholeCamera::ray`] for each, but computed a block at a time in
+    /// plain arrays so the compiler vectorises the square roots and divisions.
+    pub fn rays_into(&self, pixels: &[(u32, u32)], offsets: &[[f32; 2]], out: &mut Vec<Ray>) {
+        const BLOCK: usize = 64;
+        let (mut px, mut py) = ([0f32; BLOCK], [0f32; BLOCK]);
+        let mut n = 0;
+        out.reserve(pixels.len() * offsets.len());
+        for &(x, y) in pixels {
+            for o in offsets {
+                px[n] = x as f32 + o[0];
+                py[n] = y as f32 + o[1];
+                n += 1;
+                if n == BLOCK {
+                    self.block_rays(&px, &py, out);
+                    n = 0;
+                }
+            }
+        }
+        self.block_rays(&px[..n], &py[..n], out);
+    }
+
+    /// Rays through the image positions `px`, `py` (straight-line loops over arrays, which the
+    /// compiler vectorises).
+    fn block_rays(&self, px: &[f32], py: &[f32], out: &mut Vec<Ray>) {
+        const BLOCK: usize = 64;
+        let n = px.len().min(py.len()).min(BLOCK);
+        let (mut dx, mut dy, mut dz) = ([0f32; BLOCK], [0f32; BLOCK], [0f32; BLOCK]);
+        let (f, r, up) = (self.forward, self.right, self.up);
+        for k in 0..n {
+            let u = 2.0 * px[k] / self.width - 1.0;
+            let v = 1.0 - 2.0 * py[k] / self.height;
+            // The same operations, in the same order, as `forward + right * u + up * v`.
+            dx[k] = f.x + r.x * u + up.x * v;
+            dy[k] = f.y + r.y * u + up.y * v;
+            dz[k] = f.z + r.z * u + up.z * v;
+        }
+        // glam's normalize: v * (1 / sqrt(v·v)).
+        for k in 0..n {
+            let inv = 1.0 / (dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k]).sqrt();
+            dx[k] *= inv;
+            dy[k] *= inv;
+            dz[k] *= inv;
+        }
+        out.extend((0..n).map(|k| Ray::new(self.eye, Vec3::new(dx[k], dy[k], dz[k]))));
+    }
+
     /// The eye position.
     pub fn eye(&self) -> Vec3 {
         self.eye
@@ -152,6 +199,33 @@ impl PinholeCamera {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn batched_rays_are_bit_identical_to_single_rays() {
+        let spec = CameraSpec {
+            eye: Vec3::new(1.0, 2.0, 3.0),
+            target: Vec3::new(-0.3, 0.1, 0.2),
+            up: Vec3::Y,
+            vfov_deg: 47.0,
+        };
+        let cam = PinholeCamera::new(&spec, 37, 23);
+        let pixels: Vec<(u32, u32)> = (0..23).flat_map(|y| (0..37).map(move |x| (x, y))).collect();
+        let offsets = [[0.5, 0.5], [0.125, 0.875], [0.9, 0.1]];
+        let mut rays = Vec::new();
+        cam.rays_into(&pixels, &offsets, &mut rays);
+        assert_eq!(rays.len(), pixels.len() * offsets.len());
+        let single = pixels
+            .iter()
+            .flat_map(|&(x, y)| offsets.iter().map(move |o| (x as f32 + o[0], y as f32 + o[1])))
+            .map(|(px, py)| cam.ray(px, py));
+        for (a, b) in rays.iter().zip(single) {
+            assert_eq!(
+                a.direction.to_array().map(f32::to_bits),
+                b.direction.to_array().map(f32::to_bits)
+            );
+            assert_eq!(a.origin, b.origin);
+        }
+    }
 
     fn spec() -> CameraSpec {
         CameraSpec {

@@ -13,10 +13,13 @@ pub struct Film {
 impl Film {
     /// A black film.
     pub fn new(width: u32, height: u32) -> Film {
+        // Zeroed floats come from the allocator as untouched zero pages (no serial memset of a
+        // large film); the render's workers then fault them in in parallel.
+        let zeros = vec![0f32; 3 * width as usize * height as usize];
         Film {
             width,
             height,
-            pixels: vec![Vec3::ZERO; width as usize * height as usize],
+            pixels: bytemuck::allocation::cast_vec(zeros),
         }
     }
 
@@ -70,7 +73,42 @@ impl Film {
 }
 
 /// The sRGB transfer function (IEC 61966-2-1) of a linear value, clamped, to 8 bits.
+///
+/// Exactly [`encode_srgb8_reference`], looked up in the table of the linear values where each
+/// code starts (8 comparisons instead of a `powf`).
+#[inline]
 pub fn encode_srgb8(linear: f32) -> u8 {
+    static STARTS: std::sync::LazyLock<[f32; 255]> = std::sync::LazyLock::new(code_starts);
+    if !(linear > 0.0 && linear.is_finite()) {
+        return 0; // zero, negative, NaN and infinities, as the reference does
+    }
+    // Codes 1..=255 start at STARTS[code - 1]; count the starts at or below `linear`.
+    STARTS.partition_point(|&start| start <= linear) as u8
+}
+
+/// For each code 1..=255, the smallest positive f32 the reference encoding maps to it or above
+/// (found by bisection over the ordered bit patterns of positive floats; the encoding is
+/// monotonic).
+fn code_starts() -> [f32; 255] {
+    let mut starts = [0f32; 255];
+    for (k, start) in starts.iter_mut().enumerate() {
+        let code = k as u8 + 1;
+        let (mut lo, mut hi) = (0u32, 1.0f32.to_bits()); // encode(lo) < code <= encode(hi)
+        while hi - lo > 1 {
+            let mid = lo + (hi - lo) / 2;
+            if encode_srgb8_reference(f32::from_bits(mid)) >= code {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        *start = f32::from_bits(hi);
+    }
+    starts
+}
+
+/// The sRGB encoding computed directly (the definition [`encode_srgb8`] tabulates).
+pub fn encode_srgb8_reference(linear: f32) -> u8 {
     let c = if linear.is_finite() {
         linear.clamp(0.0, 1.0)
     } else {
@@ -97,6 +135,24 @@ pub fn decode_srgb8(code: u8) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn table_encoding_equals_the_reference() {
+        let mut x = 1e-9f32;
+        while x < 2.0 {
+            for v in [x, f32::from_bits(x.to_bits() + 1), f32::from_bits(x.to_bits() - 1)] {
+                assert_eq!(encode_srgb8(v), encode_srgb8_reference(v), "{v:e}");
+            }
+            x *= 1.0003;
+        }
+        for code in 0..=255u8 {
+            let c = decode_srgb8(code);
+            assert_eq!(encode_srgb8(c), encode_srgb8_reference(c));
+        }
+        for v in [0.0, -0.0, -1.0, f32::NAN, f32::INFINITY, f32::NEG_INFINITY, f32::MIN_POSITIVE, 1.0, 7.0] {
+            assert_eq!(encode_srgb8(v), encode_srgb8_reference(v), "{v}");
+        }
+    }
 
     #[test]
     fn srgb_round_trips_every_code() {

@@ -2,13 +2,23 @@
 """Mitsuba 3 on the monastery: `direct` integrator (one emitter sample, no BSDF sample), 1 spp,
 one point light, diffuse surfaces, the shared view, 1920x1080. Prints the median time of
 `mi.render` after a warm-up render (which pays for JIT compilation and the BVH build).
-Installs nothing: needs the `mitsuba` Python package (pip install mitsuba); skips otherwise.
-Variant: llvm_ad_rgb when it loads, else scalar_rgb (said in the output)."""
+Installs nothing: needs the `mitsuba` Python package; skips otherwise. On Debian 12 use
+mitsuba==3.5.2: later Dr.Jit versions emit LLVM intrinsics that Debian 12's LLVM 15 cannot
+compile ("Cannot select: fminimum"), so their llvm_ad_rgb variant aborts.
+Variant: llvm_ad_rgb when it runs, else scalar_rgb (said in the output)."""
 import statistics
 import sys
 import time
 
 import common
+
+
+def look_at(mi, eye, target, up):
+    """The camera transform (a static method before Mitsuba 3.6, a method of an instance after)."""
+    try:
+        return mi.ScalarTransform4f.look_at(origin=eye, target=target, up=up)
+    except TypeError:
+        return mi.ScalarTransform4f().look_at(origin=eye, target=target, up=up)
 
 
 def variant_works(variant):
@@ -53,7 +63,7 @@ def main():
             "type": "perspective",
             "fov": vfov,
             "fov_axis": "y",
-            "to_world": mi.ScalarTransform4f().look_at(origin=eye, target=target, up=up),
+            "to_world": look_at(mi, eye, target, up),
             "film": {"type": "hdrfilm", "width": common.WIDTH, "height": common.HEIGHT, "rfilter": {"type": "box"}},
             "sampler": {"type": "independent", "sample_count": 1},
         },

@@ -3,10 +3,10 @@
 //! backends trace coherent rays — and OpenGL/Phong shading from the visible ones.
 
 use super::interaction::{surface_interaction, SurfaceInteraction};
-use super::lighting::{arrive, direction_to, phong_terms, Unreachable, FAINT_LIGHT};
+use super::lighting::{arrive_with, direction_to, phong_terms, Unreachable, FAINT_LIGHT};
 use super::spawn::{offset_origin, spawn_ray, spawn_ray_to, SHADOW_EPSILON};
 use super::stats::{RayKind, RenderStats};
-use super::whitted::{Media, WhittedIntegrator, SHADOW_REFERENCE_THICKNESS};
+use super::whitted::{ChildRay, Media, WhittedIntegrator, SHADOW_REFERENCE_THICKNESS};
 use crate::accel::{Accelerator, Hit};
 use crate::math::Ray;
 use glam::Vec3;
@@ -43,6 +43,17 @@ pub struct BatchScratch {
     pub(super) points: Vec<HitPoint>,
     pub(super) index: Vec<u32>,
     pub(super) local: Vec<(Vec3, Vec3)>,
+    pub(super) children: Vec<(u32, ChildRay)>,
+    pub(super) child_rays: Vec<Ray>,
+    pub(super) child_hits: Vec<Option<Hit>>,
+    pub(super) child_points: Vec<HitPoint>,
+    pub(super) child_local: Vec<(Vec3, Vec3)>,
+    pub(super) shadow: ShadowScratch,
+}
+
+/// Buffers for one batch of shadow rays.
+#[derive(Default)]
+pub(super) struct ShadowScratch {
     requests: Vec<LightRequest>,
     shadow_rays: Vec<Ray>,
     blocked: Vec<bool>,
@@ -70,7 +81,7 @@ impl WhittedIntegrator<'_> {
         let light = &self.lights[index];
         let m = &self.scene.materials[hp.si.material as usize];
         let cull = self.settings.skip.lights;
-        let (falloff, l) = match arrive(light, hp.si.p) {
+        let (falloff, l) = match arrive_with(light, &self.light_constants[index], hp.si.p) {
             Ok(a) => (a.falloff, a.to_light),
             Err(reason) => {
                 if !cull {
@@ -148,19 +159,20 @@ impl WhittedIntegrator<'_> {
         local
     }
 
-    /// [`WhittedIntegrator::local_light`] for every hit in `scratch.points`, into `local`. With
-    /// opaque shadows, each light's shadow rays for all the hits go to the backend together.
+    /// [`WhittedIntegrator::local_light`] for every hit in `points`, into `local`. With opaque
+    /// shadows, each light's shadow rays for all the hits go to the backend together.
     pub(super) fn local_light_batch<A: Accelerator>(
         &self,
         accel: &A,
+        points: &[HitPoint],
         local: &mut Vec<(Vec3, Vec3)>,
-        scratch: &mut BatchScratch,
+        scratch: &mut ShadowScratch,
         stats: &mut RenderStats,
     ) {
         local.clear();
-        local.extend(scratch.points.iter().map(|hp| (self.unlit(hp), Vec3::ZERO)));
+        local.extend(points.iter().map(|hp| (self.unlit(hp), Vec3::ZERO)));
         if self.walk_shadows {
-            for (hp, out) in scratch.points.iter().zip(local.iter_mut()) {
+            for (hp, out) in points.iter().zip(local.iter_mut()) {
                 for index in 0..self.lights.len() {
                     if let Some((falloff, l)) = self.request(index, hp, &mut out.0, stats) {
                         let visibility = self.shadow(accel, &hp.si, l, self.lights[index].position(), stats);
@@ -174,7 +186,7 @@ impl WhittedIntegrator<'_> {
             let position = self.lights[index].position();
             scratch.requests.clear();
             scratch.shadow_rays.clear();
-            for (k, (hp, out)) in scratch.points.iter().zip(local.iter_mut()).enumerate() {
+            for (k, (hp, out)) in points.iter().zip(local.iter_mut()).enumerate() {
                 if let Some((falloff, to_light)) = self.request(index, hp, &mut out.0, stats) {
                     scratch.requests.push(LightRequest {
                         point: k as u32,
@@ -194,7 +206,7 @@ impl WhittedIntegrator<'_> {
             for (req, &blocked) in scratch.requests.iter().zip(&scratch.blocked) {
                 let k = req.point as usize;
                 let visibility = if blocked { 0.0 } else { 1.0 };
-                let hp = &scratch.points[k];
+                let hp = &points[k];
                 self.add_light(index, hp, req.falloff, req.to_light, visibility, &mut local[k], stats);
             }
         }

@@ -117,7 +117,12 @@ pub fn surface_interaction(scene: &Scene, geometry: &ShadingGeometry, ray: &Ray,
     } else {
         let n = |i: u32| prim.normals[i as usize];
         let local = w0 * n(a) + w1 * n(b) + w2 * n(c);
-        let world = (geometry.normal_matrices[geo.instance as usize] * local).normalize_or_zero();
+        let world = if geometry.identity[geo.instance as usize] {
+            local
+        } else {
+            geometry.normal_matrices[geo.instance as usize] * local
+        }
+        .normalize_or_zero();
         match world {
             w if w == Vec3::ZERO => ng,
             w if w.dot(ng) < 0.0 => -w,

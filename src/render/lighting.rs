@@ -41,16 +41,53 @@ pub fn attenuation(coefficients: [f32; 3], d: f32) -> f32 {
 /// OpenGL's spot factor: 0 outside the cutoff cone, else max(−L·axis, 0)^exponent.
 #[inline]
 pub fn spot_factor(to_light: Vec3, axis: Vec3, cutoff_deg: f32, exponent: f32) -> f32 {
+    spot_factor_cos(to_light, axis, cutoff_deg.to_radians().cos(), exponent)
+}
+
+/// [`spot_factor`] with the cutoff given as its cosine.
+#[inline]
+fn spot_factor_cos(to_light: Vec3, axis: Vec3, cutoff_cos: f32, exponent: f32) -> f32 {
     let cos_angle = (-to_light).dot(axis);
-    if cos_angle < cutoff_deg.to_radians().cos() {
+    if cos_angle < cutoff_cos {
         0.0
     } else {
         cos_angle.max(0.0).powf(exponent)
     }
 }
 
+/// What [`arrive`] needs of a light that does not change from point to point, computed once.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LightConstants {
+    /// Cosine of a spot light's cutoff angle (unused for other lights).
+    pub cutoff_cos: f32,
+    /// Largest channel of the ambient, diffuse and specular colours (for the faintness test).
+    pub peak: f32,
+}
+
+impl LightConstants {
+    /// The constants of `light`.
+    pub fn of(light: &Light) -> LightConstants {
+        let cutoff_cos = match light.kind {
+            LightKind::Spot { cutoff_deg, .. } => cutoff_deg.to_radians().cos(),
+            _ => -1.0,
+        };
+        let peak = light
+            .diffuse
+            .max_element()
+            .max(light.specular.max_element())
+            .max(light.ambient.max_element());
+        LightConstants { cutoff_cos, peak }
+    }
+}
+
 /// Where `light` comes from as seen from `p`, or why it cannot reach `p`.
 pub fn arrive(light: &Light, p: Vec3) -> Result<LightArrival, Unreachable> {
+    arrive_with(light, &LightConstants::of(light), p)
+}
+
+/// [`arrive`] with the light's constants computed beforehand (the renderer's path).
+#[inline]
+pub fn arrive_with(light: &Light, constants: &LightConstants, p: Vec3) -> Result<LightArrival, Unreachable> {
     let (to_light, distance, position, mut falloff) = match light.kind {
         LightKind::Directional { direction } => (-direction, f32::INFINITY, None, 1.0),
         LightKind::Point { position } | LightKind::Spot { position, .. } => {
@@ -72,23 +109,16 @@ pub fn arrive(light: &Light, p: Vec3) -> Result<LightArrival, Unreachable> {
         }
     };
     if let LightKind::Spot {
-        direction,
-        cutoff_deg,
-        exponent,
-        ..
+        direction, exponent, ..
     } = light.kind
     {
-        let s = spot_factor(to_light, direction, cutoff_deg, exponent);
+        let s = spot_factor_cos(to_light, direction, constants.cutoff_cos, exponent);
         if s == 0.0 {
             return Err(Unreachable::OutsideCone);
         }
         falloff *= s;
     }
-    let peak = light
-        .diffuse
-        .max_element()
-        .max(light.specular.max_element())
-        .max(light.ambient.max_element());
+    let peak = constants.peak;
     // NaN (0 × ∞ at a light on the surface) counts as faint too.
     if falloff * peak < FAINT_LIGHT || (falloff * peak).is_nan() {
         return Err(Unreachable::Faint);

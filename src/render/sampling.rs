@@ -14,8 +14,9 @@ pub enum AntiAliasing {
     X8,
     /// 16 samples, n-rooks pattern.
     X16,
-    /// The 4 rotated-grid samples first; where they differ by more than the threshold, the 16
-    /// samples of the 16× pattern as well (20 in all).
+    /// The 4 rotated-grid samples first; where they differ by more than the threshold, or the
+    /// pixel differs that much from a neighbour in its tile, the 16 samples of the 16× pattern
+    /// as well (20 in all).
     Adaptive,
     /// The reference: a 16×16 grid of sub-pixel cell centres (256 samples), the box-filtered
     /// pixel integral to well under 8-bit precision on ordinary edges.
@@ -118,6 +119,14 @@ static REFERENCE_PATTERN: std::sync::LazyLock<Vec<[f32; 2]>> = std::sync::LazyLo
         .collect()
 });
 
+/// Whether two pixel values differ by more than `threshold` in any channel after display
+/// encoding (adaptive AA's neighbour test: a feature thinner than the sample spacing shows as
+/// contrast between neighbouring pixels even when each pixel's own samples agree).
+pub fn contrast_exceeds(a: Vec3, b: Vec3, threshold: f32) -> bool {
+    let encode = |c: f32| f32::from(crate::film::encode_srgb8(c)) / 255.0;
+    (0..3).any(|k| (encode(a[k]) - encode(b[k])).abs() > threshold)
+}
+
 /// Whether samples disagree enough for adaptive AA to refine the pixel: the largest difference of
 /// any channel between two samples, measured after display encoding (sRGB, clamped), exceeds
 /// `threshold`.
@@ -179,5 +188,8 @@ mod tests {
         assert!(needs_refinement(&edge, 0.02));
         // Differences far above white are clamped away.
         assert!(!needs_refinement(&[Vec3::splat(5.0), Vec3::splat(9.0)], 0.02));
+        assert!(contrast_exceeds(Vec3::splat(0.3), Vec3::new(0.3, 0.5, 0.3), 0.05));
+        assert!(!contrast_exceeds(Vec3::splat(0.3), Vec3::splat(0.301), 0.05));
+        assert!(!contrast_exceeds(Vec3::splat(2.0), Vec3::splat(3.0), 0.05), "both clamp to white");
     }
 }

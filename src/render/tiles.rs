@@ -3,7 +3,7 @@
 //! anti-aliasing pattern, and adaptive AA refines only the pixels whose samples disagree.
 
 use super::direct::BatchScratch;
-use super::sampling::{needs_refinement, AntiAliasing, PATTERN_16};
+use super::sampling::{contrast_exceeds, needs_refinement, AntiAliasing, PATTERN_16};
 use super::stats::{RayKind, RenderStats};
 use super::whitted::WhittedIntegrator;
 use crate::accel::{Accelerator, Hit};
@@ -125,11 +125,7 @@ impl<A: Accelerator> TileContext<'_, A> {
     ) {
         let camera = self.camera;
         scratch.rays.clear();
-        for &(x, y) in pixels {
-            for o in offsets {
-                scratch.rays.push(camera.ray(x as f32 + o[0], y as f32 + o[1]));
-            }
-        }
+        camera.rays_into(pixels, offsets, &mut scratch.rays);
         scratch.hits.clear();
         scratch.hits.resize(scratch.rays.len(), None);
         let (rays, hits) = (&scratch.rays, &mut scratch.hits);
@@ -160,13 +156,39 @@ impl<A: Accelerator> TileContext<'_, A> {
         let n = first.len();
         self.shade_samples(&pixels, first, scratch, stats);
         let samples = std::mem::take(&mut scratch.values);
-        for (&(x, y), s) in pixels.iter().zip(samples.chunks(n)) {
-            rows[(y - tile.y0) as usize][(x - tile.x0) as usize] = s.iter().sum::<Vec3>() / n as f32;
+        if n == 1 {
+            for (&(x, y), &s) in pixels.iter().zip(&samples) {
+                rows[(y - tile.y0) as usize][(x - tile.x0) as usize] = s;
+            }
+        } else {
+            for (&(x, y), s) in pixels.iter().zip(samples.chunks(n)) {
+                rows[(y - tile.y0) as usize][(x - tile.x0) as usize] = s.iter().sum::<Vec3>() / n as f32;
+            }
         }
         if self.aa == AntiAliasing::Adaptive {
             let skip_flat = self.integrator.settings().skip.aa;
+            // First-pass means on the tile's grid, for the neighbour test.
+            let tw = (tile.x1 - tile.x0) as usize;
+            let mut means = vec![Vec3::ZERO; pixels.len()];
+            for (i, &(x, y)) in pixels.iter().enumerate() {
+                means[(y - tile.y0) as usize * tw + (x - tile.x0) as usize] =
+                    samples[i * n..(i + 1) * n].iter().sum::<Vec3>() / n as f32;
+            }
+            let th = (tile.y1 - tile.y0) as usize;
+            let t = self.aa_threshold;
             let refine: Vec<usize> = (0..pixels.len())
-                .filter(|&i| !skip_flat || needs_refinement(&samples[i * n..(i + 1) * n], self.aa_threshold))
+                .filter(|&i| {
+                    if !skip_flat || needs_refinement(&samples[i * n..(i + 1) * n], t) {
+                        return true;
+                    }
+                    let (x, y) = ((pixels[i].0 - tile.x0) as usize, (pixels[i].1 - tile.y0) as usize);
+                    let here = means[y * tw + x];
+                    let differs = |nx: usize, ny: usize| contrast_exceeds(here, means[ny * tw + nx], t);
+                    (x > 0 && differs(x - 1, y))
+                        || (x + 1 < tw && differs(x + 1, y))
+                        || (y > 0 && differs(x, y - 1))
+                        || (y + 1 < th && differs(x, y + 1))
+                })
                 .collect();
             stats.pixels_refined += refine.len() as u64;
             stats.aa_samples_skipped += ((pixels.len() - refine.len()) * PATTERN_16.len()) as u64;

@@ -8,6 +8,7 @@
 
 use super::direct::{BatchScratch, HitPoint};
 use super::interaction::{ShadingGeometry, SurfaceInteraction};
+use super::lighting::LightConstants;
 use super::optics::{fresnel, reflect, refract, FresnelModel};
 use super::skip::SkipWork;
 use super::spawn::spawn_ray;
@@ -120,7 +121,7 @@ impl Media {
 
 /// State carried down one branch of the ray tree.
 #[derive(Clone, Copy, Debug)]
-struct PathState {
+pub(super) struct PathState {
     depth: u32,
     /// Product of the weights from the camera to this ray.
     weight: Vec3,
@@ -130,11 +131,21 @@ struct PathState {
     cone_spread: f32,
 }
 
+/// A reflected or refracted ray waiting to be traced, with the weight its radiance adds with.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct ChildRay {
+    pub(super) ray: Ray,
+    pub(super) weight: Vec3,
+    pub(super) state: PathState,
+}
+
 /// The Whitted integrator for one scene.
 pub struct WhittedIntegrator<'a> {
     pub(super) scene: &'a Scene,
     pub(super) geometry: ShadingGeometry,
     pub(super) lights: Vec<Light>,
+    /// Per-light constants of the arrival test, in `lights` order.
+    pub(super) light_constants: Vec<LightConstants>,
     pub(super) settings: WhittedSettings,
     pub(super) materials: Vec<MaterialInfo>,
     /// Whether shadow rays must walk through surfaces (transparent or non-casting ones exist,
@@ -182,6 +193,7 @@ impl<'a> WhittedIntegrator<'a> {
         WhittedIntegrator {
             scene,
             geometry: ShadingGeometry::new(scene),
+            light_constants: lights.iter().map(LightConstants::of).collect(),
             lights,
             settings,
             materials,
@@ -208,7 +220,9 @@ impl<'a> WhittedIntegrator<'a> {
 
     /// Radiance along many camera rays at once (their closest hits already traced), written to
     /// `out`. Equal to [`WhittedIntegrator::radiance`] per ray, but the shadow rays of all the
-    /// camera hits are traced together, light by light, so packet backends see coherent rays.
+    /// camera hits are traced together, light by light, and so are their reflected and refracted
+    /// rays (and those rays' shadow rays), so packet backends see coherent rays; deeper rays
+    /// recurse one at a time.
     pub fn radiance_batch<A: Accelerator>(
         &self,
         accel: &A,
@@ -220,23 +234,63 @@ impl<'a> WhittedIntegrator<'a> {
     ) {
         out.clear();
         out.resize(rays.len(), self.settings.background);
-        scratch.points.clear();
-        scratch.index.clear();
+        let s = scratch;
+        s.points.clear();
+        s.index.clear();
         for (i, (ray, hit)) in rays.iter().zip(hits).enumerate() {
             if let Some(hit) = hit {
-                scratch.points.push(self.hit_point(ray, hit));
-                scratch.index.push(i as u32);
+                s.points.push(self.hit_point(ray, hit));
+                s.index.push(i as u32);
             }
         }
-        let mut local = std::mem::take(&mut scratch.local);
-        self.local_light_batch(accel, &mut local, scratch, stats);
+        self.local_light_batch(accel, &s.points, &mut s.local, &mut s.shadow, stats);
+        // The camera hits' own colour, and their children in order (reflected, then refracted).
         let path = self.camera_path();
-        for (k, &i) in scratch.index.iter().enumerate() {
+        s.children.clear();
+        for (k, &i) in s.index.iter().enumerate() {
             let i = i as usize;
             let t = hits[i].map_or(0.0, |h| h.t);
-            out[i] = self.finish(accel, &rays[i], t, &scratch.points[k], local[k], &path, stats);
+            let (color, children) = self.surface(&rays[i], t, &s.points[k], s.local[k], &path, stats);
+            out[i] = color;
+            s.children.extend(children.into_iter().flatten().map(|c| (i as u32, c)));
         }
-        scratch.local = local;
+        if s.children.is_empty() {
+            return;
+        }
+        s.child_rays.clear();
+        s.child_rays.extend(s.children.iter().map(|(_, c)| c.ray));
+        s.child_hits.clear();
+        s.child_hits.resize(s.child_rays.len(), None);
+        let (child_rays, child_hits) = (&s.child_rays, &mut s.child_hits);
+        stats.timed(RayKind::Secondary, || accel.intersect_many(child_rays, child_hits));
+        s.child_points.clear();
+        for (ray, hit) in s.child_rays.iter().zip(&s.child_hits) {
+            if let Some(hit) = hit {
+                s.child_points.push(self.hit_point(ray, hit));
+            }
+        }
+        self.local_light_batch(accel, &s.child_points, &mut s.child_local, &mut s.shadow, stats);
+        let mut next = 0;
+        for (j, (i, child)) in s.children.iter().enumerate() {
+            let (l, t) = match s.child_hits[j] {
+                Some(hit) => {
+                    let k = next;
+                    next += 1;
+                    let l = self.finish(
+                        accel,
+                        &child.ray,
+                        hit.t,
+                        &s.child_points[k],
+                        s.child_local[k],
+                        &child.state,
+                        stats,
+                    );
+                    (l, hit.t)
+                }
+                None => (self.settings.background, f32::INFINITY),
+            };
+            out[*i as usize] += child.weight * l * self.falloff(t);
+        }
     }
 
     fn camera_path(&self) -> PathState {
@@ -272,7 +326,7 @@ impl<'a> WhittedIntegrator<'a> {
     }
 
     /// Completes the shading of a hit whose local lighting `(primary, specular)` is known:
-    /// texture, then the reflected and refracted rays.
+    /// texture, then the reflected and refracted rays, traced one at a time.
     #[allow(clippy::too_many_arguments)]
     fn finish<A: Accelerator>(
         &self,
@@ -280,10 +334,29 @@ impl<'a> WhittedIntegrator<'a> {
         ray: &Ray,
         hit_t: f32,
         hp: &HitPoint,
-        (mut primary, specular): (Vec3, Vec3),
+        local: (Vec3, Vec3),
         path: &PathState,
         stats: &mut RenderStats,
     ) -> Vec3 {
+        let (mut color, children) = self.surface(ray, hit_t, hp, local, path, stats);
+        for child in children.into_iter().flatten() {
+            let (l, t) = self.trace(accel, &child.ray, &child.state, stats);
+            color += child.weight * l * self.falloff(t);
+        }
+        color
+    }
+
+    /// The hit's own colour (local light, texture, opacity) and the reflected and refracted rays
+    /// it needs, in that order, each with the weight its radiance is added with.
+    fn surface(
+        &self,
+        ray: &Ray,
+        hit_t: f32,
+        hp: &HitPoint,
+        (mut primary, specular): (Vec3, Vec3),
+        path: &PathState,
+        stats: &mut RenderStats,
+    ) -> (Vec3, [Option<ChildRay>; 2]) {
         let si = &hp.si;
         let (n, v) = (hp.n, hp.v);
         let material = &self.scene.materials[si.material as usize];
@@ -303,7 +376,8 @@ impl<'a> WhittedIntegrator<'a> {
             stats.texture_lookups += 1;
             primary = apply_texture(TextureMode::Modulate, primary, texel, material.blend_color);
         }
-        let mut color = primary * material.opacity + specular;
+        let color = primary * material.opacity + specular;
+        let mut children = [None, None];
 
         let wants_mirror = info.mirror.max_element() > 0.0;
         let wants_dielectric = info.transparency > 0.0 || !skip.secondary;
@@ -312,11 +386,11 @@ impl<'a> WhittedIntegrator<'a> {
         }
         if !wants_mirror && !wants_dielectric {
             stats.secondary_skipped += 1;
-            return color;
+            return (color, children);
         }
         if path.depth >= self.settings.max_depth {
             stats.depth_cutoffs += 1;
-            return color;
+            return (color, children);
         }
         let min_contribution = if skip.secondary {
             self.settings.min_contribution
@@ -371,9 +445,11 @@ impl<'a> WhittedIntegrator<'a> {
                     dir = reflect(ray.direction, si.ng);
                 }
                 stats.reflection_rays += 1;
-                let ray = spawn_ray(si.p, si.p_error, si.ng, dir);
-                let (l, t) = self.trace(accel, &ray, &state, stats);
-                color += reflect_weight * l * self.falloff(t);
+                children[0] = Some(ChildRay {
+                    ray: spawn_ray(si.p, si.p_error, si.ng, dir),
+                    weight: reflect_weight,
+                    state,
+                });
             }
         }
         if let Some((dir, w, media)) = refraction {
@@ -382,12 +458,14 @@ impl<'a> WhittedIntegrator<'a> {
                 stats.contribution_cutoffs += 1;
             } else {
                 stats.refraction_rays += 1;
-                let ray = spawn_ray(si.p, si.p_error, si.ng, dir);
-                let (l, t) = self.trace(accel, &ray, &state, stats);
-                color += w * l * self.falloff(t);
+                children[1] = Some(ChildRay {
+                    ray: spawn_ray(si.p, si.p_error, si.ng, dir),
+                    weight: w,
+                    state,
+                });
             }
         }
-        color
+        (color, children)
     }
 
     fn falloff(&self, t: f32) -> f32 {
