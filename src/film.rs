@@ -74,16 +74,46 @@ impl Film {
 
 /// The sRGB transfer function (IEC 61966-2-1) of a linear value, clamped, to 8 bits.
 ///
-/// Exactly [`encode_srgb8_reference`], looked up in the table of the linear values where each
-/// code starts (8 comparisons instead of a `powf`).
+/// Exactly [`encode_srgb8_reference`], from tables: a first guess indexed by the value in
+/// 1/4096 steps, corrected against the linear values where each code starts (no `powf`).
 #[inline]
 pub fn encode_srgb8(linear: f32) -> u8 {
-    static STARTS: std::sync::LazyLock<[f32; 255]> = std::sync::LazyLock::new(code_starts);
+    static TABLES: std::sync::LazyLock<SrgbTables> = std::sync::LazyLock::new(SrgbTables::new);
     if !(linear > 0.0 && linear.is_finite()) {
         return 0; // zero, negative, NaN and infinities, as the reference does
     }
-    // Codes 1..=255 start at STARTS[code - 1]; count the starts at or below `linear`.
-    STARTS.partition_point(|&start| start <= linear) as u8
+    if linear >= 1.0 {
+        return 255;
+    }
+    let t = &*TABLES;
+    let mut code = t.guess[(linear * GUESS_STEPS as f32) as usize] as usize;
+    // `starts[k]` is where code k + 1 begins: the code is the number of starts at or below.
+    while code < 255 && t.starts[code] <= linear {
+        code += 1;
+    }
+    while code > 0 && t.starts[code - 1] > linear {
+        code -= 1;
+    }
+    code as u8
+}
+
+/// Resolution of the first-guess table.
+const GUESS_STEPS: usize = 4096;
+
+struct SrgbTables {
+    starts: [f32; 255],
+    guess: Vec<u8>,
+}
+
+impl SrgbTables {
+    fn new() -> SrgbTables {
+        SrgbTables {
+            starts: code_starts(),
+            guess: (0..=GUESS_STEPS)
+                .map(|i| encode_srgb8_reference(i as f32 / GUESS_STEPS as f32))
+                .collect(),
+        }
+    }
 }
 
 /// For each code 1..=255, the smallest positive f32 the reference encoding maps to it or above

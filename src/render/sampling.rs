@@ -119,26 +119,27 @@ static REFERENCE_PATTERN: std::sync::LazyLock<Vec<[f32; 2]>> = std::sync::LazyLo
         .collect()
 });
 
-/// Whether two pixel values differ by more than `threshold` in any channel after display
-/// encoding (adaptive AA's neighbour test: a feature thinner than the sample spacing shows as
-/// contrast between neighbouring pixels even when each pixel's own samples agree).
-pub fn contrast_exceeds(a: Vec3, b: Vec3, threshold: f32) -> bool {
-    let encode = |c: f32| f32::from(crate::film::encode_srgb8(c)) / 255.0;
-    (0..3).any(|k| (encode(a[k]) - encode(b[k])).abs() > threshold)
+/// A value as displayed: sRGB-encoded to 8 bits, clamped, on a 0–1 scale per channel.
+#[inline]
+pub fn display(c: Vec3) -> [f32; 3] {
+    c.to_array().map(|v| f32::from(crate::film::encode_srgb8(v)) / 255.0)
+}
+
+/// Whether two displayed values ([`display`]) differ by more than `threshold` in any channel
+/// (adaptive AA's neighbour test: a feature thinner than the sample spacing shows as contrast
+/// between neighbouring pixels even when each pixel's own samples agree).
+#[inline]
+pub fn contrast_exceeds(a: [f32; 3], b: [f32; 3], threshold: f32) -> bool {
+    (0..3).any(|k| (a[k] - b[k]).abs() > threshold)
 }
 
 /// Whether samples disagree enough for adaptive AA to refine the pixel: the largest difference of
 /// any channel between two samples, measured after display encoding (sRGB, clamped), exceeds
 /// `threshold`.
 pub fn needs_refinement(samples: &[Vec3], threshold: f32) -> bool {
-    let encode = |c: Vec3| {
-        c.clamp(Vec3::ZERO, Vec3::ONE)
-            .to_array()
-            .map(|v| crate::film::encode_srgb8(v) as f32 / 255.0)
-    };
-    let encoded: Vec<[f32; 3]> = samples.iter().map(|&s| encode(s)).collect();
     let (mut lo, mut hi) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
-    for e in &encoded {
+    for &s in samples {
+        let e = display(s);
         for k in 0..3 {
             lo[k] = lo[k].min(e[k]);
             hi[k] = hi[k].max(e[k]);
@@ -188,8 +189,9 @@ mod tests {
         assert!(needs_refinement(&edge, 0.02));
         // Differences far above white are clamped away.
         assert!(!needs_refinement(&[Vec3::splat(5.0), Vec3::splat(9.0)], 0.02));
-        assert!(contrast_exceeds(Vec3::splat(0.3), Vec3::new(0.3, 0.5, 0.3), 0.05));
-        assert!(!contrast_exceeds(Vec3::splat(0.3), Vec3::splat(0.301), 0.05));
-        assert!(!contrast_exceeds(Vec3::splat(2.0), Vec3::splat(3.0), 0.05), "both clamp to white");
+        let d = |c: Vec3| display(c);
+        assert!(contrast_exceeds(d(Vec3::splat(0.3)), d(Vec3::new(0.3, 0.5, 0.3)), 0.05));
+        assert!(!contrast_exceeds(d(Vec3::splat(0.3)), d(Vec3::splat(0.301)), 0.05));
+        assert!(!contrast_exceeds(d(Vec3::splat(2.0)), d(Vec3::splat(3.0)), 0.05), "both clamp to white");
     }
 }

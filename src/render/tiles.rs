@@ -3,7 +3,7 @@
 //! anti-aliasing pattern, and adaptive AA refines only the pixels whose samples disagree.
 
 use super::direct::BatchScratch;
-use super::sampling::{contrast_exceeds, needs_refinement, AntiAliasing, PATTERN_16};
+use super::sampling::{contrast_exceeds, display, needs_refinement, AntiAliasing, PATTERN_16};
 use super::stats::{RayKind, RenderStats};
 use super::whitted::WhittedIntegrator;
 use crate::accel::{Accelerator, Hit};
@@ -169,10 +169,10 @@ impl<A: Accelerator> TileContext<'_, A> {
             let skip_flat = self.integrator.settings().skip.aa;
             // First-pass means on the tile's grid, for the neighbour test.
             let tw = (tile.x1 - tile.x0) as usize;
-            let mut means = vec![Vec3::ZERO; pixels.len()];
+            let mut means = vec![[0f32; 3]; pixels.len()];
             for (i, &(x, y)) in pixels.iter().enumerate() {
-                means[(y - tile.y0) as usize * tw + (x - tile.x0) as usize] =
-                    samples[i * n..(i + 1) * n].iter().sum::<Vec3>() / n as f32;
+                let mean = samples[i * n..(i + 1) * n].iter().sum::<Vec3>() / n as f32;
+                means[(y - tile.y0) as usize * tw + (x - tile.x0) as usize] = display(mean);
             }
             let th = (tile.y1 - tile.y0) as usize;
             let t = self.aa_threshold;
