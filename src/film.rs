@@ -179,7 +179,17 @@ mod tests {
             let c = decode_srgb8(code);
             assert_eq!(encode_srgb8(c), encode_srgb8_reference(c));
         }
-        for v in [0.0, -0.0, -1.0, f32::NAN, f32::INFINITY, f32::NEG_INFINITY, f32::MIN_POSITIVE, 1.0, 7.0] {
+        for v in [
+            0.0,
+            -0.0,
+            -1.0,
+            f32::NAN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::MIN_POSITIVE,
+            1.0,
+            7.0,
+        ] {
             assert_eq!(encode_srgb8(v), encode_srgb8_reference(v), "{v}");
         }
     }

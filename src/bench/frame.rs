@@ -1,6 +1,7 @@
 //! Whole-frame benchmark: the time to render one image after load and build, for several
 //! variants (backend, work skipping, profiling) measured in alternating rounds so machine noise
-//! hits every variant alike. Ratios between variants are what it is for.
+//! hits every variant alike. Ratios between variants are what it is for. Frames render into a
+//! film reused from frame to frame (steady state, as in a viewer or an animation).
 
 use crate::accel::{Accel, Backend};
 use crate::camera::CameraSpec;
@@ -80,7 +81,11 @@ pub fn run(
             .map(|(_, a)| *a)
             .ok_or_else(|| crate::Error::Invalid(format!("bench-frame: backend {b} was not built")))
     };
-    let render = |v: &FrameVariant| -> Result<(f64, RenderStats)> {
+    let films: Vec<std::cell::RefCell<crate::Film>> = variants
+        .iter()
+        .map(|_| std::cell::RefCell::new(crate::Film::new(config.width, config.height)))
+        .collect();
+    let render = |index: usize, v: &FrameVariant| -> Result<(f64, RenderStats)> {
         let mut r = Renderer::new(scene, accel_for(v.backend)?)
             .camera(config.camera)
             .resolution(config.width, config.height)
@@ -92,18 +97,21 @@ pub fn run(
         if let Some(t) = config.threads {
             r = r.threads(t);
         }
+        // One film per variant, reused from frame to frame as a viewer would (the first,
+        // untimed frame pays for faulting its pages in).
+        let mut film = films[index].borrow_mut();
         let start = Instant::now();
-        let (_, stats) = r.render_with_stats()?;
+        let stats = r.render_into(&mut film)?;
         Ok((start.elapsed().as_secs_f64() * 1e3, stats))
     };
     let mut times: Vec<Vec<f64>> = vec![Vec::new(); variants.len()];
     let mut last: Vec<RenderStats> = vec![RenderStats::default(); variants.len()];
-    for v in variants {
-        render(v)?; // warm-up: page in the structures, start the caches
+    for (i, v) in variants.iter().enumerate() {
+        render(i, v)?; // warm-up: page in the structures and the film, start the caches
     }
     for _ in 0..config.reps.max(1) {
         for (i, v) in variants.iter().enumerate() {
-            let (ms, stats) = render(v)?;
+            let (ms, stats) = render(i, v)?;
             times[i].push(ms);
             last[i] = stats;
         }

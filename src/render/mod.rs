@@ -234,6 +234,24 @@ impl<'a> Renderer<'a> {
     /// Renders the image and returns what the render did.
     pub fn render_with_stats(&self) -> Result<(Film, RenderStats)> {
         self.validate()?;
+        let mut film = Film::new(self.width, self.height);
+        let stats = self.render_into(&mut film)?;
+        Ok((film, stats))
+    }
+
+    /// Renders into an existing film of the renderer's resolution (every pixel is written), so
+    /// a viewer or an animation reuses one buffer from frame to frame.
+    pub fn render_into(&self, film: &mut Film) -> Result<RenderStats> {
+        self.validate()?;
+        if (film.width(), film.height()) != (self.width, self.height) {
+            return Err(Error::Invalid(format!(
+                "film is {}x{}, the render {}x{}",
+                film.width(),
+                film.height(),
+                self.width,
+                self.height
+            )));
+        }
         let spec = self.resolved_camera();
         let camera = PinholeCamera::new(&spec, self.width, self.height);
         let pixel_spread = 2.0 * (0.5 * spec.vfov_deg.to_radians()).tan() / self.height as f32;
@@ -248,6 +266,7 @@ impl<'a> Renderer<'a> {
             renderer: self,
             camera,
             integrator: &integrator,
+            film,
         };
         Ok(pool.install(|| self.accel.visit(job)))
     }
@@ -255,17 +274,17 @@ impl<'a> Renderer<'a> {
 
 struct TileJob<'r, 'a> {
     renderer: &'r Renderer<'a>,
+    film: &'r mut Film,
     camera: PinholeCamera,
     integrator: &'r WhittedIntegrator<'r>,
 }
 
 impl AccelVisitor for TileJob<'_, '_> {
-    type Output = (Film, RenderStats);
+    type Output = RenderStats;
 
-    fn visit<A: Accelerator>(self, accel: &A) -> (Film, RenderStats) {
+    fn visit<A: Accelerator>(self, accel: &A) -> RenderStats {
         let r = self.renderer;
-        let mut film = Film::new(r.width, r.height);
-        let tiles = tiles::tiles_of(&mut film);
+        let tiles = tiles::tiles_of(self.film);
         let total = tiles.len();
         let done = AtomicUsize::new(0);
         let context = TileContext {
@@ -275,7 +294,7 @@ impl AccelVisitor for TileJob<'_, '_> {
             aa: r.aa,
             aa_threshold: r.aa_threshold,
         };
-        let stats = tiles
+        tiles
             .into_par_iter()
             .map_init(
                 || (TileScratch::default(), RenderStats::new(r.profile)),
@@ -295,7 +314,6 @@ impl AccelVisitor for TileJob<'_, '_> {
                     a.merge(&b);
                     a
                 },
-            );
-        (film, stats)
+            )
     }
 }

@@ -192,6 +192,9 @@ mod tests {
         let d = |c: Vec3| display(c);
         assert!(contrast_exceeds(d(Vec3::splat(0.3)), d(Vec3::new(0.3, 0.5, 0.3)), 0.05));
         assert!(!contrast_exceeds(d(Vec3::splat(0.3)), d(Vec3::splat(0.301)), 0.05));
-        assert!(!contrast_exceeds(d(Vec3::splat(2.0)), d(Vec3::splat(3.0)), 0.05), "both clamp to white");
+        assert!(
+            !contrast_exceeds(d(Vec3::splat(2.0)), d(Vec3::splat(3.0)), 0.05),
+            "both clamp to white"
+        );
     }
 }
