@@ -264,3 +264,90 @@ fn stats_json_and_compare_from_the_cli() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("unknown skip"));
 }
+
+#[test]
+fn bench_quality_and_bench_frame_write_their_reports() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = common::scene_path("cornell-box.gltf");
+    let out = Command::new(common::rayme_bin())
+        .args([
+            "bench-quality",
+            scene.to_str().unwrap(),
+            "--width",
+            "32",
+            "--height",
+            "24",
+            "--reps",
+            "1",
+        ])
+        .arg("--out-dir")
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let csv = std::fs::read_to_string(dir.path().join("quality.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().collect();
+    assert_eq!(rows.len(), 1 + rayme::bench::quality::standard_sweep().len());
+    assert!(rows[0].starts_with("scene,aa,"));
+    // Every row has an error against the reference; at least one is on the Pareto front, and
+    // the fastest setting (no AA) always is.
+    assert!(rows[1..].iter().all(|r| r.split(',').count() == 11));
+    assert!(rows[1..].iter().any(|r| r.ends_with(",true")));
+    let md = std::fs::read_to_string(dir.path().join("quality.md")).unwrap();
+    assert!(md.contains("| cornell-box | aa none") && md.contains("16x"));
+    assert!(dir.path().join("quality.png").exists() && dir.path().join("reference-cornell-box.png").exists());
+
+    let json = dir.path().join("frame.json");
+    let out = Command::new(common::rayme_bin())
+        .args([
+            "bench-frame",
+            scene.to_str().unwrap(),
+            "--width",
+            "48",
+            "--height",
+            "32",
+            "--reps",
+            "2",
+        ])
+        .args(["--backends", "bvh", "--variants", "plain,profiled,no-skip:lights+aa"])
+        .arg("--json")
+        .arg(&json)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let names: Vec<&str> = v
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["plain", "profiled", "no-skip:lights+aa"]);
+    assert!(
+        v[1]["stats"]["timings"]["tiles_ns"].as_u64().unwrap() > 0,
+        "the profiled variant is timed"
+    );
+    assert_eq!(v[0]["stats"]["timings"]["tiles_ns"], 0);
+    let out = Command::new(common::rayme_bin())
+        .args(["bench-frame", scene.to_str().unwrap(), "--variants", "fast"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("unknown variant"));
+}
+
+#[test]
+fn render_into_reuses_a_film_and_writes_every_pixel() {
+    let scene = committed("still-life.obj");
+    let accel = Accel::build(&scene, Backend::default_available()).unwrap();
+    let renderer = Renderer::new(&scene, &accel)
+        .resolution(40, 30)
+        .anti_aliasing(AntiAliasing::Adaptive);
+    let fresh = renderer.render().unwrap();
+    let mut reused = Film::new(40, 30);
+    reused.pixels_mut().fill(Vec3::splat(f32::NAN));
+    renderer.render_into(&mut reused).unwrap();
+    assert_eq!(max_difference(&fresh, &reused), 0.0);
+    assert_eq!(reused.non_finite_count(), 0, "every pixel overwritten");
+    let err = renderer.render_into(&mut Film::new(41, 30)).unwrap_err();
+    assert!(err.to_string().contains("41x30"), "{err}");
+}
