@@ -381,6 +381,22 @@ impl Scene {
         unsafe { sys::rtcIntersect16(valid.0.as_ptr(), self.raw, rayhit, ptr::null_mut()) }
     }
 
+    /// [`Scene::intersect16`] for rays known to be coherent (`RTC_RAY_QUERY_FLAG_COHERENT`):
+    /// Embree traverses them as a packet throughout.
+    #[inline]
+    pub fn intersect16_coherent(&self, valid: &ValidMask<16>, rayhit: &mut RTCRayHit16) {
+        let mut args = sys::RTCIntersectArguments {
+            flags: sys::RTC_RAY_QUERY_FLAG_COHERENT,
+            feature_mask: sys::RTC_FEATURE_FLAG_ALL,
+            context: ptr::null_mut(),
+            filter: None,
+            intersect: None,
+        };
+        // SAFETY: as for intersect4; `args` is a fully initialised argument block that outlives
+        // the call (no context, filter or callback).
+        unsafe { sys::rtcIntersect16(valid.0.as_ptr(), self.raw, rayhit, &mut args) }
+    }
+
     /// Occlusion of a 4-wide packet (blocked lanes get `tfar = -inf`).
     #[inline]
     #[cfg_attr(not(test), allow(dead_code))] // packet API kept complete; tested below
@@ -402,6 +418,20 @@ impl Scene {
     pub fn occluded16(&self, valid: &ValidMask<16>, ray: &mut RTCRay16) {
         // SAFETY: as for intersect4.
         unsafe { sys::rtcOccluded16(valid.0.as_ptr(), self.raw, ray, ptr::null_mut()) }
+    }
+
+    /// [`Scene::occluded16`] for rays known to be coherent (`RTC_RAY_QUERY_FLAG_COHERENT`).
+    #[inline]
+    pub fn occluded16_coherent(&self, valid: &ValidMask<16>, ray: &mut RTCRay16) {
+        let mut args = sys::RTCOccludedArguments {
+            flags: sys::RTC_RAY_QUERY_FLAG_COHERENT,
+            feature_mask: sys::RTC_FEATURE_FLAG_ALL,
+            context: ptr::null_mut(),
+            filter: None,
+            occluded: None,
+        };
+        // SAFETY: as for intersect16_coherent.
+        unsafe { sys::rtcOccluded16(valid.0.as_ptr(), self.raw, ray, &mut args) }
     }
 
     /// The scene's world-space bounds as (lower, upper).

@@ -260,30 +260,40 @@ fn embree_packets_match_single_rays() {
     let accel = Accel::build(&scene, Backend::Embree).unwrap();
     let mut rays = camera_rays(&scene_camera(&scene), 97, 61); // not a multiple of 16
     rays.extend(random_rays(&scene, 5003, 3));
-    let mut hits = vec![None; rays.len()];
-    accel.intersect_many(&rays, &mut hits);
-    let mut blocked = vec![false; rays.len()];
     let segments: Vec<Ray> = rays.iter().map(|r| Ray { t_max: 3.0, ..*r }).collect();
-    accel.occluded_many(&segments, &mut blocked);
-    let mut differ = 0;
-    for (i, ray) in rays.iter().enumerate() {
-        let single = accel.intersect(ray);
-        match (single, hits[i]) {
-            (None, None) => {}
-            (Some(a), Some(b))
-                if (a.geometry, a.triangle) == (b.geometry, b.triangle) && (a.t - b.t).abs() <= 1e-5 * a.t => {}
-            _ => differ += 1,
+    // Incoherent and coherent packet traversal, each against single rays.
+    for coherent in [false, true] {
+        let mut hits = vec![None; rays.len()];
+        let mut blocked = vec![false; rays.len()];
+        if coherent {
+            accel.intersect_coherent(&rays, &mut hits);
+            accel.occluded_coherent(&segments, &mut blocked);
+        } else {
+            accel.intersect_many(&rays, &mut hits);
+            accel.occluded_many(&segments, &mut blocked);
         }
-        if accel.occluded(&segments[i]) != blocked[i] {
-            differ += 1;
+        let mut differ = 0;
+        for (i, ray) in rays.iter().enumerate() {
+            let single = accel.intersect(ray);
+            match (single, hits[i]) {
+                (None, None) => {}
+                (Some(a), Some(b))
+                    if (a.geometry, a.triangle) == (b.geometry, b.triangle) && (a.t - b.t).abs() <= 1e-5 * a.t => {}
+                _ => differ += 1,
+            }
+            if accel.occluded(&segments[i]) != blocked[i] {
+                differ += 1;
+            }
         }
+        assert!(hits.iter().any(|h| h.is_some()) && blocked.iter().any(|&b| b) && blocked.iter().any(|&b| !b));
+        // Only rays grazing an edge may land on the neighbouring triangle.
+        let allowed = if coherent { rays.len() / 2000 + 1 } else { 1 };
+        assert!(
+            differ <= allowed,
+            "coherent {coherent}: {differ} of {} packet results differ from single rays",
+            rays.len()
+        );
     }
-    assert!(hits.iter().any(|h| h.is_some()) && blocked.iter().any(|&b| b) && blocked.iter().any(|&b| !b));
-    assert!(
-        differ <= 1,
-        "{differ} of {} packet results differ from single rays",
-        rays.len()
-    );
 }
 
 #[test]

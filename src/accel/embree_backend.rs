@@ -177,13 +177,35 @@ impl Accelerator for EmbreeAccel {
     }
 
     fn intersect_many(&self, rays: &[Ray], hits: &mut [Option<Hit>]) {
+        self.intersect_packets(rays, hits, false);
+    }
+
+    fn occluded_many(&self, rays: &[Ray], blocked: &mut [bool]) {
+        self.occluded_packets(rays, blocked, false);
+    }
+
+    fn intersect_coherent(&self, rays: &[Ray], hits: &mut [Option<Hit>]) {
+        self.intersect_packets(rays, hits, true);
+    }
+
+    fn occluded_coherent(&self, rays: &[Ray], blocked: &mut [bool]) {
+        self.occluded_packets(rays, blocked, true);
+    }
+}
+
+impl EmbreeAccel {
+    fn intersect_packets(&self, rays: &[Ray], hits: &mut [Option<Hit>], coherent: bool) {
         let mut rh = RTCRayHit16::default();
         let mut valid = ValidMask([0; 16]);
         for (chunk, out) in rays.chunks(16).zip(hits.chunks_mut(16)) {
             Self::fill_packet(chunk, &mut rh.ray, &mut valid);
             rh.hit.geomID = [INVALID_GEOMETRY_ID; 16];
             rh.hit.instID[0] = [INVALID_GEOMETRY_ID; 16];
-            self.scene.intersect16(&valid, &mut rh);
+            if coherent {
+                self.scene.intersect16_coherent(&valid, &mut rh);
+            } else {
+                self.scene.intersect16(&valid, &mut rh);
+            }
             for (k, h) in out.iter_mut().enumerate() {
                 let g = rh.hit.geomID[k];
                 *h = (g != INVALID_GEOMETRY_ID).then(|| Hit {
@@ -197,12 +219,16 @@ impl Accelerator for EmbreeAccel {
         }
     }
 
-    fn occluded_many(&self, rays: &[Ray], blocked: &mut [bool]) {
+    fn occluded_packets(&self, rays: &[Ray], blocked: &mut [bool], coherent: bool) {
         let mut packet = RTCRay16::default();
         let mut valid = ValidMask([0; 16]);
         for (chunk, out) in rays.chunks(16).zip(blocked.chunks_mut(16)) {
             Self::fill_packet(chunk, &mut packet, &mut valid);
-            self.scene.occluded16(&valid, &mut packet);
+            if coherent {
+                self.scene.occluded16_coherent(&valid, &mut packet);
+            } else {
+                self.scene.occluded16(&valid, &mut packet);
+            }
             for (k, b) in out.iter_mut().enumerate() {
                 *b = packet.tfar[k] == f32::NEG_INFINITY;
             }

@@ -111,6 +111,20 @@ pub trait Accelerator: Sync + Send {
             *b = self.occluded(ray);
         }
     }
+
+    /// [`Accelerator::intersect_many`] for rays the caller knows are coherent (camera rays of
+    /// neighbouring pixels): a backend may traverse them as packets throughout. The hits are the
+    /// same up to the last bits of rays that graze an edge (Embree's coherent traversal rounds
+    /// its packet tests differently from its single-ray ones).
+    fn intersect_coherent(&self, rays: &[Ray], hits: &mut [Option<Hit>]) {
+        self.intersect_many(rays, hits);
+    }
+
+    /// [`Accelerator::occluded_many`] for coherent rays (shadow rays of neighbouring camera
+    /// hits towards one light); see [`Accelerator::intersect_coherent`].
+    fn occluded_coherent(&self, rays: &[Ray], blocked: &mut [bool]) {
+        self.occluded_many(rays, blocked);
+    }
 }
 
 /// Which backend to build.
@@ -304,6 +318,12 @@ impl Accelerator for Accel {
     }
     fn occluded_many(&self, rays: &[Ray], blocked: &mut [bool]) {
         with_accel!(self, a => a.occluded_many(rays, blocked))
+    }
+    fn intersect_coherent(&self, rays: &[Ray], hits: &mut [Option<Hit>]) {
+        with_accel!(self, a => a.intersect_coherent(rays, hits))
+    }
+    fn occluded_coherent(&self, rays: &[Ray], blocked: &mut [bool]) {
+        with_accel!(self, a => a.occluded_coherent(rays, blocked))
     }
 }
 

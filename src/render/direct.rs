@@ -160,11 +160,13 @@ impl WhittedIntegrator<'_> {
     }
 
     /// [`WhittedIntegrator::local_light`] for every hit in `points`, into `local`. With opaque
-    /// shadows, each light's shadow rays for all the hits go to the backend together.
+    /// shadows, each light's shadow rays for all the hits go to the backend together (as a
+    /// coherent batch when the hits are camera hits of neighbouring pixels).
     pub(super) fn local_light_batch<A: Accelerator>(
         &self,
         accel: &A,
         points: &[HitPoint],
+        coherent: bool,
         local: &mut Vec<(Vec3, Vec3)>,
         scratch: &mut ShadowScratch,
         stats: &mut RenderStats,
@@ -202,7 +204,13 @@ impl WhittedIntegrator<'_> {
             stats.shadow_rays += n as u64;
             stats.shadow_rays_any_hit += n as u64;
             let (rays, blocked) = (&scratch.shadow_rays, &mut scratch.blocked);
-            stats.timed(RayKind::Shadow, || accel.occluded_many(rays, blocked));
+            stats.timed(RayKind::Shadow, || {
+                if coherent {
+                    accel.occluded_coherent(rays, blocked)
+                } else {
+                    accel.occluded_many(rays, blocked)
+                }
+            });
             for (req, &blocked) in scratch.requests.iter().zip(&scratch.blocked) {
                 let k = req.point as usize;
                 let visibility = if blocked { 0.0 } else { 1.0 };

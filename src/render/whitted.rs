@@ -221,8 +221,8 @@ impl<'a> WhittedIntegrator<'a> {
     /// Radiance along many camera rays at once (their closest hits already traced), written to
     /// `out`. Equal to [`WhittedIntegrator::radiance`] per ray, but the shadow rays of all the
     /// camera hits are traced together, light by light, and so are their reflected and refracted
-    /// rays (and those rays' shadow rays), so packet backends see coherent rays; deeper rays
-    /// recurse one at a time.
+    /// rays (and those rays' shadow rays), as coherent batches for packet backends
+    /// ([`Accelerator::occluded_coherent`]); deeper rays recurse one at a time.
     pub fn radiance_batch<A: Accelerator>(
         &self,
         accel: &A,
@@ -243,7 +243,7 @@ impl<'a> WhittedIntegrator<'a> {
                 s.index.push(i as u32);
             }
         }
-        self.local_light_batch(accel, &s.points, &mut s.local, &mut s.shadow, stats);
+        self.local_light_batch(accel, &s.points, true, &mut s.local, &mut s.shadow, stats);
         // The camera hits' own colour, and their children in order (reflected, then refracted).
         let path = self.camera_path();
         s.children.clear();
@@ -262,14 +262,14 @@ impl<'a> WhittedIntegrator<'a> {
         s.child_hits.clear();
         s.child_hits.resize(s.child_rays.len(), None);
         let (child_rays, child_hits) = (&s.child_rays, &mut s.child_hits);
-        stats.timed(RayKind::Secondary, || accel.intersect_many(child_rays, child_hits));
+        stats.timed(RayKind::Secondary, || accel.intersect_coherent(child_rays, child_hits));
         s.child_points.clear();
         for (ray, hit) in s.child_rays.iter().zip(&s.child_hits) {
             if let Some(hit) = hit {
                 s.child_points.push(self.hit_point(ray, hit));
             }
         }
-        self.local_light_batch(accel, &s.child_points, &mut s.child_local, &mut s.shadow, stats);
+        self.local_light_batch(accel, &s.child_points, true, &mut s.child_local, &mut s.shadow, stats);
         let mut next = 0;
         for (j, (i, child)) in s.children.iter().enumerate() {
             let (l, t) = match s.child_hits[j] {
