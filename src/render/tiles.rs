@@ -14,7 +14,7 @@ use glam::Vec3;
 use std::time::Instant;
 
 /// Tile side in pixels.
-pub const TILE_SIZE: u32 = 16;
+pub const TILE_SIZE: u32 = 32;
 
 /// A rectangle of pixels `[x0, x1) × [y0, y1)`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
