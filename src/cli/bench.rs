@@ -12,15 +12,17 @@ use rayme::error::{Error, Result};
 use rayme::load_scene;
 use rayme::output::PendingOutput;
 use rayme::render::SkipWork;
-use rayme::scene::Light;
+use rayme::scene::{Light, Scene};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+/// What every benchmark renders: a scene, a view and an image size.
 #[derive(Args)]
-pub struct BenchArgs {
+pub struct BenchView {
     /// Scene file.
     pub scene: PathBuf,
-    /// View file: a camera file, optionally with "light": [x,y,z] for the shadow rays.
+    /// View file: a camera file, optionally with "light": [x,y,z] (the shadow rays' light; for
+    /// renders, added as a white point light when the scene has no light otherwise).
     #[arg(long, value_name = "FILE")]
     pub view: Option<PathBuf>,
     /// Image width.
@@ -29,6 +31,12 @@ pub struct BenchArgs {
     /// Image height.
     #[arg(long, default_value_t = 1080)]
     pub height: u32,
+}
+
+#[derive(Args)]
+pub struct BenchArgs {
+    #[command(flatten)]
+    pub target: BenchView,
     /// Timed samples per configuration (median reported).
     #[arg(long, default_value_t = 5)]
     pub reps: usize,
@@ -65,13 +73,28 @@ pub fn view_light(path: &Path) -> Result<Option<Vec3>> {
     }
 }
 
+/// The camera of `view` (or `default`), with the view's light added to `scene` as a white point
+/// light when the scene has no light of its own.
+pub fn apply_view(view: Option<&Path>, scene: &mut Scene, default: CameraSpec) -> Result<CameraSpec> {
+    let Some(v) = view else {
+        return Ok(default);
+    };
+    if let (Some(position), true) = (view_light(v)?, scene.lights.is_empty()) {
+        scene.lights.push(Light {
+            name: "view light".into(),
+            ..Light::point(position, Vec3::ONE)
+        });
+    }
+    CameraSpec::load(v)
+}
+
 pub fn bench(args: BenchArgs) -> Result<()> {
     let pending_json = args.json.as_deref().map(PendingOutput::create).transpose()?;
     let start = Instant::now();
-    let scene = load_scene(&args.scene)?;
+    let scene = load_scene(&args.target.scene)?;
     let load_seconds = start.elapsed().as_secs_f64();
     let bounds = scene.bounds();
-    let (camera, light) = match &args.view {
+    let (camera, light) = match &args.target.view {
         Some(v) => (CameraSpec::load(v)?, view_light(v)?),
         None => (CameraSpec::framing(&bounds), None),
     };
@@ -97,8 +120,8 @@ pub fn bench(args: BenchArgs) -> Result<()> {
     let config = rayme::bench::BenchConfig {
         camera,
         light,
-        width: args.width,
-        height: args.height,
+        width: args.target.width,
+        height: args.target.height,
         backends,
         options: BuildOptions {
             quality: args.build_quality,
@@ -120,18 +143,8 @@ pub fn bench(args: BenchArgs) -> Result<()> {
 /// `rayme bench-frame` arguments.
 #[derive(Args)]
 pub struct BenchFrameArgs {
-    /// Scene file.
-    pub scene: PathBuf,
-    /// View file: a camera file, optionally with "light": [x,y,z] (added as a white point light
-    /// when no light is given otherwise).
-    #[arg(long, value_name = "FILE")]
-    pub view: Option<PathBuf>,
-    /// Image width.
-    #[arg(long, default_value_t = 1920)]
-    pub width: u32,
-    /// Image height.
-    #[arg(long, default_value_t = 1080)]
-    pub height: u32,
+    #[command(flatten)]
+    pub target: BenchView,
     /// Timed frames per variant (median reported), after one warm-up each.
     #[arg(long, default_value_t = 5)]
     pub reps: usize,
@@ -177,17 +190,9 @@ fn frame_variant(spec: &str, backend: Backend) -> Result<FrameVariant> {
 /// Renders one frame repeatedly per variant and prints the median times and their ratios.
 pub fn bench_frame(args: BenchFrameArgs) -> Result<()> {
     let pending_json = args.json.as_deref().map(PendingOutput::create).transpose()?;
-    let mut scene = load_lit_scene(&args.scene, &args.shading, true)?;
-    let (camera, light) = match &args.view {
-        Some(v) => (CameraSpec::load(v)?, view_light(v)?),
-        None => (CameraSpec::framing(&scene.bounds()), None),
-    };
-    if let (Some(position), true) = (light, scene.lights.is_empty()) {
-        scene.lights.push(Light {
-            name: "view light".into(),
-            ..Light::point(position, Vec3::ONE)
-        });
-    }
+    let mut scene = load_lit_scene(&args.target.scene, &args.shading, true)?;
+    let framing = CameraSpec::framing(&scene.bounds());
+    let camera = apply_view(args.target.view.as_deref(), &mut scene, framing)?;
     let backends = if args.backends.is_empty() {
         Backend::available()
     } else {
@@ -206,8 +211,8 @@ pub fn bench_frame(args: BenchFrameArgs) -> Result<()> {
     let accels: Vec<(Backend, &Accel)> = built.iter().map(|(b, a)| (*b, a)).collect();
     let config = FrameConfig {
         camera,
-        width: args.width,
-        height: args.height,
+        width: args.target.width,
+        height: args.target.height,
         settings: whitted_settings(&args.shading),
         aa: args.shading.anti_aliasing(),
         aa_threshold: args.shading.aa_threshold,

@@ -1,7 +1,7 @@
 //! `rayme bench-quality`: time against error for a sweep of settings, per scene.
 
 use super::args::{load_lit_scene, ShadingArgs};
-use super::bench::view_light;
+use super::bench::apply_view;
 use super::print_stdout;
 use clap::Args;
 use glam::Vec3;
@@ -10,7 +10,6 @@ use rayme::bench::{plot, quality};
 use rayme::camera::CameraSpec;
 use rayme::error::{Error, Result};
 use rayme::output::PendingOutput;
-use rayme::scene::Light;
 use std::path::{Path, PathBuf};
 
 /// `rayme bench-quality` arguments.
@@ -61,22 +60,12 @@ pub fn bench_quality(args: QualityArgs) -> Result<()> {
             None => (PathBuf::from(spec), None),
         };
         let mut scene = load_lit_scene(&scene_path, &args.shading, true)?;
-        let camera = match &view {
-            Some(v) => {
-                if let (Some(p), true) = (view_light(v)?, scene.lights.is_empty()) {
-                    scene.lights.push(Light {
-                        name: "view light".into(),
-                        ..Light::point(p, Vec3::ONE)
-                    });
-                }
-                CameraSpec::load(v)?
-            }
-            None => scene
-                .cameras
-                .first()
-                .copied()
-                .unwrap_or_else(|| CameraSpec::framing(&scene.bounds())),
-        };
+        let default_camera = scene
+            .cameras
+            .first()
+            .copied()
+            .unwrap_or_else(|| CameraSpec::framing(&scene.bounds()));
+        let camera = apply_view(view.as_deref(), &mut scene, default_camera)?;
         let accel = Accel::build(&scene, backend)?;
         let job = quality::QualityJob {
             name: scene_name(&scene_path),
