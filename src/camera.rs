@@ -131,6 +131,11 @@ impl PinholeCamera {
         Ray::new(self.eye, (self.forward + self.right * u + self.up * v).normalize())
     }
 
+    /// The unit view direction.
+    pub fn forward(&self) -> Vec3 {
+        self.forward
+    }
+
     /// The rays through `offsets` within each pixel of `pixels`, pixel-major, appended to `out`.
     /// Bit-identical to [`PinholeCamera::ray`] for each, but computed a block at a time in
     /// plain arrays so the compiler vectorises the square roots and divisions.

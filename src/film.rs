@@ -74,8 +74,10 @@ impl Film {
 
 /// The sRGB transfer function (IEC 61966-2-1) of a linear value, clamped, to 8 bits.
 ///
-/// Exactly [`encode_srgb8_reference`], from tables: a first guess indexed by the value in
-/// 1/4096 steps, corrected against the linear values where each code starts (no `powf`).
+/// Exactly [`encode_srgb8_reference`], from tables and without branches on the value: the code
+/// where the value's 1/4096 bucket starts, plus one if the value lies at or past the one code
+/// boundary inside that bucket (codes are at least 1.24 buckets apart, the steepest part of the
+/// curve being its linear toe, so a bucket holds at most one boundary; a test checks every one).
 #[inline]
 pub fn encode_srgb8(linear: f32) -> u8 {
     static TABLES: std::sync::LazyLock<SrgbTables> = std::sync::LazyLock::new(SrgbTables::new);
@@ -86,32 +88,36 @@ pub fn encode_srgb8(linear: f32) -> u8 {
         return 255;
     }
     let t = &*TABLES;
-    let mut code = t.guess[(linear * GUESS_STEPS as f32) as usize] as usize;
-    // `starts[k]` is where code k + 1 begins: the code is the number of starts at or below.
-    while code < 255 && t.starts[code] <= linear {
-        code += 1;
-    }
-    while code > 0 && t.starts[code - 1] > linear {
-        code -= 1;
-    }
-    code as u8
+    // Exact: multiplying by a power of two only changes the exponent.
+    let bucket = (linear * GUESS_STEPS as f32) as usize;
+    t.bucket_code[bucket] + u8::from(linear >= t.bucket_boundary[bucket])
 }
 
-/// Resolution of the first-guess table.
+/// Resolution of the bucket tables.
 const GUESS_STEPS: usize = 4096;
 
 struct SrgbTables {
-    starts: [f32; 255],
-    guess: Vec<u8>,
+    /// The code at each bucket's lower edge.
+    bucket_code: Vec<u8>,
+    /// Where the next code starts if that is inside the bucket, else infinity.
+    bucket_boundary: Vec<f32>,
 }
 
 impl SrgbTables {
     fn new() -> SrgbTables {
+        let starts = code_starts();
+        let mut bucket_code = Vec::with_capacity(GUESS_STEPS + 1);
+        let mut bucket_boundary = Vec::with_capacity(GUESS_STEPS + 1);
+        for i in 0..=GUESS_STEPS {
+            let (lo, hi) = (i as f32 / GUESS_STEPS as f32, (i + 1) as f32 / GUESS_STEPS as f32);
+            let code = encode_srgb8_reference(lo);
+            bucket_code.push(code);
+            let next = starts.get(code as usize).copied().unwrap_or(f32::INFINITY);
+            bucket_boundary.push(if next < hi { next } else { f32::INFINITY });
+        }
         SrgbTables {
-            starts: code_starts(),
-            guess: (0..=GUESS_STEPS)
-                .map(|i| encode_srgb8_reference(i as f32 / GUESS_STEPS as f32))
-                .collect(),
+            bucket_code,
+            bucket_boundary,
         }
     }
 }
@@ -178,6 +184,20 @@ mod tests {
         for code in 0..=255u8 {
             let c = decode_srgb8(code);
             assert_eq!(encode_srgb8(c), encode_srgb8_reference(c));
+        }
+        // Every code boundary and the floats around it, where a bucket table could go wrong.
+        for start in code_starts() {
+            let bits = start.to_bits();
+            for v in (bits - 64..=bits + 64).map(f32::from_bits) {
+                assert_eq!(encode_srgb8(v), encode_srgb8_reference(v), "{v:e}");
+            }
+        }
+        // Every bucket edge too.
+        for i in 0..=GUESS_STEPS {
+            let bits = (i as f32 / GUESS_STEPS as f32).to_bits().max(64);
+            for v in (bits - 64..=bits + 64).map(f32::from_bits) {
+                assert_eq!(encode_srgb8(v), encode_srgb8_reference(v), "{v:e}");
+            }
         }
         for v in [
             0.0,

@@ -28,6 +28,8 @@ pub mod image_io;
 pub mod load;
 pub mod math;
 pub mod output;
+pub mod overlay;
+pub mod partial;
 pub mod profile;
 pub mod render;
 pub mod scene;

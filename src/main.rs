@@ -1,4 +1,4 @@
-//! The `rayme` command line: render, info, bench.
+//! The `rayme` command line: render, merge, info, bench, compare.
 #![forbid(unsafe_code)]
 
 mod cli;
@@ -41,6 +41,12 @@ enum Command {
     /// Render scenes with a sweep of settings (AA, depth, min contribution) and measure time
     /// against error versus a reference render: CSV, Markdown, a plot and the Pareto front.
     BenchQuality(cli::quality::QualityArgs),
+    /// Assemble the partial renders of `rayme render --tiles K/N` into one image, refusing
+    /// missing, overlapping or mismatched parts.
+    Merge(cli::merge::MergeArgs),
+    /// Print the full tree of rays of one pixel (or a few): kinds, hits, lights and why each
+    /// was culled, occluded or used, Fresnel weights, contributions; --json, --overlay.
+    TracePixel(cli::trace::TraceArgs),
 }
 
 fn main() -> ExitCode {
@@ -59,6 +65,8 @@ fn main() -> ExitCode {
         Command::BenchFrame(args) => cli::bench::bench_frame(args),
         Command::Compare(args) => cli::compare::compare(args),
         Command::BenchQuality(args) => cli::quality::bench_quality(args),
+        Command::Merge(args) => cli::merge::merge(args),
+        Command::TracePixel(args) => cli::trace::trace_pixel(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

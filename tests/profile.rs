@@ -89,10 +89,13 @@ fn each_skip_is_counted_where_the_scene_allows_it() {
     assert!(s.lights_skipped() > 0 && s.specular_skipped > 0, "{s:?}");
     assert!(s.refraction_rays > 0 && s.refraction_skipped > 0, "{s:?}");
     assert!(s.aa_samples_skipped > 0 && s.pixels_refined > 0, "{s:?}");
-    assert_eq!(
-        s.aa_samples_skipped + 16 * s.pixels_refined,
-        16 * 96 * 72,
-        "every pixel is refined or counted as not"
+    // Every pixel is refined (16 to 64 samples) or counted as not (all 64 skipped).
+    let (pixels, max) = (96 * 72, rayme::render::sampling::ADAPTIVE_MAX_SAMPLES as u64);
+    let unrefined = pixels - s.pixels_refined;
+    assert!(
+        s.aa_samples_skipped >= max * unrefined
+            && s.aa_samples_skipped <= max * unrefined + (max - 16) * s.pixels_refined,
+        "{s:?}"
     );
     let (_, all) = render(
         &still,

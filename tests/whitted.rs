@@ -564,7 +564,8 @@ fn adaptive_aa_refines_edges_not_flat_regions() {
     };
     let (_, stats) = render(&flat, camera, (32, 32), black_background(), AntiAliasing::Adaptive);
     assert_eq!(stats.pixels_refined, 0, "a flat region needs no extra samples");
-    assert_eq!(stats.primary_rays, 32 * 32 * 4);
+    // One tile: its 33×33 pixel corners and 32×32 centres, two rays a pixel, nothing more.
+    assert_eq!(stats.primary_rays, 33 * 33 + 32 * 32);
     // A small floor against the black background has an edge.
     let edged = build::scene(vec![build::floor(0.0, 0.7, 0)], vec![m], vec![sun]);
     let (adaptive, stats) = render(&edged, camera, (32, 32), black_background(), AntiAliasing::Adaptive);

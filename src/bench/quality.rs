@@ -62,7 +62,7 @@ pub fn standard_sweep() -> Vec<QualitySetting> {
     ] {
         out.push(QualitySetting { aa, ..base });
     }
-    for t in [0.2, 0.1, 0.05, 0.02] {
+    for t in [0.2, 0.14, 0.1, 0.07, 0.05, 0.02] {
         out.push(QualitySetting {
             aa: AntiAliasing::Adaptive,
             aa_threshold: t,

@@ -42,7 +42,7 @@ pub struct ShadingArgs {
     /// Anti-aliasing: none, 4, 8, 16 or adaptive.
     #[arg(long, default_value_t = AntiAliasing::None)]
     pub aa: AntiAliasing,
-    /// Adaptive AA adds samples where the first 4 differ by more than this (0-1, display values).
+    /// Adaptive AA refines a pixel whose corners and centre differ by more than this (0-1, display values).
     #[arg(long, default_value_t = 0.05)]
     pub aa_threshold: f32,
     /// Fresnel formula at dielectric interfaces: schlick or exact.

@@ -12,8 +12,10 @@ pub mod args;
 pub mod bench;
 pub mod compare;
 pub mod info;
+pub mod merge;
 pub mod quality;
 pub mod render;
+pub mod trace;
 
 /// Prints to stdout; a closed pipe (`rayme info x | head`) is not an error worth a panic.
 pub fn print_stdout(text: &str) {

@@ -8,19 +8,58 @@ use rayme::accel::{Accel, Backend, BuildOptions, BuildQuality};
 use rayme::camera::CameraSpec;
 use rayme::error::{Error, Result};
 use rayme::output::PendingOutput;
+use rayme::partial::{PartialFilm, TileShare};
 use rayme::profile::RunProfile;
 use rayme::render::timer_read_cost_ns;
+use rayme::render::WhittedSettings;
 use rayme::Renderer;
+use rayme::Scene;
 use std::path::PathBuf;
 use std::time::Instant;
+
+/// Everything that decides a render's pixels, so that `rayme merge` refuses shares of
+/// different renders: the scene's file name and size (paths differ between machines),
+/// its lights (a hash: they may come from options), resolution, camera, backend and build
+/// options, integrator settings and AA.
+fn render_fingerprint(
+    args: &RenderArgs,
+    scene: &Scene,
+    backend: Backend,
+    camera: &CameraSpec,
+    settings: &WhittedSettings,
+) -> String {
+    use std::hash::{Hash, Hasher};
+    let name = args
+        .scene
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let size = std::fs::metadata(&args.scene).map(|m| m.len()).unwrap_or(0);
+    let mut lights = std::collections::hash_map::DefaultHasher::new();
+    format!("{:?}", scene.lights).hash(&mut lights);
+    format!(
+        "scene {name} ({size} bytes) lights {:016x}, {}x{}, {camera:?}, {backend} {} robust {}, {settings:?}, aa {} threshold {}",
+        lights.finish(),
+        args.width,
+        args.height,
+        args.build_quality,
+        args.robust,
+        args.shading.anti_aliasing(),
+        args.shading.aa_threshold
+    )
+}
 
 #[derive(Args)]
 pub struct RenderArgs {
     /// Scene file.
     pub scene: PathBuf,
-    /// Output image (.png).
+    /// Output image (.png or .exr), or with --tiles a partial render (.rpart).
     #[arg(short, long, value_name = "FILE")]
     pub output: PathBuf,
+    /// Render only share K of N of the image's tiles (0 <= K < N; every N-th tile from tile K)
+    /// into a partial file (.rpart) that `rayme merge` assembles.
+    #[arg(long, value_name = "K/N")]
+    pub tiles: Option<TileShare>,
     /// Image width in pixels.
     #[arg(long, default_value_t = 640)]
     pub width: u32,
@@ -60,7 +99,25 @@ pub struct RenderArgs {
 }
 
 pub fn render(args: RenderArgs) -> Result<()> {
-    rayme::image_io::ImageFormat::from_path(&args.output)?;
+    let is_part = args.output.extension().is_some_and(|e| e.eq_ignore_ascii_case("rpart"));
+    match (args.tiles, is_part) {
+        (Some(_), false) => {
+            return Err(Error::Invalid(format!(
+                "{}: --tiles writes a partial render; name it .rpart",
+                args.output.display()
+            )))
+        }
+        (None, true) => {
+            return Err(Error::Invalid(format!(
+                "{}: .rpart files hold one share of a render; add --tiles K/N",
+                args.output.display()
+            )))
+        }
+        (None, false) => {
+            rayme::image_io::ImageFormat::from_path(&args.output)?;
+        }
+        (Some(_), true) => {}
+    }
     let backend = args.backend.unwrap_or_else(Backend::default_available);
     if !backend.is_available() {
         return Err(Error::Invalid(format!(
@@ -99,6 +156,9 @@ pub fn render(args: RenderArgs) -> Result<()> {
     if let Some(t) = args.threads {
         renderer = renderer.threads(t);
     }
+    if let Some(share) = args.tiles {
+        renderer = renderer.share(share);
+    }
     renderer.validate()?;
     let bar = if args.quiet {
         ProgressBar::hidden()
@@ -120,7 +180,13 @@ pub fn render(args: RenderArgs) -> Result<()> {
     let render_s = start.elapsed().as_secs_f64();
     bar.finish_and_clear();
     let start = Instant::now();
-    rayme::image_io::write_film(&film, pending)?;
+    match args.tiles {
+        Some(share) => {
+            let settings = render_fingerprint(&args, &scene, backend, &camera, renderer.settings_ref());
+            pending.commit_bytes(&PartialFilm::from_film(&film, share, &settings).to_bytes())?;
+        }
+        None => rayme::image_io::write_film(&film, pending)?,
+    }
     let write_s = start.elapsed().as_secs_f64();
     if let Some(path) = &args.save_camera {
         camera.save(path)?;

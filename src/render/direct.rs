@@ -70,14 +70,20 @@ impl WhittedIntegrator<'_> {
     }
 
     /// Emission and global ambient light of the hit's material.
-    fn unlit(&self, hp: &HitPoint) -> Vec3 {
+    pub(super) fn unlit(&self, hp: &HitPoint) -> Vec3 {
         let m = &self.scene.materials[hp.si.material as usize];
         m.emission + self.scene.ambient * m.ambient
     }
 
     /// How light `index` reaches `hp`: adds its ambient term to `primary` and returns the
     /// falloff and direction when a shadow ray is needed, or `None` when the light is culled.
-    fn request(&self, index: usize, hp: &HitPoint, primary: &mut Vec3, stats: &mut RenderStats) -> Option<(f32, Vec3)> {
+    pub(super) fn request(
+        &self,
+        index: usize,
+        hp: &HitPoint,
+        primary: &mut Vec3,
+        stats: &mut RenderStats,
+    ) -> Option<(f32, Vec3)> {
         let light = &self.lights[index];
         let m = &self.scene.materials[hp.si.material as usize];
         let cull = self.settings.skip.lights;
@@ -109,7 +115,7 @@ impl WhittedIntegrator<'_> {
 
     /// Adds light `index`'s diffuse and specular terms, scaled by `visibility`.
     #[allow(clippy::too_many_arguments)]
-    fn add_light(
+    pub(super) fn add_light(
         &self,
         index: usize,
         hp: &HitPoint,
@@ -299,7 +305,7 @@ impl WhittedIntegrator<'_> {
 
 /// The shadow ray from `si` towards a light at `position` (stopping short of it), or along `l`
 /// for a directional light.
-fn shadow_ray(si: &SurfaceInteraction, l: Vec3, position: Option<Vec3>) -> Ray {
+pub(super) fn shadow_ray(si: &SurfaceInteraction, l: Vec3, position: Option<Vec3>) -> Ray {
     match position {
         Some(p) => spawn_ray_to(si.p, si.p_error, si.ng, p).0,
         None => spawn_ray(si.p, si.p_error, si.ng, l),

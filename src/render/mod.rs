@@ -1,6 +1,7 @@
 //! Rendering: camera rays over image tiles in parallel, shaded by the Whitted integrator, into
 //! a film.
 
+mod adaptive;
 mod direct;
 mod interaction;
 pub mod lighting;
@@ -10,6 +11,7 @@ mod skip;
 pub mod spawn;
 mod stats;
 mod tiles;
+pub mod trace;
 mod whitted;
 
 pub use direct::{BatchScratch, HitPoint};
@@ -17,17 +19,19 @@ pub use interaction::{surface_interaction, ShadingGeometry, SurfaceInteraction};
 pub use sampling::AntiAliasing;
 pub use skip::SkipWork;
 pub use stats::{timer_read_cost_ns, RayKind, RenderStats, Timings};
-pub use tiles::{Tile, TileContext, TileScratch, TILE_SIZE};
+pub use tiles::{tiles, Tile, TileContext, TileScratch, TILE_SIZE};
 pub use whitted::{apply_texture, WhittedIntegrator, WhittedSettings, SHADOW_REFERENCE_THICKNESS};
 
 use crate::accel::{Accel, AccelVisitor, Accelerator};
 use crate::camera::{CameraSpec, PinholeCamera};
 use crate::error::{Error, Result};
 use crate::film::Film;
+use crate::partial::TileShare;
 use crate::scene::Scene;
 use optics::FresnelModel;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
+use trace::TreeRay;
 
 /// Recursion depth of reference renders.
 pub const REFERENCE_MAX_DEPTH: u32 = 16;
@@ -61,6 +65,7 @@ pub struct Renderer<'a> {
     aa_threshold: f32,
     progress: Option<&'a (dyn Fn(usize, usize) + Sync)>,
     profile: bool,
+    share: Option<TileShare>,
 }
 
 impl<'a> Renderer<'a> {
@@ -78,6 +83,7 @@ impl<'a> Renderer<'a> {
             aa_threshold: 0.05,
             progress: None,
             profile: false,
+            share: None,
         }
     }
 
@@ -136,8 +142,8 @@ impl<'a> Renderer<'a> {
         self
     }
 
-    /// Adaptive AA refines a pixel when its first samples differ by more than this (0–1, on
-    /// display-encoded values).
+    /// Adaptive AA refines a pixel when its corners and centre differ by more than this (0–1,
+    /// on display-encoded values), with more samples the more they differ.
     pub fn aa_threshold(mut self, threshold: f32) -> Self {
         self.aa_threshold = threshold;
         self
@@ -163,6 +169,14 @@ impl<'a> Renderer<'a> {
     /// the clock reads cost a little (`rayme render --stats` reports how much).
     pub fn profile(mut self, on: bool) -> Self {
         self.profile = on;
+        self
+    }
+
+    /// Render only one share of the tiles (see [`TileShare`]); the film's other pixels are left
+    /// as they are. Each tile's pixels do not depend on which other tiles are rendered, so the
+    /// shares of a render, merged, equal the whole render bit for bit.
+    pub fn share(mut self, share: TileShare) -> Self {
+        self.share = Some(share);
         self
     }
 
@@ -199,6 +213,11 @@ impl<'a> Renderer<'a> {
             return Err(Error::Invalid(format!(
                 "image size {w}x{h} is too large (at most {MAX_IMAGE_SIDE} per side and {MAX_IMAGE_PIXELS} pixels)"
             )));
+        }
+        if let Some(share) = self.share {
+            if share.count == 0 || share.index >= share.count {
+                return Err(Error::Invalid(format!("tile share {share} is not K/N with K < N")));
+            }
         }
         if self.threads == Some(0) {
             return Err(Error::Invalid("--threads must be at least 1".into()));
@@ -252,10 +271,7 @@ impl<'a> Renderer<'a> {
                 self.height
             )));
         }
-        let spec = self.resolved_camera();
-        let camera = PinholeCamera::new(&spec, self.width, self.height);
-        let pixel_spread = 2.0 * (0.5 * spec.vfov_deg.to_radians()).tan() / self.height as f32;
-        let integrator = WhittedIntegrator::new(self.scene, self.settings, spec.eye, pixel_spread);
+        let (camera, integrator) = self.camera_and_integrator();
         let threads = self.thread_count();
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -272,6 +288,61 @@ impl<'a> Renderer<'a> {
     }
 }
 
+impl Renderer<'_> {
+    /// The camera and the integrator a render uses.
+    fn camera_and_integrator(&self) -> (PinholeCamera, WhittedIntegrator<'_>) {
+        let spec = self.resolved_camera();
+        let camera = PinholeCamera::new(&spec, self.width, self.height);
+        let pixel_spread = 2.0 * (0.5 * spec.vfov_deg.to_radians()).tan() / self.height as f32;
+        let integrator = WhittedIntegrator::new(self.scene, self.settings, spec.eye, pixel_spread);
+        (camera, integrator)
+    }
+
+    /// The ray tree of the camera ray through `offset` (0–1 each) within pixel (x, y): every
+    /// ray the render traces for that sample, with its hits, lights, Fresnel weights and
+    /// contributions ([`TreeRay`]); its radiance is the render's for that sample.
+    pub fn trace_pixel(&self, x: u32, y: u32, offset: [f32; 2]) -> Result<TreeRay> {
+        self.validate()?;
+        if x >= self.width || y >= self.height {
+            return Err(Error::Invalid(format!(
+                "pixel ({x}, {y}) is outside the {}x{} image",
+                self.width, self.height
+            )));
+        }
+        if !offset.iter().all(|o| (0.0..=1.0).contains(o)) {
+            return Err(Error::Invalid(format!(
+                "sample position {offset:?} is not inside the pixel (0-1 each)"
+            )));
+        }
+        let (camera, integrator) = self.camera_and_integrator();
+        let mut rays = Vec::with_capacity(1);
+        camera.rays_into(&[(x, y)], &[offset], &mut rays);
+        let tree = self.accel.visit(TraceJob {
+            integrator: &integrator,
+            ray: rays[0],
+        });
+        Ok(tree)
+    }
+
+    /// The camera of the render at its resolution (to project points into its image).
+    pub fn pinhole_camera(&self) -> PinholeCamera {
+        PinholeCamera::new(&self.resolved_camera(), self.width, self.height)
+    }
+}
+
+struct TraceJob<'r> {
+    integrator: &'r WhittedIntegrator<'r>,
+    ray: crate::math::Ray,
+}
+
+impl AccelVisitor for TraceJob<'_> {
+    type Output = TreeRay;
+
+    fn visit<A: Accelerator>(self, accel: &A) -> TreeRay {
+        self.integrator.trace_tree(accel, &self.ray)
+    }
+}
+
 struct TileJob<'r, 'a> {
     renderer: &'r Renderer<'a>,
     film: &'r mut Film,
@@ -284,7 +355,14 @@ impl AccelVisitor for TileJob<'_, '_> {
 
     fn visit<A: Accelerator>(self, accel: &A) -> RenderStats {
         let r = self.renderer;
-        let tiles = tiles::tiles_of(self.film);
+        let mut tiles = tiles::tiles_of(self.film);
+        if let Some(share) = r.share {
+            let mut index = 0;
+            tiles.retain(|_| {
+                index += 1;
+                share.holds(index - 1)
+            });
+        }
         let total = tiles.len();
         let done = AtomicUsize::new(0);
         let context = TileContext {

@@ -14,12 +14,14 @@ pub enum AntiAliasing {
     X8,
     /// 16 samples, n-rooks pattern.
     X16,
-    /// The 4 rotated-grid samples first; where they differ by more than the threshold, or the
-    /// pixel differs that much from a neighbour in its tile, the 16 samples of the 16× pattern
-    /// as well (20 in all).
+    /// Whitted-style: every pixel's four corners (shared with its neighbours) and centre first,
+    /// two rays per pixel; where those five differ by more than the threshold, 16 stratified
+    /// samples, then doublings (32, 64) until the count matches the pixel's contrast
+    /// ([`adaptive_sample_count`]). The samples are prefixes of one sequence
+    /// ([`ADAPTIVE_SEQUENCE`]).
     Adaptive,
-    /// The reference: a 16×16 grid of sub-pixel cell centres (256 samples), the box-filtered
-    /// pixel integral to well under 8-bit precision on ordinary edges.
+    /// The reference: 256 samples, n-rooks on a 256×256 grid (see `REFERENCE_PATTERN`): the
+    /// box-filtered pixel integral to under 8-bit precision even on axis-aligned edges.
     Reference,
 }
 
@@ -72,32 +74,37 @@ pub const PATTERN_8: [[f32; 2]; 8] = [
     [0.9375, 0.0625],
 ];
 
-/// The standard 16× pattern (n-rooks: sixteen distinct rows and columns).
+/// The standard 16× pattern (n-rooks: sixteen distinct rows and columns), moved to the centres
+/// of its 1/16 cells. The D3D positions are integers −8…7 in 1/16 pixel around the centre, so
+/// taken as they are their centroid sits 1/32 pixel up and left of the pixel centre: a shift of
+/// the whole image that made 16× measurably worse than 8× (its ꟻLIP twice 8×'s on mirror-table).
 pub const PATTERN_16: [[f32; 2]; 16] = [
-    [0.5625, 0.5625],
-    [0.4375, 0.3125],
-    [0.3125, 0.625],
-    [0.75, 0.4375],
-    [0.1875, 0.375],
-    [0.625, 0.8125],
-    [0.8125, 0.6875],
-    [0.6875, 0.1875],
-    [0.375, 0.875],
-    [0.5, 0.0625],
-    [0.25, 0.125],
-    [0.125, 0.75],
-    [0.0, 0.5],
-    [0.9375, 0.25],
-    [0.875, 0.9375],
-    [0.0625, 0.0],
+    [0.59375, 0.59375],
+    [0.46875, 0.34375],
+    [0.34375, 0.65625],
+    [0.78125, 0.46875],
+    [0.21875, 0.40625],
+    [0.65625, 0.84375],
+    [0.84375, 0.71875],
+    [0.71875, 0.21875],
+    [0.40625, 0.90625],
+    [0.53125, 0.09375],
+    [0.28125, 0.15625],
+    [0.15625, 0.78125],
+    [0.03125, 0.53125],
+    [0.96875, 0.28125],
+    [0.90625, 0.96875],
+    [0.09375, 0.03125],
 ];
 
 impl AntiAliasing {
-    /// The first pass of samples every pixel gets.
+    /// The first pass of samples every pixel gets (for adaptive AA, the samples of a refined
+    /// pixel's first refinement; its first pass is the quincunx of corners and centre).
     pub fn first_pass(self) -> &'static [[f32; 2]] {
         match self {
             AntiAliasing::None => &CENTER,
-            AntiAliasing::X4 | AntiAliasing::Adaptive => &PATTERN_4,
+            AntiAliasing::X4 => &PATTERN_4,
+            AntiAliasing::Adaptive => &ADAPTIVE_SEQUENCE[..ADAPTIVE_FIRST_REFINEMENT],
             AntiAliasing::X8 => &PATTERN_8,
             AntiAliasing::X16 => &PATTERN_16,
             AntiAliasing::Reference => &REFERENCE_PATTERN,
@@ -105,47 +112,93 @@ impl AntiAliasing {
     }
 }
 
-/// Side of the reference grid.
-const REFERENCE_GRID: usize = 16;
+/// Samples of a pixel's first refinement.
+pub const ADAPTIVE_FIRST_REFINEMENT: usize = 16;
 
-/// The reference pattern: cell centres of a 16×16 grid, row-major.
+/// The most samples adaptive AA takes in one pixel.
+pub const ADAPTIVE_MAX_SAMPLES: usize = 64;
+
+/// Adaptive AA's samples: the first [`ADAPTIVE_MAX_SAMPLES`] points of the two-dimensional Sobol
+/// sequence, a (0,2)-sequence: every power-of-two prefix of n points is a (0,m,2)-net (one point
+/// in each of the n elementary intervals of every shape, so n-rooks and 4×4-stratified at 16
+/// points), which is what lets refinement add samples without disturbing the stratification of
+/// the ones already taken. Rotated on the torus by [`ADAPTIVE_SHIFT`] in both axes so that
+/// every prefix is centred in the pixel (an unshifted prefix of n points averages
+/// ½ − 1/(2n), a visible shift of edges at 4 or 8 samples); a toroidal shift keeps each prefix
+/// n-rooks.
+pub static ADAPTIVE_SEQUENCE: std::sync::LazyLock<Vec<[f32; 2]>> = std::sync::LazyLock::new(|| {
+    (0..ADAPTIVE_MAX_SAMPLES as u32)
+        .map(|i| sobol_2d(i).map(|v| (v + ADAPTIVE_SHIFT).fract()))
+        .collect()
+});
+
+/// The shift of [`ADAPTIVE_SEQUENCE`]: 21/128 = 0.0010101₂. A prefix of n points has its
+/// coordinates at k/n + (shift mod 1/n), so its centroid is off-centre by
+/// (shift mod 1/n) − 1/(2n): +0.039, −0.023, +0.008, −0.008 and 0 pixel for 4, 8, 16, 32 and
+/// 64 points (the binary digits 1/8 + 1/32 + 1/128 centre alternate prefixes from both sides).
+pub const ADAPTIVE_SHIFT: f32 = 21.0 / 128.0;
+
+/// Point `i` of the 2-D Sobol sequence: the base-2 radical inverse, and Sobol's second
+/// dimension (primitive polynomial x + 1, direction numbers v₁ = ½, vₖ = vₖ₋₁ ⊕ vₖ₋₁/2).
+fn sobol_2d(i: u32) -> [f32; 2] {
+    let (mut y, mut v, mut bits) = (0u32, 1u32 << 31, i);
+    while bits != 0 {
+        if bits & 1 == 1 {
+            y ^= v;
+        }
+        bits >>= 1;
+        v ^= v >> 1;
+    }
+    let unit = |b: u32| (b >> 8) as f32 / (1u32 << 24) as f32;
+    [unit(i.reverse_bits()), unit(y)]
+}
+
+/// How many samples adaptive AA takes in a pixel whose contrast (the spread of its samples, in
+/// display units) is `contrast`: none beyond the first pass when the contrast is within
+/// `threshold`; else twice 4 × contrast ÷ threshold, rounded up to a power of two, at least
+/// [`ADAPTIVE_FIRST_REFINEMENT`] and at most [`ADAPTIVE_MAX_SAMPLES`]. An edge's error falls as
+/// contrast ÷ samples, so a count in proportion to the contrast bounds every pixel's error alike
+/// (on the monastery this met uniform 16×'s RMSE and ꟻLIP at 1920×1080 in about half its time;
+/// counts growing as the square root of the contrast, which minimise the mean error for a
+/// budget on paper, left the high-contrast edges, and so the RMSE, behind).
+pub fn adaptive_sample_count(contrast: f32, threshold: f32) -> usize {
+    if contrast <= threshold || contrast.is_nan() {
+        return 0;
+    }
+    let wanted = 8.0 * contrast / threshold;
+    (wanted.min(ADAPTIVE_MAX_SAMPLES as f32).ceil() as usize)
+        .next_power_of_two()
+        .clamp(ADAPTIVE_FIRST_REFINEMENT, ADAPTIVE_MAX_SAMPLES)
+}
+
+/// The largest per-channel spread, in display units, of samples whose per-channel lowest and
+/// highest linear values are `lo` and `hi` (the encoding is monotonic).
+pub fn display_spread(lo: Vec3, hi: Vec3) -> f32 {
+    let (lo, hi) = (display(lo), display(hi));
+    (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f32::max)
+}
+
+/// Samples of the reference pattern.
+const REFERENCE_SAMPLES: usize = 256;
+
+/// The reference pattern: the first 256 points of the 2-D Sobol sequence, a (0,8,2)-net, moved
+/// to the centres of their 1/256 cells. Every row and column of a 256×256 grid holds one
+/// sample, so even an axis-aligned edge's coverage comes out to 1/256, under half an 8-bit step
+/// (a 16×16 grid would give it only 16 levels, and would favour a 16× pattern that shares its
+/// columns).
 static REFERENCE_PATTERN: std::sync::LazyLock<Vec<[f32; 2]>> = std::sync::LazyLock::new(|| {
-    let cell = 1.0 / REFERENCE_GRID as f32;
-    (0..REFERENCE_GRID * REFERENCE_GRID)
-        .map(|i| {
-            let (x, y) = (i % REFERENCE_GRID, i / REFERENCE_GRID);
-            [(x as f32 + 0.5) * cell, (y as f32 + 0.5) * cell]
-        })
+    let half_cell = 0.5 / REFERENCE_SAMPLES as f32;
+    (0..REFERENCE_SAMPLES as u32)
+        .map(|i| sobol_2d(i).map(|v| v + half_cell))
         .collect()
 });
 
 /// A value as displayed: sRGB-encoded to 8 bits, clamped, on a 0–1 scale per channel.
 #[inline]
 pub fn display(c: Vec3) -> [f32; 3] {
-    c.to_array().map(|v| f32::from(crate::film::encode_srgb8(v)) / 255.0)
-}
-
-/// Whether two displayed values ([`display`]) differ by more than `threshold` in any channel
-/// (adaptive AA's neighbour test: a feature thinner than the sample spacing shows as contrast
-/// between neighbouring pixels even when each pixel's own samples agree).
-#[inline]
-pub fn contrast_exceeds(a: [f32; 3], b: [f32; 3], threshold: f32) -> bool {
-    (0..3).any(|k| (a[k] - b[k]).abs() > threshold)
-}
-
-/// Whether samples disagree enough for adaptive AA to refine the pixel: the largest difference of
-/// any channel between two samples, measured after display encoding (sRGB, clamped), exceeds
-/// `threshold`.
-pub fn needs_refinement(samples: &[Vec3], threshold: f32) -> bool {
-    let (mut lo, mut hi) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
-    for &s in samples {
-        let e = display(s);
-        for k in 0..3 {
-            lo[k] = lo[k].min(e[k]);
-            hi[k] = hi[k].max(e[k]);
-        }
-    }
-    (0..3).any(|k| hi[k] - lo[k] > threshold)
+    // Written out: `array::map` here compiled to an out-of-line call per channel.
+    let encode = |v: f32| f32::from(crate::film::encode_srgb8(v)) / 255.0;
+    [encode(c.x), encode(c.y), encode(c.z)]
 }
 
 #[cfg(test)]
@@ -169,12 +222,14 @@ mod tests {
             let mean = p.iter().fold([0.0, 0.0], |a, s| [a[0] + s[0], a[1] + s[1]]);
             let n = p.len() as f32;
             assert!(
-                (mean[0] / n - 0.5).abs() < 0.07 && (mean[1] / n - 0.5).abs() < 0.07,
-                "centred"
+                (mean[0] / n - 0.5).abs() < 1e-6 && (mean[1] / n - 0.5).abs() < 1e-6,
+                "centred: {:?}",
+                mean
             );
         }
         let reference = AntiAliasing::Reference.first_pass();
         assert_eq!(reference.len(), 256);
+        assert!(is_n_rooks(reference), "256 rows and columns");
         let mean = reference.iter().fold([0.0f32, 0.0], |a, s| [a[0] + s[0], a[1] + s[1]]);
         assert!((mean[0] / 256.0 - 0.5).abs() < 1e-6 && (mean[1] / 256.0 - 0.5).abs() < 1e-6);
         // A regular 2×2 grid is not n-rooks.
@@ -182,19 +237,83 @@ mod tests {
     }
 
     #[test]
-    fn refinement_triggers_on_disagreement_only() {
-        let flat = [Vec3::splat(0.3); 4];
-        assert!(!needs_refinement(&flat, 0.02));
-        let edge = [Vec3::splat(0.3), Vec3::splat(0.3), Vec3::ONE, Vec3::splat(0.3)];
-        assert!(needs_refinement(&edge, 0.02));
+    fn adaptive_sequence_prefixes_are_nets_and_centred() {
+        // Every power-of-two prefix of the unshifted sequence is a (0,m,2)-net: each of the n
+        // elementary intervals of every shape 2^a × 2^b (a + b = m) holds exactly one point.
+        for m in 2..=6u32 {
+            let n = 1usize << m;
+            let points: Vec<[f32; 2]> = (0..n as u32).map(sobol_2d).collect();
+            for a in 0..=m {
+                let (cols, rows) = (1usize << a, 1usize << (m - a));
+                let mut count = vec![0; n];
+                for p in &points {
+                    let (c, r) = ((p[0] * cols as f32) as usize, (p[1] * rows as f32) as usize);
+                    count[r * cols + c] += 1;
+                }
+                assert!(count.iter().all(|&c| c == 1), "{n} points, {cols}×{rows} intervals");
+            }
+            // The shifted prefix is still n-rooks, inside the pixel and nearly centred.
+            let shifted = &ADAPTIVE_SEQUENCE[..n];
+            assert!(is_n_rooks(shifted), "{n}");
+            assert!(shifted.iter().flatten().all(|v| (0.0..1.0).contains(v)));
+            for axis in 0..2 {
+                let mean = shifted.iter().map(|p| p[axis]).sum::<f32>() / n as f32;
+                assert!((mean - 0.5).abs() <= 0.04, "{n} points: centroid {mean}");
+            }
+        }
+        assert_eq!(ADAPTIVE_SEQUENCE.len(), ADAPTIVE_MAX_SAMPLES);
+    }
+
+    #[test]
+    fn sample_count_follows_contrast() {
+        let t = 0.05;
+        assert_eq!(adaptive_sample_count(0.0, t), 0);
+        assert_eq!(adaptive_sample_count(t, t), 0, "at the threshold: flat enough");
+        assert_eq!(adaptive_sample_count(f32::NAN, t), 0);
+        assert_eq!(adaptive_sample_count(1.001 * t, t), ADAPTIVE_FIRST_REFINEMENT);
+        assert_eq!(adaptive_sample_count(1.0, t), ADAPTIVE_MAX_SAMPLES);
+        assert_eq!(adaptive_sample_count(1.0, 0.0), ADAPTIVE_MAX_SAMPLES, "threshold 0");
+        // 8 × contrast ÷ threshold, rounded up to a power of two.
+        assert_eq!(adaptive_sample_count(0.15, t), 32, "24 wanted");
+        assert_eq!(adaptive_sample_count(0.3, t), 64, "48 wanted");
+        let mut last = 0;
+        for k in 0..=1000 {
+            let n = adaptive_sample_count(k as f32 / 1000.0, t);
+            assert!(n >= last && n <= ADAPTIVE_MAX_SAMPLES && (n == 0 || n.is_power_of_two()));
+            last = n;
+        }
+    }
+
+    #[test]
+    fn display_spread_matches_encoding_every_sample() {
+        // The spread from per-channel extremes equals the spread of the encoded samples, for a
+        // deterministic spread of sample sets, many straddling code boundaries and the clamp.
+        let mut state = 0x2545_f491u32;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 17;
+            state ^= state << 5;
+            (state as f32 / u32::MAX as f32) * 1.3 - 0.1
+        };
+        for _ in 0..20_000 {
+            let n = 1 + (next().abs() * 6.0) as usize;
+            let samples: Vec<Vec3> = (0..n).map(|_| Vec3::new(next(), next(), next())).collect();
+            let (lo, hi) = samples[1..]
+                .iter()
+                .fold((samples[0], samples[0]), |(lo, hi), &s| (lo.min(s), hi.max(s)));
+            let encoded: Vec<[f32; 3]> = samples.iter().map(|&s| display(s)).collect();
+            let by_definition = (0..3)
+                .map(|k| {
+                    let (l, h) = encoded.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(l, h), e| {
+                        (l.min(e[k]), h.max(e[k]))
+                    });
+                    h - l
+                })
+                .fold(0.0, f32::max);
+            assert_eq!(display_spread(lo, hi), by_definition, "{samples:?}");
+        }
         // Differences far above white are clamped away.
-        assert!(!needs_refinement(&[Vec3::splat(5.0), Vec3::splat(9.0)], 0.02));
-        let d = |c: Vec3| display(c);
-        assert!(contrast_exceeds(d(Vec3::splat(0.3)), d(Vec3::new(0.3, 0.5, 0.3)), 0.05));
-        assert!(!contrast_exceeds(d(Vec3::splat(0.3)), d(Vec3::splat(0.301)), 0.05));
-        assert!(
-            !contrast_exceeds(d(Vec3::splat(2.0)), d(Vec3::splat(3.0)), 0.05),
-            "both clamp to white"
-        );
+        assert_eq!(display_spread(Vec3::splat(5.0), Vec3::splat(9.0)), 0.0);
+        assert!(display_spread(Vec3::splat(0.3), Vec3::new(0.3, 0.5, 0.3)) > 0.05);
     }
 }

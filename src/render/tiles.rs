@@ -1,9 +1,9 @@
 //! Image tiles: the unit of parallel work. Camera rays in a tile are traced in 4×4 pixel
 //! blocks so packet backends see coherent rays; each pixel's samples follow the
-//! anti-aliasing pattern, and adaptive AA refines only the pixels whose samples disagree.
+//! anti-aliasing pattern (adaptive AA has its own pass, in `adaptive.rs`).
 
 use super::direct::BatchScratch;
-use super::sampling::{contrast_exceeds, display, needs_refinement, AntiAliasing, PATTERN_16};
+use super::sampling::AntiAliasing;
 use super::stats::{RayKind, RenderStats};
 use super::whitted::WhittedIntegrator;
 use crate::accel::{Accelerator, Hit};
@@ -92,10 +92,10 @@ pub fn tiles(width: u32, height: u32) -> Vec<Tile> {
 /// Per-worker buffers reused from tile to tile.
 #[derive(Default)]
 pub struct TileScratch {
-    pixels: Vec<(u32, u32)>,
+    pub(super) pixels: Vec<(u32, u32)>,
     rays: Vec<Ray>,
     hits: Vec<Option<Hit>>,
-    values: Vec<Vec3>,
+    pub(super) values: Vec<Vec3>,
     batch: BatchScratch,
 }
 
@@ -116,7 +116,7 @@ pub struct TileContext<'r, A> {
 impl<A: Accelerator> TileContext<'_, A> {
     /// Traces and shades the samples at `offsets` of every pixel in `pixels`; leaves the sample
     /// values pixel-major in `scratch.values`.
-    fn shade_samples(
+    pub(super) fn shade_samples(
         &self,
         pixels: &[(u32, u32)],
         offsets: &[[f32; 2]],
@@ -152,6 +152,15 @@ impl<A: Accelerator> TileContext<'_, A> {
         let start = stats.profiling.then(Instant::now);
         let mut pixels = std::mem::take(&mut scratch.pixels);
         tile.pixels_into(&mut pixels);
+        if self.aa == AntiAliasing::Adaptive {
+            self.render_tile_adaptive(tile, &pixels, rows, scratch, stats);
+            scratch.pixels = pixels;
+            if let Some(start) = start {
+                stats.timings.tiles_ns += start.elapsed().as_nanos() as u64;
+                stats.timings.timer_reads += 2;
+            }
+            return;
+        }
         let first = self.aa.first_pass();
         let n = first.len();
         self.shade_samples(&pixels, first, scratch, stats);
@@ -163,46 +172,6 @@ impl<A: Accelerator> TileContext<'_, A> {
         } else {
             for (&(x, y), s) in pixels.iter().zip(samples.chunks(n)) {
                 rows[(y - tile.y0) as usize][(x - tile.x0) as usize] = s.iter().sum::<Vec3>() / n as f32;
-            }
-        }
-        if self.aa == AntiAliasing::Adaptive {
-            let skip_flat = self.integrator.settings().skip.aa;
-            // First-pass means on the tile's grid, for the neighbour test.
-            let tw = (tile.x1 - tile.x0) as usize;
-            let mut means = vec![[0f32; 3]; pixels.len()];
-            for (i, &(x, y)) in pixels.iter().enumerate() {
-                let mean = samples[i * n..(i + 1) * n].iter().sum::<Vec3>() / n as f32;
-                means[(y - tile.y0) as usize * tw + (x - tile.x0) as usize] = display(mean);
-            }
-            let th = (tile.y1 - tile.y0) as usize;
-            let t = self.aa_threshold;
-            let refine: Vec<usize> = (0..pixels.len())
-                .filter(|&i| {
-                    if !skip_flat || needs_refinement(&samples[i * n..(i + 1) * n], t) {
-                        return true;
-                    }
-                    let (x, y) = ((pixels[i].0 - tile.x0) as usize, (pixels[i].1 - tile.y0) as usize);
-                    let here = means[y * tw + x];
-                    let differs = |nx: usize, ny: usize| contrast_exceeds(here, means[ny * tw + nx], t);
-                    (x > 0 && differs(x - 1, y))
-                        || (x + 1 < tw && differs(x + 1, y))
-                        || (y > 0 && differs(x, y - 1))
-                        || (y + 1 < th && differs(x, y + 1))
-                })
-                .collect();
-            stats.pixels_refined += refine.len() as u64;
-            stats.aa_samples_skipped += ((pixels.len() - refine.len()) * PATTERN_16.len()) as u64;
-            if !refine.is_empty() {
-                let which: Vec<(u32, u32)> = refine.iter().map(|&i| pixels[i]).collect();
-                self.shade_samples(&which, &PATTERN_16, scratch, stats);
-                let more = &scratch.values;
-                let total = (n + PATTERN_16.len()) as f32;
-                for (k, &i) in refine.iter().enumerate() {
-                    let first_sum: Vec3 = samples[i * n..(i + 1) * n].iter().sum();
-                    let extra_sum: Vec3 = more[k * PATTERN_16.len()..(k + 1) * PATTERN_16.len()].iter().sum();
-                    let (x, y) = pixels[i];
-                    rows[(y - tile.y0) as usize][(x - tile.x0) as usize] = (first_sum + extra_sum) / total;
-                }
             }
         }
         scratch.values = samples;

@@ -122,9 +122,9 @@ impl Media {
 /// State carried down one branch of the ray tree.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct PathState {
-    depth: u32,
+    pub(super) depth: u32,
     /// Product of the weights from the camera to this ray.
-    weight: Vec3,
+    pub(super) weight: Vec3,
     media: Media,
     /// Ray-cone width at the ray's origin and spread angle (texture level of detail).
     cone_width: f32,
@@ -250,7 +250,7 @@ impl<'a> WhittedIntegrator<'a> {
         for (k, &i) in s.index.iter().enumerate() {
             let i = i as usize;
             let t = hits[i].map_or(0.0, |h| h.t);
-            let (color, children) = self.surface(&rays[i], t, &s.points[k], s.local[k], &path, stats);
+            let (color, children, _) = self.surface(&rays[i], t, &s.points[k], s.local[k], &path, stats);
             out[i] = color;
             s.children.extend(children.into_iter().flatten().map(|c| (i as u32, c)));
         }
@@ -293,7 +293,7 @@ impl<'a> WhittedIntegrator<'a> {
         }
     }
 
-    fn camera_path(&self) -> PathState {
+    pub(super) fn camera_path(&self) -> PathState {
         PathState {
             depth: 0,
             weight: Vec3::ONE,
@@ -338,7 +338,7 @@ impl<'a> WhittedIntegrator<'a> {
         path: &PathState,
         stats: &mut RenderStats,
     ) -> Vec3 {
-        let (mut color, children) = self.surface(ray, hit_t, hp, local, path, stats);
+        let (mut color, children, _) = self.surface(ray, hit_t, hp, local, path, stats);
         for child in children.into_iter().flatten() {
             let (l, t) = self.trace(accel, &child.ray, &child.state, stats);
             color += child.weight * l * self.falloff(t);
@@ -346,9 +346,10 @@ impl<'a> WhittedIntegrator<'a> {
         color
     }
 
-    /// The hit's own colour (local light, texture, opacity) and the reflected and refracted rays
-    /// it needs, in that order, each with the weight its radiance is added with.
-    fn surface(
+    /// The hit's own colour (local light, texture, opacity), the reflected and refracted rays
+    /// it needs, in that order, each with the weight its radiance is added with, and the
+    /// Fresnel reflectance when the surface transmits.
+    pub(super) fn surface(
         &self,
         ray: &Ray,
         hit_t: f32,
@@ -356,7 +357,7 @@ impl<'a> WhittedIntegrator<'a> {
         (mut primary, specular): (Vec3, Vec3),
         path: &PathState,
         stats: &mut RenderStats,
-    ) -> (Vec3, [Option<ChildRay>; 2]) {
+    ) -> (Vec3, [Option<ChildRay>; 2], Option<f32>) {
         let si = &hp.si;
         let (n, v) = (hp.n, hp.v);
         let material = &self.scene.materials[si.material as usize];
@@ -386,11 +387,11 @@ impl<'a> WhittedIntegrator<'a> {
         }
         if !wants_mirror && !wants_dielectric {
             stats.secondary_skipped += 1;
-            return (color, children);
+            return (color, children, None);
         }
         if path.depth >= self.settings.max_depth {
             stats.depth_cutoffs += 1;
-            return (color, children);
+            return (color, children, None);
         }
         let min_contribution = if skip.secondary {
             self.settings.min_contribution
@@ -407,6 +408,7 @@ impl<'a> WhittedIntegrator<'a> {
 
         let mut reflect_weight = info.mirror;
         let mut refraction = None;
+        let mut reflectance = None;
         if wants_dielectric {
             // Entering through the front face: from the current medium into the material.
             // Leaving through the back face: from the material into what surrounds it.
@@ -419,6 +421,7 @@ impl<'a> WhittedIntegrator<'a> {
                 (info.ior, outside.current_ior(), outside)
             };
             let r = fresnel(self.settings.fresnel, n.dot(v), n_i, n_t);
+            reflectance = Some(r);
             reflect_weight += Vec3::splat(info.transparency * r * self.settings.reflection_scale);
             if r >= 1.0 {
                 stats.total_internal_reflections += 1;
@@ -465,10 +468,10 @@ impl<'a> WhittedIntegrator<'a> {
                 });
             }
         }
-        (color, children)
+        (color, children, reflectance)
     }
 
-    fn falloff(&self, t: f32) -> f32 {
+    pub(super) fn falloff(&self, t: f32) -> f32 {
         if self.settings.secondary_falloff > 0.0 && t.is_finite() {
             1.0 / (1.0 + self.settings.secondary_falloff * t)
         } else {

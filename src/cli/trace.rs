@@ -1,0 +1,239 @@
+//! `rayme trace-pixel`: the ray tree of chosen pixels, as text, JSON, or drawn over the image.
+
+use super::args::{load_lit_scene, resolve_camera, whitted_settings, CameraArgs, ShadingArgs};
+use super::print_stdout;
+use clap::Args;
+use rayme::accel::{Accel, Backend};
+use rayme::camera::CameraSpec;
+use rayme::error::{Error, Result};
+use rayme::overlay::Canvas;
+use rayme::render::trace::{LightVerdict, TreeRay, TreeRayKind};
+use rayme::Renderer;
+use serde::Serialize;
+use std::path::PathBuf;
+
+#[derive(Args)]
+pub struct TraceArgs {
+    /// Scene file.
+    pub scene: PathBuf,
+    /// Pixel column and row, then more pairs for more pixels: X Y [X Y]...
+    #[arg(required = true, num_args = 2.., value_name = "X Y")]
+    pub coords: Vec<u32>,
+    /// Image width in pixels (as for `rayme render`).
+    #[arg(long, default_value_t = 640)]
+    pub width: u32,
+    /// Image height in pixels.
+    #[arg(long, default_value_t = 480)]
+    pub height: u32,
+    /// Intersection backend: embree or bvh (default: embree when built in).
+    #[arg(long)]
+    pub backend: Option<Backend>,
+    #[command(flatten)]
+    pub camera: CameraArgs,
+    #[command(flatten)]
+    pub shading: ShadingArgs,
+    /// Where in the pixel the camera ray passes, "sx,sy" (0-1 each; default the centre).
+    #[arg(long, value_name = "SX,SY", default_value = "0.5,0.5")]
+    pub sample: String,
+    /// Print the trees as JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+    /// Also render the image and write it with the traced rays drawn over it (.png).
+    #[arg(long, value_name = "FILE")]
+    pub overlay: Option<PathBuf>,
+}
+
+#[derive(Serialize)]
+struct PixelTree {
+    x: u32,
+    y: u32,
+    sample: [f32; 2],
+    rays: usize,
+    tree: TreeRay,
+}
+
+fn parse_sample(s: &str) -> Result<[f32; 2]> {
+    let bad = || Error::Invalid(format!("--sample {s:?}: expected \"sx,sy\" with 0 <= sx, sy <= 1"));
+    let (a, b) = s.split_once(',').ok_or_else(bad)?;
+    let v = [
+        a.trim().parse().map_err(|_| bad())?,
+        b.trim().parse().map_err(|_| bad())?,
+    ];
+    if v.iter().all(|o: &f32| (0.0..=1.0).contains(o)) {
+        Ok(v)
+    } else {
+        Err(bad())
+    }
+}
+
+pub fn trace_pixel(args: TraceArgs) -> Result<()> {
+    if !args.coords.len().is_multiple_of(2) {
+        return Err(Error::Invalid(format!(
+            "pixel coordinates come in pairs (X Y); got {} numbers",
+            args.coords.len()
+        )));
+    }
+    let sample = parse_sample(&args.sample)?;
+    if let Some(path) = &args.overlay {
+        if rayme::image_io::ImageFormat::from_path(path)? != rayme::image_io::ImageFormat::Png {
+            return Err(Error::parse(path, "the overlay is an 8-bit image; name it .png"));
+        }
+    }
+    let pending = args
+        .overlay
+        .as_deref()
+        .map(rayme::output::PendingOutput::create)
+        .transpose()?;
+    let backend = args.backend.unwrap_or_else(Backend::default_available);
+    let scene = load_lit_scene(&args.scene, &args.shading, true)?;
+    let default_camera = scene
+        .cameras
+        .first()
+        .copied()
+        .unwrap_or_else(|| CameraSpec::framing(&scene.bounds()));
+    let camera = resolve_camera(&args.camera, default_camera)?;
+    let accel = Accel::build(&scene, backend)?;
+    let renderer = Renderer::new(&scene, &accel)
+        .resolution(args.width, args.height)
+        .camera(camera)
+        .settings(whitted_settings(&args.shading))
+        .anti_aliasing(args.shading.anti_aliasing())
+        .aa_threshold(args.shading.aa_threshold);
+    let mut trees = Vec::new();
+    for pair in args.coords.chunks(2) {
+        let tree = renderer.trace_pixel(pair[0], pair[1], sample)?;
+        trees.push(PixelTree {
+            x: pair[0],
+            y: pair[1],
+            sample,
+            rays: tree.count(),
+            tree,
+        });
+    }
+    if let Some(pending) = pending {
+        let film = renderer.render()?;
+        let mut pixels = film.to_srgb8();
+        let pinhole = renderer.pinhole_camera();
+        let far = 2.0 * scene.bounds().diagonal().max(1e-3);
+        let mut canvas = Canvas {
+            pixels: &mut pixels,
+            width: film.width(),
+            height: film.height(),
+        };
+        for t in &trees {
+            canvas.ray_tree(&pinhole, &t.tree, far);
+            canvas.cross(t.x, t.y, [255, 255, 255]);
+        }
+        let mut bytes = Vec::new();
+        image::ImageEncoder::write_image(
+            image::codecs::png::PngEncoder::new(&mut bytes),
+            &pixels,
+            film.width(),
+            film.height(),
+            image::ExtendedColorType::Rgb8,
+        )
+        .map_err(|e| Error::parse(pending.target(), format!("PNG encoding failed: {e}")))?;
+        pending.commit_bytes(&bytes)?;
+    }
+    if args.json {
+        print_stdout(&(serde_json::to_string_pretty(&trees).expect("trees serialise") + "\n"));
+    } else {
+        let mut out = String::new();
+        for t in &trees {
+            let r = t.tree.radiance;
+            let shown = rayme::render::sampling::display(glam::Vec3::from_array(r)).map(|v| (v * 255.0).round() as u8);
+            outln!(
+                out,
+                "pixel ({}, {}), camera ray through ({}, {}): radiance {}, displayed #{:02x}{:02x}{:02x}; {} rays",
+                t.x,
+                t.y,
+                t.x as f32 + t.sample[0],
+                t.y as f32 + t.sample[1],
+                v3(r),
+                shown[0],
+                shown[1],
+                shown[2],
+                t.rays
+            );
+            write_ray(&mut out, &t.tree, 1);
+        }
+        print_stdout(&out);
+    }
+    Ok(())
+}
+
+fn v3(v: [f32; 3]) -> String {
+    format!("({:.4}, {:.4}, {:.4})", v[0], v[1], v[2])
+}
+
+fn write_ray(out: &mut String, ray: &TreeRay, level: usize) {
+    let pad = "  ".repeat(level);
+    let kind = match ray.kind {
+        TreeRayKind::Primary => "primary",
+        TreeRayKind::Reflected => "reflected",
+        TreeRayKind::Refracted => "refracted",
+    };
+    outln!(
+        out,
+        "{pad}{kind} ray, depth {}: origin {} direction {} weight {}",
+        ray.depth,
+        v3(ray.origin),
+        v3(ray.direction),
+        v3(ray.weight)
+    );
+    match &ray.hit {
+        None => outln!(out, "{pad}  missed: background {}", v3(ray.radiance)),
+        Some(h) => {
+            outln!(
+                out,
+                "{pad}  hit at t {:.4}: point {} normal {} ({} face)",
+                h.t,
+                v3(h.point),
+                v3(h.normal),
+                if h.front_face { "front" } else { "back" }
+            );
+            outln!(
+                out,
+                "{pad}  object: instance {} {:?} (mesh {:?}), triangle {}, material {} {:?}",
+                h.instance,
+                h.instance_name,
+                h.mesh_name,
+                h.triangle,
+                h.material,
+                h.material_name
+            );
+            for l in &ray.lights {
+                let verdict = match &l.verdict {
+                    LightVerdict::Culled(why) => format!("culled before any shadow ray: {why}"),
+                    LightVerdict::Occluded => "occluded: its shadow ray is blocked".into(),
+                    LightVerdict::Dimmed(v) => format!("dimmed to {v:.4} by transparent occluders"),
+                    LightVerdict::Used => "used: its shadow ray is clear".into(),
+                };
+                let shadow = l.shadow_ray.as_ref().map_or(String::new(), |s| {
+                    format!(" (shadow ray from {} to t {:.4})", v3(s.origin), s.t_max)
+                });
+                outln!(
+                    out,
+                    "{pad}  light {} {:?} ({}): {verdict}{shadow}; adds {}",
+                    l.index,
+                    l.name,
+                    l.kind,
+                    v3(l.added)
+                );
+            }
+            outln!(out, "{pad}  surface colour {}", v3(ray.surface));
+            if let Some(f) = ray.fresnel {
+                outln!(out, "{pad}  fresnel: R {:.4}, T {:.4}", f.reflectance, f.transmittance);
+            }
+            outln!(
+                out,
+                "{pad}  radiance {}, contribution to the sample {}",
+                v3(ray.radiance),
+                v3(ray.contribution)
+            );
+        }
+    }
+    for c in &ray.children {
+        write_ray(out, c, level + 1);
+    }
+}

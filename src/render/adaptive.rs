@@ -1,0 +1,108 @@
+//! Adaptive anti-aliasing, in the spirit of Whitted's own: every pixel is first sampled at its
+//! four corners (shared with its neighbours) and its centre, a quincunx of five samples for two
+//! rays per pixel; where those disagree, the pixel is resampled with a stratified sequence,
+//! the count doubling until it matches the pixel's contrast.
+
+use super::sampling::{
+    adaptive_sample_count, display_spread, ADAPTIVE_FIRST_REFINEMENT, ADAPTIVE_MAX_SAMPLES, ADAPTIVE_SEQUENCE,
+};
+use super::stats::RenderStats;
+use super::tiles::{Tile, TileContext, TileScratch};
+use crate::accel::Accelerator;
+use glam::Vec3;
+
+/// The centre's weight in an unrefined pixel's value; each corner has a quarter of the rest.
+/// Two thirds integrates x² across the pixel exactly: over [−½, ½] that is 1/12, and
+/// ⅔·0 + ⅓·¼ = 1/12 (equal weights would blur smooth gradients such as textures more).
+const CENTRE_WEIGHT: f32 = 2.0 / 3.0;
+
+impl<A: Accelerator> TileContext<'_, A> {
+    /// Renders `tile` (whose pixels, in tracing order, are `pixels`) with adaptive AA.
+    pub(super) fn render_tile_adaptive(
+        &self,
+        tile: &Tile,
+        pixels: &[(u32, u32)],
+        rows: &mut [&mut [Vec3]],
+        scratch: &mut TileScratch,
+        stats: &mut RenderStats,
+    ) {
+        let (tw, th) = ((tile.x1 - tile.x0) as usize, (tile.y1 - tile.y0) as usize);
+        // Corners: the tile's (w+1)×(h+1) grid of pixel corners, traced in blocks like pixels.
+        let corner_tile = Tile {
+            x1: tile.x1 + 1,
+            y1: tile.y1 + 1,
+            ..*tile
+        };
+        let mut corner_pixels = Vec::with_capacity((tw + 1) * (th + 1));
+        corner_tile.pixels_into(&mut corner_pixels);
+        self.shade_samples(&corner_pixels, &[[0.0, 0.0]], scratch, stats);
+        let mut corners = vec![Vec3::ZERO; (tw + 1) * (th + 1)];
+        for (&(x, y), &v) in corner_pixels.iter().zip(&scratch.values) {
+            corners[(y - tile.y0) as usize * (tw + 1) + (x - tile.x0) as usize] = v;
+        }
+        self.shade_samples(pixels, &[[0.5, 0.5]], scratch, stats);
+        let t = self.aa_threshold;
+        let skip_flat = self.integrator.settings().skip.aa;
+        // Pixels to refine: (pixel index, samples wanted, lowest, highest).
+        let mut active: Vec<(usize, usize, Vec3, Vec3)> = Vec::new();
+        for (i, (&(x, y), &centre)) in pixels.iter().zip(&scratch.values).enumerate() {
+            let (cx, cy) = ((x - tile.x0) as usize, (y - tile.y0) as usize);
+            let at = |dx: usize, dy: usize| corners[(cy + dy) * (tw + 1) + cx + dx];
+            let quad = [at(0, 0), at(1, 0), at(0, 1), at(1, 1)];
+            let (lo, hi) = quad
+                .iter()
+                .fold((centre, centre), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+            let wanted = if skip_flat {
+                adaptive_sample_count(display_spread(lo, hi), t)
+            } else {
+                ADAPTIVE_MAX_SAMPLES
+            };
+            if wanted > 0 {
+                active.push((i, wanted, lo, hi));
+            } else {
+                rows[cy][cx] = centre * CENTRE_WEIGHT + quad.iter().sum::<Vec3>() * ((1.0 - CENTRE_WEIGHT) / 4.0);
+                stats.aa_samples_skipped += ADAPTIVE_MAX_SAMPLES as u64;
+            }
+        }
+        stats.pixels_refined += active.len() as u64;
+        // Refinement: the sequence's first `wanted` points, in doublings, one batch each.
+        let mut sums = vec![Vec3::ZERO; active.len()];
+        let mut which = Vec::with_capacity(active.len());
+        let (mut have, mut next) = (0, ADAPTIVE_FIRST_REFINEMENT);
+        while !active.is_empty() {
+            which.clear();
+            which.extend(active.iter().map(|a| pixels[a.0]));
+            self.shade_samples(&which, &ADAPTIVE_SEQUENCE[have..next], scratch, stats);
+            let added = next - have;
+            let mut kept = 0;
+            for k in 0..active.len() {
+                let (i, wanted, mut lo, mut hi) = active[k];
+                let mut sum = sums[k];
+                for &v in &scratch.values[k * added..(k + 1) * added] {
+                    sum += v;
+                    lo = lo.min(v);
+                    hi = hi.max(v);
+                }
+                // The spread only grows as samples are added, and with it the count wanted.
+                let wanted = if skip_flat {
+                    wanted.max(adaptive_sample_count(display_spread(lo, hi), t))
+                } else {
+                    wanted
+                };
+                if wanted > next {
+                    active[kept] = (i, wanted, lo, hi);
+                    sums[kept] = sum;
+                    kept += 1;
+                } else {
+                    let (x, y) = pixels[i];
+                    rows[(y - tile.y0) as usize][(x - tile.x0) as usize] = sum / next as f32;
+                    stats.aa_samples_skipped += (ADAPTIVE_MAX_SAMPLES - next) as u64;
+                }
+            }
+            active.truncate(kept);
+            sums.truncate(kept);
+            have = next;
+            next *= 2;
+        }
+    }
+}
