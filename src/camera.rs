@@ -40,6 +40,40 @@ impl CameraSpec {
         Ok(spec)
     }
 
+    /// Loads a camera file holding one camera or a JSON list of cameras (an animation's or a
+    /// shot list's frames), each checked.
+    pub fn load_all(path: &Path) -> Result<Vec<CameraSpec>> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum OneOrMany {
+            One(CameraSpec),
+            Many(Vec<CameraSpec>),
+        }
+        let cameras = match serde_json::from_str(&text) {
+            Ok(OneOrMany::One(c)) => vec![c],
+            Ok(OneOrMany::Many(list)) => list,
+            Err(_) => {
+                // Report the error of the likelier form.
+                let e = if text.trim_start().starts_with('[') {
+                    serde_json::from_str::<Vec<CameraSpec>>(&text).err()
+                } else {
+                    serde_json::from_str::<CameraSpec>(&text).err()
+                };
+                let e = e.map_or_else(|| "not a camera file".to_string(), |e| e.to_string());
+                return Err(Error::parse(path, format!("not a camera file or list of cameras: {e}")));
+            }
+        };
+        if cameras.is_empty() {
+            return Err(Error::parse(path, "holds an empty list of cameras"));
+        }
+        for (i, c) in cameras.iter().enumerate() {
+            c.validate()
+                .map_err(|why| Error::parse(path, format!("camera {i}: {why}")))?;
+        }
+        Ok(cameras)
+    }
+
     /// Writes the camera as JSON.
     pub fn save(&self, path: &Path) -> Result<()> {
         let text = serde_json::to_string_pretty(self).expect("camera serialises");

@@ -27,6 +27,9 @@ pub enum Error {
     /// The ray-tracing backend failed.
     #[error("{0}")]
     Backend(String),
+    /// The user interrupted the work (Ctrl-C); what could be saved was.
+    #[error("interrupted: {0}")]
+    Interrupted(String),
 }
 
 impl Error {

@@ -70,6 +70,11 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e @ rayme::Error::Interrupted(_)) => {
+            eprintln!("rayme: {e}");
+            // The shell's convention for a process ended by SIGINT.
+            ExitCode::from(130)
+        }
         Err(e) => {
             eprintln!("rayme: error: {e}");
             ExitCode::FAILURE

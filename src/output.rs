@@ -28,7 +28,11 @@ impl PendingOutput {
         let name = target
             .file_name()
             .ok_or_else(|| Error::parse(target, "has no file name"))?;
-        let temp = dir.join(format!(".{}.{}.tmp", name.to_string_lossy(), std::process::id()));
+        // Unique per reservation, so one process can have several pending writes to a target
+        // (a progressive render's intermediate images and its final one).
+        static RESERVATIONS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+        let n = RESERVATIONS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let temp = dir.join(format!(".{}.{}.{n}.tmp", name.to_string_lossy(), std::process::id()));
         let file = File::create(&temp).map_err(|e| Error::io(target, e))?;
         Ok(PendingOutput {
             target: target.to_path_buf(),

@@ -14,7 +14,8 @@ use std::path::{Path, PathBuf};
 
 #[derive(Args)]
 pub struct CameraArgs {
-    /// Camera file (JSON with eye, target, up, vfov_deg), e.g. a saved camera.
+    /// Camera file (JSON with eye, target, up, vfov_deg), e.g. a saved camera; for `render`
+    /// also a JSON list of cameras or a quoted glob of camera files, one frame each.
     #[arg(long, value_name = "FILE")]
     pub camera: Option<PathBuf>,
     /// Eye position "x,y,z" (overrides the camera file / scene camera).
@@ -106,10 +107,49 @@ pub fn parse_vec3(s: &str) -> std::result::Result<Vec3, String> {
 /// The camera from (in increasing priority) the scene / automatic framing, a camera file, and
 /// individual flags.
 pub fn resolve_camera(args: &CameraArgs, default: CameraSpec) -> Result<CameraSpec> {
-    let mut cam = match &args.camera {
-        Some(path) => CameraSpec::load(path)?,
+    let base = match &args.camera {
+        Some(path) => {
+            let mut list = CameraSpec::load_all(path)?;
+            if list.len() != 1 {
+                return Err(Error::parse(
+                    path,
+                    format!("holds {} cameras; this command takes one", list.len()),
+                ));
+            }
+            list.remove(0)
+        }
         None => default,
     };
+    apply_camera_overrides(args, base)
+}
+
+/// The cameras of `--camera`: a camera file, a file holding a JSON list of cameras, or a glob
+/// of camera files (`'shots/*.json'`, in name order); `None` without `--camera`.
+pub fn load_camera_list(args: &CameraArgs) -> Result<Option<Vec<CameraSpec>>> {
+    let Some(path) = &args.camera else {
+        return Ok(None);
+    };
+    let text = path.to_string_lossy();
+    if !text.contains(['*', '?', '[']) {
+        return CameraSpec::load_all(path).map(Some);
+    }
+    let mut files: Vec<PathBuf> = glob::glob(&text)
+        .map_err(|e| Error::parse(path, format!("not a valid file pattern: {e}")))?
+        .collect::<std::result::Result<_, _>>()
+        .map_err(|e| Error::parse(path, format!("cannot list the pattern's files: {e}")))?;
+    files.sort();
+    if files.is_empty() {
+        return Err(Error::parse(path, "no camera file matches the pattern"));
+    }
+    let mut cameras = Vec::new();
+    for f in files {
+        cameras.extend(CameraSpec::load_all(&f)?);
+    }
+    Ok(Some(cameras))
+}
+
+/// `base` with the individual camera flags applied, checked.
+pub fn apply_camera_overrides(args: &CameraArgs, mut cam: CameraSpec) -> Result<CameraSpec> {
     cam.eye = args.eye.unwrap_or(cam.eye);
     cam.target = args.target.unwrap_or(cam.target);
     cam.up = args.up.unwrap_or(cam.up);

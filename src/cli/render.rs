@@ -1,6 +1,8 @@
 //! `rayme render`.
 
-use super::args::{load_lit_scene, resolve_camera, whitted_settings, CameraArgs, ShadingArgs};
+use super::args::{
+    apply_camera_overrides, load_camera_list, load_lit_scene, whitted_settings, CameraArgs, ShadingArgs,
+};
 use super::print_stdout;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -10,6 +12,7 @@ use rayme::error::{Error, Result};
 use rayme::output::PendingOutput;
 use rayme::partial::{PartialFilm, TileShare};
 use rayme::profile::RunProfile;
+use rayme::render::progressive::Progress;
 use rayme::render::timer_read_cost_ns;
 use rayme::render::WhittedSettings;
 use rayme::Renderer;
@@ -60,6 +63,10 @@ pub struct RenderArgs {
     /// into a partial file (.rpart) that `rayme merge` assembles.
     #[arg(long, value_name = "K/N")]
     pub tiles: Option<TileShare>,
+    /// With a list of cameras, render only frames K, K+N, K+2N... (0 <= K < N), e.g. one share
+    /// per job-array task.
+    #[arg(long, value_name = "K/N")]
+    pub frames: Option<TileShare>,
     /// Image width in pixels.
     #[arg(long, default_value_t = 640)]
     pub width: u32,
@@ -93,10 +100,18 @@ pub struct RenderArgs {
     /// Write the same statistics as JSON to this file (implies profiling).
     #[arg(long, value_name = "FILE")]
     pub stats_json: Option<PathBuf>,
+    /// Write the image every SECONDS while rendering: a quick preview first, then the final
+    /// tiles as they land, until the final image (equal to a one-pass render); on Ctrl-C, the
+    /// best image so far.
+    #[arg(long, value_name = "SECONDS")]
+    pub progressive: Option<f64>,
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
 }
+
+/// Shares of the tiles a progressive render lands its final image in.
+const PROGRESSIVE_PASSES: u32 = 16;
 
 pub fn render(args: RenderArgs) -> Result<()> {
     let is_part = args.output.extension().is_some_and(|e| e.eq_ignore_ascii_case("rpart"));
@@ -124,8 +139,40 @@ pub fn render(args: RenderArgs) -> Result<()> {
             "backend {backend} is not in this build; run scripts/install-embree and rebuild, or use --backend bvh"
         )));
     }
-    // Reserve the output first: an unwritable path fails before any work.
-    let pending = PendingOutput::create(&args.output)?;
+    if let Some(seconds) = args.progressive {
+        if !(seconds.is_finite() && seconds >= 0.0) || args.tiles.is_some() {
+            return Err(Error::Invalid(format!(
+                "--progressive {seconds}: needs a finite interval of 0 seconds or more, and no --tiles"
+            )));
+        }
+    }
+    // The cameras (one per frame) and the frames this process renders.
+    let listed = load_camera_list(&args.camera)?;
+    let count = listed.as_ref().map_or(1, Vec::len);
+    let frames: Vec<usize> = (0..count)
+        .filter(|&i| args.frames.is_none_or(|share| share.holds(i)))
+        .collect();
+    if count > 1 && args.save_camera.is_some() {
+        return Err(Error::Invalid(
+            "--save-camera saves one camera; the --camera list has several".into(),
+        ));
+    }
+    if frames.is_empty() {
+        return Err(Error::Invalid(format!(
+            "--frames {}: no frame of the {count} cameras falls in this share",
+            args.frames.map(|f| f.to_string()).unwrap_or_default()
+        )));
+    }
+    // Reserve every output first: an unwritable path fails before any work.
+    let outputs: Vec<PathBuf> = if count > 1 {
+        frames.iter().map(|&i| frame_path(&args.output, i)).collect()
+    } else {
+        vec![args.output.clone()]
+    };
+    let pending = outputs
+        .iter()
+        .map(|p| PendingOutput::create(p))
+        .collect::<Result<Vec<_>>>()?;
     let pending_stats = args.stats_json.as_deref().map(PendingOutput::create).transpose()?;
     let profile = args.stats || pending_stats.is_some();
     // Measured before any work so the render's own threads do not disturb it.
@@ -138,7 +185,6 @@ pub fn render(args: RenderArgs) -> Result<()> {
         .first()
         .copied()
         .unwrap_or_else(|| CameraSpec::framing(&scene.bounds()));
-    let camera = resolve_camera(&args.camera, default_camera)?;
     let options = BuildOptions {
         quality: args.build_quality,
         robust: args.robust,
@@ -146,85 +192,204 @@ pub fn render(args: RenderArgs) -> Result<()> {
     let start = Instant::now();
     let accel = Accel::build_with(&scene, backend, options)?;
     let build_s = start.elapsed().as_secs_f64();
-    let mut renderer = Renderer::new(&scene, &accel)
-        .resolution(args.width, args.height)
-        .camera(camera)
-        .settings(whitted_settings(&args.shading))
-        .anti_aliasing(args.shading.anti_aliasing())
-        .aa_threshold(args.shading.aa_threshold)
-        .profile(profile);
-    if let Some(t) = args.threads {
-        renderer = renderer.threads(t);
+    let interrupted = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    if args.progressive.is_some() {
+        let flag = interrupted.clone();
+        ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::Relaxed))
+            .map_err(|e| Error::Invalid(format!("cannot catch Ctrl-C: {e}")))?;
     }
-    if let Some(share) = args.tiles {
-        renderer = renderer.share(share);
-    }
-    renderer.validate()?;
-    let bar = if args.quiet {
-        ProgressBar::hidden()
-    } else {
-        ProgressBar::new(0)
+    let frame = FrameContext {
+        args: &args,
+        scene: &scene,
+        accel: &accel,
+        backend,
+        profile,
+        interrupted: &interrupted,
     };
-    bar.set_style(
-        ProgressStyle::with_template("{spinner} rendering [{bar:40}] {pos}/{len} tiles {elapsed_precise} eta {eta}")
-            .expect("valid template")
-            .progress_chars("=> "),
-    );
-    let on_progress = |done: usize, total: usize| {
-        bar.set_length(total as u64);
-        bar.set_position(done as u64);
-    };
-    let renderer = renderer.progress(&on_progress);
-    let start = Instant::now();
-    let (film, stats) = renderer.render_with_stats()?;
-    let render_s = start.elapsed().as_secs_f64();
-    bar.finish_and_clear();
-    let start = Instant::now();
-    match args.tiles {
-        Some(share) => {
-            let settings = render_fingerprint(&args, &scene, backend, &camera, renderer.settings_ref());
-            pending.commit_bytes(&PartialFilm::from_film(&film, share, &settings).to_bytes())?;
+    let mut runs = Vec::new();
+    for ((&index, output), pending) in frames.iter().zip(&outputs).zip(pending) {
+        let base = listed.as_ref().map_or(default_camera, |l| l[index]);
+        let camera = apply_camera_overrides(&args.camera, base)?;
+        let (stats, render_s, write_s, thread_count, settings) = frame.render(camera, output, pending)?;
+        if profile {
+            let mut run = RunProfile::new(
+                args.scene.display().to_string(),
+                backend.to_string(),
+                (args.width, args.height),
+                thread_count,
+                settings,
+                (load_s, build_s, render_s, write_s),
+                stats,
+                timer_read_ns,
+            );
+            if count > 1 {
+                run.settings = format!("frame {index}: {}", run.settings);
+            }
+            if args.stats {
+                print_stdout(&run.report());
+            }
+            runs.push(run);
         }
-        None => rayme::image_io::write_film(&film, pending)?,
     }
-    let write_s = start.elapsed().as_secs_f64();
-    if let Some(path) = &args.save_camera {
-        camera.save(path)?;
-    }
-    if !args.quiet {
-        eprintln!(
-            "rayme: wrote {} ({}x{}, {backend})",
-            args.output.display(),
-            args.width,
-            args.height
-        );
-    }
-    if profile {
-        let s = &args.shading;
-        let settings = format!(
-            "aa {}, max depth {}, min contribution {}, {}",
-            s.anti_aliasing(),
-            renderer.settings_ref().max_depth,
-            renderer.settings_ref().min_contribution,
-            renderer.settings_ref().skip
-        );
-        let run = RunProfile::new(
-            args.scene.display().to_string(),
-            backend.to_string(),
-            (args.width, args.height),
-            renderer.thread_count(),
-            settings,
-            (load_s, build_s, render_s, write_s),
-            stats,
-            timer_read_ns,
-        );
-        if args.stats {
-            print_stdout(&run.report());
+    if let Some(pending) = pending_stats {
+        let text = if runs.len() == 1 {
+            serde_json::to_string_pretty(&runs[0])
+        } else {
+            serde_json::to_string_pretty(&runs)
         }
-        if let Some(pending) = pending_stats {
-            let text = serde_json::to_string_pretty(&run).expect("profile serialises");
-            pending.commit_bytes(text.as_bytes())?;
-        }
+        .expect("profile serialises");
+        pending.commit_bytes(text.as_bytes())?;
     }
     Ok(())
+}
+
+/// The output of frame `index` of several: `%d`/`%04d`-style patterns in the name are replaced
+/// by the number, else `-NNNN` is added before the extension (`out.png` → `out-0003.png`).
+pub fn frame_path(output: &std::path::Path, index: usize) -> PathBuf {
+    let name = output
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let replaced = if let Some(at) = name.find('%') {
+        let rest = &name[at + 1..];
+        let digits: String = rest.chars().take_while(|c| c.is_ascii_digit()).collect();
+        rest[digits.len()..].strip_prefix('d').map(|tail| {
+            let width: usize = digits.parse().unwrap_or(0);
+            format!("{}{index:0width$}{tail}", &name[..at])
+        })
+    } else {
+        None
+    };
+    let name = replaced.unwrap_or_else(|| {
+        let stem = output
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        match output.extension() {
+            Some(ext) => format!("{stem}-{index:04}.{}", ext.to_string_lossy()),
+            None => format!("{stem}-{index:04}"),
+        }
+    });
+    output.with_file_name(name)
+}
+
+/// What every frame of one `rayme render` shares.
+struct FrameContext<'a> {
+    args: &'a RenderArgs,
+    scene: &'a Scene,
+    accel: &'a Accel,
+    backend: Backend,
+    profile: bool,
+    interrupted: &'a std::sync::atomic::AtomicBool,
+}
+
+impl FrameContext<'_> {
+    /// Renders one frame with `camera` and writes it to `pending` (reserved for `output`):
+    /// returns its statistics, render and write seconds, threads and a settings line.
+    fn render(
+        &self,
+        camera: CameraSpec,
+        output: &std::path::Path,
+        pending: PendingOutput,
+    ) -> Result<(rayme::render::RenderStats, f64, f64, usize, String)> {
+        let args = self.args;
+        let mut renderer = Renderer::new(self.scene, self.accel)
+            .resolution(args.width, args.height)
+            .camera(camera)
+            .settings(whitted_settings(&args.shading))
+            .anti_aliasing(args.shading.anti_aliasing())
+            .aa_threshold(args.shading.aa_threshold)
+            .profile(self.profile);
+        if let Some(t) = args.threads {
+            renderer = renderer.threads(t);
+        }
+        if let Some(share) = args.tiles {
+            renderer = renderer.share(share);
+        }
+        if args.progressive.is_some() {
+            renderer = renderer.cancel(self.interrupted);
+        }
+        renderer.validate()?;
+        let bar = if args.quiet {
+            ProgressBar::hidden()
+        } else {
+            ProgressBar::new(0)
+        };
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{spinner} rendering [{bar:40}] {pos}/{len} tiles {elapsed_precise} eta {eta}",
+            )
+            .expect("valid template")
+            .progress_chars("=> "),
+        );
+        let on_progress = |done: usize, total: usize| {
+            bar.set_length(total as u64);
+            bar.set_position(done as u64);
+        };
+        let renderer = renderer.progress(&on_progress);
+        let start = Instant::now();
+        let (film, stats, progress) = match args.progressive {
+            None => {
+                let (film, stats) = renderer.render_with_stats()?;
+                (film, stats, Progress::Complete)
+            }
+            Some(seconds) => {
+                let interval = std::time::Duration::from_secs_f64(seconds);
+                let mut last: Option<Instant> = None;
+                renderer.render_progressive(PROGRESSIVE_PASSES, |film, done, passes| {
+                    if done < passes && last.is_none_or(|t| t.elapsed() >= interval) {
+                        rayme::image_io::write_film(film, PendingOutput::create(output)?)?;
+                        last = Some(Instant::now());
+                        if !args.quiet {
+                            bar.suspend(|| {
+                                eprintln!(
+                                    "rayme: progressive: wrote {} ({done}/{passes} final passes)",
+                                    output.display()
+                                )
+                            });
+                        }
+                    }
+                    Ok(())
+                })?
+            }
+        };
+        let render_s = start.elapsed().as_secs_f64();
+        bar.finish_and_clear();
+        let start = Instant::now();
+        match args.tiles {
+            Some(share) => {
+                let settings = render_fingerprint(args, self.scene, self.backend, &camera, renderer.settings_ref());
+                pending.commit_bytes(&PartialFilm::from_film(&film, share, &settings).to_bytes())?;
+            }
+            None => rayme::image_io::write_film(&film, pending)?,
+        }
+        if let Progress::Cancelled(done) = progress {
+            return Err(Error::Interrupted(format!(
+                "wrote the best image so far to {} ({done} of {PROGRESSIVE_PASSES} final passes)",
+                output.display()
+            )));
+        }
+        let write_s = start.elapsed().as_secs_f64();
+        if let Some(path) = &args.save_camera {
+            camera.save(path)?;
+        }
+        if !args.quiet {
+            eprintln!(
+                "rayme: wrote {} ({}x{}, {})",
+                output.display(),
+                args.width,
+                args.height,
+                self.backend
+            );
+        }
+        let s = renderer.settings_ref();
+        let settings = format!(
+            "aa {}, max depth {}, min contribution {}, {}",
+            args.shading.anti_aliasing(),
+            s.max_depth,
+            s.min_contribution,
+            s.skip
+        );
+        Ok((stats, render_s, write_s, renderer.thread_count(), settings))
+    }
 }

@@ -6,6 +6,7 @@ mod direct;
 mod interaction;
 pub mod lighting;
 pub mod optics;
+pub mod progressive;
 pub mod sampling;
 mod skip;
 pub mod spawn;
@@ -30,7 +31,7 @@ use crate::partial::TileShare;
 use crate::scene::Scene;
 use optics::FresnelModel;
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use trace::TreeRay;
 
 /// Recursion depth of reference renders.
@@ -53,6 +54,7 @@ pub const MAX_IMAGE_PIXELS: u64 = 1 << 26;
 /// rayme::save_film(&film, std::path::Path::new("out.png"))?;
 /// # Ok(()) }
 /// ```
+#[derive(Clone)]
 pub struct Renderer<'a> {
     scene: &'a Scene,
     accel: &'a Accel,
@@ -66,6 +68,7 @@ pub struct Renderer<'a> {
     progress: Option<&'a (dyn Fn(usize, usize) + Sync)>,
     profile: bool,
     share: Option<TileShare>,
+    cancel: Option<&'a AtomicBool>,
 }
 
 impl<'a> Renderer<'a> {
@@ -84,6 +87,7 @@ impl<'a> Renderer<'a> {
             progress: None,
             profile: false,
             share: None,
+            cancel: None,
         }
     }
 
@@ -178,6 +182,18 @@ impl<'a> Renderer<'a> {
     pub fn share(mut self, share: TileShare) -> Self {
         self.share = Some(share);
         self
+    }
+
+    /// Stop early once `flag` is set: tiles not yet started are skipped (their pixels are left
+    /// as they were), so a render answers Ctrl-C within one tile.
+    pub fn cancel(mut self, flag: &'a AtomicBool) -> Self {
+        self.cancel = Some(flag);
+        self
+    }
+
+    /// Whether the cancel flag is set.
+    pub fn is_cancelled(&self) -> bool {
+        self.cancel.is_some_and(|c| c.load(Ordering::Relaxed))
     }
 
     /// Called with (tiles done, tiles total) as tiles finish.
@@ -377,6 +393,9 @@ impl AccelVisitor for TileJob<'_, '_> {
             .map_init(
                 || (TileScratch::default(), RenderStats::new(r.profile)),
                 |(scratch, stats), (tile, mut rows)| {
+                    if r.is_cancelled() {
+                        return RenderStats::new(r.profile);
+                    }
                     context.render_tile(&tile, &mut rows, scratch, stats);
                     let n = done.fetch_add(1, Ordering::Relaxed) + 1;
                     if let Some(cb) = r.progress {
