@@ -62,13 +62,9 @@ impl Film {
 
     /// 8-bit sRGB, values clamped to [0, 1] (non-finite values become 0).
     pub fn to_srgb8(&self) -> Vec<u8> {
-        let mut out = Vec::with_capacity(self.pixels.len() * 3);
-        for p in &self.pixels {
-            for c in p.to_array() {
-                out.push(encode_srgb8(c));
-            }
-        }
-        out
+        let t = tables();
+        let floats: &[f32] = bytemuck::cast_slice(&self.pixels);
+        floats.iter().map(|&c| t.encode(c)).collect()
     }
 }
 
@@ -80,17 +76,14 @@ impl Film {
 /// curve being its linear toe, so a bucket holds at most one boundary; a test checks every one).
 #[inline]
 pub fn encode_srgb8(linear: f32) -> u8 {
+    tables().encode(linear)
+}
+
+/// The tables, built on first use.
+#[inline]
+fn tables() -> &'static SrgbTables {
     static TABLES: std::sync::LazyLock<SrgbTables> = std::sync::LazyLock::new(SrgbTables::new);
-    if !(linear > 0.0 && linear.is_finite()) {
-        return 0; // zero, negative, NaN and infinities, as the reference does
-    }
-    if linear >= 1.0 {
-        return 255;
-    }
-    let t = &*TABLES;
-    // Exact: multiplying by a power of two only changes the exponent.
-    let bucket = (linear * GUESS_STEPS as f32) as usize;
-    t.bucket_code[bucket] + u8::from(linear >= t.bucket_boundary[bucket])
+    &TABLES
 }
 
 /// Resolution of the bucket tables.
@@ -104,6 +97,19 @@ struct SrgbTables {
 }
 
 impl SrgbTables {
+    /// [`encode_srgb8`] with the tables at hand. Negative values and NaN fall in bucket 0
+    /// below its boundary (the float-to-integer cast saturates at 0 and maps NaN to 0), values
+    /// of 1 and more in the last bucket, which is all 255; only infinities need a test.
+    #[inline]
+    fn encode(&self, linear: f32) -> u8 {
+        if linear.is_infinite() {
+            return 0; // as the reference does
+        }
+        // Exact: multiplying by a power of two only changes the exponent.
+        let bucket = ((linear * GUESS_STEPS as f32) as usize).min(GUESS_STEPS);
+        self.bucket_code[bucket] + u8::from(linear >= self.bucket_boundary[bucket])
+    }
+
     fn new() -> SrgbTables {
         let starts = code_starts();
         let mut bucket_code = Vec::with_capacity(GUESS_STEPS + 1);
@@ -209,6 +215,13 @@ mod tests {
             f32::MIN_POSITIVE,
             1.0,
             7.0,
+            -1e-30,
+            -5.0,
+            f32::from_bits(1.0f32.to_bits() + 1),
+            1e30,
+            f32::MAX,
+            f32::MIN,
+            -f32::NAN,
         ] {
             assert_eq!(encode_srgb8(v), encode_srgb8_reference(v), "{v}");
         }

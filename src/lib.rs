@@ -34,6 +34,7 @@ pub mod profile;
 pub mod render;
 pub mod scene;
 pub mod texture;
+pub mod viewer;
 
 pub use accel::{Accel, Accelerator, Backend};
 pub use camera::CameraSpec;

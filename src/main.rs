@@ -47,6 +47,12 @@ enum Command {
     /// Print the full tree of rays of one pixel (or a few): kinds, hits, lights and why each
     /// was culled, occluded or used, Fresnel weights, contributions; --json, --overlay.
     TracePixel(cli::trace::TraceArgs),
+    /// Open an interactive, progressive, ray-traced viewer: drag to orbit (shift or middle
+    /// button: pan), wheel to zoom, hold the right button and W A S D Q E to fly; B backend,
+    /// [ ] depth, M anti-aliasing, F reflections, T refractions, S save camera, R render to a
+    /// file, H status lines, Esc quit. --script/--frames/--screenshot/--headless drive it
+    /// without a person.
+    View(cli::view::ViewArgs),
 }
 
 fn main() -> ExitCode {
@@ -67,6 +73,7 @@ fn main() -> ExitCode {
         Command::BenchQuality(args) => cli::quality::bench_quality(args),
         Command::Merge(args) => cli::merge::merge(args),
         Command::TracePixel(args) => cli::trace::trace_pixel(args),
+        Command::View(args) => cli::view::view(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -16,6 +16,7 @@ pub mod merge;
 pub mod quality;
 pub mod render;
 pub mod trace;
+pub mod view;
 
 /// Prints to stdout; a closed pipe (`rayme info x | head`) is not an error worth a panic.
 pub fn print_stdout(text: &str) {

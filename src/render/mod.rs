@@ -69,6 +69,7 @@ pub struct Renderer<'a> {
     profile: bool,
     share: Option<TileShare>,
     cancel: Option<&'a AtomicBool>,
+    pool: Option<&'a rayon::ThreadPool>,
 }
 
 impl<'a> Renderer<'a> {
@@ -88,6 +89,7 @@ impl<'a> Renderer<'a> {
             profile: false,
             share: None,
             cancel: None,
+            pool: None,
         }
     }
 
@@ -288,19 +290,34 @@ impl<'a> Renderer<'a> {
             )));
         }
         let (camera, integrator) = self.camera_and_integrator();
-        let threads = self.thread_count();
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .start_handler(|_| crate::accel::prepare_thread())
-            .build()
-            .map_err(|e| Error::Invalid(format!("cannot start {threads} threads: {e}")))?;
         let job = TileJob {
             renderer: self,
             camera,
             integrator: &integrator,
             film,
         };
-        Ok(pool.install(|| self.accel.visit(job)))
+        match self.pool {
+            Some(pool) => Ok(pool.install(|| self.accel.visit(job))),
+            None => Ok(self.thread_pool()?.install(|| self.accel.visit(job))),
+        }
+    }
+
+    /// A thread pool for this renderer's thread count, its workers prepared for the backend
+    /// (pass it to [`Renderer::pool`] to reuse it from frame to frame).
+    pub fn thread_pool(&self) -> Result<rayon::ThreadPool> {
+        let threads = self.thread_count();
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .start_handler(|_| crate::accel::prepare_thread())
+            .build()
+            .map_err(|e| Error::Invalid(format!("cannot start {threads} threads: {e}")))
+    }
+
+    /// Render on `pool` (made by [`Renderer::thread_pool`]) instead of starting threads for
+    /// each render: what a viewer does at tens of frames a second.
+    pub fn pool(mut self, pool: &'a rayon::ThreadPool) -> Self {
+        self.pool = Some(pool);
+        self
     }
 }
 

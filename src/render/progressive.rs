@@ -16,9 +16,9 @@ pub enum Progress {
     Cancelled(u32),
 }
 
-impl Renderer<'_> {
+impl<'a> Renderer<'a> {
     /// The preview: no anti-aliasing, camera rays and their shadow rays only.
-    pub fn preview(&self) -> Renderer<'_> {
+    pub fn preview(&self) -> Renderer<'a> {
         let mut preview = self.clone();
         preview.aa = AntiAliasing::None;
         preview.settings.max_depth = 0;

@@ -1,0 +1,484 @@
+//! The interactive viewer's core, without a window: camera motion, key actions, and
+//! progressive refinement. While the view changes it shows a preview (one sample per pixel,
+//! camera and shadow rays); once it rests, each frame lands one more interleaved share of the
+//! final image's tiles over it, so the picture sharpens without starting over and ends equal to
+//! `rayme render` with the same settings. `rayme view` puts this in a window (or runs it
+//! headless from a script).
+
+pub mod controls;
+pub mod hud;
+pub mod script;
+
+use crate::accel::{Accel, Backend};
+use crate::camera::CameraSpec;
+use crate::error::{Error, Result};
+use crate::film::Film;
+use crate::partial::TileShare;
+use crate::render::trace::TreeRay;
+use crate::render::{AntiAliasing, Renderer, WhittedSettings};
+use crate::scene::Scene;
+use controls::OrbitCamera;
+use hud::Hud;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Shares of the tiles the final image lands in, one per frame.
+pub const REFINEMENT_PASSES: u32 = 16;
+
+/// A key action.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Key {
+    /// Switch between the Embree and the pure-Rust backend.
+    Backend,
+    /// One more level of recursion.
+    DepthUp,
+    /// One level less.
+    DepthDown,
+    /// Next anti-aliasing mode: none, 4, 8, 16, adaptive.
+    CycleAa,
+    /// Reflections on or off.
+    ToggleReflections,
+    /// Refractions on or off.
+    ToggleRefractions,
+    /// Save the camera as JSON (for `rayme render --camera`).
+    SaveCamera,
+    /// Render the view at full settings to a file.
+    RenderFull,
+    /// Status lines on or off.
+    ToggleHud,
+    /// Leave.
+    Quit,
+}
+
+impl Key {
+    /// The key for a name as scripts and the window use it: b m f t [ ] s r h q.
+    pub fn from_name(name: &str) -> Option<Key> {
+        Some(match name {
+            "b" => Key::Backend,
+            "]" => Key::DepthUp,
+            "[" => Key::DepthDown,
+            "m" => Key::CycleAa,
+            "f" => Key::ToggleReflections,
+            "t" => Key::ToggleRefractions,
+            "s" => Key::SaveCamera,
+            "r" => Key::RenderFull,
+            "h" => Key::ToggleHud,
+            "escape" | "q" => Key::Quit,
+            _ => return None,
+        })
+    }
+}
+
+/// Something the user (or a script) does.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Input {
+    /// Turn the eye about the target (degrees).
+    Orbit {
+        /// About the up axis.
+        yaw_deg: f32,
+        /// Towards the up axis.
+        pitch_deg: f32,
+    },
+    /// Move across the view (fractions of its height).
+    Pan {
+        /// Rightwards.
+        right: f32,
+        /// Upwards.
+        up: f32,
+    },
+    /// Multiply the distance to the target.
+    Zoom(f32),
+    /// Move in view space (world units).
+    Fly {
+        /// Rightwards.
+        right: f32,
+        /// Along world up.
+        up: f32,
+        /// Along the view.
+        forward: f32,
+    },
+    /// A key action.
+    Key(Key),
+    /// The window's new size in pixels.
+    Resize(u32, u32),
+    /// Trace the ray tree of this pixel and draw it over the image (until the view changes).
+    Trace(u32, u32),
+}
+
+/// What the viewer renders with.
+#[derive(Clone, Debug)]
+pub struct ViewSettings {
+    /// Image width.
+    pub width: u32,
+    /// Image height.
+    pub height: u32,
+    /// The integrator's settings at full quality (depth, scales, background...).
+    pub whitted: WhittedSettings,
+    /// Anti-aliasing at full quality.
+    pub aa: AntiAliasing,
+    /// Adaptive AA threshold.
+    pub aa_threshold: f32,
+    /// Reflected rays traced.
+    pub reflections: bool,
+    /// Refracted rays traced.
+    pub refractions: bool,
+    /// Worker threads (all cores when `None`).
+    pub threads: Option<usize>,
+    /// Where `S` saves the camera.
+    pub camera_file: PathBuf,
+    /// Where `R` writes the full render.
+    pub render_file: PathBuf,
+}
+
+/// What the last frame did.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct FrameReport {
+    /// Seconds it took to render.
+    pub seconds: f64,
+    /// Rays it traced.
+    pub rays: u64,
+    /// Whether it was a preview (the view had changed).
+    pub preview: bool,
+}
+
+/// The viewer.
+pub struct Viewer<'s> {
+    scene: &'s Scene,
+    accels: Vec<(Backend, Accel)>,
+    backend: Backend,
+    orbit: OrbitCamera,
+    /// Current settings.
+    pub settings: ViewSettings,
+    film: Film,
+    /// Refinement shares landed since the last preview; `None` when a preview is due.
+    passes_done: Option<u32>,
+    last: FrameReport,
+    message: String,
+    hud_on: bool,
+    hud: Hud,
+    quit: bool,
+    /// The traced pixel and its ray tree, drawn over the image.
+    traced: Option<(u32, u32, TreeRay)>,
+    /// Worker threads kept from frame to frame.
+    pool: rayon::ThreadPool,
+}
+
+impl<'s> Viewer<'s> {
+    /// A viewer of `scene` from `camera`, tracing with `backend`.
+    pub fn new(scene: &'s Scene, backend: Backend, camera: &CameraSpec, settings: ViewSettings) -> Result<Viewer<'s>> {
+        camera.validate().map_err(Error::Invalid)?;
+        let accel = Accel::build(scene, backend)?;
+        let film = Film::new(settings.width, settings.height);
+        let pool = Renderer::new(scene, &accel)
+            .threads(settings.threads.unwrap_or_else(rayon::current_num_threads))
+            .thread_pool()?;
+        let viewer = Viewer {
+            scene,
+            accels: vec![(backend, accel)],
+            backend,
+            orbit: OrbitCamera::from_spec(camera),
+            settings,
+            film,
+            passes_done: None,
+            last: FrameReport::default(),
+            message: String::new(),
+            hud_on: true,
+            hud: Hud::load(),
+            quit: false,
+            traced: None,
+            pool,
+        };
+        viewer.renderer(false).validate()?;
+        Ok(viewer)
+    }
+
+    /// The camera now.
+    pub fn camera(&self) -> CameraSpec {
+        self.orbit.spec()
+    }
+
+    /// The backend now.
+    pub fn backend(&self) -> Backend {
+        self.backend
+    }
+
+    /// Whether the user asked to leave.
+    pub fn wants_quit(&self) -> bool {
+        self.quit
+    }
+
+    /// Whether the image is final (nothing left to refine).
+    pub fn is_idle(&self) -> bool {
+        self.passes_done == Some(REFINEMENT_PASSES)
+    }
+
+    /// The last frame's report.
+    pub fn last_frame(&self) -> FrameReport {
+        self.last
+    }
+
+    /// The film as it stands.
+    pub fn film(&self) -> &Film {
+        &self.film
+    }
+
+    /// The renderer for the current view: the preview's settings, or the full ones.
+    fn renderer(&self, preview: bool) -> Renderer<'_> {
+        let accel = &self.accels.iter().find(|(b, _)| *b == self.backend).expect("built").1;
+        let s = &self.settings;
+        let mut whitted = s.whitted;
+        if !s.reflections {
+            whitted.reflection_scale = 0.0;
+        }
+        if !s.refractions {
+            whitted.refraction_scale = 0.0;
+        }
+        let mut r = Renderer::new(self.scene, accel)
+            .resolution(s.width, s.height)
+            .camera(self.orbit.spec())
+            .settings(whitted)
+            .anti_aliasing(s.aa)
+            .aa_threshold(s.aa_threshold)
+            .pool(&self.pool);
+        if let Some(t) = s.threads {
+            r = r.threads(t);
+        }
+        if preview {
+            r = r.preview();
+        }
+        r
+    }
+
+    /// Applies an input; a change of view or settings starts a new preview.
+    pub fn apply(&mut self, input: Input) -> Result<()> {
+        let mut changed = true;
+        match input {
+            Input::Orbit { yaw_deg, pitch_deg } => self.orbit.orbit(yaw_deg, pitch_deg),
+            Input::Pan { right, up } => self.orbit.pan(right, up),
+            Input::Zoom(f) => self.orbit.zoom(f),
+            Input::Fly { right, up, forward } => self.orbit.fly(right, up, forward),
+            Input::Resize(w, h) => {
+                if (w, h) == (self.settings.width, self.settings.height) || w == 0 || h == 0 {
+                    return Ok(());
+                }
+                self.settings.width = w;
+                self.settings.height = h;
+                self.renderer(false).validate()?;
+                self.film = Film::new(w, h);
+            }
+            Input::Key(key) => changed = self.key(key)?,
+            Input::Trace(x, y) => {
+                let tree = self.renderer(false).trace_pixel(x, y, [0.5, 0.5])?;
+                self.message = format!(
+                    "pixel ({x}, {y}): {} rays, radiance ({:.3}, {:.3}, {:.3}) (rayme trace-pixel for the details)",
+                    tree.count(),
+                    tree.radiance[0],
+                    tree.radiance[1],
+                    tree.radiance[2]
+                );
+                self.traced = Some((x, y, tree));
+                return Ok(());
+            }
+        }
+        if changed {
+            self.passes_done = None;
+            self.traced = None;
+        }
+        Ok(())
+    }
+
+    /// A key action; returns whether the image must be redone.
+    fn key(&mut self, key: Key) -> Result<bool> {
+        let s = &mut self.settings;
+        match key {
+            Key::Backend => {
+                let next = match self.backend {
+                    Backend::Embree => Backend::Bvh,
+                    Backend::Bvh if Backend::Embree.is_available() => Backend::Embree,
+                    Backend::Bvh => {
+                        self.message = "only the bvh backend is in this build".into();
+                        return Ok(false);
+                    }
+                };
+                if !self.accels.iter().any(|(b, _)| *b == next) {
+                    self.accels.push((next, Accel::build(self.scene, next)?));
+                }
+                self.backend = next;
+                self.message = format!("backend {next}");
+            }
+            Key::DepthUp => {
+                s.whitted.max_depth = (s.whitted.max_depth + 1).min(16);
+                self.message = format!("max depth {}", s.whitted.max_depth);
+            }
+            Key::DepthDown => {
+                s.whitted.max_depth = s.whitted.max_depth.saturating_sub(1);
+                self.message = format!("max depth {}", s.whitted.max_depth);
+            }
+            Key::CycleAa => {
+                s.aa = match s.aa {
+                    AntiAliasing::None => AntiAliasing::X4,
+                    AntiAliasing::X4 => AntiAliasing::X8,
+                    AntiAliasing::X8 => AntiAliasing::X16,
+                    AntiAliasing::X16 => AntiAliasing::Adaptive,
+                    AntiAliasing::Adaptive | AntiAliasing::Reference => AntiAliasing::None,
+                };
+                self.message = format!("anti-aliasing {}", s.aa);
+            }
+            Key::ToggleReflections => {
+                s.reflections = !s.reflections;
+                self.message = format!("reflections {}", on_off(s.reflections));
+            }
+            Key::ToggleRefractions => {
+                s.refractions = !s.refractions;
+                self.message = format!("refractions {}", on_off(s.refractions));
+            }
+            Key::SaveCamera => {
+                let path = s.camera_file.clone();
+                self.orbit.spec().save(&path)?;
+                self.message = format!("saved the camera to {} (rayme render --camera)", path.display());
+                return Ok(false);
+            }
+            Key::RenderFull => {
+                let path = self.settings.render_file.clone();
+                let film = if self.is_idle() {
+                    self.film.clone()
+                } else {
+                    self.renderer(false).render()?
+                };
+                crate::image_io::save_film(&film, &path)?;
+                self.message = format!("rendered the view to {}", path.display());
+                return Ok(false);
+            }
+            Key::ToggleHud => {
+                self.hud_on = !self.hud_on;
+                return Ok(false);
+            }
+            Key::Quit => {
+                self.quit = true;
+                return Ok(false);
+            }
+        }
+        Ok(true)
+    }
+
+    /// Does the next piece of work: the preview when the view changed, else the next share of
+    /// the final image. Returns whether the image changed (false once it is final).
+    pub fn step(&mut self) -> Result<bool> {
+        let start = Instant::now();
+        let (share, preview) = match self.passes_done {
+            None => (None, true),
+            Some(k) if k < REFINEMENT_PASSES => (
+                Some(TileShare {
+                    index: k,
+                    count: REFINEMENT_PASSES,
+                }),
+                false,
+            ),
+            Some(_) => return Ok(false),
+        };
+        // The film is written while the renderer borrows the rest of the viewer.
+        let mut film = std::mem::replace(&mut self.film, Film::new(0, 0));
+        let renderer = match share {
+            None => self.renderer(true),
+            Some(share) => self.renderer(false).share(share),
+        };
+        let result = renderer.render_into(&mut film);
+        self.film = film;
+        let stats = result?;
+        self.passes_done = Some(share.map_or(0, |s| s.index + 1));
+        self.last = FrameReport {
+            seconds: start.elapsed().as_secs_f64(),
+            rays: stats.total_rays(),
+            preview,
+        };
+        Ok(true)
+    }
+
+    /// The status lines: speed and state, settings, the last action.
+    pub fn status_lines(&self) -> Vec<String> {
+        let f = self.last;
+        let state = match self.passes_done {
+            None | Some(0) => "preview".to_string(),
+            Some(k) if k < REFINEMENT_PASSES => format!("refining {k}/{REFINEMENT_PASSES}"),
+            Some(_) => "final".to_string(),
+        };
+        let fps = if f.seconds > 0.0 { 1.0 / f.seconds } else { 0.0 };
+        let mrays = if f.seconds > 0.0 {
+            f.rays as f64 / f.seconds / 1e6
+        } else {
+            0.0
+        };
+        let s = &self.settings;
+        let aa = if s.aa == AntiAliasing::Adaptive {
+            format!("adaptive@{}", s.aa_threshold)
+        } else {
+            s.aa.to_string()
+        };
+        let mut lines = vec![
+            format!("{fps:.1} fps  {mrays:.1} Mrays/s  {state}  {}x{}", s.width, s.height),
+            format!(
+                "{}  depth {}  aa {aa}  reflections {}  refractions {}",
+                self.backend,
+                s.whitted.max_depth,
+                on_off(s.reflections),
+                on_off(s.refractions)
+            ),
+        ];
+        if !self.message.is_empty() {
+            lines.push(self.message.clone());
+        }
+        lines
+    }
+
+    /// The traced pixel's ray tree, if one is shown.
+    pub fn traced(&self) -> Option<&TreeRay> {
+        self.traced.as_ref().map(|t| &t.2)
+    }
+
+    /// The frame to show, 0RGB per pixel, with the traced rays and the status lines when they
+    /// are on.
+    pub fn framebuffer(&self, out: &mut Vec<u32>) {
+        let mut bytes = self.film.to_srgb8();
+        if let Some((x, y, tree)) = &self.traced {
+            let camera = self.renderer(false).pinhole_camera();
+            let far = 2.0 * self.scene.bounds().diagonal().max(1e-3);
+            let mut canvas = crate::overlay::Canvas {
+                pixels: &mut bytes,
+                width: self.settings.width,
+                height: self.settings.height,
+            };
+            canvas.ray_tree(&camera, tree, far);
+            canvas.cross(*x, *y, [255, 255, 255]);
+        }
+        out.clear();
+        out.extend(
+            bytes
+                .chunks_exact(3)
+                .map(|c| (u32::from(c[0]) << 16) | (u32::from(c[1]) << 8) | u32::from(c[2])),
+        );
+        if self.hud_on {
+            self.hud.draw(out, self.settings.width as usize, &self.status_lines());
+        }
+    }
+
+    /// Whether the status lines can be drawn (a font was found).
+    pub fn hud_has_font(&self) -> bool {
+        self.hud.has_font()
+    }
+}
+
+fn on_off(on: bool) -> &'static str {
+    if on {
+        "on"
+    } else {
+        "off"
+    }
+}
+
+/// 0RGB pixels as 8-bit RGB.
+pub fn rgb8(pixels: &[u32]) -> Vec<u8> {
+    pixels
+        .iter()
+        .flat_map(|p| [(p >> 16) as u8, (p >> 8) as u8, *p as u8])
+        .collect()
+}

@@ -1,0 +1,247 @@
+//! The interactive viewer: its core refines to exactly the render, keys do what they say, the
+//! scripted headless mode drives it, and a real window under Xvfb shows the same pixels.
+
+mod common;
+
+use rayme::accel::{Accel, Backend};
+use rayme::camera::CameraSpec;
+use rayme::render::{AntiAliasing, WhittedSettings};
+use rayme::viewer::{Input, Key, ViewSettings, Viewer, REFINEMENT_PASSES};
+use rayme::Renderer;
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn settings(dir: &Path) -> ViewSettings {
+    ViewSettings {
+        width: 120,
+        height: 80,
+        whitted: WhittedSettings::default(),
+        aa: AntiAliasing::None,
+        aa_threshold: 0.05,
+        reflections: true,
+        refractions: true,
+        threads: None,
+        camera_file: dir.join("camera.json"),
+        render_file: dir.join("render.png"),
+    }
+}
+
+fn settle(viewer: &mut Viewer) -> usize {
+    let mut frames = 0;
+    while viewer.step().unwrap() {
+        frames += 1;
+        assert!(frames <= 1 + REFINEMENT_PASSES as usize, "refinement ends");
+    }
+    frames
+}
+
+#[test]
+fn the_viewer_refines_to_the_render_and_keys_change_what_they_say() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = rayme::load_scene(&common::scene_path("still-life.obj")).unwrap();
+    let camera = CameraSpec::framing(&scene.bounds());
+    let mut viewer = Viewer::new(&scene, Backend::default_available(), &camera, settings(dir.path())).unwrap();
+    assert_eq!(
+        settle(&mut viewer),
+        1 + REFINEMENT_PASSES as usize,
+        "a preview, then the shares"
+    );
+    assert!(viewer.is_idle() && !viewer.step().unwrap(), "nothing left to do");
+    let render = |viewer: &Viewer, aa: AntiAliasing, depth: u32, reflections: bool| {
+        let accel = Accel::build(&scene, viewer.backend()).unwrap();
+        let mut w = WhittedSettings {
+            max_depth: depth,
+            ..WhittedSettings::default()
+        };
+        if !reflections {
+            w.reflection_scale = 0.0;
+        }
+        Renderer::new(&scene, &accel)
+            .resolution(120, 80)
+            .camera(viewer.camera())
+            .settings(w)
+            .anti_aliasing(aa)
+            .render()
+            .unwrap()
+    };
+    assert_eq!(
+        viewer.film(),
+        &render(&viewer, AntiAliasing::None, 5, true),
+        "final = rendered"
+    );
+
+    // Moving starts over from a preview; the result is again the render of the new view.
+    viewer
+        .apply(Input::Orbit {
+            yaw_deg: 30.0,
+            pitch_deg: 10.0,
+        })
+        .unwrap();
+    viewer.apply(Input::Zoom(0.8)).unwrap();
+    assert!(!viewer.is_idle());
+    assert!(viewer.step().unwrap() && viewer.last_frame().preview);
+    settle(&mut viewer);
+    assert_eq!(viewer.film(), &render(&viewer, AntiAliasing::None, 5, true));
+
+    // Keys: AA, depth, reflections, backend; each shows in the status and in the image.
+    viewer.apply(Input::Key(Key::CycleAa)).unwrap();
+    viewer.apply(Input::Key(Key::DepthDown)).unwrap();
+    viewer.apply(Input::Key(Key::ToggleReflections)).unwrap();
+    let status = viewer.status_lines().join("\n");
+    assert!(
+        status.contains("aa 4") && status.contains("depth 4") && status.contains("reflections off"),
+        "{status}"
+    );
+    settle(&mut viewer);
+    assert_eq!(viewer.film(), &render(&viewer, AntiAliasing::X4, 4, false));
+    viewer.apply(Input::Key(Key::Backend)).unwrap();
+    if Backend::Embree.is_available() {
+        assert_ne!(viewer.backend(), Backend::default_available(), "switched");
+    }
+    assert!(viewer.status_lines()[1].starts_with(&viewer.backend().to_string()));
+    settle(&mut viewer);
+
+    // S saves a camera `rayme render` reads; R writes the full render.
+    viewer.apply(Input::Key(Key::SaveCamera)).unwrap();
+    assert_eq!(
+        CameraSpec::load(&dir.path().join("camera.json")).unwrap(),
+        viewer.camera()
+    );
+    viewer.apply(Input::Key(Key::RenderFull)).unwrap();
+    let written = image::open(dir.path().join("render.png")).unwrap().to_rgb8();
+    assert_eq!(written.into_raw(), viewer.film().to_srgb8());
+
+    // A click traces the pixel's rays and draws them until the view changes.
+    let mut plain = Vec::new();
+    viewer.apply(Input::Key(Key::ToggleHud)).unwrap();
+    viewer.framebuffer(&mut plain);
+    viewer.apply(Input::Trace(60, 40)).unwrap();
+    assert!(viewer.traced().is_some_and(|t| t.count() >= 1));
+    let mut drawn = Vec::new();
+    viewer.framebuffer(&mut drawn);
+    assert!(
+        plain.iter().zip(&drawn).filter(|(a, b)| a != b).count() > 5,
+        "rays drawn"
+    );
+    viewer.apply(Input::Pan { right: 0.01, up: 0.0 }).unwrap();
+    assert!(viewer.traced().is_none());
+    assert!(viewer.apply(Input::Trace(500, 0)).is_err(), "outside the image");
+}
+
+fn view(args: &[&str], display: bool) -> Output {
+    let mut c = Command::new(common::rayme_bin());
+    c.arg("view").args(args);
+    if !display {
+        c.env_remove("DISPLAY").env_remove("WAYLAND_DISPLAY");
+    }
+    c.output().unwrap()
+}
+
+#[test]
+fn scripted_headless_runs_save_the_camera_render_uses() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let scene = common::scene_path("mirror-table.gltf");
+    let script = common::write(d, "tour.script", "orbit 20 5\nzoom 0.9\nkey s\nkey h\nwait 30\n");
+    let (shot, saved) = (d.join("shot.png"), d.join("cam.json"));
+    let out = view(
+        &[
+            scene.to_str().unwrap(),
+            "--headless",
+            "--script",
+            script.to_str().unwrap(),
+            "--save-camera",
+            saved.to_str().unwrap(),
+            "--screenshot",
+            shot.to_str().unwrap(),
+            "--report",
+        ],
+        false,
+    );
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let report = String::from_utf8_lossy(&out.stdout);
+    assert!(report.contains("fps") && report.contains("previews"), "{report}");
+    // The camera S saved renders, with `rayme render`, exactly what the viewer showed.
+    let rendered = d.join("rendered.png");
+    let out = Command::new(common::rayme_bin())
+        .arg("render")
+        .arg(&scene)
+        .args(["--width", "640", "--height", "360", "-q", "--camera"])
+        .arg(&saved)
+        .arg("-o")
+        .arg(&rendered)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let a = image::open(&shot).unwrap().to_rgb8();
+    let b = image::open(&rendered).unwrap().to_rgb8();
+    assert!(
+        a == b,
+        "viewer screenshot (status lines off) equals the render of the saved camera"
+    );
+
+    // Bad input: a broken script names its line; no display without --headless says so.
+    let bad = common::write(d, "bad.script", "orbit 1 2\nspin 3\n");
+    let out = view(
+        &[scene.to_str().unwrap(), "--headless", "--script", bad.to_str().unwrap()],
+        false,
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("bad.script") && err.contains("line 2"),
+        "{err}"
+    );
+    let out = view(&[scene.to_str().unwrap(), "--headless"], false);
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("--script"));
+    let out = view(&[scene.to_str().unwrap(), "--frames", "3"], false);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("--headless") && !err.contains("panick"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_real_window_under_xvfb_shows_the_viewer_frame() {
+    let Ok(found) = Command::new("sh").args(["-c", "command -v xvfb-run"]).output() else {
+        return eprintln!("SKIPPED: no sh");
+    };
+    if !found.status.success() {
+        eprintln!("SKIPPED: xvfb-run not installed (apt-get install xvfb); the window test needs it");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let scene = common::scene_path("cornell-box.gltf");
+    let script = common::write(d, "w.script", "orbit 15 5\nkey h\nwait 25\n");
+    let (window_shot, headless_shot) = (d.join("window.png"), d.join("headless.png"));
+    let base = [
+        scene.to_str().unwrap(),
+        "--script",
+        script.to_str().unwrap(),
+        "--screenshot",
+    ];
+    let out = Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 1024x768x24"])
+        .arg(common::rayme_bin())
+        .arg("view")
+        .args(base)
+        .arg(&window_shot)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = view(
+        &[&base[..], &[headless_shot.to_str().unwrap(), "--headless"]].concat(),
+        false,
+    );
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let shown = image::open(&window_shot).unwrap().to_rgb8();
+    assert_eq!(shown.dimensions(), (640, 360));
+    let colours: std::collections::HashSet<[u8; 3]> = shown.pixels().map(|p| p.0).collect();
+    assert!(colours.len() > 100, "not blank: {} colours", colours.len());
+    let expected = image::open(&headless_shot).unwrap().to_rgb8();
+    assert!(
+        shown == expected,
+        "the window (read back from the X server) shows the viewer's frame"
+    );
+}
