@@ -7,7 +7,6 @@ use clap::Args;
 use glam::Vec3;
 use rayme::accel::{Accel, Backend};
 use rayme::bench::{plot, quality};
-use rayme::camera::CameraSpec;
 use rayme::error::{Error, Result};
 use rayme::output::PendingOutput;
 use std::path::{Path, PathBuf};
@@ -60,11 +59,7 @@ pub fn bench_quality(args: QualityArgs) -> Result<()> {
             None => (PathBuf::from(spec), None),
         };
         let mut scene = load_lit_scene(&scene_path, &args.shading, true)?;
-        let default_camera = scene
-            .cameras
-            .first()
-            .copied()
-            .unwrap_or_else(|| CameraSpec::framing(&scene.bounds()));
+        let default_camera = scene.default_camera();
         let camera = apply_view(view.as_deref(), &mut scene, default_camera)?;
         let accel = Accel::build(&scene, backend)?;
         let job = quality::QualityJob {

@@ -180,11 +180,7 @@ pub fn render(args: RenderArgs) -> Result<()> {
     let start = Instant::now();
     let scene = load_lit_scene(&args.scene, &args.shading, args.quiet)?;
     let load_s = start.elapsed().as_secs_f64();
-    let default_camera = scene
-        .cameras
-        .first()
-        .copied()
-        .unwrap_or_else(|| CameraSpec::framing(&scene.bounds()));
+    let default_camera = scene.default_camera();
     let options = BuildOptions {
         quality: args.build_quality,
         robust: args.robust,

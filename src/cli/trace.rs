@@ -4,7 +4,6 @@ use super::args::{load_lit_scene, resolve_camera, whitted_settings, CameraArgs, 
 use super::print_stdout;
 use clap::Args;
 use rayme::accel::{Accel, Backend};
-use rayme::camera::CameraSpec;
 use rayme::error::{Error, Result};
 use rayme::overlay::Canvas;
 use rayme::render::trace::{LightVerdict, TreeRay, TreeRayKind};
@@ -86,11 +85,7 @@ pub fn trace_pixel(args: TraceArgs) -> Result<()> {
         .transpose()?;
     let backend = args.backend.unwrap_or_else(Backend::default_available);
     let scene = load_lit_scene(&args.scene, &args.shading, true)?;
-    let default_camera = scene
-        .cameras
-        .first()
-        .copied()
-        .unwrap_or_else(|| CameraSpec::framing(&scene.bounds()));
+    let default_camera = scene.default_camera();
     let camera = resolve_camera(&args.camera, default_camera)?;
     let accel = Accel::build(&scene, backend)?;
     let renderer = Renderer::new(&scene, &accel)

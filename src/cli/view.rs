@@ -5,7 +5,6 @@ use super::args::{load_lit_scene, resolve_camera, whitted_settings, CameraArgs, 
 use super::print_stdout;
 use clap::Args;
 use rayme::accel::Backend;
-use rayme::camera::CameraSpec;
 use rayme::error::{Error, Result};
 use rayme::viewer::script::{self, Step};
 use rayme::viewer::{rgb8, Input, Key, ViewSettings, Viewer};
@@ -72,11 +71,7 @@ pub fn view(args: ViewArgs) -> Result<()> {
     }
     let steps = args.script.as_deref().map(script::load).transpose()?;
     let scene = load_lit_scene(&args.scene, &args.shading, true)?;
-    let default_camera = scene
-        .cameras
-        .first()
-        .copied()
-        .unwrap_or_else(|| CameraSpec::framing(&scene.bounds()));
+    let default_camera = scene.default_camera();
     let camera = resolve_camera(&args.camera, default_camera)?;
     let settings = ViewSettings {
         width: args.width,

@@ -216,9 +216,7 @@ impl<'a> Renderer<'a> {
 
     /// The camera this renderer will use.
     pub fn resolved_camera(&self) -> CameraSpec {
-        self.camera
-            .or_else(|| self.scene.cameras.first().copied())
-            .unwrap_or_else(|| CameraSpec::framing(&self.scene.bounds()))
+        self.camera.unwrap_or_else(|| self.scene.default_camera())
     }
 
     /// Checks every parameter before anything is allocated.

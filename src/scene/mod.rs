@@ -161,6 +161,15 @@ impl Default for Scene {
 }
 
 impl Scene {
+    /// The camera a view of the scene starts from: the file's first camera, else one framing
+    /// the scene's bounds.
+    pub fn default_camera(&self) -> CameraSpec {
+        self.cameras
+            .first()
+            .copied()
+            .unwrap_or_else(|| CameraSpec::framing(&self.bounds()))
+    }
+
     /// World-space bounds of all instances.
     pub fn bounds(&self) -> Bounds3 {
         let mesh_bounds: Vec<Bounds3> = self.meshes.iter().map(Mesh::bounds).collect();
