@@ -134,16 +134,28 @@ fn each_skip_is_counted_where_the_scene_allows_it() {
 
 #[test]
 fn batched_shadow_rays_match_the_per_ray_integrator() {
-    let scene = committed("still-life.obj");
+    // Glass (transparent shadows, refraction), and an all-mirror cornell box (opaque shadows in
+    // batches at every depth: each generation of secondary rays is traced and lit together).
+    let mut mirrors = committed("cornell-box.gltf");
+    for m in &mut mirrors.materials {
+        m.reflective_color = Some(glam::Vec3::splat(0.5));
+    }
+    for scene in [committed("still-life.obj"), mirrors] {
+        batched_matches_per_ray(&scene);
+    }
+}
+
+fn batched_matches_per_ray(scene: &rayme::Scene) {
     let (w, h) = (64, 48);
     for backend in Backend::available() {
-        let accel = Accel::build(&scene, backend).unwrap();
-        let renderer = Renderer::new(&scene, &accel).resolution(w, h);
-        let film = renderer.render().unwrap();
+        let accel = Accel::build(scene, backend).unwrap();
+        let renderer = Renderer::new(scene, &accel).resolution(w, h);
+        let (film, render_stats) = renderer.render_with_stats().unwrap();
+        assert!(render_stats.reflection_rays > 0);
         let spec = renderer.resolved_camera();
         let camera = PinholeCamera::new(&spec, w, h);
         let spread = 2.0 * (0.5 * spec.vfov_deg.to_radians()).tan() / h as f32;
-        let integrator = WhittedIntegrator::new(&scene, WhittedSettings::default(), spec.eye, spread);
+        let integrator = WhittedIntegrator::new(scene, WhittedSettings::default(), spec.eye, spread);
         let mut stats = RenderStats::default();
         let mut differ = 0;
         for y in 0..h {
@@ -156,13 +168,11 @@ fn batched_shadow_rays_match_the_per_ray_integrator() {
                 }
             }
         }
-        // The BVH answers batches ray by ray: bit-identical. Embree's coherent packet traversal
-        // may put a ray that grazes an edge on the neighbouring triangle.
-        let allowed = if backend == Backend::Bvh {
-            0
-        } else {
-            (w * h / 1000) as usize
-        };
+        // The BVH answers batches ray by ray: bit-identical. Embree's packet traversal may put
+        // a ray that grazes an edge on the neighbouring triangle: one pixel in 1000 camera and
+        // secondary rays.
+        let rays = render_stats.primary_rays + render_stats.reflection_rays + render_stats.refraction_rays;
+        let allowed = if backend == Backend::Bvh { 0 } else { (rays / 1000) as usize + 1 };
         assert!(differ <= allowed, "{differ} pixels differ on {backend}");
     }
 }
