@@ -172,7 +172,11 @@ fn batched_matches_per_ray(scene: &rayme::Scene) {
         // a ray that grazes an edge on the neighbouring triangle: one pixel in 1000 camera and
         // secondary rays.
         let rays = render_stats.primary_rays + render_stats.reflection_rays + render_stats.refraction_rays;
-        let allowed = if backend == Backend::Bvh { 0 } else { (rays / 1000) as usize + 1 };
+        let allowed = if backend == Backend::Bvh {
+            0
+        } else {
+            (rays / 1000) as usize + 1
+        };
         assert!(differ <= allowed, "{differ} pixels differ on {backend}");
     }
 }

@@ -193,6 +193,21 @@ fn scripted_headless_runs_save_the_camera_render_uses() {
     );
     let out = view(&[scene.to_str().unwrap(), "--headless"], false);
     assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("--script"));
+    let out = view(
+        &[
+            scene.to_str().unwrap(),
+            "--headless",
+            "--frames",
+            "2",
+            "--width",
+            "100000",
+            "--height",
+            "100000",
+        ],
+        false,
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.code() == Some(1) && err.contains("too large"), "{err}");
     let out = view(&[scene.to_str().unwrap(), "--frames", "3"], false);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(

@@ -168,11 +168,12 @@ impl<'s> Viewer<'s> {
     pub fn new(scene: &'s Scene, backend: Backend, camera: &CameraSpec, settings: ViewSettings) -> Result<Viewer<'s>> {
         camera.validate().map_err(Error::Invalid)?;
         let accel = Accel::build(scene, backend)?;
-        let film = Film::new(settings.width, settings.height);
+        // The film is allocated once the size is known to be sane.
+        let film = Film::new(0, 0);
         let pool = Renderer::new(scene, &accel)
             .threads(settings.threads.unwrap_or_else(rayon::current_num_threads))
             .thread_pool()?;
-        let viewer = Viewer {
+        let mut viewer = Viewer {
             scene,
             accels: vec![(backend, accel)],
             backend,
@@ -189,6 +190,7 @@ impl<'s> Viewer<'s> {
             pool,
         };
         viewer.renderer(false).validate()?;
+        viewer.film = Film::new(viewer.settings.width, viewer.settings.height);
         Ok(viewer)
     }
 
