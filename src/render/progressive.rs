@@ -26,10 +26,23 @@ impl<'a> Renderer<'a> {
         preview
     }
 
-    /// Renders the preview, then the final image in `passes` interleaved shares of its tiles
-    /// (see [`TileShare`]), calling `on_pass(film, passes done, passes)` after the preview
-    /// (0 done) and after each share. Each tile's pixels do not depend on the other tiles, so
-    /// after the last pass the film equals the one-pass render bit for bit. A set cancel flag
+    /// Renders pass `pass` of a progressive render into `film`: pass 0 is the preview over the
+    /// whole film, pass k (1 ≤ k ≤ `shares`) lands share k − 1 of `shares` interleaved shares
+    /// of the final tiles (see [`TileShare`]). Each tile's pixels do not depend on the other
+    /// tiles, so after passes 0..=`shares` the film equals the one-pass render bit for bit.
+    pub fn render_pass(&self, film: &mut Film, pass: u32, shares: u32) -> Result<RenderStats> {
+        if pass == 0 {
+            return self.preview().render_into(film);
+        }
+        let share = TileShare {
+            index: pass - 1,
+            count: shares,
+        };
+        self.clone().share(share).render_into(film)
+    }
+
+    /// Renders every pass of [`Renderer::render_pass`] in turn, calling `on_pass(film, shares
+    /// done, passes)` after the preview (0 done) and after each share. A set cancel flag
     /// ([`Renderer::cancel`]) stops it within a tile.
     pub fn render_progressive(
         &self,
@@ -39,18 +52,13 @@ impl<'a> Renderer<'a> {
         self.validate()?;
         let passes = passes.max(1);
         let mut film = Film::new(self.width, self.height);
-        let mut stats = self.preview().render_into(&mut film)?;
-        if self.is_cancelled() {
-            return Ok((film, stats, Progress::Cancelled(0)));
-        }
-        on_pass(&film, 0, passes)?;
-        for index in 0..passes {
-            let share = self.clone().share(TileShare { index, count: passes });
-            stats.merge(&share.render_into(&mut film)?);
+        let mut stats = RenderStats::new(self.profile);
+        for pass in 0..=passes {
+            stats.merge(&self.render_pass(&mut film, pass, passes)?);
             if self.is_cancelled() {
-                return Ok((film, stats, Progress::Cancelled(index)));
+                return Ok((film, stats, Progress::Cancelled(pass.saturating_sub(1))));
             }
-            on_pass(&film, index + 1, passes)?;
+            on_pass(&film, pass, passes)?;
         }
         Ok((film, stats, Progress::Complete))
     }

@@ -13,7 +13,6 @@ use crate::accel::{Accel, Backend};
 use crate::camera::CameraSpec;
 use crate::error::{Error, Result};
 use crate::film::Film;
-use crate::partial::TileShare;
 use crate::render::trace::TreeRay;
 use crate::render::{AntiAliasing, Renderer, WhittedSettings};
 use crate::scene::Scene;
@@ -189,7 +188,7 @@ impl<'s> Viewer<'s> {
             traced: None,
             pool,
         };
-        viewer.renderer(false).validate()?;
+        viewer.renderer().validate()?;
         viewer.film = Film::new(viewer.settings.width, viewer.settings.height);
         Ok(viewer)
     }
@@ -224,8 +223,8 @@ impl<'s> Viewer<'s> {
         &self.film
     }
 
-    /// The renderer for the current view: the preview's settings, or the full ones.
-    fn renderer(&self, preview: bool) -> Renderer<'_> {
+    /// The renderer for the current view at full settings.
+    fn renderer(&self) -> Renderer<'_> {
         let accel = &self.accels.iter().find(|(b, _)| *b == self.backend).expect("built").1;
         let s = &self.settings;
         let mut whitted = s.whitted;
@@ -245,9 +244,6 @@ impl<'s> Viewer<'s> {
         if let Some(t) = s.threads {
             r = r.threads(t);
         }
-        if preview {
-            r = r.preview();
-        }
         r
     }
 
@@ -265,12 +261,12 @@ impl<'s> Viewer<'s> {
                 }
                 self.settings.width = w;
                 self.settings.height = h;
-                self.renderer(false).validate()?;
+                self.renderer().validate()?;
                 self.film = Film::new(w, h);
             }
             Input::Key(key) => changed = self.key(key)?,
             Input::Trace(x, y) => {
-                let tree = self.renderer(false).trace_pixel(x, y, [0.5, 0.5])?;
+                let tree = self.renderer().trace_pixel(x, y, [0.5, 0.5])?;
                 self.message = format!(
                     "pixel ({x}, {y}): {} rays, radiance ({:.3}, {:.3}, {:.3}) (rayme trace-pixel for the details)",
                     tree.count(),
@@ -345,7 +341,7 @@ impl<'s> Viewer<'s> {
                 let film = if self.is_idle() {
                     self.film.clone()
                 } else {
-                    self.renderer(false).render()?
+                    self.renderer().render()?
                 };
                 crate::image_io::save_film(&film, &path)?;
                 self.message = format!("rendered the view to {}", path.display());
@@ -367,27 +363,18 @@ impl<'s> Viewer<'s> {
     /// the final image. Returns whether the image changed (false once it is final).
     pub fn step(&mut self) -> Result<bool> {
         let start = Instant::now();
-        let (share, preview) = match self.passes_done {
-            None => (None, true),
-            Some(k) if k < REFINEMENT_PASSES => (
-                Some(TileShare {
-                    index: k,
-                    count: REFINEMENT_PASSES,
-                }),
-                false,
-            ),
+        let pass = match self.passes_done {
+            None => 0,
+            Some(k) if k < REFINEMENT_PASSES => k + 1,
             Some(_) => return Ok(false),
         };
         // The film is written while the renderer borrows the rest of the viewer.
         let mut film = std::mem::replace(&mut self.film, Film::new(0, 0));
-        let renderer = match share {
-            None => self.renderer(true),
-            Some(share) => self.renderer(false).share(share),
-        };
-        let result = renderer.render_into(&mut film);
+        let result = self.renderer().render_pass(&mut film, pass, REFINEMENT_PASSES);
         self.film = film;
         let stats = result?;
-        self.passes_done = Some(share.map_or(0, |s| s.index + 1));
+        self.passes_done = Some(pass);
+        let preview = pass == 0;
         self.last = FrameReport {
             seconds: start.elapsed().as_secs_f64(),
             rays: stats.total_rays(),
@@ -442,7 +429,7 @@ impl<'s> Viewer<'s> {
     pub fn framebuffer(&self, out: &mut Vec<u32>) {
         let mut bytes = self.film.to_srgb8();
         if let Some((x, y, tree)) = &self.traced {
-            let camera = self.renderer(false).pinhole_camera();
+            let camera = self.renderer().pinhole_camera();
             let far = 2.0 * self.scene.bounds().diagonal().max(1e-3);
             let mut canvas = crate::overlay::Canvas {
                 pixels: &mut bytes,
