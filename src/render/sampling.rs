@@ -157,10 +157,10 @@ fn sobol_2d(i: u32) -> [f32; 2] {
 /// display units) is `contrast`: none beyond the first pass when the contrast is within
 /// `threshold`; else twice 4 × contrast ÷ threshold, rounded up to a power of two, at least
 /// [`ADAPTIVE_FIRST_REFINEMENT`] and at most [`ADAPTIVE_MAX_SAMPLES`]. An edge's error falls as
-/// contrast ÷ samples, so a count in proportion to the contrast bounds every pixel's error alike
-/// (on the monastery this met uniform 16×'s RMSE and ꟻLIP at 1920×1080 in about half its time;
-/// counts growing as the square root of the contrast, which minimise the mean error for a
-/// budget on paper, left the high-contrast edges, and so the RMSE, behind).
+/// contrast ÷ samples, so a count in proportion to the contrast bounds every pixel's error alike.
+/// (Counts growing as the square root of the contrast minimise the mean error for a budget on
+/// paper, but in trials on the monastery they left the high-contrast edges under-sampled and the
+/// RMSE higher at every threshold.)
 pub fn adaptive_sample_count(contrast: f32, threshold: f32) -> usize {
     if contrast <= threshold || contrast.is_nan() {
         return 0;
