@@ -33,22 +33,25 @@ impl ImageFormat {
     }
 }
 
+/// Encodes 8-bit RGB pixels (row-major, `width` × `height`) as PNG for `pending`'s destination
+/// and moves it into place (films, overlays, screenshots).
+pub fn write_rgb8_png(rgb: &[u8], width: u32, height: u32, pending: PendingOutput) -> Result<()> {
+    let mut bytes = Vec::new();
+    image::ImageEncoder::write_image(
+        image::codecs::png::PngEncoder::new(&mut bytes),
+        rgb,
+        width,
+        height,
+        image::ExtendedColorType::Rgb8,
+    )
+    .map_err(|e| Error::parse(pending.target(), format!("PNG encoding failed: {e}")))?;
+    pending.commit_bytes(&bytes)
+}
+
 /// Encodes `film` for `pending`'s destination and moves it into place.
 pub fn write_film(film: &Film, pending: PendingOutput) -> Result<()> {
     match ImageFormat::from_path(pending.target())? {
-        ImageFormat::Png => {
-            let mut bytes = Vec::new();
-            let encoder = image::codecs::png::PngEncoder::new(&mut bytes);
-            image::ImageEncoder::write_image(
-                encoder,
-                &film.to_srgb8(),
-                film.width(),
-                film.height(),
-                image::ExtendedColorType::Rgb8,
-            )
-            .map_err(|e| Error::parse(pending.target(), format!("PNG encoding failed: {e}")))?;
-            pending.commit_bytes(&bytes)
-        }
+        ImageFormat::Png => write_rgb8_png(&film.to_srgb8(), film.width(), film.height(), pending),
         ImageFormat::Exr => {
             // The encoder takes the floats as native-endian bytes.
             let raw: Vec<u8> = film

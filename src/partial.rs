@@ -263,7 +263,6 @@ pub fn merge(parts: &[(PathBuf, PartialFilm)]) -> Result<Film> {
     let missing: Vec<usize> = (0..grid.len()).filter(|&i| owner[i].is_none()).collect();
     if !missing.is_empty() {
         let mut shares: Vec<usize> = missing.iter().map(|i| i % h0.share.count as usize).collect();
-        shares.dedup();
         shares.sort_unstable();
         shares.dedup();
         let list: Vec<String> = shares.iter().map(|s| format!("{s}/{}", h0.share.count)).collect();

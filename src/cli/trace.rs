@@ -119,16 +119,7 @@ pub fn trace_pixel(args: TraceArgs) -> Result<()> {
             canvas.ray_tree(&pinhole, &t.tree, far);
             canvas.cross(t.x, t.y, [255, 255, 255]);
         }
-        let mut bytes = Vec::new();
-        image::ImageEncoder::write_image(
-            image::codecs::png::PngEncoder::new(&mut bytes),
-            &pixels,
-            film.width(),
-            film.height(),
-            image::ExtendedColorType::Rgb8,
-        )
-        .map_err(|e| Error::parse(pending.target(), format!("PNG encoding failed: {e}")))?;
-        pending.commit_bytes(&bytes)?;
+        rayme::image_io::write_rgb8_png(&pixels, film.width(), film.height(), pending)?;
     }
     if args.json {
         print_stdout(&(serde_json::to_string_pretty(&trees).expect("trees serialise") + "\n"));

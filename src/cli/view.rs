@@ -232,16 +232,8 @@ impl FrameLog {
 }
 
 fn write_screenshot(path: &std::path::Path, pixels: &[u32], width: u32, height: u32) -> Result<()> {
-    let mut bytes = Vec::new();
-    image::ImageEncoder::write_image(
-        image::codecs::png::PngEncoder::new(&mut bytes),
-        &rgb8(pixels),
-        width,
-        height,
-        image::ExtendedColorType::Rgb8,
-    )
-    .map_err(|e| Error::parse(path, format!("PNG encoding failed: {e}")))?;
-    rayme::output::write_atomically(path, &bytes)
+    let pending = rayme::output::PendingOutput::create(path)?;
+    rayme::image_io::write_rgb8_png(&rgb8(pixels), width, height, pending)
 }
 
 fn run_headless(mut viewer: Viewer, mut driver: Driver, screenshot: Option<&std::path::Path>) -> Result<()> {

@@ -43,8 +43,9 @@ impl<A: Accelerator> TileContext<'_, A> {
         self.shade_samples(pixels, &[[0.5, 0.5]], scratch, stats);
         let t = self.aa_threshold;
         let skip_flat = self.integrator.settings().skip.aa;
-        // Pixels to refine: (pixel index, samples wanted, lowest, highest).
-        let mut active: Vec<(usize, usize, Vec3, Vec3)> = Vec::new();
+        // Pixels to refine: (pixel index, samples wanted, lowest, highest, sum of refinement
+        // samples).
+        let mut active: Vec<(usize, usize, Vec3, Vec3, Vec3)> = Vec::new();
         for (i, (&(x, y), &centre)) in pixels.iter().zip(&scratch.values).enumerate() {
             let (cx, cy) = ((x - tile.x0) as usize, (y - tile.y0) as usize);
             let at = |dx: usize, dy: usize| corners[(cy + dy) * (tw + 1) + cx + dx];
@@ -58,7 +59,7 @@ impl<A: Accelerator> TileContext<'_, A> {
                 ADAPTIVE_MAX_SAMPLES
             };
             if wanted > 0 {
-                active.push((i, wanted, lo, hi));
+                active.push((i, wanted, lo, hi, Vec3::ZERO));
             } else {
                 rows[cy][cx] = centre * CENTRE_WEIGHT + quad.iter().sum::<Vec3>() * ((1.0 - CENTRE_WEIGHT) / 4.0);
                 stats.aa_samples_skipped += ADAPTIVE_MAX_SAMPLES as u64;
@@ -66,7 +67,6 @@ impl<A: Accelerator> TileContext<'_, A> {
         }
         stats.pixels_refined += active.len() as u64;
         // Refinement: the sequence's first `wanted` points, in doublings, one batch each.
-        let mut sums = vec![Vec3::ZERO; active.len()];
         let mut which = Vec::with_capacity(active.len());
         let (mut have, mut next) = (0, ADAPTIVE_FIRST_REFINEMENT);
         while !active.is_empty() {
@@ -76,8 +76,7 @@ impl<A: Accelerator> TileContext<'_, A> {
             let added = next - have;
             let mut kept = 0;
             for k in 0..active.len() {
-                let (i, wanted, mut lo, mut hi) = active[k];
-                let mut sum = sums[k];
+                let (i, wanted, mut lo, mut hi, mut sum) = active[k];
                 for &v in &scratch.values[k * added..(k + 1) * added] {
                     sum += v;
                     lo = lo.min(v);
@@ -90,8 +89,7 @@ impl<A: Accelerator> TileContext<'_, A> {
                     wanted
                 };
                 if wanted > next {
-                    active[kept] = (i, wanted, lo, hi);
-                    sums[kept] = sum;
+                    active[kept] = (i, wanted, lo, hi, sum);
                     kept += 1;
                 } else {
                     let (x, y) = pixels[i];
@@ -100,7 +98,6 @@ impl<A: Accelerator> TileContext<'_, A> {
                 }
             }
             active.truncate(kept);
-            sums.truncate(kept);
             have = next;
             next *= 2;
         }
