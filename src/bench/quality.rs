@@ -40,6 +40,13 @@ impl QualitySetting {
         };
         format!("{aa} d{} mc{}", self.max_depth, self.min_contribution)
     }
+
+    /// Whether this is one of the sweep's anti-aliasing points (at the default depth and
+    /// contribution) rather than a depth or contribution point.
+    pub fn is_aa_sweep(&self) -> bool {
+        let d = WhittedSettings::default();
+        self.max_depth == d.max_depth && self.min_contribution == d.min_contribution
+    }
 }
 
 /// The standard sweep: anti-aliasing none/4/8/16 and adaptive at thresholds 0.2–0.02 (at the
@@ -327,5 +334,8 @@ mod tests {
             assert!(s.iter().any(|q| q.min_contribution == mc));
         }
         assert!(s.iter().filter(|q| q.aa == AntiAliasing::Adaptive).count() >= 4);
+        let aa: Vec<_> = s.iter().filter(|q| q.is_aa_sweep()).collect();
+        assert_eq!(aa.len(), 10, "none, 4, 8, 16 and six adaptive thresholds");
+        assert!(aa.iter().all(|q| q.max_depth == 5));
     }
 }

@@ -32,6 +32,10 @@ pub struct QualityArgs {
     /// Intersection backend (default: embree when built in).
     #[arg(long)]
     pub backend: Option<Backend>,
+    /// Sweep only the anti-aliasing settings (none, 4, 8, 16, adaptive at every threshold), not
+    /// depth and contribution.
+    #[arg(long)]
+    pub aa_only: bool,
     #[command(flatten)]
     pub shading: ShadingArgs,
 }
@@ -51,7 +55,10 @@ fn write(dir: &Path, name: &str, bytes: &[u8]) -> Result<PathBuf> {
 pub fn bench_quality(args: QualityArgs) -> Result<()> {
     std::fs::create_dir_all(&args.out_dir).map_err(|e| Error::io(&args.out_dir, e))?;
     let backend = args.backend.unwrap_or_else(Backend::default_available);
-    let settings = quality::standard_sweep();
+    let mut settings = quality::standard_sweep();
+    if args.aa_only {
+        settings.retain(quality::QualitySetting::is_aa_sweep);
+    }
     let mut points = Vec::new();
     for spec in &args.scenes {
         let (scene_path, view) = match spec.split_once('=') {
