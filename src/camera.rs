@@ -192,6 +192,21 @@ impl PinholeCamera {
         self.block_rays(&px[..n], &py[..n], out);
     }
 
+    /// The rays through the image positions `positions` (in pixels), appended to `out`;
+    /// bit-identical to [`PinholeCamera::ray`] for each.
+    pub fn rays_at(&self, positions: &[[f32; 2]], out: &mut Vec<Ray>) {
+        const BLOCK: usize = 64;
+        let (mut px, mut py) = ([0f32; BLOCK], [0f32; BLOCK]);
+        out.reserve(positions.len());
+        for chunk in positions.chunks(BLOCK) {
+            for (k, p) in chunk.iter().enumerate() {
+                px[k] = p[0];
+                py[k] = p[1];
+            }
+            self.block_rays(&px[..chunk.len()], &py[..chunk.len()], out);
+        }
+    }
+
     /// Rays through the image positions `px`, `py` (straight-line loops over arrays, which the
     /// compiler vectorises).
     fn block_rays(&self, px: &[f32], py: &[f32], out: &mut Vec<Ray>) {

@@ -1,10 +1,10 @@
 //! Adaptive anti-aliasing, in the spirit of Whitted's own: every pixel is first sampled at its
 //! four corners (shared with its neighbours) and its centre, a quincunx of five samples for two
-//! rays per pixel; where those disagree, the pixel is resampled with a stratified sequence,
-//! the count doubling until it matches the pixel's contrast.
+//! rays per pixel; where those disagree, the pixel is resampled with its own Owen-scrambled
+//! Sobol sequence, the count doubling until it matches the pixel's contrast.
 
 use super::sampling::{
-    adaptive_sample_count, display_spread, ADAPTIVE_FIRST_REFINEMENT, ADAPTIVE_MAX_SAMPLES, ADAPTIVE_SEQUENCE,
+    adaptive_sample, adaptive_sample_count, display_spread, ADAPTIVE_FIRST_REFINEMENT, ADAPTIVE_MAX_SAMPLES,
 };
 use super::stats::RenderStats;
 use super::tiles::{Tile, TileContext, TileScratch};
@@ -67,12 +67,18 @@ impl<A: Accelerator> TileContext<'_, A> {
         }
         stats.pixels_refined += active.len() as u64;
         // Refinement: the sequence's first `wanted` points, in doublings, one batch each.
-        let mut which = Vec::with_capacity(active.len());
+        let mut positions: Vec<[f32; 2]> = Vec::new();
         let (mut have, mut next) = (0, ADAPTIVE_FIRST_REFINEMENT);
         while !active.is_empty() {
-            which.clear();
-            which.extend(active.iter().map(|a| pixels[a.0]));
-            self.shade_samples(&which, &ADAPTIVE_SEQUENCE[have..next], scratch, stats);
+            positions.clear();
+            for a in &active {
+                let (x, y) = pixels[a.0];
+                positions.extend((have..next).map(|i| {
+                    let [u, v] = adaptive_sample(x, y, i as u32);
+                    [x as f32 + u, y as f32 + v]
+                }));
+            }
+            self.shade_positions(&positions, scratch, stats);
             let added = next - have;
             let mut kept = 0;
             for k in 0..active.len() {

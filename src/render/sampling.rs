@@ -17,8 +17,8 @@ pub enum AntiAliasing {
     /// Whitted-style: every pixel's four corners (shared with its neighbours) and centre first,
     /// two rays per pixel; where those five differ by more than the threshold, 16 stratified
     /// samples, then doublings (32, 64) until the count matches the pixel's contrast
-    /// ([`adaptive_sample_count`]). The samples are prefixes of one sequence
-    /// ([`ADAPTIVE_SEQUENCE`]).
+    /// ([`adaptive_sample_count`]). The samples are prefixes of one Owen-scrambled Sobol
+    /// sequence per pixel ([`adaptive_sample`]).
     Adaptive,
     /// The reference: 256 samples, n-rooks on a 256×256 grid (see `REFERENCE_PATTERN`): the
     /// box-filtered pixel integral to under 8-bit precision even on axis-aligned edges.
@@ -98,17 +98,17 @@ pub const PATTERN_16: [[f32; 2]; 16] = [
 ];
 
 impl AntiAliasing {
-    /// The first pass of samples every pixel gets (for adaptive AA, the samples of a refined
-    /// pixel's first refinement; its first pass is the quincunx of corners and centre).
-    pub fn first_pass(self) -> &'static [[f32; 2]] {
-        match self {
+    /// The samples every pixel gets, the same in every pixel; `None` for adaptive AA, whose
+    /// samples depend on the pixel (its corners and centre, then [`adaptive_sample`]).
+    pub fn uniform_pattern(self) -> Option<&'static [[f32; 2]]> {
+        Some(match self {
             AntiAliasing::None => &CENTER,
             AntiAliasing::X4 => &PATTERN_4,
-            AntiAliasing::Adaptive => &ADAPTIVE_SEQUENCE[..ADAPTIVE_FIRST_REFINEMENT],
+            AntiAliasing::Adaptive => return None,
             AntiAliasing::X8 => &PATTERN_8,
             AntiAliasing::X16 => &PATTERN_16,
             AntiAliasing::Reference => &REFERENCE_PATTERN,
-        }
+        })
     }
 }
 
@@ -118,29 +118,61 @@ pub const ADAPTIVE_FIRST_REFINEMENT: usize = 16;
 /// The most samples adaptive AA takes in one pixel.
 pub const ADAPTIVE_MAX_SAMPLES: usize = 64;
 
-/// Adaptive AA's samples: the first [`ADAPTIVE_MAX_SAMPLES`] points of the two-dimensional Sobol
-/// sequence, a (0,2)-sequence: every power-of-two prefix of n points is a (0,m,2)-net (one point
-/// in each of the n elementary intervals of every shape, so n-rooks and 4×4-stratified at 16
-/// points), which is what lets refinement add samples without disturbing the stratification of
-/// the ones already taken. Rotated on the torus by [`ADAPTIVE_SHIFT`] in both axes so that
-/// every prefix is centred in the pixel (an unshifted prefix of n points averages
-/// ½ − 1/(2n), a visible shift of edges at 4 or 8 samples); a toroidal shift keeps each prefix
-/// n-rooks.
-pub static ADAPTIVE_SEQUENCE: std::sync::LazyLock<Vec<[f32; 2]>> = std::sync::LazyLock::new(|| {
-    (0..ADAPTIVE_MAX_SAMPLES as u32)
-        .map(|i| sobol_2d(i).map(|v| (v + ADAPTIVE_SHIFT).fract()))
-        .collect()
-});
+/// Sample `i` (0 ≤ i < [`ADAPTIVE_MAX_SAMPLES`]) of adaptive AA's refinement in pixel
+/// (`x`, `y`): point `i` of the two-dimensional Sobol sequence, Owen-scrambled with a seed
+/// hashed from the pixel.
+///
+/// The Sobol sequence is a (0,2)-sequence: every power-of-two prefix of n points is a
+/// (0,m,2)-net (one point in each of the n elementary intervals of every shape, so n-rooks and
+/// 4×4-stratified at 16 points), which is what lets refinement add samples without disturbing
+/// the stratification of the ones already taken. Unscrambled, though, its small prefixes are
+/// lattices lined up along the diagonals, and every pixel would alias the same way: on the
+/// committed mirror-table scene 16 unscrambled points everywhere measured ꟻLIP 0.0067 against
+/// 0.0040 scrambled (0.0056 against 0.0028 at 32). Owen's nested uniform scrambling keeps
+/// the net property of every prefix and makes each pixel's net an independent random one, so
+/// the error on edges falls as n^(-3/4) on average instead of depending on the edge's angle.
+#[inline]
+pub fn adaptive_sample(x: u32, y: u32, i: u32) -> [f32; 2] {
+    let [sx, sy] = sobol_2d_bits(i);
+    let seed = pixel_seed(x, y);
+    let unit = |b: u32| (b >> 8) as f32 / (1u32 << 24) as f32;
+    [
+        unit(owen_scramble(sx, seed)),
+        unit(owen_scramble(sy, seed.wrapping_mul(0x9e37_79b9) ^ 0x7f4a_7c15)),
+    ]
+}
 
-/// The shift of [`ADAPTIVE_SEQUENCE`]: 21/128 = 0.0010101₂. A prefix of n points has its
-/// coordinates at k/n + (shift mod 1/n), so its centroid is off-centre by
-/// (shift mod 1/n) − 1/(2n): +0.039, −0.023, +0.008, −0.008 and 0 pixel for 4, 8, 16, 32 and
-/// 64 points (the binary digits 1/8 + 1/32 + 1/128 centre alternate prefixes from both sides).
-pub const ADAPTIVE_SHIFT: f32 = 21.0 / 128.0;
+/// A well-mixed 32-bit seed for pixel (`x`, `y`) (a murmur-style finaliser of both
+/// coordinates).
+#[inline]
+fn pixel_seed(x: u32, y: u32) -> u32 {
+    let mut h = x.wrapping_mul(0x8da6_b343) ^ y.wrapping_mul(0xd816_3841) ^ 0xcb1a_b31f;
+    h ^= h >> 16;
+    h = h.wrapping_mul(0x7feb_352d);
+    h ^= h >> 15;
+    h = h.wrapping_mul(0x846c_a68b);
+    h ^ (h >> 16)
+}
 
-/// Point `i` of the 2-D Sobol sequence: the base-2 radical inverse, and Sobol's second
-/// dimension (primitive polynomial x + 1, direction numbers v₁ = ½, vₖ = vₖ₋₁ ⊕ vₖ₋₁/2).
-fn sobol_2d(i: u32) -> [f32; 2] {
+/// Owen's nested uniform scrambling of the fixed-point fraction `v` (Burley 2020, "Practical
+/// hash-based Owen scrambling"): a hash in which every bit depends only on the bits below it
+/// (additions, odd multiplications, xor with a multiple), applied to the bit-reversed value,
+/// so that each digit of `v` is flipped by a pseudo-random function of the digits above it.
+#[inline]
+fn owen_scramble(v: u32, seed: u32) -> u32 {
+    let mut x = v.reverse_bits();
+    x ^= x.wrapping_mul(0x3d20_adea);
+    x = x.wrapping_add(seed);
+    x = x.wrapping_mul((seed >> 16) | 1);
+    x ^= x.wrapping_mul(0x0552_6c56);
+    x ^= x.wrapping_mul(0x53a2_2864);
+    x.reverse_bits()
+}
+
+/// Point `i` of the 2-D Sobol sequence as 32-bit fractions: the base-2 radical inverse, and
+/// Sobol's second dimension (primitive polynomial x + 1, direction numbers v₁ = ½,
+/// vₖ = vₖ₋₁ ⊕ vₖ₋₁/2).
+fn sobol_2d_bits(i: u32) -> [u32; 2] {
     let (mut y, mut v, mut bits) = (0u32, 1u32 << 31, i);
     while bits != 0 {
         if bits & 1 == 1 {
@@ -149,8 +181,13 @@ fn sobol_2d(i: u32) -> [f32; 2] {
         bits >>= 1;
         v ^= v >> 1;
     }
+    [i.reverse_bits(), y]
+}
+
+/// Point `i` of the 2-D Sobol sequence in [0, 1)².
+fn sobol_2d(i: u32) -> [f32; 2] {
     let unit = |b: u32| (b >> 8) as f32 / (1u32 << 24) as f32;
-    [unit(i.reverse_bits()), unit(y)]
+    sobol_2d_bits(i).map(unit)
 }
 
 /// How many samples adaptive AA takes in a pixel whose contrast (the spread of its samples, in
@@ -227,7 +264,7 @@ mod tests {
                 mean
             );
         }
-        let reference = AntiAliasing::Reference.first_pass();
+        let reference = AntiAliasing::Reference.uniform_pattern().unwrap();
         assert_eq!(reference.len(), 256);
         assert!(is_n_rooks(reference), "256 rows and columns");
         let mean = reference.iter().fold([0.0f32, 0.0], |a, s| [a[0] + s[0], a[1] + s[1]]);
@@ -237,31 +274,57 @@ mod tests {
     }
 
     #[test]
-    fn adaptive_sequence_prefixes_are_nets_and_centred() {
-        // Every power-of-two prefix of the unshifted sequence is a (0,m,2)-net: each of the n
-        // elementary intervals of every shape 2^a × 2^b (a + b = m) holds exactly one point.
-        for m in 2..=6u32 {
-            let n = 1usize << m;
-            let points: Vec<[f32; 2]> = (0..n as u32).map(sobol_2d).collect();
-            for a in 0..=m {
+    fn adaptive_samples_are_scrambled_nets_in_every_pixel() {
+        // Every power-of-two prefix, in every pixel, is a (0,m,2)-net: each of the n elementary
+        // intervals of every shape 2^a × 2^b (a + b = m) holds exactly one point. The
+        // unscrambled sequence is one too (the property the scrambling must keep).
+        let is_net = |points: &[[f32; 2]], m: u32| {
+            (0..=m).all(|a| {
                 let (cols, rows) = (1usize << a, 1usize << (m - a));
-                let mut count = vec![0; n];
-                for p in &points {
+                let mut count = vec![0; 1 << m];
+                for p in points {
                     let (c, r) = ((p[0] * cols as f32) as usize, (p[1] * rows as f32) as usize);
                     count[r * cols + c] += 1;
                 }
-                assert!(count.iter().all(|&c| c == 1), "{n} points, {cols}×{rows} intervals");
-            }
-            // The shifted prefix is still n-rooks, inside the pixel and nearly centred.
-            let shifted = &ADAPTIVE_SEQUENCE[..n];
-            assert!(is_n_rooks(shifted), "{n}");
-            assert!(shifted.iter().flatten().all(|v| (0.0..1.0).contains(v)));
-            for axis in 0..2 {
-                let mean = shifted.iter().map(|p| p[axis]).sum::<f32>() / n as f32;
-                assert!((mean - 0.5).abs() <= 0.04, "{n} points: centroid {mean}");
+                count.iter().all(|&c| c == 1)
+            })
+        };
+        let pixels = [(0, 0), (1, 0), (0, 1), (479, 269), (1919, 1079), (12345, 678)];
+        for m in 1..=6u32 {
+            let n = 1u32 << m;
+            let plain: Vec<[f32; 2]> = (0..n).map(sobol_2d).collect();
+            assert!(is_net(&plain, m), "unscrambled, {n} points");
+            for &(x, y) in &pixels {
+                let points: Vec<[f32; 2]> = (0..n).map(|i| adaptive_sample(x, y, i)).collect();
+                assert!(is_net(&points, m), "pixel ({x}, {y}), {n} points");
+                assert!(points.iter().flatten().all(|v| (0.0..1.0).contains(v)));
             }
         }
-        assert_eq!(ADAPTIVE_SEQUENCE.len(), ADAPTIVE_MAX_SAMPLES);
+        // Deterministic, and a different net in each pixel (not one pattern shifted around).
+        assert_eq!(adaptive_sample(7, 9, 5), adaptive_sample(7, 9, 5));
+        let firsts: std::collections::HashSet<[u32; 2]> = (0..64)
+            .flat_map(|x| (0..64).map(move |y| adaptive_sample(x, y, 0).map(f32::to_bits)))
+            .collect();
+        assert!(
+            firsts.len() > 4000,
+            "{} distinct first samples in 4096 pixels",
+            firsts.len()
+        );
+        // Unbiased: over many pixels the samples average to the pixel's centre.
+        let (mut sum, mut count) = ([0.0f64; 2], 0);
+        for x in 0..64 {
+            for y in 0..64 {
+                for i in 0..16 {
+                    let p = adaptive_sample(x, y, i);
+                    sum[0] += p[0] as f64;
+                    sum[1] += p[1] as f64;
+                    count += 1;
+                }
+            }
+        }
+        for s in sum {
+            assert!((s / count as f64 - 0.5).abs() < 0.002, "mean {}", s / count as f64);
+        }
     }
 
     #[test]

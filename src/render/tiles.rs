@@ -123,9 +123,21 @@ impl<A: Accelerator> TileContext<'_, A> {
         scratch: &mut TileScratch,
         stats: &mut RenderStats,
     ) {
-        let camera = self.camera;
         scratch.rays.clear();
-        camera.rays_into(pixels, offsets, &mut scratch.rays);
+        self.camera.rays_into(pixels, offsets, &mut scratch.rays);
+        self.shade_rays(scratch, stats);
+    }
+
+    /// Traces and shades camera rays through the image `positions` (pixels); leaves the
+    /// values in order in `scratch.values`.
+    pub(super) fn shade_positions(&self, positions: &[[f32; 2]], scratch: &mut TileScratch, stats: &mut RenderStats) {
+        scratch.rays.clear();
+        self.camera.rays_at(positions, &mut scratch.rays);
+        self.shade_rays(scratch, stats);
+    }
+
+    /// Traces and shades the camera rays in `scratch.rays` into `scratch.values`.
+    fn shade_rays(&self, scratch: &mut TileScratch, stats: &mut RenderStats) {
         scratch.hits.clear();
         scratch.hits.resize(scratch.rays.len(), None);
         let (rays, hits) = (&scratch.rays, &mut scratch.hits);
@@ -161,7 +173,7 @@ impl<A: Accelerator> TileContext<'_, A> {
             }
             return;
         }
-        let first = self.aa.first_pass();
+        let first = self.aa.uniform_pattern().expect("adaptive AA returned above");
         let n = first.len();
         self.shade_samples(&pixels, first, scratch, stats);
         let samples = std::mem::take(&mut scratch.values);
