@@ -104,7 +104,7 @@ pub struct QualityPoint {
     pub scene: String,
     /// The setting.
     pub setting: QualitySetting,
-    /// Median render time (ms).
+    /// Fastest render time over the rounds (ms).
     pub time_ms: f64,
     /// Rays per frame.
     pub rays: u64,
@@ -128,7 +128,7 @@ pub struct QualityJob<'a> {
     pub width: u32,
     /// Image size.
     pub height: u32,
-    /// Timed renders per setting (median).
+    /// Timing rounds (each setting keeps its fastest time).
     pub reps: usize,
 }
 
@@ -146,27 +146,24 @@ impl QualityJob<'_> {
         Ok((film, start.elapsed().as_secs_f64() * 1e3))
     }
 
+    /// One timed render of `s`: the film, the time in ms and the statistics.
     fn render(&self, s: &QualitySetting) -> Result<(Film, f64, RenderStats)> {
-        let mut times = Vec::new();
-        let mut last = None;
-        for _ in 0..self.reps.max(1) {
-            let start = Instant::now();
-            let (film, stats) = self
-                .renderer()
-                .anti_aliasing(s.aa)
-                .aa_threshold(s.aa_threshold)
-                .max_depth(s.max_depth)
-                .min_contribution(s.min_contribution)
-                .render_with_stats()?;
-            times.push(start.elapsed().as_secs_f64() * 1e3);
-            last = Some((film, stats));
-        }
-        times.sort_by(f64::total_cmp);
-        let (film, stats) = last.expect("at least one render");
-        Ok((film, times[times.len() / 2], stats))
+        let start = Instant::now();
+        let (film, stats) = self
+            .renderer()
+            .anti_aliasing(s.aa)
+            .aa_threshold(s.aa_threshold)
+            .max_depth(s.max_depth)
+            .min_contribution(s.min_contribution)
+            .render_with_stats()?;
+        Ok((film, start.elapsed().as_secs_f64() * 1e3, stats))
     }
 
-    /// Measures every setting against `reference`.
+    /// Measures every setting against `reference`. The settings are timed in `reps` rounds,
+    /// each round rendering every setting once, and each keeps its fastest time: on a shared
+    /// machine noise only ever adds time, and interleaving spreads a slow spell over all the
+    /// settings instead of one. The error is measured on the first round (renders are
+    /// deterministic).
     pub fn sweep(&self, reference: &Film, settings: &[QualitySetting]) -> Result<Vec<QualityPoint>> {
         let mut points = Vec::new();
         for s in settings {
@@ -179,6 +176,12 @@ impl QualityJob<'_> {
                 error: compare(reference, &film)?,
                 pareto: false,
             });
+        }
+        for _ in 1..self.reps {
+            for p in &mut points {
+                let (_, time_ms, _) = self.render(&p.setting)?;
+                p.time_ms = p.time_ms.min(time_ms);
+            }
         }
         mark_pareto(&mut points);
         Ok(points)

@@ -26,7 +26,7 @@ pub struct QualityArgs {
     /// Image height.
     #[arg(long, default_value_t = 270)]
     pub height: u32,
-    /// Timed renders per setting (median).
+    /// Timing rounds, each rendering every setting once; each setting keeps its fastest time.
     #[arg(long, default_value_t = 3)]
     pub reps: usize,
     /// Intersection backend (default: embree when built in).

@@ -1,10 +1,11 @@
 //! Adaptive anti-aliasing, in the spirit of Whitted's own: every pixel is first sampled at its
 //! four corners (shared with its neighbours) and its centre, a quincunx of five samples for two
 //! rays per pixel; where those disagree, the pixel is resampled with its own Owen-scrambled
-//! Sobol sequence, the count doubling until it matches the pixel's contrast.
+//! Sobol sequence, the count doubling until it matches the deviation of its samples.
 
 use super::sampling::{
-    adaptive_sample, adaptive_sample_count, display_spread, ADAPTIVE_FIRST_REFINEMENT, ADAPTIVE_MAX_SAMPLES,
+    adaptive_sample, adaptive_sample_count, display_spread, needs_refinement, DisplayMoments, ADAPTIVE_FIRST_REFINEMENT,
+    ADAPTIVE_MAX_SAMPLES,
 };
 use super::stats::RenderStats;
 use super::tiles::{Tile, TileContext, TileScratch};
@@ -43,9 +44,8 @@ impl<A: Accelerator> TileContext<'_, A> {
         self.shade_samples(pixels, &[[0.5, 0.5]], scratch, stats);
         let t = self.aa_threshold;
         let skip_flat = self.integrator.settings().skip.aa;
-        // Pixels to refine: (pixel index, samples wanted, lowest, highest, sum of refinement
-        // samples).
-        let mut active: Vec<(usize, usize, Vec3, Vec3, Vec3)> = Vec::new();
+        // Pixels to refine: (pixel index, sum of the refinement samples, their display moments).
+        let mut active: Vec<(usize, Vec3, DisplayMoments)> = Vec::new();
         for (i, (&(x, y), &centre)) in pixels.iter().zip(&scratch.values).enumerate() {
             let (cx, cy) = ((x - tile.x0) as usize, (y - tile.y0) as usize);
             let at = |dx: usize, dy: usize| corners[(cy + dy) * (tw + 1) + cx + dx];
@@ -53,20 +53,16 @@ impl<A: Accelerator> TileContext<'_, A> {
             let (lo, hi) = quad
                 .iter()
                 .fold((centre, centre), |(lo, hi), &v| (lo.min(v), hi.max(v)));
-            let wanted = if skip_flat {
-                adaptive_sample_count(display_spread(lo, hi), t)
-            } else {
-                ADAPTIVE_MAX_SAMPLES
-            };
-            if wanted > 0 {
-                active.push((i, wanted, lo, hi, Vec3::ZERO));
+            if !skip_flat || needs_refinement(display_spread(lo, hi), t) {
+                active.push((i, Vec3::ZERO, DisplayMoments::default()));
             } else {
                 rows[cy][cx] = centre * CENTRE_WEIGHT + quad.iter().sum::<Vec3>() * ((1.0 - CENTRE_WEIGHT) / 4.0);
                 stats.aa_samples_skipped += ADAPTIVE_MAX_SAMPLES as u64;
             }
         }
         stats.pixels_refined += active.len() as u64;
-        // Refinement: the sequence's first `wanted` points, in doublings, one batch each.
+        // Refinement: the pixel's sequence in doublings, one batch each, until the deviation of
+        // its samples asks for no more.
         let mut positions: Vec<[f32; 2]> = Vec::new();
         let (mut have, mut next) = (0, ADAPTIVE_FIRST_REFINEMENT);
         while !active.is_empty() {
@@ -82,20 +78,18 @@ impl<A: Accelerator> TileContext<'_, A> {
             let added = next - have;
             let mut kept = 0;
             for k in 0..active.len() {
-                let (i, wanted, mut lo, mut hi, mut sum) = active[k];
+                let (i, mut sum, mut moments) = active[k];
                 for &v in &scratch.values[k * added..(k + 1) * added] {
                     sum += v;
-                    lo = lo.min(v);
-                    hi = hi.max(v);
+                    moments.add(v);
                 }
-                // The spread only grows as samples are added, and with it the count wanted.
                 let wanted = if skip_flat {
-                    wanted.max(adaptive_sample_count(display_spread(lo, hi), t))
+                    adaptive_sample_count(moments.deviation(), t)
                 } else {
-                    wanted
+                    ADAPTIVE_MAX_SAMPLES
                 };
                 if wanted > next {
-                    active[kept] = (i, wanted, lo, hi, sum);
+                    active[kept] = (i, sum, moments);
                     kept += 1;
                 } else {
                     let (x, y) = pixels[i];

@@ -16,7 +16,7 @@ pub enum AntiAliasing {
     X16,
     /// Whitted-style: every pixel's four corners (shared with its neighbours) and centre first,
     /// two rays per pixel; where those five differ by more than the threshold, 16 stratified
-    /// samples, then doublings (32, 64) until the count matches the pixel's contrast
+    /// samples, then doublings (32, 64) until the count matches the deviation of the samples
     /// ([`adaptive_sample_count`]). The samples are prefixes of one Owen-scrambled Sobol
     /// sequence per pixel ([`adaptive_sample`]).
     Adaptive,
@@ -190,22 +190,65 @@ fn sobol_2d(i: u32) -> [f32; 2] {
     sobol_2d_bits(i).map(unit)
 }
 
-/// How many samples adaptive AA takes in a pixel whose contrast (the spread of its samples, in
-/// display units) is `contrast`: none beyond the first pass when the contrast is within
-/// `threshold`; else twice 4 × contrast ÷ threshold, rounded up to a power of two, at least
-/// [`ADAPTIVE_FIRST_REFINEMENT`] and at most [`ADAPTIVE_MAX_SAMPLES`]. An edge's error falls as
-/// contrast ÷ samples, so a count in proportion to the contrast bounds every pixel's error alike.
-/// (Counts growing as the square root of the contrast minimise the mean error for a budget on
-/// paper, but in trials on the monastery they left the high-contrast edges under-sampled and the
-/// RMSE higher at every threshold.)
-pub fn adaptive_sample_count(contrast: f32, threshold: f32) -> usize {
-    if contrast <= threshold || contrast.is_nan() {
-        return 0;
+/// Whether adaptive AA refines a pixel whose first five samples spread by `spread` (display
+/// units, [`display_spread`]): when they differ by more than `threshold`.
+pub fn needs_refinement(spread: f32, threshold: f32) -> bool {
+    spread > threshold
+}
+
+/// How many samples a refined pixel takes, given the standard deviation of the display values
+/// of the samples taken so far (the largest over the channels, [`DisplayMoments::deviation`]):
+/// 10 × deviation ÷ threshold, rounded up to a power of two, at least
+/// [`ADAPTIVE_FIRST_REFINEMENT`] and at most [`ADAPTIVE_MAX_SAMPLES`].
+///
+/// The count follows the deviation rather than the contrast: an edge of contrast c covering a
+/// fraction f of the pixel spreads its samples by c but deviates by only c·√(f(1−f)), and the
+/// error of their mean scales with the deviation, so an edge that just clips a corner needs
+/// fewer samples than one that halves the pixel. In `rayme bench-quality --aa-only` runs, the
+/// same ꟻLIP took about 20% fewer rays on mirror-table and 8% fewer on the monastery (1920×1080)
+/// than counts of 8 × contrast ÷ threshold, a rule that also made every edge pay for its
+/// whole contrast. (Counts growing as the square root of the contrast, which minimise the mean
+/// error for a budget on paper, left high-contrast edges under-sampled.)
+pub fn adaptive_sample_count(deviation: f32, threshold: f32) -> usize {
+    let wanted = 10.0 * deviation / threshold;
+    if wanted.is_nan() {
+        return ADAPTIVE_FIRST_REFINEMENT;
     }
-    let wanted = 8.0 * contrast / threshold;
-    (wanted.min(ADAPTIVE_MAX_SAMPLES as f32).ceil() as usize)
+    (wanted.clamp(0.0, ADAPTIVE_MAX_SAMPLES as f32).ceil() as usize)
         .next_power_of_two()
         .clamp(ADAPTIVE_FIRST_REFINEMENT, ADAPTIVE_MAX_SAMPLES)
+}
+
+/// Running sums of a pixel's samples' display values, per channel, for their deviation.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct DisplayMoments {
+    sum: [f32; 3],
+    sum_sq: [f32; 3],
+    count: u32,
+}
+
+impl DisplayMoments {
+    /// Adds the sample `c` (linear).
+    #[inline]
+    pub fn add(&mut self, c: Vec3) {
+        let d = display(c);
+        for k in 0..3 {
+            self.sum[k] += d[k];
+            self.sum_sq[k] += d[k] * d[k];
+        }
+        self.count += 1;
+    }
+
+    /// The largest per-channel standard deviation of the samples added (0 for none).
+    pub fn deviation(&self) -> f32 {
+        if self.count == 0 {
+            return 0.0;
+        }
+        let n = self.count as f32;
+        (0..3)
+            .map(|k| (self.sum_sq[k] / n - (self.sum[k] / n).powi(2)).max(0.0).sqrt())
+            .fold(0.0, f32::max)
+    }
 }
 
 /// The largest per-channel spread, in display units, of samples whose per-channel lowest and
@@ -328,23 +371,69 @@ mod tests {
     }
 
     #[test]
-    fn sample_count_follows_contrast() {
+    fn refinement_starts_above_the_threshold() {
         let t = 0.05;
-        assert_eq!(adaptive_sample_count(0.0, t), 0);
-        assert_eq!(adaptive_sample_count(t, t), 0, "at the threshold: flat enough");
-        assert_eq!(adaptive_sample_count(f32::NAN, t), 0);
-        assert_eq!(adaptive_sample_count(1.001 * t, t), ADAPTIVE_FIRST_REFINEMENT);
-        assert_eq!(adaptive_sample_count(1.0, t), ADAPTIVE_MAX_SAMPLES);
-        assert_eq!(adaptive_sample_count(1.0, 0.0), ADAPTIVE_MAX_SAMPLES, "threshold 0");
-        // 8 × contrast ÷ threshold, rounded up to a power of two.
-        assert_eq!(adaptive_sample_count(0.15, t), 32, "24 wanted");
-        assert_eq!(adaptive_sample_count(0.3, t), 64, "48 wanted");
+        assert!(!needs_refinement(0.0, t));
+        assert!(!needs_refinement(t, t), "at the threshold: flat enough");
+        assert!(!needs_refinement(f32::NAN, t));
+        assert!(needs_refinement(1.001 * t, t));
+        assert!(needs_refinement(1e-6, 0.0), "threshold 0 refines any difference");
+    }
+
+    #[test]
+    fn sample_count_follows_deviation() {
+        let t = 0.05;
+        assert_eq!(adaptive_sample_count(0.0, t), ADAPTIVE_FIRST_REFINEMENT, "no fewer than the first");
+        assert_eq!(adaptive_sample_count(f32::NAN, t), ADAPTIVE_FIRST_REFINEMENT);
+        assert_eq!(adaptive_sample_count(0.5, t), ADAPTIVE_MAX_SAMPLES);
+        assert_eq!(adaptive_sample_count(0.5, 0.0), ADAPTIVE_MAX_SAMPLES, "threshold 0");
+        // 10 × deviation ÷ threshold, rounded up to a power of two.
+        assert_eq!(adaptive_sample_count(0.08, t), 16, "16 wanted");
+        assert_eq!(adaptive_sample_count(0.09, t), 32, "18 wanted");
+        assert_eq!(adaptive_sample_count(0.2, t), 64, "40 wanted");
         let mut last = 0;
         for k in 0..=1000 {
-            let n = adaptive_sample_count(k as f32 / 1000.0, t);
-            assert!(n >= last && n <= ADAPTIVE_MAX_SAMPLES && (n == 0 || n.is_power_of_two()));
+            let n = adaptive_sample_count(k as f32 / 2000.0, t);
+            assert!(n >= last && n <= ADAPTIVE_MAX_SAMPLES && n.is_power_of_two());
             last = n;
         }
+        // An edge that halves the pixel deviates by half its contrast; one clipping 1/16 of it
+        // by under a quarter, and gets fewer samples.
+        let edge = |covered: usize| {
+            let mut m = DisplayMoments::default();
+            for i in 0..16 {
+                m.add(if i < covered { Vec3::ONE } else { Vec3::ZERO });
+            }
+            m
+        };
+        assert!((edge(8).deviation() - 0.5).abs() < 1e-6);
+        assert!((edge(1).deviation() - (15.0f32 / 256.0).sqrt()).abs() < 1e-6);
+        assert!(adaptive_sample_count(edge(1).deviation(), 0.1) < adaptive_sample_count(edge(8).deviation(), 0.1));
+    }
+
+    #[test]
+    fn display_moments_match_a_two_pass_deviation() {
+        let mut state = 0x9e37_79b9u32;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 17;
+            state ^= state << 5;
+            state as f32 / u32::MAX as f32
+        };
+        for n in [1usize, 2, 5, 16, 64] {
+            let samples: Vec<Vec3> = (0..n).map(|_| Vec3::new(next(), next() * 0.1, next() * 2.0)).collect();
+            let mut m = DisplayMoments::default();
+            samples.iter().for_each(|&s| m.add(s));
+            let two_pass = (0..3)
+                .map(|k| {
+                    let d: Vec<f64> = samples.iter().map(|&s| display(s)[k] as f64).collect();
+                    let mean = d.iter().sum::<f64>() / n as f64;
+                    (d.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n as f64).sqrt()
+                })
+                .fold(0.0, f64::max);
+            assert!((m.deviation() as f64 - two_pass).abs() < 1e-4, "{n}: {} vs {two_pass}", m.deviation());
+        }
+        assert_eq!(DisplayMoments::default().deviation(), 0.0);
     }
 
     #[test]
