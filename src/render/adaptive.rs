@@ -4,8 +4,8 @@
 //! Sobol sequence, the count doubling until it matches the deviation of its samples.
 
 use super::sampling::{
-    adaptive_sample, adaptive_sample_count, display_spread, needs_refinement, DisplayMoments, ADAPTIVE_FIRST_REFINEMENT,
-    ADAPTIVE_MAX_SAMPLES,
+    adaptive_sample, adaptive_sample_count, display_spread, needs_refinement, DisplayMoments,
+    ADAPTIVE_FIRST_REFINEMENT, ADAPTIVE_MAX_SAMPLES,
 };
 use super::stats::RenderStats;
 use super::tiles::{Tile, TileContext, TileScratch};

@@ -270,7 +270,7 @@ impl WhittedIntegrator<'_> {
                 }
                 // Attenuate the segment just travelled by the medium it was in.
                 let inside = if hsi.front_face {
-                    (media.len > 0).then(|| media.materials[media.len - 1])
+                    (media.len > 0).then(|| media.materials[media.len as usize - 1])
                 } else {
                     Some(hsi.material)
                 };

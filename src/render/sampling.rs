@@ -231,10 +231,9 @@ impl DisplayMoments {
     /// Adds the sample `c` (linear).
     #[inline]
     pub fn add(&mut self, c: Vec3) {
-        let d = display(c);
-        for k in 0..3 {
-            self.sum[k] += d[k];
-            self.sum_sq[k] += d[k] * d[k];
+        for ((sum, sum_sq), d) in self.sum.iter_mut().zip(&mut self.sum_sq).zip(display(c)) {
+            *sum += d;
+            *sum_sq += d * d;
         }
         self.count += 1;
     }
@@ -383,7 +382,11 @@ mod tests {
     #[test]
     fn sample_count_follows_deviation() {
         let t = 0.05;
-        assert_eq!(adaptive_sample_count(0.0, t), ADAPTIVE_FIRST_REFINEMENT, "no fewer than the first");
+        assert_eq!(
+            adaptive_sample_count(0.0, t),
+            ADAPTIVE_FIRST_REFINEMENT,
+            "no fewer than the first"
+        );
         assert_eq!(adaptive_sample_count(f32::NAN, t), ADAPTIVE_FIRST_REFINEMENT);
         assert_eq!(adaptive_sample_count(0.5, t), ADAPTIVE_MAX_SAMPLES);
         assert_eq!(adaptive_sample_count(0.5, 0.0), ADAPTIVE_MAX_SAMPLES, "threshold 0");
@@ -431,7 +434,11 @@ mod tests {
                     (d.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n as f64).sqrt()
                 })
                 .fold(0.0, f64::max);
-            assert!((m.deviation() as f64 - two_pass).abs() < 1e-4, "{n}: {} vs {two_pass}", m.deviation());
+            assert!(
+                (m.deviation() as f64 - two_pass).abs() < 1e-4,
+                "{n}: {} vs {two_pass}",
+                m.deviation()
+            );
         }
         assert_eq!(DisplayMoments::default().deviation(), 0.0);
     }

@@ -23,8 +23,9 @@ use glam::{Vec3, Vec4};
 /// light a shadow ray loses: light travelling `d` inside keeps (1 − opacity)^(d / this).
 pub const SHADOW_REFERENCE_THICKNESS: f32 = 1.0;
 
-/// Deepest nesting of transparent media tracked along a ray.
-const MAX_MEDIA: usize = 8;
+/// Deepest nesting of transparent media tracked along a ray (ice in water in a glass is three;
+/// kept small because every ray's state carries the stack and is copied with it).
+const MAX_MEDIA: usize = 4;
 
 /// Parameters of the Whitted integrator.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -87,7 +88,7 @@ pub(super) struct MaterialInfo {
 pub(super) struct Media {
     pub(super) materials: [u32; MAX_MEDIA],
     iors: [f32; MAX_MEDIA],
-    pub(super) len: usize,
+    pub(super) len: u32,
 }
 
 impl Media {
@@ -95,14 +96,14 @@ impl Media {
         if self.len == 0 {
             1.0
         } else {
-            self.iors[self.len - 1]
+            self.iors[self.len as usize - 1]
         }
     }
 
     pub(super) fn push(&mut self, material: u32, ior: f32) {
-        if self.len < MAX_MEDIA {
-            self.materials[self.len] = material;
-            self.iors[self.len] = ior;
+        if (self.len as usize) < MAX_MEDIA {
+            self.materials[self.len as usize] = material;
+            self.iors[self.len as usize] = ior;
             self.len += 1;
         }
     }
@@ -110,9 +111,10 @@ impl Media {
     /// The media after leaving `material` (removing its innermost entry, if present).
     pub(super) fn without(&self, material: u32) -> Media {
         let mut out = *self;
-        if let Some(i) = (0..self.len).rev().find(|&i| self.materials[i] == material) {
-            out.materials.copy_within(i + 1..self.len, i);
-            out.iors.copy_within(i + 1..self.len, i);
+        let len = self.len as usize;
+        if let Some(i) = (0..len).rev().find(|&i| self.materials[i] == material) {
+            out.materials.copy_within(i + 1..len, i);
+            out.iors.copy_within(i + 1..len, i);
             out.len -= 1;
         }
         out
