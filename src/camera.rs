@@ -279,6 +279,21 @@ mod tests {
             );
             assert_eq!(a.origin, b.origin);
         }
+        // The same rays from their image positions (a count that is not a multiple of the block).
+        let positions: Vec<[f32; 2]> = pixels
+            .iter()
+            .flat_map(|&(x, y)| offsets.iter().map(move |o| [x as f32 + o[0], y as f32 + o[1]]))
+            .collect();
+        let mut at = Vec::new();
+        cam.rays_at(&positions, &mut at);
+        assert_ne!(positions.len() % 64, 0);
+        assert_eq!(at.len(), rays.len());
+        for (a, b) in at.iter().zip(&rays) {
+            assert_eq!(
+                a.direction.to_array().map(f32::to_bits),
+                b.direction.to_array().map(f32::to_bits)
+            );
+        }
     }
 
     fn spec() -> CameraSpec {
