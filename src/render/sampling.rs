@@ -414,15 +414,20 @@ mod tests {
         assert!(adaptive_sample_count(edge(1).deviation(), 0.1) < adaptive_sample_count(edge(8).deviation(), 0.1));
     }
 
-    #[test]
-    fn display_moments_match_a_two_pass_deviation() {
-        let mut state = 0x9e37_79b9u32;
-        let mut next = || {
+    /// A deterministic xorshift stream of values in [0, 1].
+    fn unit_stream(seed: u32) -> impl FnMut() -> f32 {
+        let mut state = seed;
+        move || {
             state ^= state << 13;
             state ^= state >> 17;
             state ^= state << 5;
             state as f32 / u32::MAX as f32
-        };
+        }
+    }
+
+    #[test]
+    fn display_moments_match_a_two_pass_deviation() {
+        let mut next = unit_stream(0x9e37_79b9);
         for n in [1usize, 2, 5, 16, 64] {
             let samples: Vec<Vec3> = (0..n).map(|_| Vec3::new(next(), next() * 0.1, next() * 2.0)).collect();
             let mut m = DisplayMoments::default();
@@ -447,13 +452,8 @@ mod tests {
     fn display_spread_matches_encoding_every_sample() {
         // The spread from per-channel extremes equals the spread of the encoded samples, for a
         // deterministic spread of sample sets, many straddling code boundaries and the clamp.
-        let mut state = 0x2545_f491u32;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 17;
-            state ^= state << 5;
-            (state as f32 / u32::MAX as f32) * 1.3 - 0.1
-        };
+        let mut unit = unit_stream(0x2545_f491);
+        let mut next = || unit() * 1.3 - 0.1;
         for _ in 0..20_000 {
             let n = 1 + (next().abs() * 6.0) as usize;
             let samples: Vec<Vec3> = (0..n).map(|_| Vec3::new(next(), next(), next())).collect();
