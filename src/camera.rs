@@ -174,37 +174,35 @@ impl PinholeCamera {
     /// Bit-identical to [`PinholeCamera::ray`] for each, but computed a block at a time in
     /// plain arrays so the compiler vectorises the square roots and divisions.
     pub fn rays_into(&self, pixels: &[(u32, u32)], offsets: &[[f32; 2]], out: &mut Vec<Ray>) {
-        const BLOCK: usize = 64;
-        let (mut px, mut py) = ([0f32; BLOCK], [0f32; BLOCK]);
-        let mut n = 0;
         out.reserve(pixels.len() * offsets.len());
-        for &(x, y) in pixels {
-            for o in offsets {
-                px[n] = x as f32 + o[0];
-                py[n] = y as f32 + o[1];
-                n += 1;
-                if n == BLOCK {
-                    self.block_rays(&px, &py, out);
-                    n = 0;
-                }
-            }
-        }
-        self.block_rays(&px[..n], &py[..n], out);
+        let positions = pixels
+            .iter()
+            .flat_map(|&(x, y)| offsets.iter().map(move |o| [x as f32 + o[0], y as f32 + o[1]]));
+        self.rays_through(positions, out);
     }
 
     /// The rays through the image positions `positions` (in pixels), appended to `out`;
     /// bit-identical to [`PinholeCamera::ray`] for each.
     pub fn rays_at(&self, positions: &[[f32; 2]], out: &mut Vec<Ray>) {
+        out.reserve(positions.len());
+        self.rays_through(positions.iter().copied(), out);
+    }
+
+    /// The rays through `positions`, gathered into blocks for [`PinholeCamera::block_rays`].
+    fn rays_through(&self, positions: impl Iterator<Item = [f32; 2]>, out: &mut Vec<Ray>) {
         const BLOCK: usize = 64;
         let (mut px, mut py) = ([0f32; BLOCK], [0f32; BLOCK]);
-        out.reserve(positions.len());
-        for chunk in positions.chunks(BLOCK) {
-            for (k, p) in chunk.iter().enumerate() {
-                px[k] = p[0];
-                py[k] = p[1];
+        let mut n = 0;
+        for [x, y] in positions {
+            px[n] = x;
+            py[n] = y;
+            n += 1;
+            if n == BLOCK {
+                self.block_rays(&px, &py, out);
+                n = 0;
             }
-            self.block_rays(&px[..chunk.len()], &py[..chunk.len()], out);
         }
+        self.block_rays(&px[..n], &py[..n], out);
     }
 
     /// Rays through the image positions `px`, `py` (straight-line loops over arrays, which the

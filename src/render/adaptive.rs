@@ -4,7 +4,7 @@
 //! Sobol sequence, the count doubling until it matches the deviation of its samples.
 
 use super::sampling::{
-    adaptive_sample, adaptive_sample_count, display_spread, needs_refinement, DisplayMoments,
+    adaptive_sample_count, display_spread, needs_refinement, AdaptiveSequence, DisplayMoments,
     ADAPTIVE_FIRST_REFINEMENT, ADAPTIVE_MAX_SAMPLES,
 };
 use super::stats::RenderStats;
@@ -69,8 +69,9 @@ impl<A: Accelerator> TileContext<'_, A> {
             positions.clear();
             for a in &active {
                 let (x, y) = pixels[a.0];
+                let sequence = AdaptiveSequence::for_pixel(x, y);
                 positions.extend((have..next).map(|i| {
-                    let [u, v] = adaptive_sample(x, y, i as u32);
+                    let [u, v] = sequence.sample(i as u32);
                     [x as f32 + u, y as f32 + v]
                 }));
             }

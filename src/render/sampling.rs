@@ -18,7 +18,7 @@ pub enum AntiAliasing {
     /// two rays per pixel; where those five differ by more than the threshold, 16 stratified
     /// samples, then doublings (32, 64) until the count matches the deviation of the samples
     /// ([`adaptive_sample_count`]). The samples are prefixes of one Owen-scrambled Sobol
-    /// sequence per pixel ([`adaptive_sample`]).
+    /// sequence per pixel ([`AdaptiveSequence`]).
     Adaptive,
     /// The reference: 256 samples, n-rooks on a 256×256 grid (see `REFERENCE_PATTERN`): the
     /// box-filtered pixel integral to under 8-bit precision even on axis-aligned edges.
@@ -99,7 +99,7 @@ pub const PATTERN_16: [[f32; 2]; 16] = [
 
 impl AntiAliasing {
     /// The samples every pixel gets, the same in every pixel; `None` for adaptive AA, whose
-    /// samples depend on the pixel (its corners and centre, then [`adaptive_sample`]).
+    /// samples depend on the pixel (its corners and centre, then [`AdaptiveSequence`]).
     pub fn uniform_pattern(self) -> Option<&'static [[f32; 2]]> {
         Some(match self {
             AntiAliasing::None => &CENTER,
@@ -118,9 +118,8 @@ pub const ADAPTIVE_FIRST_REFINEMENT: usize = 16;
 /// The most samples adaptive AA takes in one pixel.
 pub const ADAPTIVE_MAX_SAMPLES: usize = 64;
 
-/// Sample `i` (0 ≤ i < [`ADAPTIVE_MAX_SAMPLES`]) of adaptive AA's refinement in pixel
-/// (`x`, `y`): point `i` of the two-dimensional Sobol sequence, Owen-scrambled with a seed
-/// hashed from the pixel.
+/// Adaptive AA's refinement samples in one pixel: the two-dimensional Sobol sequence,
+/// Owen-scrambled with seeds hashed from the pixel (computed once, for all its samples).
 ///
 /// The Sobol sequence is a (0,2)-sequence: every power-of-two prefix of n points is a
 /// (0,m,2)-net (one point in each of the n elementary intervals of every shape, so n-rooks and
@@ -131,15 +130,38 @@ pub const ADAPTIVE_MAX_SAMPLES: usize = 64;
 /// 0.0040 scrambled (0.0056 against 0.0028 at 32). Owen's nested uniform scrambling keeps
 /// the net property of every prefix and makes each pixel's net an independent random one, so
 /// the error on edges falls as n^(-3/4) on average instead of depending on the edge's angle.
+#[derive(Clone, Copy, Debug)]
+pub struct AdaptiveSequence {
+    seed_x: u32,
+    seed_y: u32,
+}
+
+impl AdaptiveSequence {
+    /// The sequence of pixel (`x`, `y`).
+    #[inline]
+    pub fn for_pixel(x: u32, y: u32) -> AdaptiveSequence {
+        let seed = pixel_seed(x, y);
+        AdaptiveSequence {
+            seed_x: seed,
+            seed_y: seed.wrapping_mul(0x9e37_79b9) ^ 0x7f4a_7c15,
+        }
+    }
+
+    /// Sample `i` (0 ≤ i < [`ADAPTIVE_MAX_SAMPLES`]), within the pixel's unit square.
+    #[inline]
+    pub fn sample(&self, i: u32) -> [f32; 2] {
+        let [sx, sy] = sobol_2d_bits(i);
+        [
+            unit_fraction(owen_scramble(sx, self.seed_x)),
+            unit_fraction(owen_scramble(sy, self.seed_y)),
+        ]
+    }
+}
+
+/// A 32-bit fixed-point fraction as an f32 in [0, 1) (its top 24 bits, exactly).
 #[inline]
-pub fn adaptive_sample(x: u32, y: u32, i: u32) -> [f32; 2] {
-    let [sx, sy] = sobol_2d_bits(i);
-    let seed = pixel_seed(x, y);
-    let unit = |b: u32| (b >> 8) as f32 / (1u32 << 24) as f32;
-    [
-        unit(owen_scramble(sx, seed)),
-        unit(owen_scramble(sy, seed.wrapping_mul(0x9e37_79b9) ^ 0x7f4a_7c15)),
-    ]
+fn unit_fraction(bits: u32) -> f32 {
+    (bits >> 8) as f32 / (1u32 << 24) as f32
 }
 
 /// A well-mixed 32-bit seed for pixel (`x`, `y`) (a murmur-style finaliser of both
@@ -186,8 +208,7 @@ fn sobol_2d_bits(i: u32) -> [u32; 2] {
 
 /// Point `i` of the 2-D Sobol sequence in [0, 1)².
 fn sobol_2d(i: u32) -> [f32; 2] {
-    let unit = |b: u32| (b >> 8) as f32 / (1u32 << 24) as f32;
-    sobol_2d_bits(i).map(unit)
+    sobol_2d_bits(i).map(unit_fraction)
 }
 
 /// Whether adaptive AA refines a pixel whose first five samples spread by `spread` (display
@@ -337,15 +358,18 @@ mod tests {
             let plain: Vec<[f32; 2]> = (0..n).map(sobol_2d).collect();
             assert!(is_net(&plain, m), "unscrambled, {n} points");
             for &(x, y) in &pixels {
-                let points: Vec<[f32; 2]> = (0..n).map(|i| adaptive_sample(x, y, i)).collect();
+                let points: Vec<[f32; 2]> = (0..n).map(|i| AdaptiveSequence::for_pixel(x, y).sample(i)).collect();
                 assert!(is_net(&points, m), "pixel ({x}, {y}), {n} points");
                 assert!(points.iter().flatten().all(|v| (0.0..1.0).contains(v)));
             }
         }
         // Deterministic, and a different net in each pixel (not one pattern shifted around).
-        assert_eq!(adaptive_sample(7, 9, 5), adaptive_sample(7, 9, 5));
+        assert_eq!(
+            AdaptiveSequence::for_pixel(7, 9).sample(5),
+            AdaptiveSequence::for_pixel(7, 9).sample(5)
+        );
         let firsts: std::collections::HashSet<[u32; 2]> = (0..64)
-            .flat_map(|x| (0..64).map(move |y| adaptive_sample(x, y, 0).map(f32::to_bits)))
+            .flat_map(|x| (0..64).map(move |y| AdaptiveSequence::for_pixel(x, y).sample(0).map(f32::to_bits)))
             .collect();
         assert!(
             firsts.len() > 4000,
@@ -357,7 +381,7 @@ mod tests {
         for x in 0..64 {
             for y in 0..64 {
                 for i in 0..16 {
-                    let p = adaptive_sample(x, y, i);
+                    let p = AdaptiveSequence::for_pixel(x, y).sample(i);
                     sum[0] += p[0] as f64;
                     sum[1] += p[1] as f64;
                     count += 1;
