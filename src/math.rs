@@ -99,6 +99,40 @@ impl Bounds3 {
         }
     }
 
+    /// The box grown on every side by `relative` × (its largest extent plus its largest
+    /// coordinate magnitude): enough that a single-precision slab test against it
+    /// ([`Bounds3::may_be_hit_by`]) errs only towards "may hit" for rays that meet the
+    /// original box. The empty box stays empty.
+    pub fn padded(&self, relative: f32) -> Bounds3 {
+        if self.is_empty() {
+            return *self;
+        }
+        let scale = (self.max - self.min).max_element() + self.min.abs().max(self.max.abs()).max_element();
+        let pad = Vec3::splat(relative * scale);
+        Bounds3 {
+            min: self.min - pad,
+            max: self.max + pad,
+        }
+    }
+
+    /// Whether the segment `[t_min, t_max]` of `ray` may meet the box (the slab test). A
+    /// direction component of zero is handled by the infinities of its reciprocal; a
+    /// non-finite ray answers "may hit", so callers that skip work on `false` stay correct.
+    #[inline]
+    pub fn may_be_hit_by(&self, ray: &Ray) -> bool {
+        let inv = ray.direction.recip();
+        let t0 = (self.min - ray.origin) * inv;
+        let t1 = (self.max - ray.origin) * inv;
+        let near = t0.min(t1).max_element().max(ray.t_min);
+        let far = t0.max(t1).min_element().min(ray.t_max);
+        near.partial_cmp(&far) != Some(std::cmp::Ordering::Greater)
+    }
+
+    /// Whether `p` lies in the box (boundary included).
+    pub fn contains_point(&self, p: Vec3) -> bool {
+        p.cmpge(self.min).all() && p.cmple(self.max).all()
+    }
+
     /// The box around the eight transformed corners of this one.
     pub fn transformed(&self, m: &Mat4) -> Bounds3 {
         if self.is_empty() {
@@ -156,6 +190,60 @@ pub fn cosine_direction(n: Vec3, u1: f32, u2: f32) -> Vec3 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn slab_test_never_misses_a_point_of_the_box() {
+        let b = Bounds3 {
+            min: Vec3::new(-3.0, 0.0, 1000.0),
+            max: Vec3::new(5.0, 0.0, 1002.0), // flat in y, far from the origin
+        };
+        let padded = b.padded(1e-4);
+        let r = |k: u32| unit_float(hash32(k));
+        let (mut hit, mut missed) = (0, 0);
+        for i in 0..20_000u32 {
+            // A point of the box (its faces and edges often), and an origin anywhere around.
+            let snap = |u: f32| {
+                if u < 0.2 {
+                    0.0
+                } else if u > 0.8 {
+                    1.0
+                } else {
+                    u
+                }
+            };
+            let t = Vec3::new(snap(r(7 * i)), snap(r(7 * i + 1)), snap(r(7 * i + 2)));
+            let inside = b.min + (b.max - b.min) * t;
+            let o = b.center() + 40.0 * (Vec3::new(r(7 * i + 3), r(7 * i + 4), r(7 * i + 5)) - 0.5);
+            // Some rays run exactly parallel to an axis plane.
+            let mut d = inside - o;
+            if i % 5 == 0 {
+                d[(i / 5 % 3) as usize] = 0.0;
+            }
+            let Some(dir) = d.try_normalize() else { continue };
+            let ray = Ray::new(o, dir);
+            let reaches = (o + dir * (inside - o).dot(dir) - inside).length() < 1e-3 * 40.0;
+            if reaches {
+                assert!(padded.may_be_hit_by(&ray), "{ray:?} through {inside}");
+                hit += 1;
+            }
+            // The same ray turned round, or stopped short, misses (origins outside the box).
+            if !padded.contains_point(o) {
+                let dist = (inside - o).length();
+                let short = Ray::segment(o, dir, 0.5 * (dist - 2.0 * b.diagonal()).max(0.0));
+                if dist > 3.0 * b.diagonal() {
+                    assert!(!padded.may_be_hit_by(&short), "{short:?}");
+                    missed += 1;
+                }
+            }
+            let away = Ray::new(b.center() + (b.diagonal() + 1.0) * Vec3::Y, Vec3::Y);
+            assert!(!padded.may_be_hit_by(&away));
+        }
+        assert!(hit > 5_000 && missed > 1_000, "{hit} {missed}");
+        // Rays along the flat box's own plane, and non-finite rays, may hit.
+        assert!(padded.may_be_hit_by(&Ray::new(Vec3::new(-50.0, 0.0, 1001.0), Vec3::X)));
+        assert!(padded.may_be_hit_by(&Ray::new(Vec3::splat(f32::NAN), Vec3::X)));
+        assert!(Bounds3::EMPTY.padded(1e-4).is_empty());
+    }
 
     #[test]
     fn basis_is_orthonormal_for_many_normals() {

@@ -7,7 +7,7 @@ use crate::embree::{
     self, Device, RTCHit, RTCRay, RTCRay16, RTCRayHit, RTCRayHit16, SceneBuilder, ValidMask, INVALID_GEOMETRY_ID,
 };
 use crate::error::{Error, Result};
-use crate::math::Ray;
+use crate::math::{Bounds3, Ray};
 use crate::scene::{Mesh, Scene};
 use glam::Mat4;
 use std::sync::Arc;
@@ -18,6 +18,8 @@ pub struct EmbreeAccel {
     /// Top-level Embree geometry id → geometry-table id (of primitive 0 for instances).
     top_to_table: Vec<u32>,
     device: Device,
+    /// The scene's bounds, padded: packets of rays that all miss it are not sent to Embree.
+    cull: Bounds3,
 }
 
 fn backend_err(e: embree::EmbreeError) -> Error {
@@ -89,10 +91,12 @@ impl EmbreeAccel {
             }
         }
         let scene = top.commit().map_err(backend_err)?;
+        let scene_bounds = world_bounds(&scene);
         Ok(EmbreeAccel {
             scene,
             top_to_table,
             device,
+            cull: scene_bounds.padded(CULL_PADDING),
         })
     }
 
@@ -199,6 +203,16 @@ impl EmbreeAccel {
         let mut valid = ValidMask([0; 16]);
         for (chunk, out) in rays.chunks(16).zip(hits.chunks_mut(16)) {
             Self::fill_packet(chunk, &mut rh.ray, &mut valid);
+            let mut any = false;
+            for (k, r) in chunk.iter().enumerate() {
+                let may = self.cull.may_be_hit_by(r);
+                valid.0[k] = if may { -1 } else { 0 };
+                any |= may;
+            }
+            if !any {
+                out.fill(None);
+                continue;
+            }
             rh.hit.geomID = [INVALID_GEOMETRY_ID; 16];
             rh.hit.instID[0] = [INVALID_GEOMETRY_ID; 16];
             if coherent {
@@ -233,5 +247,16 @@ impl EmbreeAccel {
                 *b = packet.tfar[k] == f32::NEG_INFINITY;
             }
         }
+    }
+}
+
+/// Padding of the culling box, relative to the scene's size and distance from the origin.
+const CULL_PADDING: f32 = 1e-4;
+
+fn world_bounds(scene: &embree::Scene) -> Bounds3 {
+    let (lo, hi) = scene.bounds();
+    Bounds3 {
+        min: glam::Vec3::from_array(lo),
+        max: glam::Vec3::from_array(hi),
     }
 }
