@@ -14,7 +14,7 @@ pub const fn gamma(n: i32) -> f32 {
 
 /// `p` moved along `n` (towards the side `w` points to) by the projection of its error box
 /// `p_error` onto `n`, then rounded one ulp further away.
-#[inline]
+#[inline(always)]
 pub fn offset_origin(p: Vec3, p_error: Vec3, n: Vec3, w: Vec3) -> Vec3 {
     let d = n.abs().dot(p_error);
     let mut offset = d * n;
