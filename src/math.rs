@@ -226,7 +226,7 @@ mod tests {
                 assert!(padded.may_be_hit_by(&ray), "{ray:?} through {inside}");
                 hit += 1;
             }
-            // The same ray turned round, or stopped short, misses (origins outside the box).
+            // The same ray stopped well short of the box misses it (origins outside the box).
             if !padded.contains_point(o) {
                 let dist = (inside - o).length();
                 let short = Ray::segment(o, dir, 0.5 * (dist - 2.0 * b.diagonal()).max(0.0));
@@ -235,10 +235,11 @@ mod tests {
                     missed += 1;
                 }
             }
-            let away = Ray::new(b.center() + (b.diagonal() + 1.0) * Vec3::Y, Vec3::Y);
-            assert!(!padded.may_be_hit_by(&away));
         }
         assert!(hit > 5_000 && missed > 1_000, "{hit} {missed}");
+        // A ray leaving the box's side, away from it, misses.
+        let away = Ray::new(b.center() + (b.diagonal() + 1.0) * Vec3::Y, Vec3::Y);
+        assert!(!padded.may_be_hit_by(&away));
         // Rays along the flat box's own plane, and non-finite rays, may hit.
         assert!(padded.may_be_hit_by(&Ray::new(Vec3::new(-50.0, 0.0, 1001.0), Vec3::X)));
         assert!(padded.may_be_hit_by(&Ray::new(Vec3::splat(f32::NAN), Vec3::X)));

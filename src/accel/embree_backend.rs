@@ -18,7 +18,8 @@ pub struct EmbreeAccel {
     /// Top-level Embree geometry id → geometry-table id (of primitive 0 for instances).
     top_to_table: Vec<u32>,
     device: Device,
-    /// The scene's bounds, padded: packets of rays that all miss it are not sent to Embree.
+    /// The scene's bounds, padded: rays that miss it are masked off their packets, and a packet
+    /// whose rays all miss is not sent to Embree.
     cull: Bounds3,
 }
 
@@ -203,13 +204,7 @@ impl EmbreeAccel {
         let mut valid = ValidMask([0; 16]);
         for (chunk, out) in rays.chunks(16).zip(hits.chunks_mut(16)) {
             Self::fill_packet(chunk, &mut rh.ray, &mut valid);
-            let mut any = false;
-            for (k, r) in chunk.iter().enumerate() {
-                let may = self.cull.may_be_hit_by(r);
-                valid.0[k] = if may { -1 } else { 0 };
-                any |= may;
-            }
-            if !any {
+            if !self.mask_misses(chunk, &mut valid) {
                 out.fill(None);
                 continue;
             }
@@ -231,6 +226,18 @@ impl EmbreeAccel {
                 });
             }
         }
+    }
+
+    /// Clears the lanes of `valid` whose rays miss the scene's bounds; false when none is left.
+    #[inline]
+    fn mask_misses(&self, chunk: &[Ray], valid: &mut ValidMask<16>) -> bool {
+        let mut any = false;
+        for (lane, ray) in valid.0.iter_mut().zip(chunk) {
+            let may = self.cull.may_be_hit_by(ray);
+            *lane = if may { -1 } else { 0 };
+            any |= may;
+        }
+        any
     }
 
     fn occluded_packets(&self, rays: &[Ray], blocked: &mut [bool], coherent: bool) {
