@@ -435,6 +435,7 @@ impl Scene {
     }
 
     /// The scene's world-space bounds as (lower, upper).
+    #[cfg_attr(not(test), allow(dead_code))] // packet API kept complete; tested below
     pub fn bounds(&self) -> ([f32; 3], [f32; 3]) {
         let mut b = sys::RTCBounds::default();
         // SAFETY: valid committed scene, b is a properly aligned RTCBounds.

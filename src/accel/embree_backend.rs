@@ -56,6 +56,8 @@ impl EmbreeAccel {
             BuildQuality::Medium => embree::BuildQuality::Medium,
             BuildQuality::High => embree::BuildQuality::High,
         };
+        // Rays that miss every vertex's box cannot hit a triangle.
+        let cull = scene.bounds().padded(CULL_PADDING);
         let device = Device::new("").map_err(backend_err)?;
         let table = GeometryTable::new(scene);
         let counts = scene.instance_counts();
@@ -92,12 +94,11 @@ impl EmbreeAccel {
             }
         }
         let scene = top.commit().map_err(backend_err)?;
-        let scene_bounds = world_bounds(&scene);
         Ok(EmbreeAccel {
             scene,
             top_to_table,
             device,
-            cull: scene_bounds.padded(CULL_PADDING),
+            cull,
         })
     }
 
@@ -259,11 +260,3 @@ impl EmbreeAccel {
 
 /// Padding of the culling box, relative to the scene's size and distance from the origin.
 const CULL_PADDING: f32 = 1e-4;
-
-fn world_bounds(scene: &embree::Scene) -> Bounds3 {
-    let (lo, hi) = scene.bounds();
-    Bounds3 {
-        min: glam::Vec3::from_array(lo),
-        max: glam::Vec3::from_array(hi),
-    }
-}
