@@ -188,6 +188,15 @@ fn malformed_gltf() {
         &["sparse.gltf"],
     );
 
+    // Found by fuzzing: an index accessor with no elements made the gltf crate's reader
+    // compute `count - 1` and overflow.
+    let mut doc = common::gltf_doc(dir.path(), "k", &common::TRIANGLE, Some(&[0, 1, 2]));
+    doc["accessors"][1]["count"] = serde_json::json!(0);
+    expect(
+        &render_fails(&common::write_gltf(dir.path(), "empty", &doc), &[]),
+        &["empty.gltf", "accessor 1 has no elements"],
+    );
+
     // A cyclic node graph.
     let mut doc = common::gltf_doc(dir.path(), "e", &common::TRIANGLE, Some(&[0, 1, 2]));
     doc["nodes"] = serde_json::json!([{"mesh": 0, "children": [1]}, {"children": [0]}]);

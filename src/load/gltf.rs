@@ -142,6 +142,16 @@ fn check_accessor(path: &Path, accessor: &gltf::Accessor, buffers: &[gltf::buffe
             ),
         ));
     }
+    // glTF requires at least one element; the gltf crate's reader computes `count - 1`.
+    if accessor.count() == 0 {
+        return Err(Error::parse(
+            path,
+            format!(
+                "accessor {} has no elements (glTF requires a count of at least 1)",
+                accessor.index()
+            ),
+        ));
+    }
     let Some(view) = accessor.view() else {
         return Ok(());
     };
@@ -149,13 +159,9 @@ fn check_accessor(path: &Path, accessor: &gltf::Accessor, buffers: &[gltf::buffe
     let stride = view.stride().unwrap_or(elem);
     let count = accessor.count();
     // Checked: an absurd count must fail here, before anything is allocated for it.
-    let needed = if count == 0 {
-        Some(0)
-    } else {
-        stride
-            .checked_mul(count - 1)
-            .and_then(|n| n.checked_add(accessor.offset() + elem))
-    };
+    let needed = stride
+        .checked_mul(count - 1)
+        .and_then(|n| n.checked_add(accessor.offset() + elem));
     let Some(needed) = needed else {
         return Err(Error::parse(
             path,
