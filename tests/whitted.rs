@@ -573,6 +573,17 @@ fn adaptive_aa_refines_edges_not_flat_regions() {
         stats.pixels_refined > 0 && stats.pixels_refined < 32 * 32 / 4,
         "{stats:?}"
     );
+    // Every pixel's samples not taken are counted against 64, so the refinement samples are
+    // 64 a pixel less those; the rest of the camera rays are the corners and the centres. A
+    // pixel whose corners already straddle the edge is refined without tracing its centre.
+    let refinement = 64 * 32 * 32 - stats.aa_samples_skipped;
+    let centres = stats.primary_rays - 33 * 33 - refinement;
+    let refined_by_corners = 32 * 32 - centres;
+    assert!(
+        refined_by_corners > 0 && refined_by_corners <= stats.pixels_refined,
+        "{refined_by_corners} of {} refined pixels skipped their centre",
+        stats.pixels_refined
+    );
     let (x16, _) = render(&edged, camera, (32, 32), black_background(), AntiAliasing::X16);
     let (x4, _) = render(&edged, camera, (32, 32), black_background(), AntiAliasing::X4);
     let (none, _) = render(&edged, camera, (32, 32), black_background(), AntiAliasing::None);

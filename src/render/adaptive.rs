@@ -1,11 +1,13 @@
 //! Adaptive anti-aliasing, in the spirit of Whitted's own: every pixel is first sampled at its
 //! four corners (shared with its neighbours) and its centre, a quincunx of five samples for two
-//! rays per pixel; where those disagree, the pixel is resampled with its own Owen-scrambled
-//! Sobol sequence, the count doubling until it matches the deviation of its samples.
+//! rays per pixel (the centre only where the corners agree: where they do not, the pixel is
+//! refined whatever its centre shows); where those disagree, the pixel is resampled with its
+//! own Owen-scrambled Sobol sequence, the count doubling until it matches the deviation of its
+//! samples.
 
 use super::sampling::{
-    adaptive_sample_count, display_spread, needs_refinement, AdaptiveSequence, DisplayMoments,
-    ADAPTIVE_FIRST_REFINEMENT, ADAPTIVE_MAX_SAMPLES,
+    adaptive_sample_count, needs_refinement, AdaptiveSequence, DisplayMoments, ADAPTIVE_FIRST_REFINEMENT,
+    ADAPTIVE_MAX_SAMPLES,
 };
 use super::stats::RenderStats;
 use super::tiles::{Tile, TileContext, TileScratch};
@@ -41,25 +43,50 @@ impl<A: Accelerator> TileContext<'_, A> {
         for (&(x, y), &v) in corner_pixels.iter().zip(&scratch.values) {
             corners[(y - tile.y0) as usize * (tw + 1) + (x - tile.x0) as usize] = v;
         }
-        self.shade_samples(pixels, &[[0.5, 0.5]], scratch, stats);
         let t = self.aa_threshold;
         let skip_flat = self.integrator.settings().skip.aa;
-        // Pixels to refine: (pixel index, sum of the refinement samples, their display moments).
-        let mut active: Vec<(usize, Vec3, DisplayMoments)> = Vec::new();
-        for (i, (&(x, y), &centre)) in pixels.iter().zip(&scratch.values).enumerate() {
+        let quad = |x: u32, y: u32| {
             let (cx, cy) = ((x - tile.x0) as usize, (y - tile.y0) as usize);
             let at = |dx: usize, dy: usize| corners[(cy + dy) * (tw + 1) + cx + dx];
-            let quad = [at(0, 0), at(1, 0), at(0, 1), at(1, 1)];
-            let (lo, hi) = quad
+            [at(0, 0), at(1, 0), at(0, 1), at(1, 1)]
+        };
+        let extremes = |values: &[Vec3], first: Vec3| {
+            values
                 .iter()
-                .fold((centre, centre), |(lo, hi), &v| (lo.min(v), hi.max(v)));
-            if !skip_flat || needs_refinement(display_spread(lo, hi), t) {
+                .fold((first, first), |(lo, hi), &v| (lo.min(v), hi.max(v)))
+        };
+        // Pixels to refine: (pixel index, sum of the refinement samples, their display moments).
+        // A pixel whose corners alone differ by more than the threshold is refined whatever its
+        // centre shows, and a refined pixel's value uses only its refinement samples, so its
+        // centre is not traced.
+        let mut active: Vec<(usize, Vec3, DisplayMoments)> = Vec::new();
+        let mut centred: Vec<usize> = Vec::with_capacity(pixels.len());
+        for (i, &(x, y)) in pixels.iter().enumerate() {
+            let q = quad(x, y);
+            let (lo, hi) = extremes(&q[1..], q[0]);
+            if !skip_flat || needs_refinement(lo, hi, t) {
                 active.push((i, Vec3::ZERO, DisplayMoments::default()));
             } else {
-                rows[cy][cx] = centre * CENTRE_WEIGHT + quad.iter().sum::<Vec3>() * ((1.0 - CENTRE_WEIGHT) / 4.0);
+                centred.push(i);
+            }
+        }
+        corner_pixels.clear();
+        corner_pixels.extend(centred.iter().map(|&i| pixels[i]));
+        self.shade_samples(&corner_pixels, &[[0.5, 0.5]], scratch, stats);
+        for (&i, &centre) in centred.iter().zip(&scratch.values) {
+            let (x, y) = pixels[i];
+            let q = quad(x, y);
+            let (lo, hi) = extremes(&q, centre);
+            if needs_refinement(lo, hi, t) {
+                active.push((i, Vec3::ZERO, DisplayMoments::default()));
+            } else {
+                rows[(y - tile.y0) as usize][(x - tile.x0) as usize] =
+                    centre * CENTRE_WEIGHT + q.iter().sum::<Vec3>() * ((1.0 - CENTRE_WEIGHT) / 4.0);
                 stats.aa_samples_skipped += ADAPTIVE_MAX_SAMPLES as u64;
             }
         }
+        // In tracing order again, so refinement packets hold neighbouring pixels.
+        active.sort_unstable_by_key(|a| a.0);
         stats.pixels_refined += active.len() as u64;
         // Refinement: the pixel's sequence in doublings, one batch each, until the deviation of
         // its samples asks for no more.

@@ -211,11 +211,23 @@ fn sobol_2d(i: u32) -> [f32; 2] {
     sobol_2d_bits(i).map(unit_fraction)
 }
 
-/// Whether adaptive AA refines a pixel whose first five samples spread by `spread` (display
-/// units, [`display_spread`]): when they differ by more than `threshold`.
-pub fn needs_refinement(spread: f32, threshold: f32) -> bool {
-    spread > threshold
+/// Whether adaptive AA refines a pixel whose first five samples have the per-channel lowest and
+/// highest linear values `lo` and `hi` (finite): when their display values spread by more than
+/// `threshold` ([`display_spread`]).
+#[inline]
+pub fn needs_refinement(lo: Vec3, hi: Vec3, threshold: f32) -> bool {
+    // The encoding's slope is at most 12.92 (its linear toe) and rounding to codes adds less
+    // than one code, so samples this close in linear terms spread by under `threshold` minus a
+    // code in display terms: the background and smoothly shaded pixels, most of an image,
+    // skip the table lookups (which were a fifth of the first pass's time on the monastery).
+    if ENCODING_SLOPE_BOUND * (hi - lo).max_element() + 2.0 / 255.0 <= threshold {
+        return false;
+    }
+    display_spread(lo, hi) > threshold
 }
+
+/// A bound on the sRGB encoding's slope (12.92 at most), with room for rounding.
+const ENCODING_SLOPE_BOUND: f32 = 14.0;
 
 /// How many samples a refined pixel takes, given the standard deviation of the display values
 /// of the samples taken so far (the largest over the channels, [`DisplayMoments::deviation`]):
@@ -396,11 +408,33 @@ mod tests {
     #[test]
     fn refinement_starts_above_the_threshold() {
         let t = 0.05;
-        assert!(!needs_refinement(0.0, t));
-        assert!(!needs_refinement(t, t), "at the threshold: flat enough");
-        assert!(!needs_refinement(f32::NAN, t));
-        assert!(needs_refinement(1.001 * t, t));
-        assert!(needs_refinement(1e-6, 0.0), "threshold 0 refines any difference");
+        let grey = Vec3::splat(0.2);
+        assert!(!needs_refinement(grey, grey, t));
+        assert!(needs_refinement(Vec3::ZERO, Vec3::new(0.0, 1.0, 0.0), t));
+        assert!(
+            needs_refinement(grey, grey + Vec3::new(0.0, 0.0, 0.01), 0.0),
+            "threshold 0 refines a few codes of difference"
+        );
+        assert!(!needs_refinement(grey, grey + 1e-6, 0.0), "but not samples of one code");
+    }
+
+    #[test]
+    fn refinement_decision_is_the_display_spread_against_the_threshold() {
+        // The shortcut for close samples never changes the decision: over random extremes,
+        // many a few codes apart (the shortcut's edge) and some in the steep toe of the curve,
+        // and thresholds from 0 to 0.3, it agrees with comparing `display_spread` directly.
+        let mut unit = unit_stream(0x7f4a_7c15);
+        let mut shortcut_taken = 0;
+        for i in 0..200_000 {
+            let scale = [1.0, 0.01, 0.002][i % 3];
+            let lo = Vec3::new(unit(), unit(), unit()) * [1.0, 0.05, 0.004][i % 3];
+            let hi = lo + Vec3::new(unit(), unit(), unit()) * scale * unit().powi(4);
+            let t = unit() * 0.3;
+            let by_definition = display_spread(lo, hi) > t;
+            assert_eq!(needs_refinement(lo, hi, t), by_definition, "{lo} {hi} {t}");
+            shortcut_taken += usize::from(ENCODING_SLOPE_BOUND * (hi - lo).max_element() + 2.0 / 255.0 <= t);
+        }
+        assert!(shortcut_taken > 10_000, "the shortcut was exercised ({shortcut_taken})");
     }
 
     #[test]
