@@ -133,6 +133,64 @@ fn each_skip_is_counted_where_the_scene_allows_it() {
 }
 
 #[test]
+fn shadow_rays_walk_only_near_transparent_or_non_casting_surfaces() {
+    // Scenes with glass: a shadow ray that cannot meet a transparent (or non-casting) surface
+    // is one any-hit query, the others walk; the image is the one every ray walking gives.
+    for name in ["still-life.obj", "mirror-table.gltf"] {
+        let scene = committed(name);
+        for backend in Backend::available() {
+            let accel = Accel::build(&scene, backend).unwrap();
+            let (routed, r) = render(&scene, &accel, SkipWork::ALL, AntiAliasing::None, false);
+            let everywhere = SkipWork::ALL.without("shadows").unwrap();
+            let (walked, w) = render(&scene, &accel, everywhere, AntiAliasing::None, false);
+            assert_eq!(w.shadow_rays_any_hit, 0);
+            let walks = r.shadow_rays - r.shadow_rays_any_hit;
+            assert!(
+                walks > 0 && r.shadow_rays_any_hit > walks,
+                "{name} on {backend}: {} any-hit, {walks} walked",
+                r.shadow_rays_any_hit
+            );
+            // Embree's packets may resolve a ray grazing an edge differently from its single-ray
+            // queries (as in the batching test below); the BVH answers both ray by ray.
+            let differ = routed
+                .pixels()
+                .iter()
+                .zip(walked.pixels())
+                .filter(|(a, b)| a != b)
+                .count();
+            let allowed = if backend == Backend::Bvh {
+                0
+            } else {
+                routed.pixels().len() / 1000
+            };
+            assert!(differ <= allowed, "{name} on {backend}: {differ} pixels differ");
+        }
+    }
+    // A non-casting surface is walked through near it and only there.
+    let mut scene = common::build::scene(
+        vec![
+            common::build::floor(0.0, 5.0, 0),
+            common::build::cuboid(Vec3::new(-0.5, 0.0, -0.5), Vec3::new(0.5, 1.0, 0.5), 1),
+        ],
+        vec![Material::default(), Material::default()],
+        vec![Light::point(Vec3::new(1.0, 4.0, 2.0), Vec3::ONE)],
+    );
+    scene.materials[1].cast_shadow = false;
+    let accel = Accel::build(&scene, Backend::default_available()).unwrap();
+    let (lit, c) = render(&scene, &accel, SkipWork::ALL, AntiAliasing::None, false);
+    let walks = c.shadow_rays - c.shadow_rays_any_hit;
+    assert!(walks > 0 && c.shadow_rays_any_hit > 0, "{c:?}");
+    let (walked, _) = render(
+        &scene,
+        &accel,
+        SkipWork::ALL.without("shadows").unwrap(),
+        AntiAliasing::None,
+        false,
+    );
+    assert_eq!(max_difference(&lit, &walked), 0.0, "the box casts no shadow either way");
+}
+
+#[test]
 fn batched_shadow_rays_match_the_per_ray_integrator() {
     // Glass (transparent shadows, refraction), and an all-mirror cornell box (opaque shadows in
     // batches at every depth: each generation of secondary rays is traced and lit together).

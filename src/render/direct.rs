@@ -165,9 +165,10 @@ impl WhittedIntegrator<'_> {
         local
     }
 
-    /// [`WhittedIntegrator::local_light`] for every hit in `points`, into `local`. With opaque
-    /// shadows, each light's shadow rays for all the hits go to the backend together (as a
-    /// coherent batch when the hits are camera hits of neighbouring pixels).
+    /// [`WhittedIntegrator::local_light`] for every hit in `points`, into `local`. Each light's
+    /// shadow rays for all the hits go to the backend together (as a coherent batch when the
+    /// hits are camera hits of neighbouring pixels), but for those that may meet a transparent
+    /// or non-casting surface, which walk one by one.
     pub(super) fn local_light_batch<A: Accelerator>(
         &self,
         accel: &A,
@@ -179,29 +180,24 @@ impl WhittedIntegrator<'_> {
     ) {
         local.clear();
         local.extend(points.iter().map(|hp| (self.unlit(hp), Vec3::ZERO)));
-        if self.walk_shadows {
-            for (hp, out) in points.iter().zip(local.iter_mut()) {
-                for index in 0..self.lights.len() {
-                    if let Some((falloff, l)) = self.request(index, hp, &mut out.0, stats) {
-                        let visibility = self.shadow(accel, &hp.si, l, self.lights[index].position(), stats);
-                        self.add_light(index, hp, falloff, l, visibility, out, stats);
-                    }
-                }
-            }
-            return;
-        }
         for index in 0..self.lights.len() {
             let position = self.lights[index].position();
             scratch.requests.clear();
             scratch.shadow_rays.clear();
             for (k, (hp, out)) in points.iter().zip(local.iter_mut()).enumerate() {
                 if let Some((falloff, to_light)) = self.request(index, hp, &mut out.0, stats) {
+                    let ray = shadow_ray(&hp.si, to_light, position);
+                    if self.walk.needs_walk(&ray) {
+                        let visibility = self.walk_shadow(accel, ray, to_light, position, stats);
+                        self.add_light(index, hp, falloff, to_light, visibility, out, stats);
+                        continue;
+                    }
                     scratch.requests.push(LightRequest {
                         point: k as u32,
                         falloff,
                         to_light,
                     });
-                    scratch.shadow_rays.push(shadow_ray(&hp.si, to_light, position));
+                    scratch.shadow_rays.push(ray);
                 }
             }
             let n = scratch.shadow_rays.len();
@@ -244,8 +240,8 @@ impl WhittedIntegrator<'_> {
         position: Option<Vec3>,
         stats: &mut RenderStats,
     ) -> f32 {
-        let mut ray = shadow_ray(si, l, position);
-        if !self.walk_shadows {
+        let ray = shadow_ray(si, l, position);
+        if !self.walk.needs_walk(&ray) {
             stats.shadow_rays += 1;
             stats.shadow_rays_any_hit += 1;
             return if stats.timed(RayKind::Shadow, || accel.occluded(&ray)) {
@@ -254,6 +250,19 @@ impl WhittedIntegrator<'_> {
                 1.0
             };
         }
+        self.walk_shadow(accel, ray, l, position, stats)
+    }
+
+    /// [`WhittedIntegrator::shadow`] along `ray` by walking it: hit by hit, through the
+    /// surfaces that let light pass.
+    fn walk_shadow<A: Accelerator>(
+        &self,
+        accel: &A,
+        mut ray: Ray,
+        l: Vec3,
+        position: Option<Vec3>,
+        stats: &mut RenderStats,
+    ) -> f32 {
         let mut transmittance = 1.0f32;
         let mut media = Media::default();
         let mut segment_start = ray.origin;

@@ -13,6 +13,7 @@ pub mod spawn;
 mod stats;
 mod tiles;
 pub mod trace;
+mod walk_regions;
 mod whitted;
 
 pub use direct::{BatchScratch, HitPoint};

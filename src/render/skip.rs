@@ -17,8 +17,8 @@ pub struct SkipWork {
     /// No reflection/refraction rays (or Fresnel work) for surfaces that neither reflect nor
     /// transmit, and recursion cut by the minimum contribution.
     pub secondary: bool,
-    /// Plain any-hit shadow queries when the scene has no transparent or non-shadow-casting
-    /// surface (no transparent-shadow walk).
+    /// Plain any-hit shadow queries for every shadow ray that cannot meet a transparent or
+    /// non-shadow-casting surface (the transparent-shadow walk only near those).
     pub shadows: bool,
     /// Adaptive AA refines only pixels whose first samples disagree.
     pub aa: bool,

@@ -13,6 +13,7 @@ use super::optics::{fresnel, reflect, refract, FresnelModel};
 use super::skip::SkipWork;
 use super::spawn::spawn_ray;
 use super::stats::{RayKind, RenderStats};
+use super::walk_regions::WalkRegions;
 use crate::accel::{Accelerator, Hit};
 use crate::math::Ray;
 use crate::scene::{Light, Material, Scene, TextureMode};
@@ -150,9 +151,9 @@ pub struct WhittedIntegrator<'a> {
     pub(super) light_constants: Vec<LightConstants>,
     pub(super) settings: WhittedSettings,
     pub(super) materials: Vec<MaterialInfo>,
-    /// Whether shadow rays must walk through surfaces (transparent or non-casting ones exist,
-    /// or the skip is off).
-    pub(super) walk_shadows: bool,
+    /// Where shadow rays must walk through surfaces (around transparent or non-casting ones,
+    /// or everywhere when the skip is off).
+    pub(super) walk: WalkRegions,
     /// Angle subtended by one pixel (ray-cone spread of camera rays).
     pixel_spread: f32,
     /// A 1×1 white texture: what an untextured lookup costs when the shading skip is off.
@@ -189,9 +190,11 @@ impl<'a> WhittedIntegrator<'a> {
                 }
             })
             .collect();
-        let walk_shadows = scene.materials.iter().any(|m| m.is_transparent() || !m.cast_shadow)
-            || scene.instances.iter().any(|i| i.cast_shadow == Some(false))
-            || !settings.skip.shadows;
+        let walk = WalkRegions::of(
+            scene,
+            |m| materials[m as usize].transparency > 0.0,
+            !settings.skip.shadows,
+        );
         WhittedIntegrator {
             scene,
             geometry: ShadingGeometry::new(scene),
@@ -199,7 +202,7 @@ impl<'a> WhittedIntegrator<'a> {
             lights,
             settings,
             materials,
-            walk_shadows,
+            walk,
             pixel_spread,
             white: Texture::new("white", 1, 1, vec![Vec4::ONE]),
         }
