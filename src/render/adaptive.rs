@@ -70,9 +70,10 @@ impl<A: Accelerator> TileContext<'_, A> {
                 centred.push(i);
             }
         }
-        corner_pixels.clear();
-        corner_pixels.extend(centred.iter().map(|&i| pixels[i]));
-        self.shade_samples(&corner_pixels, &[[0.5, 0.5]], scratch, stats);
+        let mut centre_pixels = corner_pixels;
+        centre_pixels.clear();
+        centre_pixels.extend(centred.iter().map(|&i| pixels[i]));
+        self.shade_samples(&centre_pixels, &[[0.5, 0.5]], scratch, stats);
         for (&i, &centre) in centred.iter().zip(&scratch.values) {
             let (x, y) = pixels[i];
             let q = quad(x, y);

@@ -24,9 +24,9 @@ pub(super) struct WalkRegions {
 }
 
 impl WalkRegions {
-    /// The regions of `scene`, whose primitive `p` of material `m` in instance `i` needs a
-    /// walk when `transparent(m)` or it casts no shadow (the instance's `castShadow`, else the
-    /// material's); every ray walks when `everywhere`.
+    /// The regions of `scene`: a box around each placed primitive that is transparent
+    /// (`transparent` of its material index) or casts no shadow (its instance's `castShadow`,
+    /// else its material's); or every ray walks, when `everywhere`.
     pub(super) fn of(scene: &Scene, transparent: impl Fn(u32) -> bool, everywhere: bool) -> WalkRegions {
         let mut boxes = Vec::new();
         if !everywhere {
