@@ -50,39 +50,33 @@ impl<A: Accelerator> TileContext<'_, A> {
             let at = |dx: usize, dy: usize| corners[(cy + dy) * (tw + 1) + cx + dx];
             [at(0, 0), at(1, 0), at(0, 1), at(1, 1)]
         };
-        let extremes = |values: &[Vec3], first: Vec3| {
-            values
-                .iter()
-                .fold((first, first), |(lo, hi), &v| (lo.min(v), hi.max(v)))
-        };
         // Pixels to refine: (pixel index, sum of the refinement samples, their display moments).
         // A pixel whose corners alone differ by more than the threshold is refined whatever its
         // centre shows, and a refined pixel's value uses only its refinement samples, so its
         // centre is not traced.
         let mut active: Vec<(usize, Vec3, DisplayMoments)> = Vec::new();
-        let mut centred: Vec<usize> = Vec::with_capacity(pixels.len());
+        // Pixels whose centre decides, with their corners' per-channel extremes.
+        let mut centred: Vec<(usize, Vec3, Vec3)> = Vec::with_capacity(pixels.len());
         for (i, &(x, y)) in pixels.iter().enumerate() {
             let q = quad(x, y);
-            let (lo, hi) = extremes(&q[1..], q[0]);
+            let (lo, hi) = q[1..].iter().fold((q[0], q[0]), |(lo, hi), &v| (lo.min(v), hi.max(v)));
             if !skip_flat || needs_refinement(lo, hi, t) {
                 active.push((i, Vec3::ZERO, DisplayMoments::default()));
             } else {
-                centred.push(i);
+                centred.push((i, lo, hi));
             }
         }
         let mut centre_pixels = corner_pixels;
         centre_pixels.clear();
-        centre_pixels.extend(centred.iter().map(|&i| pixels[i]));
+        centre_pixels.extend(centred.iter().map(|&(i, ..)| pixels[i]));
         self.shade_samples(&centre_pixels, &[[0.5, 0.5]], scratch, stats);
-        for (&i, &centre) in centred.iter().zip(&scratch.values) {
-            let (x, y) = pixels[i];
-            let q = quad(x, y);
-            let (lo, hi) = extremes(&q, centre);
-            if needs_refinement(lo, hi, t) {
+        for (&(i, lo, hi), &centre) in centred.iter().zip(&scratch.values) {
+            if needs_refinement(lo.min(centre), hi.max(centre), t) {
                 active.push((i, Vec3::ZERO, DisplayMoments::default()));
             } else {
+                let (x, y) = pixels[i];
                 rows[(y - tile.y0) as usize][(x - tile.x0) as usize] =
-                    centre * CENTRE_WEIGHT + q.iter().sum::<Vec3>() * ((1.0 - CENTRE_WEIGHT) / 4.0);
+                    centre * CENTRE_WEIGHT + quad(x, y).iter().sum::<Vec3>() * ((1.0 - CENTRE_WEIGHT) / 4.0);
                 stats.aa_samples_skipped += ADAPTIVE_MAX_SAMPLES as u64;
             }
         }

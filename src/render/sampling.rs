@@ -216,14 +216,18 @@ fn sobol_2d(i: u32) -> [f32; 2] {
 /// `threshold` ([`display_spread`]).
 #[inline]
 pub fn needs_refinement(lo: Vec3, hi: Vec3, threshold: f32) -> bool {
+    !closer_than_threshold(lo, hi, threshold) && display_spread(lo, hi) > threshold
+}
+
+/// Whether `lo` and `hi` are so close in linear terms that their display spread cannot exceed
+/// `threshold` (the shortcut of [`needs_refinement`]).
+#[inline]
+fn closer_than_threshold(lo: Vec3, hi: Vec3, threshold: f32) -> bool {
     // The encoding's slope is at most 12.92 (its linear toe) and rounding to codes adds less
     // than one code, so samples this close in linear terms spread by under `threshold` minus a
     // code in display terms: the background and smoothly shaded pixels, most of an image,
     // skip the table lookups (which were a fifth of the first pass's time on the monastery).
-    if ENCODING_SLOPE_BOUND * (hi - lo).max_element() + 2.0 / 255.0 <= threshold {
-        return false;
-    }
-    display_spread(lo, hi) > threshold
+    ENCODING_SLOPE_BOUND * (hi - lo).max_element() + 2.0 / 255.0 <= threshold
 }
 
 /// A bound on the sRGB encoding's slope (12.92 at most), with room for rounding.
@@ -432,7 +436,7 @@ mod tests {
             let t = unit() * 0.3;
             let by_definition = display_spread(lo, hi) > t;
             assert_eq!(needs_refinement(lo, hi, t), by_definition, "{lo} {hi} {t}");
-            shortcut_taken += usize::from(ENCODING_SLOPE_BOUND * (hi - lo).max_element() + 2.0 / 255.0 <= t);
+            shortcut_taken += usize::from(closer_than_threshold(lo, hi, t));
         }
         assert!(shortcut_taken > 10_000, "the shortcut was exercised ({shortcut_taken})");
     }
