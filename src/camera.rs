@@ -33,7 +33,7 @@ fn default_vfov() -> f32 {
 impl CameraSpec {
     /// Reads a camera file.
     pub fn load(path: &Path) -> Result<CameraSpec> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let text = crate::files::read_text(path, crate::files::FileRole::Camera)?;
         let spec: CameraSpec =
             serde_json::from_str(&text).map_err(|e| Error::parse(path, format!("not a camera file: {e}")))?;
         spec.validate().map_err(|why| Error::parse(path, why))?;
@@ -43,7 +43,7 @@ impl CameraSpec {
     /// Loads a camera file holding one camera or a JSON list of cameras (an animation's or a
     /// shot list's frames), each checked.
     pub fn load_all(path: &Path) -> Result<Vec<CameraSpec>> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let text = crate::files::read_text(path, crate::files::FileRole::Camera)?;
         #[derive(Deserialize)]
         #[serde(untagged)]
         enum OneOrMany {

@@ -2,6 +2,11 @@
 
 use glam::Vec3;
 
+/// Largest accepted image side (checked before allocating the film).
+pub const MAX_IMAGE_SIDE: u32 = 65_536;
+/// Largest accepted number of pixels (about 1 GiB of linear film).
+pub const MAX_IMAGE_PIXELS: u64 = 1 << 26;
+
 /// A `width` × `height` linear-RGB image, row-major, y down.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Film {

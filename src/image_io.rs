@@ -83,7 +83,12 @@ pub fn save_film(film: &Film, path: &Path) -> Result<()> {
 
 /// Reads an image as linear RGB: EXR values as stored, 8-bit images sRGB-decoded.
 pub fn load_film(path: &Path) -> Result<Film> {
-    let decoded = image::open(path).map_err(|e| Error::parse(path, format!("cannot read image: {e}")))?;
+    let bytes = crate::files::read(path, crate::files::FileRole::Environment)?;
+    let decoded = image::ImageReader::new(std::io::Cursor::new(bytes))
+        .with_guessed_format()
+        .map_err(|e| Error::io(path, e))?
+        .decode()
+        .map_err(|e| Error::parse(path, format!("cannot read image: {e}")))?;
     if ImageFormat::from_path(path).ok() == Some(ImageFormat::Exr) {
         let img = decoded.to_rgb32f();
         let mut film = Film::new(img.width(), img.height());

@@ -23,7 +23,9 @@ pub mod compare;
 #[allow(unsafe_code)]
 mod embree;
 pub mod error;
+pub mod files;
 pub mod film;
+pub mod footprint;
 pub mod image_io;
 pub mod load;
 pub mod math;

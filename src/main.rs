@@ -6,7 +6,6 @@ mod cli;
 use clap::{Parser, Subcommand};
 use cli::bench::{BenchArgs, BenchFrameArgs};
 use cli::render::RenderArgs;
-use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Parser)]
@@ -26,10 +25,7 @@ enum Command {
     Render(RenderArgs),
     /// Print a scene's triangle, instance, material and light counts, its bounds, and the
     /// backends this build has.
-    Info {
-        /// Scene file.
-        scene: PathBuf,
-    },
+    Info(cli::info::InfoArgs),
     /// Measure BVH build time and ray throughput (primary, shadow, cosine-random rays).
     Bench(BenchArgs),
     /// Measure whole-frame render time (after load and build) per backend and variant
@@ -66,7 +62,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Render(args) => cli::render::render(args),
-        Command::Info { scene } => cli::info::info(&scene),
+        Command::Info(args) => cli::info::info(args),
         Command::Bench(args) => cli::bench::bench(args),
         Command::BenchFrame(args) => cli::bench::bench_frame(args),
         Command::Compare(args) => cli::compare::compare(args),

@@ -136,7 +136,7 @@ impl PartialFilm {
     /// Reads and checks a partial file: the magic line, the header, tiles inside the image,
     /// exactly the pixel data the tiles need, and finite values.
     pub fn read(path: &Path) -> Result<PartialFilm> {
-        let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+        let bytes = crate::files::read(path, crate::files::FileRole::Part)?;
         Self::from_bytes(&bytes).map_err(|m| Error::parse(path, m))
     }
 

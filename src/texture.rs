@@ -143,6 +143,14 @@ impl Texture {
         self.levels[0].height
     }
 
+    /// Bytes the texture's pyramid holds.
+    pub fn bytes(&self) -> u64 {
+        self.levels
+            .iter()
+            .map(|l| (l.texels.len() * std::mem::size_of::<Vec4>()) as u64)
+            .sum()
+    }
+
     /// Number of mip levels.
     pub fn level_count(&self) -> usize {
         self.levels.len()

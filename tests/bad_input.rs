@@ -99,7 +99,23 @@ fn malformed_obj_and_mtl() {
         "nomtl.obj",
         "mtllib gone.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
     );
-    expect(&render_fails(&p, &[]), &["gone.mtl", "No such file"]);
+    // A missing material library is a warning (the default material is used), an error under
+    // --strict.
+    let out = dir.path().join("nomtl.png");
+    let run = std::process::Command::new(common::rayme_bin())
+        .args(["render", "-q", "--width", "8", "--height", "8", "-o"])
+        .arg(&out)
+        .arg(&p)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "{stderr}");
+    assert!(stderr.contains("warning") && stderr.contains("gone.mtl"), "{stderr}");
+    std::fs::remove_file(&out).unwrap();
+    expect(
+        &render_fails(&p, &["--strict"]),
+        &["gone.mtl", "No such file", "--strict"],
+    );
     // Found by fuzzing: a two-number colour used to panic inside tobj.
     common::write(dir.path(), "two.mtl", "newmtl a\nKe 0 1\n");
     let p = common::write(

@@ -27,12 +27,23 @@ spec:
             - >-
               rayme render /data/scenes/samurai_monastry.obj
               --camera /data/scenes/monastery-view.json --width 1920 --height 1080 --aa adaptive
-              --tiles "$JOB_COMPLETION_INDEX/4"
+              --tiles "$JOB_COMPLETION_INDEX/4" --max-memory "$MEMORY_LIMIT"
               -o "/data/parts/part-$JOB_COMPLETION_INDEX-of-4.rpart" --quiet
+          env:
+            # The scene may refer only to files in its own folder.
+            - name: RAYME_ASSET_ROOT
+              value: /data/scenes
+            # The container's memory limit in bytes: a scene estimated larger is refused up front.
+            - name: MEMORY_LIMIT
+              valueFrom:
+                resourceFieldRef:
+                  resource: limits.memory
           resources:
             requests:
               cpu: "2"
               memory: 1Gi
+            limits:
+              memory: 2Gi
           volumeMounts:
             - name: data
               mountPath: /data

@@ -19,9 +19,18 @@ out_dir=$2
 shift 2
 k=$((SLURM_ARRAY_TASK_ID - ${SLURM_ARRAY_TASK_MIN:-0}))
 n=${SLURM_ARRAY_TASK_COUNT:?this script must run as a job array (sbatch --array)}
-threads=()
+# The node's allocation bounds the render: threads, memory (refused up front when the scene's
+# estimate is larger), and the files a scene may refer to (its own folder, unless
+# RAYME_ASSET_ROOT names another one at submission).
+limits=()
 if [ -n "${SLURM_CPUS_PER_TASK:-}" ]; then
-  threads=(--threads "$SLURM_CPUS_PER_TASK")
+  limits+=(--threads "$SLURM_CPUS_PER_TASK")
 fi
+if [ -n "${SLURM_MEM_PER_NODE:-}" ]; then
+  limits+=(--max-memory "${SLURM_MEM_PER_NODE}M")
+elif [ -n "${SLURM_MEM_PER_CPU:-}" ]; then
+  limits+=(--max-memory "$((SLURM_MEM_PER_CPU * ${SLURM_CPUS_PER_TASK:-1}))M")
+fi
+export RAYME_ASSET_ROOT="${RAYME_ASSET_ROOT:-$(cd "$(dirname "$scene")" && pwd)}"
 mkdir -p "$out_dir"
-exec "${RAYME:-rayme}" render "$scene" --tiles "$k/$n" -o "$out_dir/part-$k-of-$n.rpart" --quiet "${threads[@]}" "$@"
+exec "${RAYME:-rayme}" render "$scene" --tiles "$k/$n" -o "$out_dir/part-$k-of-$n.rpart" --quiet "${limits[@]}" "$@"

@@ -1,20 +1,21 @@
 //! glTF / GLB loader: the input is loaded both as a `.glb` and as a `.gltf` (JSON) file, next
-//! to an empty `buffer.bin`. Loading must return Ok or Err, never panic.
+//! to a zeroed `buffer.bin` and the file-boundary cases of `quiet::boundary_dir` (FIFOs, a
+//! directory, a link to a device, a file outside the asset root). Loading must return Ok or
+//! Err, never panic or hang.
 #![no_main]
 use libfuzzer_sys::fuzz_target;
 
 #[path = "quiet.rs"]
 mod quiet;
-use quiet::quiet_caught_parser_panics;
+use quiet::{boundary_dir, load_both_ways, quiet_caught_parser_panics};
 
 fuzz_target!(|data: &[u8]| {
     quiet_caught_parser_panics();
-    let dir = tempfile::tempdir().expect("temp dir");
-    std::fs::write(dir.path().join("buffer.bin"), [0u8; 64]).expect("write bin");
+    let dir = boundary_dir();
     for name in ["f.glb", "f.gltf"] {
-        let path = dir.path().join(name);
+        let path = dir.join(name);
         std::fs::write(&path, data).expect("write scene");
-        if let Ok(scene) = rayme::load_scene(&path) {
+        if let Ok(scene) = load_both_ways(&path) {
             for inst in &scene.instances {
                 assert!((inst.mesh as usize) < scene.meshes.len());
             }

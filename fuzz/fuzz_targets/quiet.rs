@@ -13,3 +13,38 @@ pub fn quiet_caught_parser_panics() {
         }));
     });
 }
+
+/// A folder, made once per fuzzing process, holding what a hostile scene may point at besides
+/// the devices every machine has (`/dev/zero`, `/dev/urandom`): FIFOs (`pipe.bin`, `pipe.mtl`,
+/// `pipe.png`), a directory (`folder.bin`), a link to `/dev/zero` (`zero.bin`), a buffer
+/// (`buffer.bin`, 64 bytes) and, one level up, a file outside it (`../outside.bin`). The
+/// targets write their inputs into it and load them with and without it as the asset root.
+pub fn boundary_dir() -> &'static std::path::Path {
+    static DIR: std::sync::OnceLock<(tempfile::TempDir, std::path::PathBuf)> = std::sync::OnceLock::new();
+    &DIR.get_or_init(|| {
+        let top = tempfile::tempdir().expect("temp dir");
+        let dir = top.path().join("scene");
+        std::fs::create_dir(&dir).expect("scene dir");
+        std::fs::write(top.path().join("outside.bin"), [0u8; 64]).expect("outside");
+        std::fs::write(dir.join("buffer.bin"), [0u8; 64]).expect("buffer");
+        std::fs::create_dir(dir.join("folder.bin")).expect("folder");
+        std::os::unix::fs::symlink("/dev/zero", dir.join("zero.bin")).expect("link");
+        for fifo in ["pipe.bin", "pipe.mtl", "pipe.png"] {
+            let made = std::process::Command::new("mkfifo").arg(dir.join(fifo)).status();
+            assert!(made.is_ok_and(|s| s.success()), "mkfifo");
+        }
+        (top, dir)
+    })
+    .1
+}
+
+/// Loads `path` unrestricted and confined to its folder; returns the unrestricted result.
+pub fn load_both_ways(path: &std::path::Path) -> rayme::Result<rayme::Scene> {
+    let mut options = rayme::load::LoadOptions {
+        max_memory: Some(1 << 30),
+        ..Default::default()
+    };
+    options.asset_roots.add(path.parent().expect("folder")).expect("root");
+    let _ = rayme::load::load_scene_with(path, &options);
+    rayme::load_scene(path)
+}

@@ -2,8 +2,12 @@
 
 use clap::Args;
 use glam::Vec3;
+use rayme::accel::Backend;
 use rayme::camera::CameraSpec;
 use rayme::error::{Error, Result};
+use rayme::files::AssetRoots;
+use rayme::footprint::Footprint;
+use rayme::load::normals::DEFAULT_CREASE_ANGLE_DEG;
 use rayme::load::settings::Settings;
 use rayme::load::{load_scene_with, LoadOptions};
 use rayme::render::optics::FresnelModel;
@@ -30,6 +34,80 @@ pub struct CameraArgs {
     /// Vertical field of view in degrees.
     #[arg(long, value_name = "DEG")]
     pub vfov: Option<f32>,
+}
+
+/// What a command may read: the asset root, the memory ceiling, and whether warnings fail.
+#[derive(Args, Clone, Default)]
+pub struct FileArgs {
+    /// Refuse any file the scene refers to (buffers, images, material libraries) that resolves
+    /// outside DIR, after `..` and symbolic links. RAYME_ASSET_ROOT and a settings file's
+    /// "asset_root" restrict too; a file must lie inside all of them. Default: unrestricted.
+    #[arg(long, value_name = "DIR")]
+    pub asset_root: Option<PathBuf>,
+    /// Refuse a scene whose estimated memory (mesh, textures, BVH, film) is larger than SIZE
+    /// (bytes, or with K, M, G, T: 512M, 1.5G), before the work starts.
+    #[arg(long, value_name = "SIZE", value_parser = rayme::footprint::parse_size)]
+    pub max_memory: Option<u64>,
+    /// Make warnings (a missing texture or material library, ignored buffer bytes) errors.
+    #[arg(long)]
+    pub strict: bool,
+}
+
+/// The environment variable that sets an asset root, as `--asset-root` does.
+pub const ASSET_ROOT_ENV: &str = "RAYME_ASSET_ROOT";
+
+impl FileArgs {
+    /// The loader options: `crease_angle_deg`, the asset roots (flag, environment, settings
+    /// file) and the memory ceiling.
+    pub fn load_options(&self, crease_angle_deg: f32, settings: Option<&Settings>) -> Result<LoadOptions> {
+        let mut asset_roots = AssetRoots::unrestricted();
+        if let Some(dir) = &self.asset_root {
+            asset_roots.add(dir)?;
+        }
+        if let Some(dir) = std::env::var_os(ASSET_ROOT_ENV).filter(|d| !d.is_empty()) {
+            asset_roots.add(Path::new(&dir))?;
+        }
+        if let Some(dir) = settings.and_then(|s| s.asset_root.as_deref()) {
+            asset_roots.add(dir)?;
+        }
+        Ok(LoadOptions {
+            crease_angle_deg,
+            asset_roots,
+            max_memory: self.max_memory,
+        })
+    }
+
+    /// Loads a scene without a settings file (`rayme info`, `rayme bench`), reporting its
+    /// warnings.
+    pub fn load_scene(&self, path: &Path) -> Result<Scene> {
+        let scene = load_scene_with(path, &self.load_options(DEFAULT_CREASE_ANGLE_DEG, None)?)?;
+        self.report_warnings(&scene)?;
+        Ok(scene)
+    }
+
+    /// Prints the scene's warnings, or fails on the first under `--strict`.
+    pub fn report_warnings(&self, scene: &Scene) -> Result<()> {
+        if self.strict {
+            if let Some(w) = scene.warnings.first() {
+                return Err(Error::Invalid(format!("{w} (--strict makes warnings errors)")));
+            }
+        }
+        for w in &scene.warnings {
+            eprintln!("rayme: warning: {w}");
+        }
+        Ok(())
+    }
+
+    /// Fails when `--max-memory` is set and rendering `scene` at `width` × `height` on
+    /// `backend` is estimated to need more.
+    pub fn check_footprint(&self, scene: &Scene, backend: Backend, width: u32, height: u32) -> Result<()> {
+        match self.max_memory {
+            Some(limit) => Footprint::of(scene, backend, width, height)
+                .check(limit)
+                .map_err(|e| Error::Invalid(format!("{}: {e} (--max-memory)", scene.source.display()))),
+            None => Ok(()),
+        }
+    }
 }
 
 #[derive(Args)]
@@ -90,6 +168,8 @@ pub struct ShadingArgs {
     /// Make every surface a mirror of this reflectivity (0-1), overriding the materials' own.
     #[arg(long, value_name = "R")]
     pub reflectivity: Option<f32>,
+    #[command(flatten)]
+    pub files: FileArgs,
 }
 
 pub fn parse_vec3(s: &str) -> std::result::Result<Vec3, String> {
@@ -166,15 +246,13 @@ pub fn load_lit_scene(path: &Path, shading: &ShadingArgs, quiet: bool) -> Result
             shading.crease_angle
         )));
     }
-    let mut scene = load_scene_with(
-        path,
-        &LoadOptions {
-            crease_angle_deg: shading.crease_angle,
-        },
-    )?;
+    // The settings file first: it may name an asset root for the scene's files.
     let settings_path = shading.settings.clone().or_else(|| Settings::sibling_of(path));
-    if let Some(p) = settings_path {
-        Settings::load(&p)?.apply(&mut scene);
+    let settings = settings_path.as_deref().map(Settings::load).transpose()?;
+    let options = shading.files.load_options(shading.crease_angle, settings.as_ref())?;
+    let mut scene = load_scene_with(path, &options)?;
+    if let (Some(settings), Some(p)) = (settings, settings_path) {
+        settings.apply(&mut scene);
         if !quiet {
             eprintln!("rayme: lights from {}", p.display());
         }
@@ -209,9 +287,7 @@ pub fn load_lit_scene(path: &Path, shading: &ShadingArgs, quiet: bool) -> Result
         }
         scene.ambient = a;
     }
-    for w in &scene.warnings {
-        eprintln!("rayme: warning: {w}");
-    }
+    shading.files.report_warnings(&scene)?;
     Ok(scene)
 }
 

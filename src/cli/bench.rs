@@ -1,6 +1,6 @@
 //! `rayme bench`: build time and ray throughput per backend and thread count.
 
-use super::args::{load_lit_scene, whitted_settings, ShadingArgs};
+use super::args::{load_lit_scene, whitted_settings, FileArgs, ShadingArgs};
 use super::print_stdout;
 use clap::Args;
 use glam::Vec3;
@@ -9,7 +9,6 @@ use rayme::accel::{Backend, BuildOptions, BuildQuality};
 use rayme::bench::frame::{self, FrameConfig, FrameVariant};
 use rayme::camera::CameraSpec;
 use rayme::error::{Error, Result};
-use rayme::load_scene;
 use rayme::output::PendingOutput;
 use rayme::render::SkipWork;
 use rayme::scene::{Light, Scene};
@@ -58,11 +57,13 @@ pub struct BenchArgs {
     /// Also write the results as JSON.
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
+    #[command(flatten)]
+    pub files: FileArgs,
 }
 
 /// The optional `"light": [x, y, z]` of a view file.
 pub fn view_light(path: &Path) -> Result<Option<Vec3>> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let text = rayme::files::read_text(path, rayme::files::FileRole::View)?;
     let value: serde_json::Value =
         serde_json::from_str(&text).map_err(|e| Error::parse(path, format!("not JSON: {e}")))?;
     match value.get("light") {
@@ -91,7 +92,13 @@ pub fn apply_view(view: Option<&Path>, scene: &mut Scene, default: CameraSpec) -
 pub fn bench(args: BenchArgs) -> Result<()> {
     let pending_json = args.json.as_deref().map(PendingOutput::create).transpose()?;
     let start = Instant::now();
-    let scene = load_scene(&args.target.scene)?;
+    let scene = args.files.load_scene(&args.target.scene)?;
+    args.files.check_footprint(
+        &scene,
+        Backend::default_available(),
+        args.target.width,
+        args.target.height,
+    )?;
     let load_seconds = start.elapsed().as_secs_f64();
     let bounds = scene.bounds();
     let (camera, light) = match &args.target.view {
@@ -191,6 +198,12 @@ fn frame_variant(spec: &str, backend: Backend) -> Result<FrameVariant> {
 pub fn bench_frame(args: BenchFrameArgs) -> Result<()> {
     let pending_json = args.json.as_deref().map(PendingOutput::create).transpose()?;
     let mut scene = load_lit_scene(&args.target.scene, &args.shading, true)?;
+    args.shading.files.check_footprint(
+        &scene,
+        Backend::default_available(),
+        args.target.width,
+        args.target.height,
+    )?;
     let framing = CameraSpec::framing(&scene.bounds());
     let camera = apply_view(args.target.view.as_deref(), &mut scene, framing)?;
     let backends = if args.backends.is_empty() {

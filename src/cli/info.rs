@@ -1,13 +1,28 @@
 //! `rayme info`.
 
+use super::args::FileArgs;
 use super::print_stdout;
+use clap::Args;
 use rayme::accel::{embree_origin, Backend};
 use rayme::error::Result;
-use rayme::load_scene;
-use std::path::Path;
+use rayme::files::format_bytes;
+use rayme::footprint::Footprint;
+use std::path::PathBuf;
 
-pub fn info(path: &Path) -> Result<()> {
-    let scene = load_scene(path)?;
+#[derive(Args)]
+pub struct InfoArgs {
+    /// Scene file.
+    pub scene: PathBuf,
+    #[command(flatten)]
+    pub files: FileArgs,
+}
+
+pub fn info(args: InfoArgs) -> Result<()> {
+    let path = &args.scene;
+    let scene = args.files.load_scene(path)?;
+    let backend = Backend::default_available();
+    args.files.check_footprint(&scene, backend, 0, 0)?;
+    let footprint = Footprint::of(&scene, backend, 0, 0);
     let mut out = String::new();
     let b = scene.bounds();
     let s = &scene.stats;
@@ -32,6 +47,15 @@ pub fn info(path: &Path) -> Result<()> {
         s.polygons_triangulated,
         s.skipped_short_faces,
         s.skipped_degenerate
+    );
+    outln!(
+        out,
+        "memory     {} estimated before the film: mesh {}, textures {} ({} images), {backend} BVH {}",
+        format_bytes(footprint.total()),
+        format_bytes(footprint.mesh),
+        format_bytes(footprint.textures),
+        scene.textures.len(),
+        format_bytes(footprint.accel)
     );
     outln!(out, "materials  {}", scene.materials.len());
     outln!(out, "lights     {}", scene.lights.len());

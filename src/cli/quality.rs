@@ -66,6 +66,9 @@ pub fn bench_quality(args: QualityArgs) -> Result<()> {
             None => (PathBuf::from(spec), None),
         };
         let mut scene = load_lit_scene(&scene_path, &args.shading, true)?;
+        args.shading
+            .files
+            .check_footprint(&scene, backend, args.width, args.height)?;
         let default_camera = scene.default_camera();
         let camera = apply_view(view.as_deref(), &mut scene, default_camera)?;
         let accel = Accel::build(&scene, backend)?;

@@ -179,6 +179,9 @@ pub fn render(args: RenderArgs) -> Result<()> {
     let timer_read_ns = if profile { timer_read_cost_ns() } else { 0.0 };
     let start = Instant::now();
     let scene = load_lit_scene(&args.scene, &args.shading, args.quiet)?;
+    args.shading
+        .files
+        .check_footprint(&scene, backend, args.width, args.height)?;
     let load_s = start.elapsed().as_secs_f64();
     let default_camera = scene.default_camera();
     let options = BuildOptions {

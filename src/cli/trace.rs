@@ -85,6 +85,9 @@ pub fn trace_pixel(args: TraceArgs) -> Result<()> {
         .transpose()?;
     let backend = args.backend.unwrap_or_else(Backend::default_available);
     let scene = load_lit_scene(&args.scene, &args.shading, true)?;
+    args.shading
+        .files
+        .check_footprint(&scene, backend, args.width, args.height)?;
     let default_camera = scene.default_camera();
     let camera = resolve_camera(&args.camera, default_camera)?;
     let accel = Accel::build(&scene, backend)?;

@@ -86,6 +86,9 @@ pub fn view(args: ViewArgs) -> Result<()> {
         render_file: args.render_output.clone(),
     };
     let backend = args.backend.unwrap_or_else(Backend::default_available);
+    args.shading
+        .files
+        .check_footprint(&scene, backend, args.width, args.height)?;
     let viewer = Viewer::new(&scene, backend, &camera, settings)?;
     let driver = Driver {
         steps: steps.unwrap_or_default(),

@@ -7,9 +7,10 @@
 //! Annotations are read from `extras`: on materials `castShadow` (bool), `reflectiveColor`
 //! (`[r,g,b]` or a number) and `refractiveIndex` (number); on nodes `castShadow`.
 
-use super::{check_finite, is_degenerate};
+use super::{check_finite, is_degenerate, LoadBudget, LoadOptions};
 use crate::camera::CameraSpec;
 use crate::error::{Error, Result};
+use crate::files::{self, FileRole};
 use crate::scene::{Instance, Light, LightKind, LoadStats, Material, Mesh, Primitive, Scene, UvTransform};
 use crate::texture::{Texture, WrapMode};
 use glam::{Mat4, Vec2, Vec3};
@@ -22,21 +23,29 @@ const MAX_ACCESSOR_COUNT: usize = 1 << 28;
 /// Deepest node hierarchy accepted; deeper (or cyclic) graphs are rejected as malformed.
 const MAX_NODE_DEPTH: usize = 256;
 
-/// Loads a `.gltf` or `.glb` file.
+/// Loads a `.gltf` or `.glb` file with default options.
 pub fn load_gltf(path: &Path) -> Result<Scene> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    load_gltf_with(path, &LoadOptions::default())
+}
+
+/// Loads a `.gltf` or `.glb` file: its buffers read to their declared lengths, its files
+/// checked against the asset roots, buffers and textures claimed against the memory limit.
+pub fn load_gltf_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
+    let mut budget = LoadBudget::new(path, options.max_memory);
+    budget.claim("the scene file", files::check_regular(path, FileRole::Scene)?)?;
+    let bytes = files::read(path, FileRole::Scene)?;
     // The gltf crate's validator can panic on some malformed documents: that is an error too.
     let gltf = super::catching_parser_panics(|| gltf::Gltf::from_slice(&bytes))
         .ok_or_else(|| Error::parse(path, "malformed glTF (the parser gave up)"))?
         .map_err(|e| Error::parse(path, format!("malformed glTF: {e}")))?;
+    drop(bytes);
     let base = path.parent().unwrap_or_else(|| Path::new("."));
     let document = gltf.document;
-    let buffers = gltf::import_buffers(&document, Some(base), gltf.blob)
-        .map_err(|e| Error::parse(path, format!("buffer: {e}")))?;
+    let mut warnings = Vec::new();
+    let buffers = read_buffers(path, &document, gltf.blob, base, options, &mut budget, &mut warnings)?;
 
     let mut stats = LoadStats::default();
-    let mut warnings = Vec::new();
-    let (textures, texture_index) = load_textures(&document, &buffers, base, &mut warnings);
+    let (textures, texture_index) = load_textures(&document, &buffers, base, options, &mut budget, &mut warnings)?;
     let mut materials: Vec<Material> = document
         .materials()
         .map(|m| convert_material(path, &m, &texture_index))
@@ -126,6 +135,95 @@ fn visit_node(path: &Path, node: &gltf::Node, parent: Mat4, stack: &mut Vec<usiz
     }
     stack.pop();
     Ok(())
+}
+
+/// Reads every buffer to exactly its `byteLength`: the `.glb` binary chunk, a data URI, or a
+/// file next to the glTF (checked against the asset roots, never read past its length). The
+/// declared lengths are claimed against the memory limit before anything is read.
+fn read_buffers(
+    path: &Path,
+    document: &gltf::Document,
+    mut blob: Option<Vec<u8>>,
+    base: &Path,
+    options: &LoadOptions,
+    budget: &mut LoadBudget,
+    warnings: &mut Vec<String>,
+) -> Result<Vec<gltf::buffer::Data>> {
+    let declared: u64 = document.buffers().map(|b| b.length() as u64).sum();
+    budget.claim("its buffers' byteLengths", declared)?;
+    let mut buffers = Vec::with_capacity(document.buffers().len());
+    for buffer in document.buffers() {
+        let length = buffer.length();
+        let mut bytes = match buffer.source() {
+            gltf::buffer::Source::Bin => {
+                let data = blob.take().ok_or_else(|| {
+                    Error::parse(
+                        path,
+                        format!("buffer {} refers to a binary chunk the file lacks", buffer.index()),
+                    )
+                })?;
+                if data.len() < length {
+                    return Err(Error::parse(
+                        path,
+                        format!(
+                            "the binary chunk holds {} bytes, fewer than buffer {}'s byteLength of {length}",
+                            data.len(),
+                            buffer.index()
+                        ),
+                    ));
+                }
+                data
+            }
+            gltf::buffer::Source::Uri(uri) if uri.starts_with("data:") => {
+                let data =
+                    decode_data_uri(uri).map_err(|m| Error::parse(path, format!("buffer {}: {m}", buffer.index())))?;
+                if data.len() < length {
+                    return Err(Error::parse(
+                        path,
+                        format!(
+                            "buffer {}'s data URI holds {} bytes, fewer than its byteLength of {length}",
+                            buffer.index(),
+                            data.len()
+                        ),
+                    ));
+                }
+                data
+            }
+            gltf::buffer::Source::Uri(uri) => {
+                let file = base.join(files::percent_decode(uri));
+                options.asset_roots.check(&file)?;
+                let read = files::read_buffer(&file, length as u64).map_err(|e| match e {
+                    // A missing buffer: name the glTF that needs it too.
+                    Error::Io { .. } => Error::parse(path, format!("buffer {}: {e}", buffer.index())),
+                    refused => refused,
+                })?;
+                if read.extra_bytes > 0 {
+                    warnings.push(format!(
+                        "{}: {} bytes past buffer {}'s byteLength of {length} are ignored",
+                        file.display(),
+                        read.extra_bytes,
+                        buffer.index()
+                    ));
+                }
+                read.bytes
+            }
+        };
+        bytes.truncate(length);
+        // The gltf crate's readers expect buffers padded to a multiple of four.
+        bytes.resize(length.next_multiple_of(4), 0);
+        buffers.push(gltf::buffer::Data(bytes));
+    }
+    Ok(buffers)
+}
+
+/// The bytes of a base64 `data:` URI.
+fn decode_data_uri(uri: &str) -> std::result::Result<Vec<u8>, String> {
+    let data = uri
+        .strip_prefix("data:")
+        .and_then(|rest| rest.split_once(";base64,"))
+        .map(|(_, d)| d)
+        .ok_or("data URI is not base64")?;
+    base64::decode(data).map_err(|e| format!("bad base64 data: {e}"))
 }
 
 /// Checks that every element of an accessor lies inside its buffer view and buffer, so reading it
@@ -308,32 +406,28 @@ fn wrap_mode(mode: gltf::texture::WrappingMode) -> WrapMode {
 }
 
 /// The encoded bytes of a glTF image: a file next to the glTF, a data URI, or a buffer view.
+/// The outer error is a refusal at the file boundary (the load fails); the inner one a
+/// missing or unreadable image (a warning).
 fn image_bytes(
     image: &gltf::Image,
     buffers: &[gltf::buffer::Data],
     base: &Path,
-) -> std::result::Result<Vec<u8>, String> {
-    match image.source() {
+    options: &LoadOptions,
+) -> Result<std::result::Result<Vec<u8>, String>> {
+    Ok(match image.source() {
+        gltf::image::Source::Uri { uri, .. } if uri.starts_with("data:") => decode_data_uri(uri),
         gltf::image::Source::Uri { uri, .. } => {
-            if let Some(rest) = uri.strip_prefix("data:") {
-                let data = rest
-                    .split_once(";base64,")
-                    .map(|(_, d)| d)
-                    .ok_or("data URI is not base64")?;
-                base64::decode(data).map_err(|e| format!("bad base64 image data: {e}"))
-            } else {
-                let p = base.join(uri.replace("%20", " "));
-                std::fs::read(&p).map_err(|e| format!("{}: {e}", p.display()))
-            }
+            let file = base.join(files::percent_decode(uri));
+            super::read_referenced(&file, FileRole::Image, options)?.map_err(|e| e.to_string())
         }
-        gltf::image::Source::View { view, .. } => {
-            let buffer = buffers.get(view.buffer().index()).ok_or("image buffer missing")?;
-            buffer
+        gltf::image::Source::View { view, .. } => match buffers.get(view.buffer().index()) {
+            None => Err("image buffer missing".to_string()),
+            Some(buffer) => buffer
                 .get(view.offset()..view.offset() + view.length())
                 .map(<[u8]>::to_vec)
-                .ok_or_else(|| "image buffer view out of range".to_string())
-        }
-    }
+                .ok_or_else(|| "image buffer view out of range".to_string()),
+        },
+    })
 }
 
 /// Decodes every glTF texture once; one that cannot be loaded becomes a warning and materials
@@ -343,18 +437,23 @@ fn load_textures(
     document: &gltf::Document,
     buffers: &[gltf::buffer::Data],
     base: &Path,
+    options: &LoadOptions,
+    budget: &mut LoadBudget,
     warnings: &mut Vec<String>,
-) -> (Vec<Texture>, Vec<Option<u32>>) {
+) -> Result<(Vec<Texture>, Vec<Option<u32>>)> {
     let mut textures = Vec::new();
     let mut index = Vec::new();
     for tex in document.textures() {
         let image = tex.source();
-        let name = image
-            .name()
-            .map(str::to_string)
-            .unwrap_or_else(|| format!("image {}", image.index()));
-        let decoded =
-            image_bytes(&image, buffers, base).and_then(|bytes| super::texture::decode_texture(&name, &bytes));
+        let name = match (image.name(), image.source()) {
+            (Some(name), _) => name.to_string(),
+            (None, gltf::image::Source::Uri { uri, .. }) if !uri.starts_with("data:") => files::percent_decode(uri),
+            _ => format!("image {}", image.index()),
+        };
+        let decoded = match image_bytes(&image, buffers, base, options)? {
+            Ok(bytes) => super::texture::decode_texture(&name, &bytes, budget)?,
+            Err(e) => Err(e),
+        };
         match decoded {
             Ok(mut t) => {
                 let sampler = tex.sampler();
@@ -369,7 +468,7 @@ fn load_textures(
             }
         }
     }
-    (textures, index)
+    Ok((textures, index))
 }
 
 fn extras_value(extras: &gltf::json::Extras, key: &str) -> Option<serde_json::Value> {

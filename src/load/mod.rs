@@ -10,6 +10,7 @@ pub use self::gltf::load_gltf;
 pub use self::obj::load_obj;
 
 use crate::error::{Error, Result};
+use crate::files::{self, format_bytes, AssetRoots, FileRole};
 use crate::scene::Scene;
 use glam::{DVec3, Vec3};
 use std::path::Path;
@@ -39,19 +40,79 @@ fn is_degenerate(positions: &[Vec3], [a, b, c]: [u32; 3]) -> bool {
 }
 
 /// Options for loading a scene.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct LoadOptions {
     /// Crease angle in degrees for generated normals (meshes without normals get smooth ones;
     /// edges sharper than this stay hard).
     pub crease_angle_deg: f32,
+    /// Folders the files a scene refers to (buffers, images, material libraries) must lie in;
+    /// unrestricted by default.
+    pub asset_roots: AssetRoots,
+    /// Most bytes the loaded data may take: glTF buffers are refused before they are read, and
+    /// textures before they are decoded, once they would pass it. `None`: no limit.
+    pub max_memory: Option<u64>,
 }
 
 impl Default for LoadOptions {
     fn default() -> Self {
         LoadOptions {
             crease_angle_deg: normals::DEFAULT_CREASE_ANGLE_DEG,
+            asset_roots: AssetRoots::unrestricted(),
+            max_memory: None,
         }
     }
+}
+
+/// The bytes a load has claimed against [`LoadOptions::max_memory`].
+struct LoadBudget {
+    scene: std::path::PathBuf,
+    limit: Option<u64>,
+    claimed: u64,
+}
+
+impl LoadBudget {
+    fn new(scene: &Path, limit: Option<u64>) -> LoadBudget {
+        LoadBudget {
+            scene: scene.to_path_buf(),
+            limit,
+            claimed: 0,
+        }
+    }
+
+    /// Claims `bytes` for `what`, failing (with an error naming the scene) before they are
+    /// allocated when the total would pass the limit.
+    fn claim(&mut self, what: &str, bytes: u64) -> Result<()> {
+        self.claimed = self.claimed.saturating_add(bytes);
+        match self.limit {
+            Some(limit) if self.claimed > limit => Err(Error::parse(
+                &self.scene,
+                format!(
+                    "loading needs more than {} ({what}: {}), past the memory limit of {}",
+                    format_bytes(self.claimed),
+                    format_bytes(bytes),
+                    format_bytes(limit)
+                ),
+            )),
+            _ => Ok(()),
+        }
+    }
+}
+
+/// How an optional side file (a texture, a material library) failed: missing or unreadable
+/// files are warnings and rendering goes on without them; files refused at the boundary (not
+/// regular, too large, outside the asset root) are errors.
+fn optional_file(result: Result<Vec<u8>>) -> Result<std::result::Result<Vec<u8>, Error>> {
+    match result {
+        Ok(bytes) => Ok(Ok(bytes)),
+        Err(e @ Error::Io { .. }) => Ok(Err(e)),
+        Err(e) => Err(e),
+    }
+}
+
+/// Reads an optional side file referenced by a scene, with the asset-root check first.
+fn read_referenced(path: &Path, role: FileRole, options: &LoadOptions) -> Result<std::result::Result<Vec<u8>, Error>> {
+    options.asset_roots.check(path)?;
+    optional_file(files::read(path, role))
 }
 
 /// Loads a scene file with `options`: the format's loader, then normal generation.
@@ -61,8 +122,8 @@ pub fn load_scene_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
         .map(|e| e.to_string_lossy().to_ascii_lowercase())
         .as_deref()
     {
-        Some("obj") => load_obj(path)?,
-        Some("gltf") | Some("glb") => load_gltf(path)?,
+        Some("obj") => obj::load_obj_with(path, options)?,
+        Some("gltf") | Some("glb") => self::gltf::load_gltf_with(path, options)?,
         None | Some("") => return Err(Error::parse(path, "no file extension; expected .obj, .gltf or .glb")),
         Some(other) => {
             return Err(Error::parse(

@@ -6,22 +6,33 @@
 //! `rayme_cast_shadow 0|1`, `rayme_texture_mode modulate|replace|blend|decal` and
 //! `rayme_blend_color r g b`.
 
-use super::{check_finite, is_degenerate};
+use super::{check_finite, is_degenerate, LoadBudget, LoadOptions};
 use crate::error::{Error, Result};
+use crate::files::{self, FileRole};
 use crate::scene::{Instance, LoadStats, Material, Mesh, Primitive, Scene, TextureMode};
 use glam::{Mat4, Vec2, Vec3};
 use std::cell::RefCell;
 use std::path::{Path, PathBuf};
 
-/// Loads an OBJ file (and the MTL files it references) into a one-instance scene.
+/// Loads an OBJ file (and the MTL files it references) into a one-instance scene, with default
+/// options.
 pub fn load_obj(path: &Path) -> Result<Scene> {
+    load_obj_with(path, &LoadOptions::default())
+}
+
+/// Loads an OBJ file with `options`. A material library that is missing or unreadable is a
+/// warning (its materials render as the default one, as in Blender and tinyobjloader); one
+/// refused at the file boundary, or malformed, is an error.
+pub fn load_obj_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
     // Names in real files are not always UTF-8 (Latin-1 exports): decode lossily, so a name
     // never stops a model from loading.
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let mut budget = LoadBudget::new(path, options.max_memory);
+    budget.claim("the scene file", files::check_regular(path, FileRole::Scene)?)?;
+    let bytes = files::read(path, FileRole::Scene)?;
     let text = String::from_utf8_lossy(&bytes);
     let mut reader = text.as_bytes();
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    let options = tobj::LoadOptions {
+    let tobj_options = tobj::LoadOptions {
         single_index: true,
         triangulate: false,
         ignore_points: false,
@@ -29,15 +40,23 @@ pub fn load_obj(path: &Path) -> Result<Scene> {
     };
     // tobj does not say which MTL file failed; remember it ourselves.
     let mtl_failure: RefCell<Option<Error>> = RefCell::new(None);
+    let warnings: RefCell<Vec<String>> = RefCell::new(Vec::new());
     let load_mtl = |mtl_name: &Path| {
         let mtl_path = dir.join(mtl_name);
-        let text = match std::fs::read(&mtl_path) {
-            Ok(bytes) => String::from_utf8_lossy(&bytes).into_owned(),
-            Err(e) => {
-                *mtl_failure.borrow_mut() = Some(Error::io(&mtl_path, e));
+        let bytes = match super::read_referenced(&mtl_path, FileRole::MaterialLibrary, options) {
+            Ok(Ok(bytes)) => bytes,
+            Ok(Err(missing)) => {
+                warnings
+                    .borrow_mut()
+                    .push(format!("{missing}; its materials render as the default material"));
+                return Ok((Vec::new(), Default::default()));
+            }
+            Err(refused) => {
+                *mtl_failure.borrow_mut() = Some(refused);
                 return Err(tobj::LoadError::OpenFileFailed);
             }
         };
+        let text = String::from_utf8_lossy(&bytes);
         let normalised = match normalise_mtl(&text) {
             Ok(t) => t,
             Err(m) => {
@@ -50,7 +69,7 @@ pub fn load_obj(path: &Path) -> Result<Scene> {
         })
     };
     // Defence in depth: a parser panic on a hostile file becomes an error, not a crash.
-    let loaded = super::catching_parser_panics(|| tobj::load_obj_buf(&mut reader, &options, load_mtl))
+    let loaded = super::catching_parser_panics(|| tobj::load_obj_buf(&mut reader, &tobj_options, load_mtl))
         .ok_or_else(|| Error::parse(path, "malformed OBJ or MTL (the parser gave up)"))?;
     let (models, materials) = loaded.map_err(|e| Error::parse(path, format!("malformed OBJ: {e}")))?;
     if let Some(err) = mtl_failure.into_inner() {
@@ -58,7 +77,8 @@ pub fn load_obj(path: &Path) -> Result<Scene> {
     }
     let materials = materials.map_err(|e| Error::parse(path, format!("material library: {e}")))?;
 
-    let mut textures = TextureCache::default();
+    let mut textures = TextureCache::new(budget, options);
+    textures.warnings = warnings.into_inner();
     let mut scene_materials: Vec<Material> = materials
         .iter()
         .map(|m| convert_material(m, &dir, &mut textures))
@@ -224,19 +244,32 @@ fn parse_color(m: &tobj::Material, key: &str) -> Result<Option<Vec3>> {
 
 /// Texture files loaded once each; a file that cannot be read becomes a warning and the
 /// material renders with its plain diffuse colour.
-#[derive(Default)]
-struct TextureCache {
+struct TextureCache<'a> {
+    options: &'a LoadOptions,
+    budget: LoadBudget,
     by_path: std::collections::HashMap<PathBuf, Option<u32>>,
     textures: Vec<crate::texture::Texture>,
     warnings: Vec<String>,
 }
 
-impl TextureCache {
-    fn get(&mut self, path: PathBuf, clamp: bool) -> Option<u32> {
-        if let Some(found) = self.by_path.get(&path) {
-            return *found;
+impl<'a> TextureCache<'a> {
+    fn new(budget: LoadBudget, options: &'a LoadOptions) -> TextureCache<'a> {
+        TextureCache {
+            options,
+            budget,
+            by_path: Default::default(),
+            textures: Vec::new(),
+            warnings: Vec::new(),
         }
-        let index = match super::texture::load_texture_file(&path) {
+    }
+
+    /// The texture at `path`, loaded on first use; `None` (with a warning) when it cannot be
+    /// read or decoded; an error when the file boundary refuses it.
+    fn get(&mut self, path: PathBuf, clamp: bool) -> Result<Option<u32>> {
+        if let Some(found) = self.by_path.get(&path) {
+            return Ok(*found);
+        }
+        let index = match super::texture::load_texture_file(&path, self.options, &mut self.budget)? {
             Ok(mut t) => {
                 if clamp {
                     t.wrap_s = crate::texture::WrapMode::ClampToEdge;
@@ -251,11 +284,11 @@ impl TextureCache {
             }
         };
         self.by_path.insert(path, index);
-        index
+        Ok(index)
     }
 }
 
-fn convert_material(m: &tobj::Material, dir: &Path, textures: &mut TextureCache) -> Result<Material> {
+fn convert_material(m: &tobj::Material, dir: &Path, textures: &mut TextureCache<'_>) -> Result<Material> {
     let defaults = Material::default();
     let mut opacity = m.dissolve.unwrap_or(1.0);
     if m.dissolve.is_none() {
@@ -299,14 +332,17 @@ fn convert_material(m: &tobj::Material, dir: &Path, textures: &mut TextureCache)
             other => Ok(other),
         }
     };
-    let diffuse_texture = m.diffuse_texture.as_ref().and_then(|t| {
-        let clamp = t
-            .split_whitespace()
-            .collect::<Vec<_>>()
-            .windows(2)
-            .any(|w| w[0] == "-clamp" && w[1] == "on");
-        textures.get(resolve(dir, t), clamp)
-    });
+    let diffuse_texture = match m.diffuse_texture.as_ref() {
+        None => None,
+        Some(t) => {
+            let clamp = t
+                .split_whitespace()
+                .collect::<Vec<_>>()
+                .windows(2)
+                .any(|w| w[0] == "-clamp" && w[1] == "on");
+            textures.get(resolve(dir, t), clamp)?
+        }
+    };
     Ok(Material {
         name: m.name.clone(),
         ambient: color(m.ambient, defaults.ambient),

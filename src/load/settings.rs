@@ -8,7 +8,8 @@
 //!     {"type": "spot", "position": [2, 4, 2], "direction": [-1, -2, -1], "cutoff_deg": 30, "exponent": 8},
 //!     {"type": "directional", "direction": [0.3, -1, 0.2], "diffuse": [0.5, 0.5, 0.5]}
 //!   ],
-//!   "camera": {"eye": [3, 3, 5], "target": [0, 0, 0], "up": [0, 1, 0], "vfov_deg": 40} }
+//!   "camera": {"eye": [3, 3, 5], "target": [0, 0, 0], "up": [0, 1, 0], "vfov_deg": 40},
+//!   "asset_root": "." }
 //! ```
 //!
 //! Per light: `color` sets diffuse and specular unless they are given; `ambient` defaults to
@@ -64,6 +65,9 @@ pub struct Settings {
     pub lights: Vec<LightSpec>,
     /// A camera for scenes whose file has none (OBJ).
     pub camera: Option<crate::camera::CameraSpec>,
+    /// A folder the scene's referenced files must lie in (relative to the settings file's
+    /// folder); it narrows any root set elsewhere, never widens it.
+    pub asset_root: Option<PathBuf>,
 }
 
 impl LightSpec {
@@ -146,7 +150,7 @@ pub fn validate_light(light: &Light) -> std::result::Result<(), String> {
 impl Settings {
     /// Reads a settings file.
     pub fn load(path: &Path) -> Result<Settings> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let text = crate::files::read_text(path, crate::files::FileRole::Settings)?;
         let settings: Settings =
             serde_json::from_str(&text).map_err(|e| Error::parse(path, format!("not a settings file: {e}")))?;
         for (i, l) in settings.lights.iter().enumerate() {
@@ -162,13 +166,19 @@ impl Settings {
         if let Some(c) = &settings.camera {
             c.validate().map_err(|m| Error::parse(path, format!("camera: {m}")))?;
         }
+        let mut settings = settings;
+        if let Some(root) = settings.asset_root.take() {
+            let dir = path.parent().unwrap_or_else(|| Path::new("."));
+            settings.asset_root = Some(dir.join(root));
+        }
         Ok(settings)
     }
 
-    /// The settings file that belongs to `scene_path` (`SCENE.rayme.json`), if there is one.
+    /// The settings file that belongs to `scene_path` (`SCENE.rayme.json`), if there is one
+    /// (of any kind: reading one that is not a regular file is then an error).
     pub fn sibling_of(scene_path: &Path) -> Option<PathBuf> {
         let p = scene_path.with_extension("rayme.json");
-        p.is_file().then_some(p)
+        p.exists().then_some(p)
     }
 
     /// Adds the lights to `scene`, sets its ambient light, and gives it the camera when it has

@@ -40,10 +40,7 @@ pub const REFERENCE_MAX_DEPTH: u32 = 16;
 /// Minimum contribution of reference renders (far below one 8-bit step).
 pub const REFERENCE_MIN_CONTRIBUTION: f32 = 1e-5;
 
-/// Largest accepted image side (checked before allocating the film).
-pub const MAX_IMAGE_SIDE: u32 = 65_536;
-/// Largest accepted number of pixels (about 1 GiB of linear film).
-pub const MAX_IMAGE_PIXELS: u64 = 1 << 26;
+pub use crate::film::{MAX_IMAGE_PIXELS, MAX_IMAGE_SIDE};
 
 /// Renders a scene with a builder-style set of parameters.
 ///

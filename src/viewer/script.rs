@@ -27,7 +27,7 @@ pub enum Step {
 
 /// Parses a script file.
 pub fn load(path: &Path) -> Result<Vec<Step>> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let text = crate::files::read_text(path, crate::files::FileRole::Script)?;
     parse(&text).map_err(|m| Error::parse(path, m))
 }
 
