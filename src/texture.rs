@@ -110,6 +110,9 @@ pub struct Texture {
     pub wrap_s: WrapMode,
     /// Vertical wrap mode.
     pub wrap_t: WrapMode,
+    /// Magnified footprints (level of detail ≤ 0) take the nearest texel instead of a bilinear
+    /// blend (a glTF sampler's `magFilter` NEAREST: pixel art, lookup tables).
+    pub magnify_nearest: bool,
 }
 
 impl Texture {
@@ -130,6 +133,7 @@ impl Texture {
             levels,
             wrap_s: WrapMode::Repeat,
             wrap_t: WrapMode::Repeat,
+            magnify_nearest: false,
         }
     }
 
@@ -176,14 +180,20 @@ impl Texture {
         if !uv.is_finite() {
             return self.levels[self.levels.len() - 1].texels[0];
         }
+        let magnified = match filter {
+            Filter::Nearest => true,
+            Filter::Bilinear => self.magnify_nearest,
+            // A NaN level of detail counts as magnified, as the trilinear path treats it.
+            Filter::Trilinear => self.magnify_nearest && (lod <= 0.0 || lod.is_nan()),
+        };
+        if magnified {
+            let l = &self.levels[0];
+            let x = self.wrap_s.texel((uv.x * l.width as f32).floor() as i64, l.width);
+            let y = self.wrap_t.texel((uv.y * l.height as f32).floor() as i64, l.height);
+            return l.at(x, y);
+        }
         match filter {
-            Filter::Nearest => {
-                let l = &self.levels[0];
-                let x = self.wrap_s.texel((uv.x * l.width as f32).floor() as i64, l.width);
-                let y = self.wrap_t.texel((uv.y * l.height as f32).floor() as i64, l.height);
-                l.at(x, y)
-            }
-            Filter::Bilinear => self.bilinear(0, uv),
+            Filter::Nearest | Filter::Bilinear => self.bilinear(0, uv),
             Filter::Trilinear => {
                 let max = (self.levels.len() - 1) as f32;
                 let lod = if lod.is_finite() { lod.clamp(0.0, max) } else { 0.0 };

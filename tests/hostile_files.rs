@@ -178,6 +178,7 @@ fn images_and_material_libraries_that_are_devices() {
     let mut doc = cornell_with_file_buffer(d);
     doc["images"] = serde_json::json!([{"uri": "/dev/zero"}]);
     doc["textures"] = serde_json::json!([{"source": 0}]);
+    doc["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = serde_json::json!({"index": 0});
     let scene = common::write_gltf(d, "image", &doc);
     every_command_refuses(&scene, &["/dev/zero", "an image file must be one"], &[], &[]);
     let obj = common::write(d, "m.obj", "mtllib /dev/zero\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
@@ -390,6 +391,7 @@ fn max_memory_refuses_before_the_work() {
     let mut doc = cornell_with_file_buffer(d);
     doc["images"] = serde_json::json!([{"uri": "big.png"}]);
     doc["textures"] = serde_json::json!([{"source": 0}]);
+    doc["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = serde_json::json!({"index": 0});
     let scene = common::write_gltf(d, "big-texture", &doc);
     every_command_refuses(
         &scene,

@@ -163,14 +163,15 @@ fn gltf_hierarchy_external_buffer_materials_and_lights() {
     assert_eq!(m("glass").refractive_index, Some(1.5));
     assert_eq!(m("glass").opacity, 0.0, "full transmission");
     assert_eq!(m("mirror").reflective_color, Some(Vec3::splat(0.9)));
-    let floor_texture = m("floor").diffuse_texture.expect("the checker texture loads");
-    let tex = &scene.textures[floor_texture as usize];
+    let floor = m("floor").pbr.as_ref().expect("a glTF material is PBR");
+    let floor_texture = floor.base_color_texture.expect("the checker texture loads");
+    let tex = &scene.textures[floor_texture.texture as usize];
     assert_eq!((tex.width(), tex.height(), tex.level_count()), (64, 64, 7));
     assert!(scene.warnings.is_empty(), "{:?}", scene.warnings);
     assert_eq!(
         m("chrome").shininess,
-        128.0,
-        "roughness 0.05 is near-mirror, clamped to 128"
+        rayme::scene::MAX_PBR_SHININESS,
+        "roughness 0.05 is near-mirror, clamped"
     );
     let spot = scene.lights.iter().find(|l| l.name == "spot").unwrap();
     match spot.kind {
@@ -242,20 +243,18 @@ fn gltf_texture_transform_sampler_and_embedded_texture() {
     ]);
     doc["meshes"][0]["primitives"][0]["material"] = serde_json::json!(0);
     let scene = load_scene(&common::write_gltf(dir.path(), "t", &doc)).unwrap();
-    let m = &scene.materials[0];
-    let t = &scene.textures[m.diffuse_texture.unwrap() as usize];
+    let base = |k: usize| scene.materials[k].pbr.as_ref().unwrap().base_color_texture;
+    let r = base(0).unwrap();
+    let t = &scene.textures[r.texture as usize];
     assert_eq!((t.width(), t.height()), (2, 1));
     assert_eq!(t.wrap_s, rayme::texture::WrapMode::ClampToEdge);
     assert_eq!(t.wrap_t, rayme::texture::WrapMode::MirroredRepeat);
-    assert_eq!(
-        m.uv_transform.apply(glam::Vec2::new(0.25, 0.5)),
-        glam::Vec2::new(1.0, 1.0)
-    );
+    assert_eq!(r.transform.apply(glam::Vec2::new(0.25, 0.5)), glam::Vec2::new(1.0, 1.0));
     // The texel at u = 0.25 is red, linear 1.0.
     let red = t.sample(glam::Vec2::new(0.25, 0.5), 0.0, rayme::texture::Filter::Nearest);
     assert_eq!(red, glam::Vec4::new(1.0, 0.0, 0.0, 1.0));
     // The missing image is a warning, not an error; its material falls back to its colour.
-    assert_eq!(scene.materials[1].diffuse_texture, None);
+    assert_eq!(base(1), None);
     assert!(
         scene.warnings.iter().any(|w| w.contains("missing.png")),
         "{:?}",

@@ -4,6 +4,7 @@ mod gltf;
 pub mod normals;
 mod obj;
 pub mod settings;
+pub mod tangents;
 pub mod texture;
 
 pub use self::gltf::load_gltf;
@@ -141,6 +142,22 @@ pub fn load_scene_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
         .flat_map(|m| m.primitives.par_iter_mut())
         .filter(|p| p.normals.is_empty())
         .for_each(|p| normals::smooth_normals(p, options.crease_angle_deg));
+    // Normal maps need tangent frames: MikkTSpace where the file gives none.
+    let materials = &scene.materials;
+    scene
+        .meshes
+        .par_iter_mut()
+        .flat_map(|m| m.primitives.par_iter_mut())
+        .filter(|p| p.tangents.is_empty())
+        .for_each(|p| {
+            let normal_map = materials
+                .get(p.material as usize)
+                .and_then(|m| m.pbr.as_ref())
+                .and_then(|pbr| pbr.normal_texture);
+            if let Some(map) = normal_map {
+                tangents::generate(p, map.tex_coord);
+            }
+        });
     Ok(scene)
 }
 

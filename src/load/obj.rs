@@ -10,7 +10,7 @@ use super::{check_finite, is_degenerate, LoadBudget, LoadOptions};
 use crate::error::{Error, Result};
 use crate::files::{self, FileRole};
 use crate::scene::{Instance, LoadStats, Material, Mesh, Primitive, Scene, TextureMode};
-use glam::{Mat4, Vec2, Vec3};
+use glam::{Mat4, Vec2, Vec3, Vec4};
 use std::cell::RefCell;
 use std::path::{Path, PathBuf};
 
@@ -139,6 +139,16 @@ fn convert_mesh(path: &Path, mesh: &tobj::Mesh, material: u32, stats: &mut LoadS
     };
     check_finite(path, "texture coordinate", uvs.iter().flat_map(|t| t.to_array()))?;
 
+    // `v x y z r g b`: colours given as Kd is, multiplying it.
+    let colors: Vec<Vec4> = if mesh.vertex_color.len() == mesh.positions.len() {
+        mesh.vertex_color
+            .chunks_exact(3)
+            .map(|c| Vec4::new(c[0], c[1], c[2], 1.0))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    check_finite(path, "vertex colour", colors.iter().flat_map(|c| c.to_array()))?;
     let n_vertices = positions.len() as u32;
     let mut triangles = Vec::with_capacity(mesh.indices.len() / 3);
     let mut push_fan = |face: &[u32], stats: &mut LoadStats| -> Result<()> {
@@ -189,8 +199,10 @@ fn convert_mesh(path: &Path, mesh: &tobj::Mesh, material: u32, stats: &mut LoadS
         positions,
         normals,
         uvs,
+        colors,
         triangles,
         material,
+        ..Primitive::default()
     }))
 }
 
@@ -360,6 +372,9 @@ fn convert_material(m: &tobj::Material, dir: &Path, textures: &mut TextureCache<
         uv_transform: crate::scene::UvTransform::IDENTITY,
         texture_mode,
         blend_color: parse_color(m, "rayme_blend_color")?.unwrap_or(Vec3::ZERO),
+        alpha_mode: crate::scene::AlphaMode::Opaque,
+        double_sided: true,
+        pbr: None,
     })
 }
 

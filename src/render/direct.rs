@@ -2,13 +2,15 @@
 //! shadow rays — one at a time, or for a whole batch of camera hits light by light so packet
 //! backends trace coherent rays — and OpenGL/Phong shading from the visible ones.
 
-use super::interaction::{surface_interaction, SurfaceInteraction};
+use super::interaction::{surface_extras, surface_interaction, SurfaceExtras, SurfaceInteraction};
 use super::lighting::{arrive_with, direction_to, phong_terms, Unreachable, FAINT_LIGHT};
 use super::spawn::{offset_origin, spawn_ray, spawn_ray_to, SHADOW_EPSILON};
 use super::stats::{RayKind, RenderStats};
-use super::whitted::{ChildRay, Media, WhittedIntegrator, SHADOW_REFERENCE_THICKNESS};
+use super::surface_material::{mapped_normal, pbr_material, phong_material, MaterialContext, PbrHit, ShadingMaterial};
+use super::whitted::{ChildRay, Media, PathState, WhittedIntegrator, SHADOW_REFERENCE_THICKNESS};
 use crate::accel::{Accelerator, Hit};
 use crate::math::Ray;
+use crate::scene::AlphaMode;
 use glam::Vec3;
 
 /// Most surfaces a transparent-shadow walk passes before giving up (counted as blocked).
@@ -19,10 +21,13 @@ const MAX_SHADOW_HITS: u32 = 64;
 pub struct HitPoint {
     /// The surface point.
     pub si: SurfaceInteraction,
-    /// Shading normal facing the viewer (the geometric normal where the shading one does not).
+    /// Shading normal facing the viewer (after the normal map; the geometric normal where the
+    /// shading one does not face the viewer).
     pub n: Vec3,
     /// Unit direction towards the viewer.
     pub v: Vec3,
+    /// The material at the point.
+    pub mat: ShadingMaterial,
 }
 
 /// A light that can reach a hit, waiting for its shadow ray's answer.
@@ -60,19 +65,88 @@ pub(super) struct ShadowScratch {
 }
 
 impl WhittedIntegrator<'_> {
-    /// Reconstructs `hit` for shading.
-    pub(super) fn hit_point(&self, ray: &Ray, hit: &Hit) -> HitPoint {
-        let si = surface_interaction(self.scene, &self.geometry, ray, hit);
+    /// Reconstructs `hit` of a ray on `path` for shading: the surface point, then its material
+    /// (textures filtered by the ray cone's width at the hit) and shading normal.
+    pub(super) fn hit_point(&self, ray: &Ray, hit: &Hit, path: &PathState, stats: &mut RenderStats) -> HitPoint {
+        let mut si = surface_interaction(self.scene, &self.geometry, ray, hit);
         let v = -ray.direction;
+        let info = &self.materials[si.material as usize];
+        let mat = if !info.pbr && !si.has_extras {
+            info.phong
+        } else {
+            self.textured_material(hit, &mut si, v, path, stats)
+        };
         // The shading normal must face the viewer; fall back to the geometric one if not.
         let n = if si.ns.dot(v) > 0.0 { si.ns } else { si.ng };
-        HitPoint { si, n, v }
+        HitPoint { si, n, v, mat }
+    }
+
+    /// The material at a hit whose material or mesh varies over the surface (textures, vertex
+    /// colours, a normal map, which replaces `si.ns`).
+    #[inline(never)]
+    fn textured_material(
+        &self,
+        hit: &Hit,
+        si: &mut SurfaceInteraction,
+        v: Vec3,
+        path: &PathState,
+        stats: &mut RenderStats,
+    ) -> ShadingMaterial {
+        let m = &self.scene.materials[si.material as usize];
+        match &m.pbr {
+            None => {
+                let color = surface_extras(self.scene, &self.geometry, hit).color;
+                phong_material(m, color, self.materials[si.material as usize].mirror)
+            }
+            Some(pbr) => {
+                let extras = if si.has_extras {
+                    surface_extras(self.scene, &self.geometry, hit)
+                } else {
+                    SurfaceExtras::NONE
+                };
+                let cone_width = path.cone_width_at(hit.t);
+                let ctx = self.material_context();
+                let at = PbrHit {
+                    si,
+                    extras: &extras,
+                    cos_theta: si.ns.dot(v),
+                };
+                let mapped = mapped_normal(&ctx, pbr, &at, cone_width);
+                if let Some(n) = mapped {
+                    stats.normal_map_lookups += 1;
+                    si.ns = n;
+                }
+                let at = PbrHit {
+                    si,
+                    extras: &extras,
+                    cos_theta: si.ns.dot(v),
+                };
+                match pbr.texture_count() {
+                    0 if self.settings.skip.shading => stats.texture_lookups_skipped += 1,
+                    0 => {
+                        // The work an untextured material would cost without the skip.
+                        let white = self.white.sample(si.uv, 0.0, self.settings.texture_filter);
+                        std::hint::black_box(white);
+                        stats.texture_lookups += 1;
+                    }
+                    n => stats.texture_lookups += n,
+                }
+                pbr_material(&ctx, m, pbr, &at, cone_width)
+            }
+        }
+    }
+
+    fn material_context(&self) -> MaterialContext<'_> {
+        MaterialContext {
+            scene: self.scene,
+            filter: self.settings.texture_filter,
+            reflection_scale: self.settings.reflection_scale,
+        }
     }
 
     /// Emission and global ambient light of the hit's material.
     pub(super) fn unlit(&self, hp: &HitPoint) -> Vec3 {
-        let m = &self.scene.materials[hp.si.material as usize];
-        m.emission + self.scene.ambient * m.ambient
+        hp.mat.emission + self.scene.ambient * hp.mat.ambient
     }
 
     /// How light `index` reaches `hp`: adds its ambient term to `primary` and returns the
@@ -85,7 +159,6 @@ impl WhittedIntegrator<'_> {
         stats: &mut RenderStats,
     ) -> Option<(f32, Vec3)> {
         let light = &self.lights[index];
-        let m = &self.scene.materials[hp.si.material as usize];
         let cull = self.settings.skip.lights;
         let (falloff, l) = match arrive_with(light, &self.light_constants[index], hp.si.p) {
             Ok(a) => (a.falloff, a.to_light),
@@ -102,7 +175,7 @@ impl WhittedIntegrator<'_> {
                 return None;
             }
         };
-        *primary += falloff * light.ambient * m.ambient;
+        *primary += falloff * light.ambient * hp.mat.ambient;
         if hp.n.dot(l) <= 0.0 || hp.si.ng.dot(l) <= 0.0 {
             if !cull {
                 return Some((0.0, l));
@@ -128,21 +201,11 @@ impl WhittedIntegrator<'_> {
         if visibility <= 0.0 {
             return;
         }
-        let m = &self.scene.materials[hp.si.material as usize];
         let skip_specular = self.settings.skip.shading;
-        if skip_specular && m.specular == Vec3::ZERO {
+        if skip_specular && hp.mat.specular == Vec3::ZERO {
             stats.specular_skipped += 1;
         }
-        let (d, s) = phong_terms(
-            hp.n,
-            hp.v,
-            l,
-            &self.lights[index],
-            m.diffuse,
-            m.specular,
-            m.shininess,
-            skip_specular,
-        );
+        let (d, s) = phong_terms(hp.n, hp.v, l, &self.lights[index], &hp.mat, skip_specular);
         *primary += (falloff * visibility) * d;
         *specular += (falloff * visibility) * s;
     }
@@ -272,29 +335,35 @@ impl WhittedIntegrator<'_> {
                 return transmittance;
             };
             let hsi = surface_interaction(self.scene, &self.geometry, &ray, &hit);
-            if self.casts_shadow(&hsi) {
+            let m = &self.scene.materials[hsi.material as usize];
+            if self.casts_shadow(&hsi) && !self.cut_out(m, &hsi, &hit, stats) {
                 let info = &self.materials[hsi.material as usize];
                 if info.transparency <= 0.0 {
-                    return 0.0;
-                }
-                // Attenuate the segment just travelled by the medium it was in.
-                let inside = if hsi.front_face {
-                    (media.len > 0).then(|| media.materials[media.len as usize - 1])
+                    if m.alpha_mode != AlphaMode::Blend {
+                        return 0.0;
+                    }
+                    // A BLEND surface stops the share of the light its alpha covers.
+                    transmittance *= 1.0 - self.alpha_at(m, &hsi, &hit);
                 } else {
-                    Some(hsi.material)
-                };
-                if let Some(mat) = inside {
-                    let t = self.materials[mat as usize].transparency;
-                    let d = (hsi.p - segment_start).length();
-                    transmittance *= t.powf(d / SHADOW_REFERENCE_THICKNESS);
+                    // Attenuate the segment just travelled by the medium it was in.
+                    let inside = if hsi.front_face {
+                        (media.len > 0).then(|| media.materials[media.len as usize - 1])
+                    } else {
+                        Some(hsi.material)
+                    };
+                    if let Some(mat) = inside {
+                        let t = self.materials[mat as usize].transparency;
+                        let d = (hsi.p - segment_start).length();
+                        transmittance *= t.powf(d / SHADOW_REFERENCE_THICKNESS);
+                    }
+                    media = if hsi.front_face {
+                        let mut m = media;
+                        m.push(hsi.material, info.ior);
+                        m
+                    } else {
+                        media.without(hsi.material)
+                    };
                 }
-                media = if hsi.front_face {
-                    let mut m = media;
-                    m.push(hsi.material, info.ior);
-                    m
-                } else {
-                    media.without(hsi.material)
-                };
                 if transmittance < FAINT_LIGHT {
                     return 0.0;
                 }

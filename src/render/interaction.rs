@@ -6,7 +6,7 @@ use super::spawn::gamma;
 use crate::accel::{GeometryTable, Hit};
 use crate::math::Ray;
 use crate::scene::{Primitive, Scene};
-use glam::{Mat3, Mat4, Vec2, Vec3};
+use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
 
 /// Shading data at a ray-surface intersection.
 #[derive(Clone, Copy, Debug)]
@@ -25,6 +25,9 @@ pub struct SurfaceInteraction {
     pub world_area: f32,
     /// Texture-space area of the triangle (zero without texture coordinates).
     pub uv_area: f32,
+    /// True when the mesh has attributes beyond normals and one UV set (vertex colours, a
+    /// second UV set, tangents): [`surface_extras`] interpolates them.
+    pub has_extras: bool,
     /// True when the ray hit the side the triangle's winding faces (entering a closed solid).
     pub front_face: bool,
     /// Index into [`Scene::materials`].
@@ -77,6 +80,14 @@ impl ShadingGeometry {
     /// The hit-id table.
     pub fn table(&self) -> &GeometryTable {
         &self.table
+    }
+
+    /// The material index of the surface `hit` is on.
+    #[inline]
+    pub fn material_of(&self, scene: &Scene, hit: &Hit) -> u32 {
+        let geo = self.table.get(hit.geometry);
+        let inst = &scene.instances[geo.instance as usize];
+        scene.meshes[inst.mesh as usize].primitives[geo.primitive as usize].material
     }
 }
 
@@ -144,8 +155,74 @@ pub fn surface_interaction(scene: &Scene, geometry: &ShadingGeometry, ray: &Ray,
         uv,
         world_area,
         uv_area,
+        has_extras: !(prim.uvs1.is_empty() && prim.colors.is_empty() && prim.tangents.is_empty()),
         front_face,
         material: prim.material,
         instance: geo.instance,
+    }
+}
+
+/// The attributes of a hit that few meshes have, interpolated only for those that do.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SurfaceExtras {
+    /// Second-set texture coordinates (`TEXCOORD_1`; zero when the mesh has none).
+    pub uv1: Vec2,
+    /// Texture-space area of the triangle in the second set.
+    pub uv1_area: f32,
+    /// Interpolated vertex colour (white when the mesh has none).
+    pub color: Vec4,
+    /// World-space tangent (xyz, not normalised) and handedness (w); zero when the mesh has
+    /// no tangents.
+    pub tangent: Vec4,
+}
+
+impl SurfaceExtras {
+    /// What a mesh without extra attributes has.
+    pub const NONE: SurfaceExtras = SurfaceExtras {
+        uv1: Vec2::ZERO,
+        uv1_area: 0.0,
+        color: Vec4::ONE,
+        tangent: Vec4::ZERO,
+    };
+}
+
+/// Interpolates the extra attributes of `hit` (vertex colour, second UV set, tangent).
+pub fn surface_extras(scene: &Scene, geometry: &ShadingGeometry, hit: &Hit) -> SurfaceExtras {
+    let geo = geometry.table.get(hit.geometry);
+    let inst = &scene.instances[geo.instance as usize];
+    let prim: &Primitive = &scene.meshes[inst.mesh as usize].primitives[geo.primitive as usize];
+    let [a, b, c] = prim.triangles[hit.triangle as usize];
+    let (w0, w1, w2) = (1.0 - hit.u - hit.v, hit.u, hit.v);
+    let m = &inst.object_to_world;
+    let (uv1, uv1_area) = if prim.uvs1.is_empty() {
+        (Vec2::ZERO, 0.0)
+    } else {
+        let t = |i: u32| prim.uvs1[i as usize];
+        let (t0, t1, t2) = (t(a), t(b), t(c));
+        (w0 * t0 + w1 * t1 + w2 * t2, 0.5 * (t1 - t0).perp_dot(t2 - t0).abs())
+    };
+    let color = if prim.colors.is_empty() {
+        Vec4::ONE
+    } else {
+        let k = |i: u32| prim.colors[i as usize];
+        w0 * k(a) + w1 * k(b) + w2 * k(c)
+    };
+    let tangent = if prim.tangents.is_empty() {
+        Vec4::ZERO
+    } else {
+        let t = |i: u32| prim.tangents[i as usize];
+        let local = (w0 * t(a) + w1 * t(b) + w2 * t(c)).truncate();
+        let world = if geometry.identity[geo.instance as usize] {
+            local
+        } else {
+            m.transform_vector3(local)
+        };
+        world.extend(prim.tangents[a as usize].w)
+    };
+    SurfaceExtras {
+        uv1,
+        uv1_area,
+        color,
+        tangent,
     }
 }

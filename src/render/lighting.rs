@@ -1,6 +1,7 @@
 //! OpenGL's fixed-function light model, evaluated per light at a surface point, and the tests
 //! that skip a light before any shadow ray is cast.
 
+use super::surface_material::{ShadingMaterial, SpecularLobe};
 use crate::scene::{Light, LightKind};
 use glam::Vec3;
 
@@ -146,30 +147,33 @@ pub fn direction_to(light: &Light, p: Vec3) -> Option<Vec3> {
 /// OpenGL's diffuse and specular terms of one light for unit normal `n`, unit view direction
 /// `v` (towards the eye) and unit light direction `l`, before attenuation and shadowing:
 /// diffuse = kd·Ld·max(N·L, 0); specular = ks·Ls·max(N·H, 0)^shininess with H = (L + V)/|L + V|
-/// (OpenGL's half vector with a local viewer), and no specular where N·L ≤ 0. With
+/// (OpenGL's half vector with a local viewer), and no specular where N·L ≤ 0; the
+/// [`SpecularLobe::Normalized`] lobe also has the factor (shininess + 8)/8·(N·L). With
 /// `skip_black_specular` the specular term of a black `ks` is not evaluated at all.
 #[inline]
-#[allow(clippy::too_many_arguments)]
 pub fn phong_terms(
     n: Vec3,
     v: Vec3,
     l: Vec3,
     light: &Light,
-    kd: Vec3,
-    ks: Vec3,
-    shininess: f32,
+    material: &ShadingMaterial,
     skip_black_specular: bool,
 ) -> (Vec3, Vec3) {
     let n_dot_l = n.dot(l);
     if n_dot_l <= 0.0 {
         return (Vec3::ZERO, Vec3::ZERO);
     }
-    let diffuse = kd * light.diffuse * n_dot_l;
+    let diffuse = material.diffuse * light.diffuse * n_dot_l;
+    let ks = material.specular;
     let specular = if skip_black_specular && ks == Vec3::ZERO {
         Vec3::ZERO
     } else {
         let h = (l + v).normalize_or_zero();
-        ks * light.specular * n.dot(h).max(0.0).powf(shininess)
+        let highlight = ks * light.specular * n.dot(h).max(0.0).powf(material.shininess);
+        match material.lobe {
+            SpecularLobe::OpenGl => highlight,
+            SpecularLobe::Normalized => highlight * ((material.shininess + 8.0) / 8.0 * n_dot_l),
+        }
     };
     (diffuse, specular)
 }
@@ -231,11 +235,41 @@ mod tests {
         let n = Vec3::Y;
         let light_dir = Vec3::new(0.0, 1.0, 1.0).normalize();
         let view = Vec3::new(0.0, 1.0, -1.0).normalize(); // mirror direction: N·H = 1
-        let (d, s) = phong_terms(n, view, light_dir, &l, Vec3::splat(0.5), Vec3::ONE, 20.0, true);
+        let mat = |diffuse: Vec3, lobe: SpecularLobe| ShadingMaterial {
+            ambient: Vec3::ZERO,
+            diffuse,
+            specular: Vec3::ONE,
+            shininess: 20.0,
+            lobe,
+            emission: Vec3::ZERO,
+            mirror: Vec3::ZERO,
+            coverage: 1.0,
+        };
+        let (d, s) = phong_terms(
+            n,
+            view,
+            light_dir,
+            &l,
+            &mat(Vec3::splat(0.5), SpecularLobe::OpenGl),
+            true,
+        );
         let cos = 45f32.to_radians().cos();
         assert!((d - Vec3::new(0.5, 0.25, 0.125) * cos).length() < 1e-6);
         assert!((s - Vec3::new(1.0, 0.5, 0.25)).length() < 1e-5, "highlight peak");
-        let (d, s) = phong_terms(n, view, -light_dir, &l, Vec3::ONE, Vec3::ONE, 20.0, true);
+        let (d2, s2) = phong_terms(
+            n,
+            view,
+            light_dir,
+            &l,
+            &mat(Vec3::splat(0.5), SpecularLobe::Normalized),
+            true,
+        );
+        assert_eq!(d2, d, "the lobe's shape leaves diffuse alone");
+        assert!(
+            (s2 - s * (28.0 / 8.0 * cos)).length() < 1e-5,
+            "normalised peak (s + 8)/8 · N·L"
+        );
+        let (d, s) = phong_terms(n, view, -light_dir, &l, &mat(Vec3::ONE, SpecularLobe::OpenGl), true);
         assert_eq!((d, s), (Vec3::ZERO, Vec3::ZERO), "light below the horizon");
     }
 }

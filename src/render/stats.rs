@@ -104,6 +104,15 @@ pub struct RenderStats {
     pub texture_lookups: u64,
     /// Hits on untextured materials: no lookup.
     pub texture_lookups_skipped: u64,
+    /// Hits whose shading normal came from a normal map.
+    pub normal_map_lookups: u64,
+    /// Alpha-mask tests (hits on MASK materials, by every kind of ray).
+    pub alpha_tests: u64,
+    /// Back faces of single-sided materials that camera and secondary rays went through.
+    pub back_faces_culled: u64,
+    /// Rays continued past a culled or cut-out surface, or through a BLEND surface's
+    /// uncovered part.
+    pub pass_through_rays: u64,
     /// Lit light evaluations whose specular term was skipped (black specular colour).
     pub specular_skipped: u64,
     /// Pixels that adaptive anti-aliasing refined with more samples.
@@ -169,6 +178,10 @@ impl RenderStats {
             refraction_skipped,
             texture_lookups,
             texture_lookups_skipped,
+            normal_map_lookups,
+            alpha_tests,
+            back_faces_culled,
+            pass_through_rays,
             specular_skipped,
             pixels_refined,
             aa_samples_skipped,
@@ -198,7 +211,8 @@ impl RenderStats {
             "rays: {} primary, {} shadow ({} as plain any-hit queries), {} reflected, {} refracted ({} total internal reflections)\n\
              lights skipped before a shadow ray: {} (range {}, cone {}, faint {}, behind {})\n\
              secondary rays cut: {} by depth, {} by contribution; hits needing none: {}; opaque hits (no refraction work): {}\n\
-             texture lookups: {} ({} untextured hits skipped); specular terms skipped (black specular): {}\n\
+             texture lookups: {} ({} untextured hits skipped), normal-map lookups: {}; specular terms skipped (black specular): {}\n\
+             alpha tests: {}, back faces culled: {}, rays continued past them or through blended surfaces: {}\n\
              adaptive AA: {} pixels refined, {} samples not taken; non-finite samples: {}\n",
             self.primary_rays,
             self.shadow_rays,
@@ -217,7 +231,11 @@ impl RenderStats {
             self.refraction_skipped,
             self.texture_lookups,
             self.texture_lookups_skipped,
+            self.normal_map_lookups,
             self.specular_skipped,
+            self.alpha_tests,
+            self.back_faces_culled,
+            self.pass_through_rays,
             self.pixels_refined,
             self.aa_samples_skipped,
             self.non_finite_samples

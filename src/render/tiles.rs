@@ -142,6 +142,7 @@ impl<A: Accelerator> TileContext<'_, A> {
         scratch.hits.resize(scratch.rays.len(), None);
         let (rays, hits) = (&scratch.rays, &mut scratch.hits);
         stats.timed(RayKind::Primary, || self.accel.intersect_coherent(rays, hits));
+        self.integrator.resolve_hits(self.accel, rays, hits, stats);
         stats.primary_rays += rays.len() as u64;
         self.integrator
             .radiance_batch(self.accel, rays, hits, &mut scratch.values, &mut scratch.batch, stats);

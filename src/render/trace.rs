@@ -182,10 +182,10 @@ impl WhittedIntegrator<'_> {
             contribution: self.settings.background.to_array(),
             children: Vec::new(),
         };
-        let Some(hit) = accel.intersect(ray) else {
+        let Some(hit) = self.resolve_hit(accel, ray, accel.intersect(ray), stats) else {
             return node;
         };
-        let hp = self.hit_point(ray, &hit);
+        let hp = self.hit_point(ray, &hit, path, stats);
         let si = &hp.si;
         let instance = &self.scene.instances[si.instance as usize];
         node.hit = Some(TreeHit {

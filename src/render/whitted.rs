@@ -13,10 +13,11 @@ use super::optics::{fresnel, reflect, refract, FresnelModel};
 use super::skip::SkipWork;
 use super::spawn::spawn_ray;
 use super::stats::{RayKind, RenderStats};
+use super::surface_material::{phong_material, ShadingMaterial};
 use super::walk_regions::WalkRegions;
 use crate::accel::{Accelerator, Hit};
 use crate::math::Ray;
-use crate::scene::{Light, Material, Scene, TextureMode};
+use crate::scene::{AlphaMode, Light, Material, Scene, TextureMode};
 use crate::texture::{Filter, Texture};
 use glam::{Vec3, Vec4};
 
@@ -82,6 +83,12 @@ pub(super) struct MaterialInfo {
     pub(super) texture: Option<u32>,
     /// Texels (width × height) of that texture, scaled by the UV transform's area scale.
     pub(super) texel_area: f32,
+    /// The hit material of a Phong material (before vertex colours).
+    pub(super) phong: ShadingMaterial,
+    /// True for glTF metallic-roughness materials, evaluated per texel.
+    pub(super) pbr: bool,
+    /// True when a closest-hit ray may go through it (single-sided, or alpha-masked).
+    pub(super) may_pass: bool,
 }
 
 /// The transparent media a ray is inside, innermost last.
@@ -134,6 +141,14 @@ pub(super) struct PathState {
     cone_spread: f32,
 }
 
+impl PathState {
+    /// The ray cone's width after travelling `t` (the texture footprint at a hit there).
+    #[inline]
+    pub(super) fn cone_width_at(&self, t: f32) -> f32 {
+        self.cone_width + self.cone_spread * t
+    }
+}
+
 /// A reflected or refracted ray waiting to be traced, with the weight its radiance adds with.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct ChildRay {
@@ -151,13 +166,15 @@ pub struct WhittedIntegrator<'a> {
     pub(super) light_constants: Vec<LightConstants>,
     pub(super) settings: WhittedSettings,
     pub(super) materials: Vec<MaterialInfo>,
+    /// True when some material lets closest-hit rays through (see `pass_through`).
+    pub(super) any_pass_through: bool,
     /// Where shadow rays must walk through surfaces (around transparent or non-casting ones,
     /// or everywhere when the skip is off).
     pub(super) walk: WalkRegions,
     /// Angle subtended by one pixel (ray-cone spread of camera rays).
     pixel_spread: f32,
     /// A 1×1 white texture: what an untextured lookup costs when the shading skip is off.
-    white: Texture,
+    pub(super) white: Texture,
 }
 
 impl<'a> WhittedIntegrator<'a> {
@@ -181,20 +198,26 @@ impl<'a> WhittedIntegrator<'a> {
                     let tex = &scene.textures[t as usize];
                     (tex.width() * tex.height()) as f32 * m.uv_transform.area_scale()
                 });
+                let mirror = m.mirror_reflectance() * m.opacity * settings.reflection_scale;
                 MaterialInfo {
-                    mirror: m.mirror_reflectance() * m.opacity * settings.reflection_scale,
+                    mirror,
                     transparency: 1.0 - m.opacity,
                     ior: m.index_of_refraction(),
                     texture,
                     texel_area,
+                    phong: phong_material(m, Vec4::ONE, mirror),
+                    pbr: m.pbr.is_some(),
+                    may_pass: m.culls_back_faces() || matches!(m.alpha_mode, AlphaMode::Mask { .. }),
                 }
             })
             .collect();
+        // Shadow rays walk near surfaces that let light through: transparent, or by alpha.
         let walk = WalkRegions::of(
             scene,
-            |m| materials[m as usize].transparency > 0.0,
+            |m| materials[m as usize].transparency > 0.0 || scene.materials[m as usize].alpha_mode != AlphaMode::Opaque,
             !settings.skip.shadows,
         );
+        let any_pass_through = materials.iter().any(|m| m.may_pass);
         WhittedIntegrator {
             scene,
             geometry: ShadingGeometry::new(scene),
@@ -202,6 +225,7 @@ impl<'a> WhittedIntegrator<'a> {
             lights,
             settings,
             materials,
+            any_pass_through,
             walk,
             pixel_spread,
             white: Texture::new("white", 1, 1, vec![Vec4::ONE]),
@@ -239,18 +263,18 @@ impl<'a> WhittedIntegrator<'a> {
     ) {
         out.clear();
         out.resize(rays.len(), self.settings.background);
+        let path = self.camera_path();
         let s = scratch;
         s.points.clear();
         s.index.clear();
         for (i, (ray, hit)) in rays.iter().zip(hits).enumerate() {
             if let Some(hit) = hit {
-                s.points.push(self.hit_point(ray, hit));
+                s.points.push(self.hit_point(ray, hit, &path, stats));
                 s.index.push(i as u32);
             }
         }
         self.local_light_batch(accel, &s.points, true, &mut s.local, &mut s.shadow, stats);
         // The camera hits' own colour, and their children in order (reflected, then refracted).
-        let path = self.camera_path();
         s.children.clear();
         for (k, &i) in s.index.iter().enumerate() {
             let i = i as usize;
@@ -268,10 +292,11 @@ impl<'a> WhittedIntegrator<'a> {
         s.child_hits.resize(s.child_rays.len(), None);
         let (child_rays, child_hits) = (&s.child_rays, &mut s.child_hits);
         stats.timed(RayKind::Secondary, || accel.intersect_coherent(child_rays, child_hits));
+        self.resolve_hits(accel, child_rays, child_hits, stats);
         s.child_points.clear();
-        for (ray, hit) in s.child_rays.iter().zip(&s.child_hits) {
+        for ((ray, hit), (_, child)) in s.child_rays.iter().zip(&s.child_hits).zip(&s.children) {
             if let Some(hit) = hit {
-                s.child_points.push(self.hit_point(ray, hit));
+                s.child_points.push(self.hit_point(ray, hit, &child.state, stats));
             }
         }
         self.local_light_batch(accel, &s.child_points, true, &mut s.child_local, &mut s.shadow, stats);
@@ -310,6 +335,7 @@ impl<'a> WhittedIntegrator<'a> {
 
     fn trace<A: Accelerator>(&self, accel: &A, ray: &Ray, path: &PathState, stats: &mut RenderStats) -> (Vec3, f32) {
         let hit = stats.timed(RayKind::Secondary, || accel.intersect(ray));
+        let hit = self.resolve_hit(accel, ray, hit, stats);
         let t = hit.map_or(f32::INFINITY, |h| h.t);
         (self.shade(accel, ray, hit, path, stats), t)
     }
@@ -325,7 +351,7 @@ impl<'a> WhittedIntegrator<'a> {
         let Some(hit) = hit else {
             return self.settings.background;
         };
-        let hp = self.hit_point(ray, &hit);
+        let hp = self.hit_point(ray, &hit, path, stats);
         let local = self.local_light(accel, &hp, stats);
         self.finish(accel, ray, hit.t, &hp, local, path, stats)
     }
@@ -369,8 +395,10 @@ impl<'a> WhittedIntegrator<'a> {
         let info = self.materials[si.material as usize];
         let skip = self.settings.skip;
         // Ray-cone width at the hit: texture footprint here, origin width of the secondary rays.
-        let cone_width = path.cone_width + path.cone_spread * hit_t;
-        if let Some(t) = info.texture {
+        let cone_width = path.cone_width_at(hit_t);
+        if info.pbr {
+            // Its textures were applied per texel when the hit was reconstructed.
+        } else if let Some(t) = info.texture {
             let texel = self.texel(t, si, &info, material, n.dot(v), cone_width);
             stats.texture_lookups += 1;
             primary = apply_texture(material.texture_mode, primary, texel, material.blend_color);
@@ -382,10 +410,32 @@ impl<'a> WhittedIntegrator<'a> {
             stats.texture_lookups += 1;
             primary = apply_texture(TextureMode::Modulate, primary, texel, material.blend_color);
         }
-        let color = primary * material.opacity + specular;
+        let mut color = primary * material.opacity + specular;
         let mut children = [None, None];
+        if hp.mat.coverage < 1.0 {
+            // BLEND: the surface covers `coverage` of the hit; the rest of the light comes
+            // straight through (its mirror weight is already scaled; a refraction, if the
+            // material also transmits, takes the second child's place).
+            color *= hp.mat.coverage;
+            let weight = Vec3::splat(1.0 - hp.mat.coverage);
+            if path.depth < self.settings.max_depth
+                && (path.weight * weight).max_element() >= self.settings.min_contribution
+            {
+                stats.pass_through_rays += 1;
+                children[1] = Some(ChildRay {
+                    ray: spawn_ray(si.p, si.p_error, si.ng, ray.direction),
+                    weight,
+                    state: PathState {
+                        depth: path.depth + 1,
+                        weight: path.weight * weight,
+                        cone_width,
+                        ..*path
+                    },
+                });
+            }
+        }
 
-        let wants_mirror = info.mirror.max_element() > 0.0;
+        let wants_mirror = hp.mat.mirror.max_element() > 0.0;
         let wants_dielectric = info.transparency > 0.0 || !skip.secondary;
         if !wants_dielectric {
             stats.refraction_skipped += 1;
@@ -411,7 +461,7 @@ impl<'a> WhittedIntegrator<'a> {
             cone_spread: path.cone_spread,
         };
 
-        let mut reflect_weight = info.mirror;
+        let mut reflect_weight = hp.mat.mirror;
         let mut refraction = None;
         let mut reflectance = None;
         if wants_dielectric {

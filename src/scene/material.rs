@@ -1,6 +1,6 @@
 //! rayme's one material type: OpenGL/Phong parameters plus the ray-tracing annotations.
 
-use glam::{Mat3, Vec2, Vec3};
+use glam::{Mat3, Vec2, Vec3, Vec4};
 
 /// An affine map of texture coordinates (KHR_texture_transform: offset, rotation, scale).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -46,9 +46,185 @@ pub enum TextureMode {
     Decal,
 }
 
-/// Index of refraction assumed for a transparent material that gives none: a compromise between
-/// water (1.33) and glass (1.5).
+/// How a material's alpha (base colour alpha × texture alpha × vertex alpha) is used.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum AlphaMode {
+    /// Alpha is ignored.
+    #[default]
+    Opaque,
+    /// Texels whose alpha is below the cutoff are not there: for camera, secondary and shadow
+    /// rays alike (glTF MASK, OBJ `map_d`).
+    Mask {
+        /// The alpha below which a texel is cut out (glTF default 0.5).
+        cutoff: f32,
+    },
+    /// Alpha is coverage (glTF BLEND): the surface takes alpha of the light and lets 1 − alpha
+    /// pass straight through, without refraction.
+    Blend,
+}
+
+/// Index of refraction assumed for a transparent material that gives none (OBJ without `Ni`): a
+/// compromise between water (1.33) and glass (1.5).
 pub const DEFAULT_REFRACTIVE_INDEX: f32 = 1.4;
+
+/// glTF's index of refraction when a material has no KHR_materials_ior.
+pub const GLTF_DEFAULT_IOR: f32 = 1.5;
+
+/// Largest Blinn-Phong exponent a PBR roughness maps to (α ≈ 0.016): sharper highlights than
+/// this are left to the mirror rays.
+pub const MAX_PBR_SHININESS: f32 = 8192.0;
+
+/// A texture as one material input uses it: the image, the texture-coordinate set, and the
+/// coordinate transform (KHR_texture_transform).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TextureRef {
+    /// Index into [`crate::scene::Scene::textures`].
+    pub texture: u32,
+    /// Texture-coordinate set: 0 (`TEXCOORD_0`) or 1 (`TEXCOORD_1`).
+    pub tex_coord: u32,
+    /// Applied to the coordinates before lookup.
+    pub transform: UvTransform,
+}
+
+/// The glTF metallic-roughness material: its factors and textures, mapped to Phong per texel
+/// by [`PbrMaterial::phong`] when a hit is shaded.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PbrMaterial {
+    /// Linear RGBA base colour factor.
+    pub base_color: Vec4,
+    /// sRGB base colour texture (multiplies the factor and the vertex colour).
+    pub base_color_texture: Option<TextureRef>,
+    /// Metallic factor (0–1).
+    pub metallic: f32,
+    /// Perceptual roughness factor (0–1).
+    pub roughness: f32,
+    /// Linear texture: blue = metallic, green = roughness (multiply the factors).
+    pub metallic_roughness_texture: Option<TextureRef>,
+    /// Linear tangent-space normal map (OpenGL convention: green is +Y).
+    pub normal_texture: Option<TextureRef>,
+    /// Scales the normal map's X and Y.
+    pub normal_scale: f32,
+    /// Linear ambient-occlusion texture (red channel).
+    pub occlusion_texture: Option<TextureRef>,
+    /// How much of the occlusion applies: ambient × (1 + strength × (occlusion − 1)).
+    pub occlusion_strength: f32,
+    /// sRGB emissive texture (multiplies [`Material::emission`]).
+    pub emissive_texture: Option<TextureRef>,
+    /// KHR_materials_specular `specularFactor`: scales the dielectric reflection only.
+    pub specular_factor: f32,
+    /// KHR_materials_specular `specularColorFactor`: tints the dielectric reflection only.
+    pub specular_color: Vec3,
+    /// KHR_materials_unlit: the base colour is emitted as it is, no light is computed.
+    pub unlit: bool,
+}
+
+impl Default for PbrMaterial {
+    /// glTF's defaults: white, fully metallic, fully rough, no textures.
+    fn default() -> Self {
+        PbrMaterial {
+            base_color: Vec4::ONE,
+            base_color_texture: None,
+            metallic: 1.0,
+            roughness: 1.0,
+            metallic_roughness_texture: None,
+            normal_texture: None,
+            normal_scale: 1.0,
+            occlusion_texture: None,
+            occlusion_strength: 1.0,
+            emissive_texture: None,
+            specular_factor: 1.0,
+            specular_color: Vec3::ONE,
+            unlit: false,
+        }
+    }
+}
+
+/// The Phong parameters one texel of a [`PbrMaterial`] maps to.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PbrPhong {
+    /// Lambert reflectance.
+    pub diffuse: Vec3,
+    /// Reflectance of the energy-normalised Blinn-Phong lobe lit by the lights.
+    pub specular: Vec3,
+    /// The lobe's exponent.
+    pub shininess: f32,
+    /// Normal-incidence reflectance of the mirror part (traced by reflection rays; Fresnel
+    /// raises it towards grazing angles).
+    pub mirror: Vec3,
+    /// Reflectance for the uniform ambient light: what the lobes that the lights reach reflect
+    /// of light from every direction (diffuse + lobe; the mirror part sees the scene instead).
+    pub ambient: Vec3,
+    /// The share of F0 given to the mirror, (1 − roughness)².
+    pub smoothness: f32,
+}
+
+impl PbrPhong {
+    /// The mirror reflectance seen at `cos_theta` between the normal and the viewer: Schlick's
+    /// Fresnel on the mirror's share of F0, rising to `smoothness` at grazing angles.
+    pub fn mirror_at(&self, cos_theta: f32) -> Vec3 {
+        let k = (1.0 - cos_theta.clamp(0.0, 1.0)).powi(5);
+        self.mirror + (Vec3::splat(self.smoothness) - self.mirror) * k
+    }
+}
+
+impl PbrMaterial {
+    /// How many textures a hit looks up (base colour, metallic-roughness, occlusion,
+    /// emission; the normal map is counted apart).
+    pub fn texture_count(&self) -> u64 {
+        [
+            &self.base_color_texture,
+            &self.metallic_roughness_texture,
+            &self.occlusion_texture,
+            &self.emissive_texture,
+        ]
+        .iter()
+        .filter(|t| t.is_some())
+        .count() as u64
+    }
+
+    /// Maps base colour, metallic and roughness (one texel's, after textures) to Phong, for a
+    /// material of index of refraction `ior`:
+    ///
+    /// - specular colour at normal incidence F0 = mix(F0_dielectric, base, metallic), where
+    ///   F0_dielectric = ((ior − 1)/(ior + 1))² × specularColor × specularFactor (0.04 for
+    ///   glass-like 1.5): a metal reflects in its base colour, a dielectric about 4%, white;
+    /// - diffuse = base × (1 − metallic) × (1 − F0_dielectric): the light a dielectric reflects
+    ///   at its surface does not also enter it;
+    /// - F0 is split between mirror rays and a normalised Blinn-Phong lobe by smoothness:
+    ///   mirror = F0 × (1 − roughness)², lobe = F0 − mirror, with exponent 2/α² − 2 for
+    ///   α = roughness² (Walter et al.'s Beckmann-to-Phong match), at most
+    ///   [`MAX_PBR_SHININESS`].
+    ///
+    /// So a smooth metal is a mirror of its base colour; a rough one a broad lobe in its base
+    /// colour (at roughness 1 the exponent is 0 and the lobe is Lambert-shaped); a rough
+    /// dielectric is Lambert with albedo base × 0.96 + 0.04. Nothing but a black base colour
+    /// makes it black.
+    pub fn phong(&self, base: Vec3, metallic: f32, roughness: f32, ior: f32) -> PbrPhong {
+        let metallic = metallic.clamp(0.0, 1.0);
+        let roughness = roughness.clamp(0.0, 1.0);
+        let f0_ior = ((ior - 1.0) / (ior + 1.0)).powi(2);
+        let f0_dielectric = (Vec3::splat(f0_ior) * self.specular_color).min(Vec3::ONE) * self.specular_factor;
+        let f0 = f0_dielectric.lerp(base, metallic);
+        let diffuse = base * (1.0 - metallic) * (Vec3::ONE - f0_dielectric);
+        let smoothness = (1.0 - roughness) * (1.0 - roughness);
+        let mirror = f0 * smoothness;
+        let specular = f0 - mirror;
+        let alpha = roughness * roughness;
+        let shininess = if alpha > 0.0 {
+            (2.0 / (alpha * alpha) - 2.0).clamp(0.0, MAX_PBR_SHININESS)
+        } else {
+            MAX_PBR_SHININESS
+        };
+        PbrPhong {
+            diffuse,
+            specular,
+            shininess,
+            mirror,
+            ambient: diffuse + specular,
+            smoothness,
+        }
+    }
+}
 
 /// The original method's reflectivity estimate from the OpenGL shininess (0–128) alone: zero in
 /// the lower half of the range, growing quadratically over the upper half to 1 (a perfect
@@ -95,12 +271,28 @@ pub struct Material {
     pub texture_mode: TextureMode,
     /// The colour `Blend` mode blends towards.
     pub blend_color: Vec3,
+    /// How alpha is used (only a material with an alpha source, a glTF base colour, has one).
+    pub alpha_mode: AlphaMode,
+    /// Whether back faces are seen. false (glTF `doubleSided: false`): camera and secondary
+    /// rays pass through an opaque back face as if it were not there; shadow rays are still
+    /// stopped, from either side, so a closed single-sided mesh casts its shadow.
+    pub double_sided: bool,
+    /// The glTF metallic-roughness inputs, for materials that have them: the hit is then shaded
+    /// from these per texel (energy-normalised lobe) instead of from the Phong fields above,
+    /// which hold the untextured equivalent.
+    pub pbr: Option<PbrMaterial>,
 }
 
 impl Material {
     /// True when light passes through (opacity below 1).
     pub fn is_transparent(&self) -> bool {
         self.opacity < 1.0
+    }
+
+    /// True when camera and secondary rays go through its back faces: single-sided and opaque
+    /// (a transmissive surface's back faces stay, since refracted light leaves through them).
+    pub fn culls_back_faces(&self) -> bool {
+        !self.double_sided && !self.is_transparent()
     }
 
     /// Mirror reflectance of the opaque part: the `reflectiveColor` annotation when given, else
@@ -136,6 +328,9 @@ impl Default for Material {
             uv_transform: UvTransform::IDENTITY,
             texture_mode: TextureMode::Modulate,
             blend_color: Vec3::ZERO,
+            alpha_mode: AlphaMode::Opaque,
+            double_sided: true,
+            pbr: None,
         }
     }
 }

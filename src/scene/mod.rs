@@ -5,11 +5,14 @@ mod light;
 mod material;
 
 pub use light::{Light, LightKind};
-pub use material::{reflectivity_from_shininess, Material, TextureMode, UvTransform, DEFAULT_REFRACTIVE_INDEX};
+pub use material::{
+    reflectivity_from_shininess, AlphaMode, Material, PbrMaterial, TextureMode, TextureRef, UvTransform,
+    DEFAULT_REFRACTIVE_INDEX, GLTF_DEFAULT_IOR, MAX_PBR_SHININESS,
+};
 
 use crate::camera::CameraSpec;
 use crate::math::Bounds3;
-use glam::{Mat3, Mat4, Vec2, Vec3};
+use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
 use std::path::PathBuf;
 
 /// Triangles sharing one material and one vertex layout (a glTF primitive, an OBJ group).
@@ -21,6 +24,13 @@ pub struct Primitive {
     pub normals: Vec<Vec3>,
     /// Per-vertex texture coordinates, or empty.
     pub uvs: Vec<Vec2>,
+    /// A second set of per-vertex texture coordinates (glTF `TEXCOORD_1`), or empty.
+    pub uvs1: Vec<Vec2>,
+    /// Per-vertex linear RGBA colours (glTF `COLOR_0`, OBJ `v x y z r g b`), or empty.
+    pub colors: Vec<Vec4>,
+    /// Per-vertex tangents (xyz, and w = ±1 the bitangent's handedness: B = w · N × T), or
+    /// empty; given by the file (glTF `TANGENT`) or generated (MikkTSpace) for normal maps.
+    pub tangents: Vec<Vec4>,
     /// Vertex indices, three per triangle; every index is below `positions.len()`.
     pub triangles: Vec<[u32; 3]>,
     /// Index into [`Scene::materials`].

@@ -7,13 +7,14 @@
 //! Annotations are read from `extras`: on materials `castShadow` (bool), `reflectiveColor`
 //! (`[r,g,b]` or a number) and `refractiveIndex` (number); on nodes `castShadow`.
 
+mod material;
+
 use super::{check_finite, is_degenerate, LoadBudget, LoadOptions};
 use crate::camera::CameraSpec;
 use crate::error::{Error, Result};
 use crate::files::{self, FileRole};
-use crate::scene::{Instance, Light, LightKind, LoadStats, Material, Mesh, Primitive, Scene, UvTransform};
-use crate::texture::{Texture, WrapMode};
-use glam::{Mat4, Vec2, Vec3};
+use crate::scene::{Instance, Light, LightKind, LoadStats, Material, Mesh, Primitive, Scene};
+use glam::{Mat4, Vec2, Vec3, Vec4};
 use gltf::mesh::Mode;
 use std::path::Path;
 
@@ -45,10 +46,10 @@ pub fn load_gltf_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
     let buffers = read_buffers(path, &document, gltf.blob, base, options, &mut budget, &mut warnings)?;
 
     let mut stats = LoadStats::default();
-    let (textures, texture_index) = load_textures(&document, &buffers, base, options, &mut budget, &mut warnings)?;
+    let textures = material::load_textures(&document, &buffers, base, options, &mut budget, &mut warnings)?;
     let mut materials: Vec<Material> = document
         .materials()
-        .map(|m| convert_material(path, &m, &texture_index))
+        .map(|m| material::convert_material(path, &m, &textures))
         .collect::<Result<_>>()?;
     let default_material = materials.len() as u32;
     materials.push(Material::default());
@@ -71,7 +72,7 @@ pub fn load_gltf_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
         source: path.to_path_buf(),
         meshes,
         materials,
-        textures,
+        textures: textures.textures,
         stats,
         warnings,
         ..Scene::default()
@@ -107,7 +108,7 @@ fn visit_node(path: &Path, node: &gltf::Node, parent: Mat4, stack: &mut Vec<usiz
     let name = node.name().unwrap_or_default().to_string();
     if let Some(mesh) = node.mesh() {
         let mut instance = Instance::new(name.clone(), mesh.index() as u32, world);
-        instance.cast_shadow = extras_bool(node.extras(), "castShadow");
+        instance.cast_shadow = material::extras_bool(node.extras(), "castShadow");
         scene.instances.push(instance);
     }
     if let Some(camera) = node.camera() {
@@ -299,6 +300,14 @@ fn convert_primitive(
                     (Dimensions::Vec2, DataType::F32 | DataType::U8 | DataType::U16)
                 )
             }
+            Semantic::Colors(_) => matches!(
+                kind(&accessor),
+                (
+                    Dimensions::Vec3 | Dimensions::Vec4,
+                    DataType::F32 | DataType::U8 | DataType::U16
+                )
+            ),
+            Semantic::Tangents => kind(&accessor) == (Dimensions::Vec4, DataType::F32),
             _ => true, // not read
         };
         if !ok {
@@ -335,14 +344,36 @@ fn convert_primitive(
         normals.clear();
     }
     check_finite(path, "vertex normal", normals.iter().flat_map(|n| n.to_array()))?;
-    let mut uvs: Vec<Vec2> = reader
-        .read_tex_coords(0)
-        .map(|t| t.into_f32().map(Vec2::from_array).collect())
+    let read_uvs = |set: u32| -> Result<Vec<Vec2>> {
+        let mut uvs: Vec<Vec2> = reader
+            .read_tex_coords(set)
+            .map(|t| t.into_f32().map(Vec2::from_array).collect())
+            .unwrap_or_default();
+        if uvs.len() != positions.len() {
+            uvs.clear();
+        }
+        check_finite(path, "texture coordinate", uvs.iter().flat_map(|t| t.to_array()))?;
+        Ok(uvs)
+    };
+    let uvs = read_uvs(0)?;
+    let uvs1 = read_uvs(1)?;
+    let mut colors: Vec<Vec4> = reader
+        .read_colors(0)
+        .map(|c| c.into_rgba_f32().map(Vec4::from_array).collect())
         .unwrap_or_default();
-    if uvs.len() != positions.len() {
-        uvs.clear();
+    if colors.len() != positions.len() {
+        colors.clear();
     }
-    check_finite(path, "texture coordinate", uvs.iter().flat_map(|t| t.to_array()))?;
+    check_finite(path, "vertex colour", colors.iter().flat_map(|c| c.to_array()))?;
+    let mut tangents: Vec<Vec4> = reader
+        .read_tangents()
+        .map(|t| t.map(Vec4::from_array).collect())
+        .unwrap_or_default();
+    if tangents.len() != positions.len() || normals.is_empty() {
+        // Tangents without the normals they were made for are regenerated with the normals.
+        tangents.clear();
+    }
+    check_finite(path, "vertex tangent", tangents.iter().flat_map(|t| t.to_array()))?;
 
     let n = positions.len() as u32;
     let indices: Vec<u32> = match reader.read_indices() {
@@ -392,176 +423,12 @@ fn convert_primitive(
         positions,
         normals,
         uvs,
+        uvs1,
+        colors,
+        tangents,
         triangles,
         material,
     }))
-}
-
-fn wrap_mode(mode: gltf::texture::WrappingMode) -> WrapMode {
-    match mode {
-        gltf::texture::WrappingMode::ClampToEdge => WrapMode::ClampToEdge,
-        gltf::texture::WrappingMode::MirroredRepeat => WrapMode::MirroredRepeat,
-        gltf::texture::WrappingMode::Repeat => WrapMode::Repeat,
-    }
-}
-
-/// The encoded bytes of a glTF image: a file next to the glTF, a data URI, or a buffer view.
-/// The outer error is a refusal at the file boundary (the load fails); the inner one a
-/// missing or unreadable image (a warning).
-fn image_bytes(
-    image: &gltf::Image,
-    buffers: &[gltf::buffer::Data],
-    base: &Path,
-    options: &LoadOptions,
-) -> Result<std::result::Result<Vec<u8>, String>> {
-    Ok(match image.source() {
-        gltf::image::Source::Uri { uri, .. } if uri.starts_with("data:") => decode_data_uri(uri),
-        gltf::image::Source::Uri { uri, .. } => {
-            let file = base.join(files::percent_decode(uri));
-            super::read_referenced(&file, FileRole::Image, options)?.map_err(|e| e.to_string())
-        }
-        gltf::image::Source::View { view, .. } => match buffers.get(view.buffer().index()) {
-            None => Err("image buffer missing".to_string()),
-            Some(buffer) => buffer
-                .get(view.offset()..view.offset() + view.length())
-                .map(<[u8]>::to_vec)
-                .ok_or_else(|| "image buffer view out of range".to_string()),
-        },
-    })
-}
-
-/// Decodes every glTF texture once; one that cannot be loaded becomes a warning and materials
-/// using it render with their plain base colour. Returns the textures and, per glTF texture
-/// index, its index among them.
-fn load_textures(
-    document: &gltf::Document,
-    buffers: &[gltf::buffer::Data],
-    base: &Path,
-    options: &LoadOptions,
-    budget: &mut LoadBudget,
-    warnings: &mut Vec<String>,
-) -> Result<(Vec<Texture>, Vec<Option<u32>>)> {
-    let mut textures = Vec::new();
-    let mut index = Vec::new();
-    for tex in document.textures() {
-        let image = tex.source();
-        let name = match (image.name(), image.source()) {
-            (Some(name), _) => name.to_string(),
-            (None, gltf::image::Source::Uri { uri, .. }) if !uri.starts_with("data:") => files::percent_decode(uri),
-            _ => format!("image {}", image.index()),
-        };
-        let decoded = match image_bytes(&image, buffers, base, options)? {
-            Ok(bytes) => super::texture::decode_texture(&name, &bytes, budget)?,
-            Err(e) => Err(e),
-        };
-        match decoded {
-            Ok(mut t) => {
-                let sampler = tex.sampler();
-                t.wrap_s = wrap_mode(sampler.wrap_s());
-                t.wrap_t = wrap_mode(sampler.wrap_t());
-                textures.push(t);
-                index.push(Some(textures.len() as u32 - 1));
-            }
-            Err(e) => {
-                warnings.push(format!("texture {name}: {e}; rendering without it"));
-                index.push(None);
-            }
-        }
-    }
-    Ok((textures, index))
-}
-
-fn extras_value(extras: &gltf::json::Extras, key: &str) -> Option<serde_json::Value> {
-    let raw = extras.as_ref()?;
-    let value: serde_json::Value = serde_json::from_str(raw.get()).ok()?;
-    value.get(key).cloned()
-}
-
-fn extras_bool(extras: &gltf::json::Extras, key: &str) -> Option<bool> {
-    extras_value(extras, key)?.as_bool()
-}
-
-fn extras_color(extras: &gltf::json::Extras, key: &str) -> Option<Vec3> {
-    match extras_value(extras, key)? {
-        serde_json::Value::Number(n) => n.as_f64().map(|v| Vec3::splat(v as f32)),
-        serde_json::Value::Array(a) if a.len() >= 3 => {
-            let c: Option<Vec<f32>> = a[..3].iter().map(|v| v.as_f64().map(|x| x as f32)).collect();
-            c.map(|c| Vec3::new(c[0], c[1], c[2]))
-        }
-        _ => None,
-    }
-    .filter(|c| c.is_finite())
-}
-
-/// Maps glTF metallic-roughness to Phong parameters:
-/// diffuse = base colour × (1 − metallic); specular = mix(0.04, base colour, metallic) × (1 − roughness);
-/// shininess = the Blinn-Phong exponent 2/α² − 2 with α = roughness², clamped to OpenGL's 0–128;
-/// opacity = base alpha when alphaMode is BLEND, × (1 − transmission).
-fn convert_material(path: &Path, m: &gltf::Material, texture_index: &[Option<u32>]) -> Result<Material> {
-    let pbr = m.pbr_metallic_roughness();
-    let [r, g, b, a] = pbr.base_color_factor();
-    let base_color = Vec3::new(r, g, b);
-    let metallic = pbr.metallic_factor().clamp(0.0, 1.0);
-    let roughness = pbr.roughness_factor().clamp(0.0, 1.0);
-    let alpha = (roughness * roughness).max(1e-3);
-    let shininess = (2.0 / (alpha * alpha) - 2.0).clamp(0.0, 128.0);
-    let mut specular = Vec3::splat(0.04).lerp(base_color, metallic) * (1.0 - roughness);
-    if let Some(s) = m.specular() {
-        specular *= Vec3::from_array(s.specular_color_factor()) * s.specular_factor();
-    }
-    let mut opacity = if m.alpha_mode() == gltf::material::AlphaMode::Blend {
-        a
-    } else {
-        1.0
-    };
-    if let Some(t) = m.transmission() {
-        opacity *= 1.0 - t.transmission_factor().clamp(0.0, 1.0);
-    }
-    let emission = Vec3::from_array(m.emissive_factor()) * m.emissive_strength().unwrap_or(1.0);
-    let extras = m.extras();
-    let refractive_index = extras_value(extras, "refractiveIndex")
-        .and_then(|v| v.as_f64())
-        .map(|v| v as f32)
-        .or(m.ior())
-        .filter(|n| n.is_finite() && *n > 0.0);
-    let base_texture = pbr.base_color_texture();
-    let diffuse_texture = base_texture
-        .as_ref()
-        .and_then(|info| texture_index.get(info.texture().index()).copied().flatten());
-    let uv_transform = base_texture
-        .as_ref()
-        .and_then(|info| info.texture_transform())
-        .map(|t| {
-            UvTransform::from_offset_rotation_scale(
-                Vec2::from_array(t.offset()),
-                t.rotation(),
-                Vec2::from_array(t.scale()),
-            )
-        })
-        .unwrap_or(UvTransform::IDENTITY);
-    let material = Material {
-        name: m.name().unwrap_or_default().to_string(),
-        ambient: base_color * (1.0 - metallic),
-        diffuse: base_color * (1.0 - metallic),
-        specular,
-        emission,
-        shininess,
-        opacity,
-        refractive_index,
-        reflective_color: extras_color(extras, "reflectiveColor"),
-        cast_shadow: extras_bool(extras, "castShadow").unwrap_or(true),
-        diffuse_texture,
-        uv_transform,
-        ..Material::default()
-    };
-    let values = [material.ambient, material.diffuse, material.specular, material.emission];
-    if !values.iter().all(|v| v.is_finite()) || !material.opacity.is_finite() {
-        return Err(Error::parse(
-            path,
-            format!("material {:?} has a non-finite factor", material.name),
-        ));
-    }
-    Ok(material)
 }
 
 /// KHR_lights_punctual → OpenGL light: diffuse = specular = colour × intensity, no ambient;

@@ -1,0 +1,185 @@
+//! The material at one hit: Phong parameters after textures, vertex colours and, for glTF
+//! materials, the metallic-roughness mapping per texel; and the shading normal after the
+//! normal map.
+
+use super::interaction::{SurfaceExtras, SurfaceInteraction};
+use crate::scene::{AlphaMode, Material, PbrMaterial, Scene, TextureRef};
+use crate::texture::Filter;
+use glam::{Vec3, Vec4};
+
+/// How a hit's specular lobe is shaped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SpecularLobe {
+    /// OpenGL's Blinn-Phong highlight ks·Ls·(N·H)^s, as interactive-graphics files mean it.
+    OpenGl,
+    /// Energy-normalised Blinn-Phong ks·Ls·(s + 8)/8·(N·H)^s·(N·L) (the BRDF (s + 8)/(8π)
+    /// (N·H)^s in OpenGL's units, where diffuse is kd·Ld·(N·L)): a rough lobe neither gains
+    /// nor loses energy as its exponent changes. PBR materials use it.
+    Normalized,
+}
+
+/// The material at one hit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShadingMaterial {
+    /// Reflectance for ambient light (after ambient occlusion).
+    pub ambient: Vec3,
+    /// Diffuse reflectance.
+    pub diffuse: Vec3,
+    /// Specular reflectance of the highlight lobe.
+    pub specular: Vec3,
+    /// The lobe's exponent.
+    pub shininess: f32,
+    /// The lobe's shape.
+    pub lobe: SpecularLobe,
+    /// Emitted radiance.
+    pub emission: Vec3,
+    /// Weight of the mirror ray of the opaque part (after opacity and the reflection scale).
+    pub mirror: Vec3,
+    /// The share of the hit the surface covers (BLEND alpha; 1 otherwise): the rest of the
+    /// light passes straight through.
+    pub coverage: f32,
+}
+
+/// What the per-hit evaluation needs besides the hit.
+pub struct MaterialContext<'a> {
+    /// The scene (materials, textures).
+    pub scene: &'a Scene,
+    /// Texture filtering.
+    pub filter: Filter,
+    /// Multiplies every reflection weight.
+    pub reflection_scale: f32,
+}
+
+/// A texture lookup at a hit, filtered by the ray cone (as the diffuse texture's: Akenine-Möller
+/// et al. 2019), in the slot's coordinate set and transform.
+fn sample(ctx: &MaterialContext, r: &TextureRef, at: &PbrHit, cone_width: f32) -> Vec4 {
+    let (si, cos_theta) = (at.si, at.cos_theta);
+    let tex = &ctx.scene.textures[r.texture as usize];
+    let (uv, uv_area) = if r.tex_coord == 1 {
+        (at.extras.uv1, at.extras.uv1_area)
+    } else {
+        (si.uv, si.uv_area)
+    };
+    let texel_area = (tex.width() * tex.height()) as f32 * r.transform.area_scale();
+    let lod = if uv_area > 0.0 && si.world_area > 0.0 && cone_width > 0.0 {
+        0.5 * (texel_area * uv_area / si.world_area).log2() + (cone_width / cos_theta.abs().max(1e-4)).log2()
+    } else {
+        0.0
+    };
+    tex.sample(r.transform.apply(uv), lod, ctx.filter)
+}
+
+/// A hit as the PBR evaluation sees it.
+pub struct PbrHit<'a> {
+    /// The surface point.
+    pub si: &'a SurfaceInteraction,
+    /// Its extra attributes.
+    pub extras: &'a SurfaceExtras,
+    /// N·V, the cosine between the shading normal and the viewer.
+    pub cos_theta: f32,
+}
+
+/// The hit's material for a Phong material: its own parameters, with the vertex colour
+/// multiplying ambient and diffuse; `mirror` is the material's precomputed mirror weight.
+pub fn phong_material(m: &Material, color: Vec4, mirror: Vec3) -> ShadingMaterial {
+    let (mut ambient, mut diffuse) = (m.ambient, m.diffuse);
+    if color != Vec4::ONE {
+        ambient *= color.truncate();
+        diffuse *= color.truncate();
+    }
+    ShadingMaterial {
+        ambient,
+        diffuse,
+        specular: m.specular,
+        shininess: m.shininess,
+        lobe: SpecularLobe::OpenGl,
+        emission: m.emission,
+        mirror,
+        coverage: 1.0,
+    }
+}
+
+/// The hit's material for a glTF material, per texel: base colour = factor × texture × vertex
+/// colour; metallic and roughness = factors × the texture's blue and green; then
+/// [`PbrMaterial::phong`]; ambient × occlusion (red, by its strength); emission × the emissive
+/// texture; the mirror by Schlick's Fresnel at the viewing angle, unless the material's
+/// `reflectiveColor` annotation sets it. `cos_theta` is N·V.
+pub fn pbr_material(
+    ctx: &MaterialContext,
+    m: &Material,
+    pbr: &PbrMaterial,
+    at: &PbrHit,
+    cone_width: f32,
+) -> ShadingMaterial {
+    let lookup = |slot: &Option<TextureRef>| slot.as_ref().map(|r| sample(ctx, r, at, cone_width));
+    let cos_theta = at.cos_theta.max(0.0);
+    let mut base = pbr.base_color * at.extras.color;
+    if let Some(texel) = lookup(&pbr.base_color_texture) {
+        base *= texel;
+    }
+    let mut emission = m.emission;
+    if let Some(texel) = lookup(&pbr.emissive_texture) {
+        emission *= texel.truncate();
+    }
+    let coverage = if m.alpha_mode == AlphaMode::Blend {
+        base.w.clamp(0.0, 1.0)
+    } else {
+        1.0
+    };
+    if pbr.unlit {
+        return ShadingMaterial {
+            ambient: Vec3::ZERO,
+            diffuse: Vec3::ZERO,
+            specular: Vec3::ZERO,
+            shininess: 0.0,
+            lobe: SpecularLobe::Normalized,
+            emission: base.truncate(),
+            mirror: Vec3::ZERO,
+            coverage,
+        };
+    }
+    let (mut metallic, mut roughness) = (pbr.metallic, pbr.roughness);
+    if let Some(texel) = lookup(&pbr.metallic_roughness_texture) {
+        metallic *= texel.z;
+        roughness *= texel.y;
+    }
+    let phong = pbr.phong(base.truncate(), metallic, roughness, m.index_of_refraction());
+    let mut ambient = phong.ambient;
+    if let Some(texel) = lookup(&pbr.occlusion_texture) {
+        ambient *= 1.0 + pbr.occlusion_strength * (texel.x - 1.0);
+    }
+    let mirror = m.reflective_color.unwrap_or_else(|| phong.mirror_at(cos_theta))
+        * (m.opacity * coverage * ctx.reflection_scale);
+    ShadingMaterial {
+        ambient,
+        diffuse: phong.diffuse,
+        specular: phong.specular,
+        shininess: phong.shininess,
+        lobe: SpecularLobe::Normalized,
+        emission,
+        mirror,
+        coverage,
+    }
+}
+
+/// The shading normal after `pbr`'s normal map, or `None` when it has none (or the mesh has
+/// no tangent frame). Tangent space is T, B = w·N × T, N with green +Y (OpenGL); on a back face
+/// the whole frame turns with the normal, so the map's relief stays on the surface seen.
+pub fn mapped_normal(ctx: &MaterialContext, pbr: &PbrMaterial, at: &PbrHit, cone_width: f32) -> Option<Vec3> {
+    let r = pbr.normal_texture.as_ref()?;
+    let si = at.si;
+    if at.extras.tangent == Vec4::ZERO {
+        return None;
+    }
+    let texel = sample(ctx, r, at, cone_width);
+    let t = (texel.truncate() * 2.0 - Vec3::ONE) * Vec3::new(pbr.normal_scale, pbr.normal_scale, 1.0);
+    // `si.ns` faces the ray; the frame of the side seen is the mesh's turned by that flip.
+    let side = if si.front_face { 1.0 } else { -1.0 };
+    let n = si.ns;
+    let mesh_n = side * n;
+    let tangent = at.extras.tangent.truncate();
+    // Gram-Schmidt: interpolated frames are not orthogonal.
+    let tangent = (tangent - mesh_n * mesh_n.dot(tangent)).try_normalize()?;
+    let bitangent = at.extras.tangent.w * mesh_n.cross(tangent);
+    (side * (tangent * t.x + bitangent * t.y) + n * t.z).try_normalize()
+}
