@@ -149,6 +149,25 @@ fn malformed_gltf() {
         &["nobin.gltf", "buffer"],
     );
 
+    // A required extension rayme cannot read is named.
+    let mut doc = common::gltf_doc(dir.path(), "e", &common::TRIANGLE, Some(&[0, 1, 2]));
+    doc["extensionsUsed"] = serde_json::json!(["EXT_meshopt_compression", "KHR_mesh_quantization"]);
+    doc["extensionsRequired"] = serde_json::json!(["EXT_meshopt_compression", "KHR_mesh_quantization"]);
+    expect(
+        &render_fails(&common::write_gltf(dir.path(), "meshopt", &doc), &[]),
+        &[
+            "meshopt.gltf",
+            "requires the glTF extensions EXT_meshopt_compression, KHR_mesh_quantization",
+        ],
+    );
+
+    // A scene index past the file's scenes.
+    let doc = common::gltf_doc(dir.path(), "s", &common::TRIANGLE, Some(&[0, 1, 2]));
+    expect(
+        &render_fails(&common::write_gltf(dir.path(), "scenes", &doc), &["--gltf-scene", "3"]),
+        &["scenes.gltf", "has no scene 3 (it has 1"],
+    );
+
     // Vertex index out of range.
     let doc = common::gltf_doc(dir.path(), "b", &common::TRIANGLE, Some(&[0, 1, 7]));
     expect(

@@ -261,3 +261,50 @@ fn gltf_texture_transform_sampler_and_embedded_texture() {
         scene.warnings
     );
 }
+
+#[test]
+fn gltf_scene_choice() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut doc = common::gltf_doc(dir.path(), "t", &common::TRIANGLE, Some(&[0, 1, 2]));
+    // Scene 0 (the default) places the mesh once, scene 1 twice.
+    doc["nodes"] = serde_json::json!([{"mesh": 0}, {"mesh": 0, "translation": [5, 0, 0]}]);
+    doc["scenes"] = serde_json::json!([{"nodes": [0]}, {"nodes": [0, 1]}]);
+    let path = common::write_gltf(dir.path(), "t", &doc);
+    let with = |scene: Option<usize>| {
+        let options = rayme::load::LoadOptions {
+            gltf_scene: scene,
+            ..Default::default()
+        };
+        rayme::load::load_scene_with(&path, &options).map(|s| s.instances.len())
+    };
+    assert_eq!(with(None).unwrap(), 1, "the default scene");
+    assert_eq!(with(Some(1)).unwrap(), 2);
+    assert!(with(Some(2)).unwrap_err().to_string().contains("has no scene 2"));
+}
+
+#[test]
+fn mtl_maps_with_options_windows_paths_and_other_case() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("Maps")).unwrap();
+    let img = image::RgbaImage::from_raw(2, 1, vec![255, 0, 0, 255, 0, 0, 255, 255]).unwrap();
+    img.save(dir.path().join("Maps").join("Red Blue.png")).unwrap();
+    common::write(
+        dir.path(),
+        "m.mtl",
+        "newmtl a\nmap_Kd -s 2 1 -o 0.5 0 maps\\red blue.PNG\nnewmtl b\nmap_Kd C:\\Users\\artist\\Maps\\RED BLUE.png\n",
+    );
+    let obj = common::write(
+        dir.path(),
+        "m.obj",
+        "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nusemtl a\nf 1/1 2/1 3/1\nusemtl b\nf 1/1 2/1 3/1\n",
+    );
+    let scene = load_scene(&obj).unwrap();
+    assert!(scene.warnings.is_empty(), "{:?}", scene.warnings);
+    assert_eq!(scene.textures.len(), 1, "both maps name the one file");
+    let a = &scene.materials[0];
+    assert_eq!(a.diffuse_texture, Some(0));
+    assert_eq!(scene.materials[1].diffuse_texture, Some(0));
+    // -s 2 1 -o 0.5 0 in OBJ's v-up space, in the loader's v-down coordinates.
+    let uv = a.uv_transform.apply(glam::Vec2::new(0.25, 0.25));
+    assert!((uv - glam::Vec2::new(1.0, 0.25)).length() < 1e-6, "{uv}");
+}

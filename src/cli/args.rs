@@ -51,6 +51,9 @@ pub struct FileArgs {
     /// Make warnings (a missing texture or material library, ignored buffer bytes) errors.
     #[arg(long)]
     pub strict: bool,
+    /// Load the glTF file's scene N (numbered from 0) instead of its default scene.
+    #[arg(long, value_name = "N")]
+    pub gltf_scene: Option<usize>,
 }
 
 /// The environment variable that sets an asset root, as `--asset-root` does.
@@ -74,6 +77,7 @@ impl FileArgs {
             crease_angle_deg,
             asset_roots,
             max_memory: self.max_memory,
+            gltf_scene: self.gltf_scene,
         })
     }
 

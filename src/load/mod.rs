@@ -1,6 +1,7 @@
 //! Loaders: files in, [`Scene`] out. The format is chosen by extension.
 
 mod gltf;
+mod mtl_map;
 pub mod normals;
 mod obj;
 pub mod settings;
@@ -52,6 +53,8 @@ pub struct LoadOptions {
     /// Most bytes the loaded data may take: glTF buffers are refused before they are read, and
     /// textures before they are decoded, once they would pass it. `None`: no limit.
     pub max_memory: Option<u64>,
+    /// The glTF scene to load (its index); `None`: the file's default scene, else its first.
+    pub gltf_scene: Option<usize>,
 }
 
 impl Default for LoadOptions {
@@ -60,6 +63,7 @@ impl Default for LoadOptions {
             crease_angle_deg: normals::DEFAULT_CREASE_ANGLE_DEG,
             asset_roots: AssetRoots::unrestricted(),
             max_memory: None,
+            gltf_scene: None,
         }
     }
 }

@@ -6,10 +6,11 @@
 //! `rayme_cast_shadow 0|1`, `rayme_texture_mode modulate|replace|blend|decal` and
 //! `rayme_blend_color r g b`.
 
+use super::mtl_map;
 use super::{check_finite, is_degenerate, LoadBudget, LoadOptions};
 use crate::error::{Error, Result};
 use crate::files::{self, FileRole};
-use crate::scene::{Instance, LoadStats, Material, Mesh, Primitive, Scene, TextureMode};
+use crate::scene::{Instance, LoadStats, Material, Mesh, Primitive, Scene, TextureMode, UvTransform};
 use glam::{Mat4, Vec2, Vec3, Vec4};
 use std::cell::RefCell;
 use std::path::{Path, PathBuf};
@@ -344,17 +345,20 @@ fn convert_material(m: &tobj::Material, dir: &Path, textures: &mut TextureCache<
             other => Ok(other),
         }
     };
-    let diffuse_texture = match m.diffuse_texture.as_ref() {
+    let diffuse_map = m.diffuse_texture.as_deref().and_then(mtl_map::parse);
+    let diffuse_texture = match &diffuse_map {
         None => None,
-        Some(t) => {
-            let clamp = t
-                .split_whitespace()
-                .collect::<Vec<_>>()
-                .windows(2)
-                .any(|w| w[0] == "-clamp" && w[1] == "on");
-            textures.get(resolve(dir, t), clamp)?
-        }
+        Some(map) => textures.get(mtl_map::locate(dir, &map.file), map.clamp)?,
     };
+    // `-s` and `-o` act in OBJ's texture space (v up from the image's bottom); the loader's
+    // coordinates have v down from the top: v' = s·v + (1 − s − o).
+    let uv_transform = diffuse_map.as_ref().map_or(UvTransform::IDENTITY, |map| {
+        UvTransform::from_offset_rotation_scale(
+            Vec2::new(map.offset.x, 1.0 - map.scale.y - map.offset.y),
+            0.0,
+            map.scale,
+        )
+    });
     Ok(Material {
         name: m.name.clone(),
         ambient: color(m.ambient, defaults.ambient),
@@ -369,22 +373,11 @@ fn convert_material(m: &tobj::Material, dir: &Path, textures: &mut TextureCache<
         cast_shadow,
         illum: m.illumination_model.map(u32::from),
         diffuse_texture,
-        uv_transform: crate::scene::UvTransform::IDENTITY,
+        uv_transform,
         texture_mode,
         blend_color: parse_color(m, "rayme_blend_color")?.unwrap_or(Vec3::ZERO),
         alpha_mode: crate::scene::AlphaMode::Opaque,
         double_sided: true,
         pbr: None,
     })
-}
-
-fn resolve(dir: &Path, name: &str) -> PathBuf {
-    // MTL map statements may carry options (`-s 1 1 1 file.png`); the file name comes last.
-    let file = name.split_whitespace().last().unwrap_or(name);
-    let p = PathBuf::from(file.replace('\\', "/"));
-    if p.is_absolute() {
-        p
-    } else {
-        dir.join(p)
-    }
 }

@@ -38,7 +38,9 @@ pub fn load_gltf_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
     // The gltf crate's validator can panic on some malformed documents: that is an error too.
     let gltf = super::catching_parser_panics(|| gltf::Gltf::from_slice(&bytes))
         .ok_or_else(|| Error::parse(path, "malformed glTF (the parser gave up)"))?
-        .map_err(|e| Error::parse(path, format!("malformed glTF: {e}")))?;
+        .map_err(|e| {
+            unsupported_extensions(path, &bytes).unwrap_or_else(|| Error::parse(path, format!("malformed glTF: {e}")))
+        })?;
     drop(bytes);
     let base = path.parent().unwrap_or_else(|| Path::new("."));
     let document = gltf.document;
@@ -77,7 +79,15 @@ pub fn load_gltf_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
         warnings,
         ..Scene::default()
     };
-    let root = document.default_scene().or_else(|| document.scenes().next());
+    let root = match options.gltf_scene {
+        Some(i) => Some(document.scenes().nth(i).ok_or_else(|| {
+            Error::parse(
+                path,
+                format!("has no scene {i} (it has {}, numbered from 0)", document.scenes().len()),
+            )
+        })?),
+        None => document.default_scene().or_else(|| document.scenes().next()),
+    };
     if let Some(root) = root {
         let mut stack = Vec::new();
         for node in root.nodes() {
@@ -85,6 +95,29 @@ pub fn load_gltf_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
         }
     }
     Ok(scene)
+}
+
+/// The error for a file that requires extensions rayme cannot read, naming them (the parser's
+/// own message gives only their place in the list); `None` when that is not why it failed.
+fn unsupported_extensions(path: &Path, bytes: &[u8]) -> Option<Error> {
+    let raw = super::catching_parser_panics(|| gltf::Gltf::from_slice_without_validation(bytes))?.ok()?;
+    let unsupported: Vec<String> = raw
+        .document
+        .extensions_required()
+        .filter(|e| !gltf::json::extensions::ENABLED_EXTENSIONS.contains(e))
+        .map(str::to_string)
+        .collect();
+    if unsupported.is_empty() {
+        return None;
+    }
+    Some(Error::parse(
+        path,
+        format!(
+            "requires the glTF extension{} {}, which rayme cannot read",
+            if unsupported.len() > 1 { "s" } else { "" },
+            unsupported.join(", ")
+        ),
+    ))
 }
 
 fn visit_node(path: &Path, node: &gltf::Node, parent: Mat4, stack: &mut Vec<usize>, scene: &mut Scene) -> Result<()> {
