@@ -151,13 +151,13 @@ fn malformed_gltf() {
 
     // A required extension rayme cannot read is named.
     let mut doc = common::gltf_doc(dir.path(), "e", &common::TRIANGLE, Some(&[0, 1, 2]));
-    doc["extensionsUsed"] = serde_json::json!(["EXT_meshopt_compression", "KHR_mesh_quantization"]);
-    doc["extensionsRequired"] = serde_json::json!(["EXT_meshopt_compression", "KHR_mesh_quantization"]);
+    doc["extensionsUsed"] = serde_json::json!(["KHR_draco_mesh_compression", "KHR_mesh_quantization", "EXT_fancy"]);
+    doc["extensionsRequired"] = serde_json::json!(["KHR_draco_mesh_compression", "KHR_mesh_quantization", "EXT_fancy"]);
     expect(
-        &render_fails(&common::write_gltf(dir.path(), "meshopt", &doc), &[]),
+        &render_fails(&common::write_gltf(dir.path(), "draco", &doc), &[]),
         &[
-            "meshopt.gltf",
-            "requires the glTF extensions EXT_meshopt_compression, KHR_mesh_quantization",
+            "draco.gltf",
+            "requires the glTF extensions KHR_draco_mesh_compression, EXT_fancy, which rayme cannot read",
         ],
     );
 

@@ -306,17 +306,7 @@ fn asset_root_refuses_escapes_from_flag_environment_and_settings() {
     let out = tempfile::tempdir().unwrap();
     let png = out.path().join("o.png");
     let ok = Command::new(common::rayme_bin())
-        .args(os(&[
-            &"render",
-            &inside,
-            &"-o",
-            &png,
-            &"-q",
-            &"--width",
-            &"8",
-            &"--height",
-            &"8",
-        ]))
+        .args(tiny_render(&inside, &png))
         .args(["--asset-root", root_arg])
         .output()
         .unwrap();
@@ -324,30 +314,30 @@ fn asset_root_refuses_escapes_from_flag_environment_and_settings() {
     // A settings file's root narrows: the flag's wider root does not let the escape through.
     let settings = common::write(&root, "narrow.json", r#"{"asset_root": "."}"#);
     let wide = dir.path().to_str().unwrap();
-    let line = fails(
-        &os(&[
-            &"render",
-            &dots,
-            &"-o",
-            &png,
-            &"-q",
-            &"--width",
-            &"8",
-            &"--height",
-            &"8",
-            &"--settings",
-            &settings,
-            &"--asset-root",
-            &wide,
-        ]),
-        &[],
-    );
+    let mut args = tiny_render(&dots, &png);
+    args.extend(os(&[&"--settings", &settings, &"--asset-root", &wide]));
+    let line = fails(&args, &[]);
     assert!(line.contains("outside the asset root"), "{line}");
     let line = fails(
         &os(&[&"info", &inside, &"--asset-root", &dir.path().join("nowhere")]),
         &[],
     );
     assert!(line.contains("nowhere"), "{line}");
+}
+
+/// `render SCENE -o PNG -q` at 8 × 8 pixels.
+fn tiny_render(scene: &Path, png: &Path) -> Vec<OsString> {
+    os(&[
+        &"render",
+        &scene,
+        &"-o",
+        &png,
+        &"-q",
+        &"--width",
+        &"8",
+        &"--height",
+        &"8",
+    ])
 }
 
 /// A PNG of `width` × `height` that is only a header and an empty data chunk.

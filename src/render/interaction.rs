@@ -91,6 +91,17 @@ impl ShadingGeometry {
     }
 }
 
+/// The texture coordinates at barycentric weights `w` of the triangle with corners `corners`,
+/// and the triangle's area in texture space; zero for a mesh without this coordinate set.
+#[inline]
+fn interpolate_uvs(uvs: &[Vec2], corners: [u32; 3], [w0, w1, w2]: [f32; 3]) -> (Vec2, f32) {
+    if uvs.is_empty() {
+        return (Vec2::ZERO, 0.0);
+    }
+    let [t0, t1, t2] = corners.map(|i| uvs[i as usize]);
+    (w0 * t0 + w1 * t1 + w2 * t2, 0.5 * (t1 - t0).perp_dot(t2 - t0).abs())
+}
+
 /// Reconstructs the surface point of `hit` on `ray` (`geometry` prepared from `scene`).
 pub fn surface_interaction(scene: &Scene, geometry: &ShadingGeometry, ray: &Ray, hit: &Hit) -> SurfaceInteraction {
     let geo = geometry.table.get(hit.geometry);
@@ -140,13 +151,7 @@ pub fn surface_interaction(scene: &Scene, geometry: &ShadingGeometry, ray: &Ray,
             w => w,
         }
     };
-    let (uv, uv_area) = if prim.uvs.is_empty() {
-        (Vec2::ZERO, 0.0)
-    } else {
-        let t = |i: u32| prim.uvs[i as usize];
-        let (t0, t1, t2) = (t(a), t(b), t(c));
-        (w0 * t0 + w1 * t1 + w2 * t2, 0.5 * (t1 - t0).perp_dot(t2 - t0).abs())
-    };
+    let (uv, uv_area) = interpolate_uvs(&prim.uvs, [a, b, c], [w0, w1, w2]);
     SurfaceInteraction {
         p,
         p_error,
@@ -194,13 +199,7 @@ pub fn surface_extras(scene: &Scene, geometry: &ShadingGeometry, hit: &Hit) -> S
     let [a, b, c] = prim.triangles[hit.triangle as usize];
     let (w0, w1, w2) = (1.0 - hit.u - hit.v, hit.u, hit.v);
     let m = &inst.object_to_world;
-    let (uv1, uv1_area) = if prim.uvs1.is_empty() {
-        (Vec2::ZERO, 0.0)
-    } else {
-        let t = |i: u32| prim.uvs1[i as usize];
-        let (t0, t1, t2) = (t(a), t(b), t(c));
-        (w0 * t0 + w1 * t1 + w2 * t2, 0.5 * (t1 - t0).perp_dot(t2 - t0).abs())
-    };
+    let (uv1, uv1_area) = interpolate_uvs(&prim.uvs1, [a, b, c], [w0, w1, w2]);
     let color = if prim.colors.is_empty() {
         Vec4::ONE
     } else {

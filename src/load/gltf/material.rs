@@ -79,6 +79,17 @@ fn image_bytes(
     })
 }
 
+/// The image a texture shows: EXT_texture_webp's source when it has one (WebP decodes here),
+/// else its core `source`; `None` when only an extension rayme cannot decode gives one.
+fn texture_image<'a>(document: &'a gltf::Document, texture: &gltf::Texture<'a>) -> Option<gltf::Image<'a>> {
+    let webp = texture
+        .extension_value("EXT_texture_webp")
+        .and_then(|e| e.get("source"))
+        .and_then(|s| s.as_u64())
+        .and_then(|i| document.images().nth(i as usize));
+    webp.or_else(|| texture.source())
+}
+
 fn wrap_mode(mode: gltf::texture::WrappingMode) -> WrapMode {
     match mode {
         gltf::texture::WrappingMode::ClampToEdge => WrapMode::ClampToEdge,
@@ -109,7 +120,13 @@ pub(super) fn load_textures(
     let mut images: HashMap<usize, std::result::Result<Vec<u8>, String>> = HashMap::new();
     let mut jobs = Vec::new();
     for (key, texture) in &planned {
-        let image = texture.source();
+        let Some(image) = texture_image(document, texture) else {
+            warnings.push(format!(
+                "texture {} has no image rayme can decode (KHR_texture_basisu and MSFT_texture_dds are not read); rendering without it",
+                texture.index()
+            ));
+            continue;
+        };
         let name = match (image.name(), image.source()) {
             (Some(name), _) => name.to_string(),
             (None, gltf::image::Source::Uri { uri, .. }) if !uri.starts_with("data:") => files::percent_decode(uri),

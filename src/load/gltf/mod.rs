@@ -7,7 +7,9 @@
 //! Annotations are read from `extras`: on materials `castShadow` (bool), `reflectiveColor`
 //! (`[r,g,b]` or a number) and `refractiveIndex` (number); on nodes `castShadow`.
 
+mod accessor;
 mod material;
+mod meshopt;
 
 use super::{check_finite, is_degenerate, LoadBudget, LoadOptions};
 use crate::camera::CameraSpec;
@@ -35,17 +37,15 @@ pub fn load_gltf_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
     let mut budget = LoadBudget::new(path, options.max_memory);
     budget.claim("the scene file", files::check_regular(path, FileRole::Scene)?)?;
     let bytes = files::read(path, FileRole::Scene)?;
-    // The gltf crate's validator can panic on some malformed documents: that is an error too.
-    let gltf = super::catching_parser_panics(|| gltf::Gltf::from_slice(&bytes))
-        .ok_or_else(|| Error::parse(path, "malformed glTF (the parser gave up)"))?
-        .map_err(|e| {
-            unsupported_extensions(path, &bytes).unwrap_or_else(|| Error::parse(path, format!("malformed glTF: {e}")))
-        })?;
+    let gltf = parse(path, &bytes)?;
     drop(bytes);
     let base = path.parent().unwrap_or_else(|| Path::new("."));
     let document = gltf.document;
     let mut warnings = Vec::new();
-    let buffers = read_buffers(path, &document, gltf.blob, base, options, &mut budget, &mut warnings)?;
+    let mut buffers = read_buffers(path, &document, gltf.blob, base, options, &mut budget, &mut warnings)?;
+    if document.extensions_used().any(|e| e == meshopt::EXTENSION) {
+        meshopt::decode_views(path, &document, &mut buffers)?;
+    }
 
     let mut stats = LoadStats::default();
     let textures = material::load_textures(&document, &buffers, base, options, &mut budget, &mut warnings)?;
@@ -97,20 +97,26 @@ pub fn load_gltf_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
     Ok(scene)
 }
 
-/// The error for a file that requires extensions rayme cannot read, naming them (the parser's
-/// own message gives only their place in the list); `None` when that is not why it failed.
-fn unsupported_extensions(path: &Path, bytes: &[u8]) -> Option<Error> {
-    let raw = super::catching_parser_panics(|| gltf::Gltf::from_slice_without_validation(bytes))?.ok()?;
-    let unsupported: Vec<String> = raw
-        .document
+/// Extensions rayme reads itself (the gltf crate's validation refuses files that require them).
+const OWN_EXTENSIONS: &[&str] = &[meshopt::EXTENSION, "KHR_mesh_quantization"];
+
+/// Extensions the gltf crate lets through (texture sources it leaves to the reader) that
+/// rayme cannot decode.
+const UNREADABLE_EXTENSIONS: &[&str] = &["KHR_texture_basisu", "MSFT_texture_dds"];
+
+/// The error for a file that requires an extension rayme cannot read, naming them.
+fn check_required(path: &Path, document: &gltf::Document) -> Result<()> {
+    let unsupported: Vec<&str> = document
         .extensions_required()
-        .filter(|e| !gltf::json::extensions::ENABLED_EXTENSIONS.contains(e))
-        .map(str::to_string)
+        .filter(|e| {
+            UNREADABLE_EXTENSIONS.contains(e)
+                || !(gltf::json::extensions::ENABLED_EXTENSIONS.contains(e) || OWN_EXTENSIONS.contains(e))
+        })
         .collect();
     if unsupported.is_empty() {
-        return None;
+        return Ok(());
     }
-    Some(Error::parse(
+    Err(Error::parse(
         path,
         format!(
             "requires the glTF extension{} {}, which rayme cannot read",
@@ -118,6 +124,42 @@ fn unsupported_extensions(path: &Path, bytes: &[u8]) -> Option<Error> {
             unsupported.join(", ")
         ),
     ))
+}
+
+/// Parses and validates a glTF document. A file that requires extensions neither the gltf crate
+/// nor rayme reads is an error naming them; one that requires only extensions rayme reads itself
+/// is validated without those requirements.
+fn parse(path: &Path, bytes: &[u8]) -> Result<gltf::Gltf> {
+    // The gltf crate's validator can panic on some malformed documents: that is an error too.
+    let validated = super::catching_parser_panics(|| gltf::Gltf::from_slice(bytes))
+        .ok_or_else(|| Error::parse(path, "malformed glTF (the parser gave up)"))?;
+    let error = match validated {
+        Ok(g) => {
+            check_required(path, &g.document)?;
+            return Ok(g);
+        }
+        Err(e) => Error::parse(path, format!("malformed glTF: {e}")),
+    };
+    let Some(raw) =
+        super::catching_parser_panics(|| gltf::Gltf::from_slice_without_validation(bytes)).and_then(|r| r.ok())
+    else {
+        return Err(error);
+    };
+    check_required(path, &raw.document)?;
+    let required: Vec<String> = raw.document.extensions_required().map(str::to_string).collect();
+    if !required.iter().any(|e| OWN_EXTENSIONS.contains(&e.as_str())) {
+        return Err(error);
+    }
+    let mut json = raw.document.into_json();
+    json.extensions_required
+        .retain(|e| !OWN_EXTENSIONS.contains(&e.as_str()));
+    let document = super::catching_parser_panics(|| gltf::Document::from_json(json))
+        .ok_or_else(|| Error::parse(path, "malformed glTF (the parser gave up)"))?
+        .map_err(|e| Error::parse(path, format!("malformed glTF: {e}")))?;
+    Ok(gltf::Gltf {
+        document,
+        blob: raw.blob,
+    })
 }
 
 fn visit_node(path: &Path, node: &gltf::Node, parent: Mat4, stack: &mut Vec<usize>, scene: &mut Scene) -> Result<()> {
@@ -189,6 +231,8 @@ fn read_buffers(
     for buffer in document.buffers() {
         let length = buffer.length();
         let mut bytes = match buffer.source() {
+            // Stands for decoded EXT_meshopt_compression data: filled in below.
+            _ if meshopt::is_fallback(&buffer) => vec![0u8; length],
             gltf::buffer::Source::Bin => {
                 let data = blob.take().ok_or_else(|| {
                     Error::parse(
@@ -313,6 +357,31 @@ fn check_accessor(path: &Path, accessor: &gltf::Accessor, buffers: &[gltf::buffe
     Ok(())
 }
 
+/// An attribute's elements as floats (none when the primitive lacks it); a sparse accessor
+/// of integer components is an error naming `name`.
+fn read_attribute<const N: usize>(
+    path: &Path,
+    accessor: Option<gltf::Accessor>,
+    buffers: &[gltf::buffer::Data],
+    name: &str,
+) -> Result<Vec<[f32; N]>>
+where
+    [f32; N]: gltf::accessor::Item,
+{
+    let Some(a) = accessor else {
+        return Ok(Vec::new());
+    };
+    accessor::read_floats::<N>(&a, buffers).ok_or_else(|| {
+        Error::parse(
+            path,
+            format!(
+                "the {name} accessor {} is sparse with integer components (not read)",
+                a.index()
+            ),
+        )
+    })
+}
+
 fn convert_primitive(
     path: &Path,
     prim: &gltf::Primitive,
@@ -326,11 +395,25 @@ fn convert_primitive(
     for (semantic, accessor) in prim.attributes() {
         check_accessor(path, &accessor, buffers)?;
         let ok = match semantic {
-            Semantic::Positions | Semantic::Normals => kind(&accessor) == (Dimensions::Vec3, DataType::F32),
+            // KHR_mesh_quantization's integer types besides floats.
+            Semantic::Positions => matches!(
+                kind(&accessor),
+                (
+                    Dimensions::Vec3,
+                    DataType::F32 | DataType::I8 | DataType::U8 | DataType::I16 | DataType::U16
+                )
+            ),
+            Semantic::Normals => matches!(
+                (kind(&accessor), accessor.normalized()),
+                ((Dimensions::Vec3, DataType::F32), _) | ((Dimensions::Vec3, DataType::I8 | DataType::I16), true)
+            ),
             Semantic::TexCoords(_) => {
                 matches!(
                     kind(&accessor),
-                    (Dimensions::Vec2, DataType::F32 | DataType::U8 | DataType::U16)
+                    (
+                        Dimensions::Vec2,
+                        DataType::F32 | DataType::I8 | DataType::U8 | DataType::I16 | DataType::U16
+                    )
                 )
             }
             Semantic::Colors(_) => matches!(
@@ -340,7 +423,10 @@ fn convert_primitive(
                     DataType::F32 | DataType::U8 | DataType::U16
                 )
             ),
-            Semantic::Tangents => kind(&accessor) == (Dimensions::Vec4, DataType::F32),
+            Semantic::Tangents => matches!(
+                (kind(&accessor), accessor.normalized()),
+                ((Dimensions::Vec4, DataType::F32), _) | ((Dimensions::Vec4, DataType::I8 | DataType::I16), true)
+            ),
             _ => true, // not read
         };
         if !ok {
@@ -363,28 +449,34 @@ fn convert_primitive(
         }
     }
     let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
-    let positions: Vec<Vec3> = reader
-        .read_positions()
-        .ok_or_else(|| Error::parse(path, "a mesh primitive has no POSITION attribute"))?
+    let position_accessor = prim
+        .get(&Semantic::Positions)
+        .ok_or_else(|| Error::parse(path, "a mesh primitive has no POSITION attribute"))?;
+    let positions: Vec<Vec3> = read_attribute::<3>(path, Some(position_accessor), buffers, "POSITION")?
+        .into_iter()
         .map(Vec3::from_array)
         .collect();
     check_finite(path, "vertex position", positions.iter().flat_map(|p| p.to_array()))?;
-    let mut normals: Vec<Vec3> = reader
-        .read_normals()
-        .map(|n| n.map(Vec3::from_array).collect())
-        .unwrap_or_default();
-    if normals.len() != positions.len() {
-        normals.clear();
-    }
+    // An attribute whose count differs from the positions' is dropped (regenerated or unused).
+    let vertices = positions.len();
+    let same_count = |v: Vec<[f32; 3]>| if v.len() == vertices { v } else { Vec::new() };
+    let normals: Vec<Vec3> = same_count(read_attribute::<3>(
+        path,
+        prim.get(&Semantic::Normals),
+        buffers,
+        "NORMAL",
+    )?)
+    .into_iter()
+    .map(Vec3::from_array)
+    .collect();
     check_finite(path, "vertex normal", normals.iter().flat_map(|n| n.to_array()))?;
     let read_uvs = |set: u32| -> Result<Vec<Vec2>> {
-        let mut uvs: Vec<Vec2> = reader
-            .read_tex_coords(set)
-            .map(|t| t.into_f32().map(Vec2::from_array).collect())
-            .unwrap_or_default();
-        if uvs.len() != positions.len() {
-            uvs.clear();
-        }
+        let uvs = read_attribute::<2>(path, prim.get(&Semantic::TexCoords(set)), buffers, "TEXCOORD")?;
+        let uvs: Vec<Vec2> = if uvs.len() == vertices {
+            uvs.into_iter().map(Vec2::from_array).collect()
+        } else {
+            Vec::new()
+        };
         check_finite(path, "texture coordinate", uvs.iter().flat_map(|t| t.to_array()))?;
         Ok(uvs)
     };
@@ -398,10 +490,10 @@ fn convert_primitive(
         colors.clear();
     }
     check_finite(path, "vertex colour", colors.iter().flat_map(|c| c.to_array()))?;
-    let mut tangents: Vec<Vec4> = reader
-        .read_tangents()
-        .map(|t| t.map(Vec4::from_array).collect())
-        .unwrap_or_default();
+    let mut tangents: Vec<Vec4> = read_attribute::<4>(path, prim.get(&Semantic::Tangents), buffers, "TANGENT")?
+        .into_iter()
+        .map(Vec4::from_array)
+        .collect();
     if tangents.len() != positions.len() || normals.is_empty() {
         // Tangents without the normals they were made for are regenerated with the normals.
         tangents.clear();
