@@ -89,6 +89,8 @@ pub(super) struct MaterialInfo {
     pub(super) pbr: bool,
     /// True when a closest-hit ray may go through it (single-sided, or alpha-masked).
     pub(super) may_pass: bool,
+    /// True for a BLEND material: a hit covers only its alpha.
+    pub(super) blend: bool,
 }
 
 /// The transparent media a ray is inside, innermost last.
@@ -208,6 +210,7 @@ impl<'a> WhittedIntegrator<'a> {
                     phong: phong_material(m, Vec4::ONE, mirror),
                     pbr: m.pbr.is_some(),
                     may_pass: m.culls_back_faces() || matches!(m.alpha_mode, AlphaMode::Mask { .. }),
+                    blend: m.alpha_mode == AlphaMode::Blend,
                 }
             })
             .collect();
@@ -380,6 +383,7 @@ impl<'a> WhittedIntegrator<'a> {
     /// The hit's own colour (local light, texture, opacity), the reflected and refracted rays
     /// it needs, in that order, each with the weight its radiance is added with, and the
     /// Fresnel reflectance when the surface transmits.
+    #[inline]
     pub(super) fn surface(
         &self,
         ray: &Ray,
@@ -392,14 +396,14 @@ impl<'a> WhittedIntegrator<'a> {
         let si = &hp.si;
         let (n, v) = (hp.n, hp.v);
         let material = &self.scene.materials[si.material as usize];
-        let info = self.materials[si.material as usize];
+        let info = &self.materials[si.material as usize];
         let skip = self.settings.skip;
         // Ray-cone width at the hit: texture footprint here, origin width of the secondary rays.
         let cone_width = path.cone_width_at(hit_t);
         if info.pbr {
             // Its textures were applied per texel when the hit was reconstructed.
         } else if let Some(t) = info.texture {
-            let texel = self.texel(t, si, &info, material, n.dot(v), cone_width);
+            let texel = self.texel(t, si, info, material, n.dot(v), cone_width);
             stats.texture_lookups += 1;
             primary = apply_texture(material.texture_mode, primary, texel, material.blend_color);
         } else if skip.shading {
@@ -412,7 +416,7 @@ impl<'a> WhittedIntegrator<'a> {
         }
         let mut color = primary * material.opacity + specular;
         let mut children = [None, None];
-        if hp.mat.coverage < 1.0 {
+        if info.blend && hp.mat.coverage < 1.0 {
             // BLEND: the surface covers `coverage` of the hit; the rest of the light comes
             // straight through (its mirror weight is already scaled; a refraction, if the
             // material also transmits, takes the second child's place).
