@@ -166,7 +166,7 @@ fn open_regular(path: &Path, role: FileRole) -> Result<(std::fs::File, u64)> {
 }
 
 fn too_large(path: &Path, role: FileRole, size: Option<u64>, limit: u64) -> Error {
-    let size = size.map_or_else(|| "more than that".to_string(), format_bytes);
+    let size = size.map_or_else(|| "more than that".to_string(), |s| format!("{s} bytes"));
     Error::parse(
         path,
         format!("is {size}; {} may hold at most {}", role.noun(), format_bytes(limit)),
@@ -367,6 +367,18 @@ mod tests {
         assert!(err.contains("shorter than the buffer's byteLength of 3"), "{err}");
         let err = read_buffer(&small, 1 << 40).unwrap_err().to_string();
         assert!(err.contains("more than the 4.0 GiB accepted"), "{err}");
+        // A sparse file one byte past the text limit: refused from its size, nothing read.
+        let big = dir.path().join("big.json");
+        std::fs::File::create(&big)
+            .unwrap()
+            .set_len(MAX_TEXT_FILE_BYTES + 1)
+            .unwrap();
+        let err = read(&big, FileRole::Settings).unwrap_err().to_string();
+        assert!(
+            err.contains("is 67108865 bytes; a settings file may hold at most 64.0 MiB"),
+            "{err}"
+        );
+        assert!(read_text(&small, FileRole::Camera).is_ok());
     }
 
     #[test]
