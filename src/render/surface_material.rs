@@ -61,12 +61,20 @@ fn sample(ctx: &MaterialContext, r: &TextureRef, at: &PbrHit, cone_width: f32) -
         (si.uv, si.uv_area)
     };
     let texel_area = (tex.width() * tex.height()) as f32 * r.transform.area_scale();
-    let lod = if uv_area > 0.0 && si.world_area > 0.0 && cone_width > 0.0 {
-        0.5 * (texel_area * uv_area / si.world_area).log2() + (cone_width / cos_theta.abs().max(1e-4)).log2()
+    let lod = cone_lod(texel_area, uv_area, si.world_area, cone_width, cos_theta);
+    tex.sample(r.transform.apply(uv), lod, ctx.filter)
+}
+
+/// A texture lookup's level of detail from the ray cone (Akenine-Möller et al. 2019):
+/// λ = ½·log2(texels × uv area / world area) + log2(cone width / |cos θ|); 0 when the triangle
+/// has no texture or world area, or the cone no width.
+#[inline]
+pub fn cone_lod(texel_area: f32, uv_area: f32, world_area: f32, cone_width: f32, cos_theta: f32) -> f32 {
+    if uv_area > 0.0 && world_area > 0.0 && cone_width > 0.0 {
+        0.5 * (texel_area * uv_area / world_area).log2() + (cone_width / cos_theta.abs().max(1e-4)).log2()
     } else {
         0.0
-    };
-    tex.sample(r.transform.apply(uv), lod, ctx.filter)
+    }
 }
 
 /// A hit as the PBR evaluation sees it.

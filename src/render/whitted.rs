@@ -13,7 +13,7 @@ use super::optics::{fresnel, reflect, refract, FresnelModel};
 use super::skip::SkipWork;
 use super::spawn::spawn_ray;
 use super::stats::{RayKind, RenderStats};
-use super::surface_material::{phong_material, ShadingMaterial};
+use super::surface_material::{cone_lod, phong_material, ShadingMaterial};
 use super::walk_regions::WalkRegions;
 use crate::accel::{Accelerator, Hit};
 use crate::math::Ray;
@@ -550,12 +550,7 @@ impl<'a> WhittedIntegrator<'a> {
         cone_width: f32,
     ) -> Vec4 {
         let tex = &self.scene.textures[texture as usize];
-        let lod = if si.uv_area > 0.0 && si.world_area > 0.0 && cone_width > 0.0 {
-            0.5 * (info.texel_area * si.uv_area / si.world_area).log2()
-                + (cone_width / cos_theta.abs().max(1e-4)).log2()
-        } else {
-            0.0
-        };
+        let lod = cone_lod(info.texel_area, si.uv_area, si.world_area, cone_width, cos_theta);
         tex.sample(m.uv_transform.apply(si.uv), lod, self.settings.texture_filter)
     }
 }
