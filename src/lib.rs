@@ -19,6 +19,7 @@ pub mod accel;
 pub mod bench;
 pub mod camera;
 pub mod compare;
+pub mod contact_sheet;
 #[cfg(rayme_embree)]
 #[allow(unsafe_code)]
 mod embree;
@@ -35,6 +36,7 @@ pub mod partial;
 pub mod profile;
 pub mod render;
 pub mod scene;
+pub mod text;
 pub mod texture;
 pub mod viewer;
 

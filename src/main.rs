@@ -1,4 +1,4 @@
-//! The `rayme` command line: render, merge, info, bench, compare.
+//! The `rayme` command line: render, merge, info, bench, compare, gallery.
 #![forbid(unsafe_code)]
 
 mod cli;
@@ -37,6 +37,9 @@ enum Command {
     /// Render scenes with a sweep of settings (AA, depth, min contribution) and measure time
     /// against error versus a reference render: CSV, Markdown, a plot and the Pareto front.
     BenchQuality(cli::quality::QualityArgs),
+    /// Render every scene file (.obj, .gltf, .glb) under a folder into one contact-sheet PNG
+    /// labelled with the file names.
+    Gallery(cli::gallery::GalleryArgs),
     /// Assemble the partial renders of `rayme render --tiles K/N` into one image, refusing
     /// missing, overlapping or mismatched parts.
     Merge(cli::merge::MergeArgs),
@@ -67,6 +70,7 @@ fn main() -> ExitCode {
         Command::BenchFrame(args) => cli::bench::bench_frame(args),
         Command::Compare(args) => cli::compare::compare(args),
         Command::BenchQuality(args) => cli::quality::bench_quality(args),
+        Command::Gallery(args) => cli::gallery::gallery(args),
         Command::Merge(args) => cli::merge::merge(args),
         Command::TracePixel(args) => cli::trace::trace_pixel(args),
         Command::View(args) => cli::view::view(args),

@@ -212,3 +212,33 @@ fn gltf_alpha_mode_cutoff_and_sides_are_read() {
     assert_eq!(m[2].opacity, 1.0, "BLEND alpha is coverage, not the glass opacity");
     assert_eq!((m[3].alpha_mode, m[3].double_sided), (AlphaMode::Opaque, false));
 }
+
+#[test]
+fn a_tinted_volume_tints_what_is_seen_through_it_and_its_shadow_by_beers_law() {
+    // A clear box (opacity 0, index 1: no Fresnel, no bending) 1 unit thick over a lit floor;
+    // its volume keeps (0.5, 0.8, 1) of the light per unit (KHR_materials_volume's
+    // attenuationColor at attenuationDistance 1). The floor under it is lit through 1 unit and
+    // seen through 1 unit: 0.8 × colour². Beside the box it is 0.8.
+    let color = Vec3::new(0.5, 0.8, 1.0);
+    let glass = Material {
+        opacity: 0.0,
+        refractive_index: Some(1.0),
+        absorption: Material::absorption_for(color, 1.0),
+        ..build::black()
+    };
+    for backend in Backend::available() {
+        let scene = build::scene(
+            vec![
+                build::floor(0.0, 5.0, 0),
+                build::cuboid(Vec3::new(-1.0, 1.0, -1.0), Vec3::new(0.0, 2.0, 1.0), 1),
+            ],
+            vec![floor_material(), glass.clone()],
+            vec![sun(-Vec3::Y)],
+        );
+        let (row, _) = render_down(&scene, 0.0, 1.0, 4, backend);
+        let under = 0.8 * color * color;
+        assert!(close(row[0], under), "{backend}: under the box {} vs {under}", row[0]);
+        assert!(close(row[3], Vec3::splat(0.8)), "{backend}: beside the box {}", row[3]);
+    }
+    assert_eq!(Material::absorption_for(color, f32::INFINITY), Vec3::ZERO);
+}

@@ -447,3 +447,57 @@ fn normalised_lobe_keeps_its_energy_as_the_exponent_changes() {
     }
     assert!(albedo(4096.0, false) < 0.01, "the unnormalised lobe loses its energy");
 }
+
+#[test]
+fn clearcoat_is_a_fresnel_weighted_mirror_over_the_base() {
+    // Head-on, a coat of factor 1 reflects Schlick's F0 = 0.04 as a mirror (its reflection is
+    // the black background) and the base below is seen through 1 − 0.04: a rough dielectric
+    // gives (0.96 × base + 0.04) × 0.96. A clearcoat texture of 0 in its red channel removes it.
+    let base = Vec3::new(0.8, 0.3, 0.1);
+    let dielectric = base * 0.96 + Vec3::splat(0.04);
+    let coat_map = png_uri(2, 1, &[[255, 0, 0, 255], [0, 0, 0, 255]]);
+    let material = json!({
+        "pbrMetallicRoughness": {"baseColorFactor": [base.x, base.y, base.z, 1.0], "metallicFactor": 0.0},
+        "extensions": {"KHR_materials_clearcoat": {"clearcoatFactor": 1.0, "clearcoatTexture": {"index": 0}}}});
+    let mut doc = quad_doc(material, &[coat_map], None, true);
+    doc["extensionsUsed"]
+        .as_array_mut()
+        .unwrap()
+        .push(json!("KHR_materials_clearcoat"));
+    let (row, stats) = render_row(&doc, 4, Vec3::ZERO);
+    for &px in &row[..2] {
+        assert!(
+            close(px, dielectric * 0.96, TOL),
+            "coated: {px} vs {}",
+            dielectric * 0.96
+        );
+    }
+    for &px in &row[2..] {
+        assert!(close(px, dielectric, TOL), "no coat where the texture is 0: {px}");
+    }
+    assert!(stats.reflection_rays >= 2, "the coat traces mirror rays");
+}
+
+#[test]
+fn khr_materials_volume_gives_beer_absorption_unless_thin_walled() {
+    let dir = tempfile::tempdir().unwrap();
+    for (thickness, expect_absorbing) in [(0.5, true), (0.0, false)] {
+        let material = json!({
+            "extensions": {"KHR_materials_transmission": {"transmissionFactor": 1.0},
+                "KHR_materials_volume": {"thicknessFactor": thickness, "attenuationDistance": 2.0,
+                    "attenuationColor": [0.5, 1.0, 0.25]}}});
+        let mut doc = quad_doc(material, &[], None, true);
+        for ext in ["KHR_materials_transmission", "KHR_materials_volume"] {
+            doc["extensionsUsed"].as_array_mut().unwrap().push(json!(ext));
+        }
+        let path = common::write_gltf(dir.path(), "volume", &doc);
+        let scene = rayme::load_scene(&path).unwrap();
+        let absorption = scene.materials[0].absorption;
+        let expected = if expect_absorbing {
+            Vec3::new(2f32.ln() / 2.0, 0.0, 4f32.ln() / 2.0)
+        } else {
+            Vec3::ZERO
+        };
+        assert!(close(absorption, expected, 1e-5), "thickness {thickness}: {absorption}");
+    }
+}

@@ -19,6 +19,7 @@ pub fn quiet_caught_parser_panics() {
 /// `pipe.png`), a directory (`folder.bin`), a link to `/dev/zero` (`zero.bin`), a buffer
 /// (`buffer.bin`, 64 bytes) and, one level up, a file outside it (`../outside.bin`). The
 /// targets write their inputs into it and load them with and without it as the asset root.
+#[allow(dead_code)] // the settings target has no referenced files
 pub fn boundary_dir() -> &'static std::path::Path {
     static DIR: std::sync::OnceLock<(tempfile::TempDir, std::path::PathBuf)> = std::sync::OnceLock::new();
     &DIR.get_or_init(|| {
@@ -39,6 +40,7 @@ pub fn boundary_dir() -> &'static std::path::Path {
 }
 
 /// Loads `path` unrestricted and confined to its folder; returns the unrestricted result.
+#[allow(dead_code)] // the settings target loads no scene
 pub fn load_both_ways(path: &std::path::Path) -> rayme::Result<rayme::Scene> {
     let mut options = rayme::load::LoadOptions {
         max_memory: Some(1 << 30),

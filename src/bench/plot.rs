@@ -7,15 +7,13 @@ use plotters::prelude::*;
 use plotters::style::FontStyle;
 use std::sync::OnceLock;
 
-/// Where the label font is looked for (`RAYME_PLOT_FONT` overrides).
-const DEFAULT_FONT: &str = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
-
 /// Registers a sans-serif font for plot labels once; false when none could be read (the plot
 /// is then drawn without text).
 fn font_ready() -> bool {
     static READY: OnceLock<bool> = OnceLock::new();
     *READY.get_or_init(|| {
-        let path = std::env::var("RAYME_PLOT_FONT").unwrap_or_else(|_| DEFAULT_FONT.into());
+        // `RAYME_PLOT_FONT`, `RAYME_FONT`, or DejaVu Sans.
+        let path = crate::text::font_path(Some("RAYME_PLOT_FONT"));
         match std::fs::read(&path) {
             Ok(bytes) => {
                 let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());

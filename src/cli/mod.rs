@@ -11,6 +11,7 @@ macro_rules! outln {
 pub mod args;
 pub mod bench;
 pub mod compare;
+pub mod gallery;
 pub mod info;
 pub mod merge;
 pub mod quality;

@@ -1,6 +1,7 @@
 //! Loaders: files in, [`Scene`] out. The format is chosen by extension.
 
 mod gltf;
+mod mtl;
 mod mtl_map;
 pub mod normals;
 mod obj;
@@ -137,6 +138,12 @@ pub fn load_scene_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
             ))
         }
     };
+    if scene.instanced_triangle_count() == 0 {
+        scene.warnings.push(format!(
+            "{}: has no triangles; the image shows only the background",
+            path.display()
+        ));
+    }
     // One parallel pass over every primitive of every mesh (not mesh by mesh), so a scene of
     // many small meshes keeps all cores busy too.
     use rayon::prelude::*;
@@ -154,12 +161,9 @@ pub fn load_scene_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
         .flat_map(|m| m.primitives.par_iter_mut())
         .filter(|p| p.tangents.is_empty())
         .for_each(|p| {
-            let normal_map = materials
-                .get(p.material as usize)
-                .and_then(|m| m.pbr.as_ref())
-                .and_then(|pbr| pbr.normal_texture);
+            let normal_map = materials.get(p.material as usize).and_then(|m| m.normal_map);
             if let Some(map) = normal_map {
-                tangents::generate(p, map.tex_coord);
+                tangents::generate(p, map.texture.tex_coord);
             }
         });
     Ok(scene)

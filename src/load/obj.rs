@@ -1,19 +1,16 @@
 //! Wavefront OBJ + MTL through tobj. Polygons are fan-triangulated here (not by tobj) so faces
 //! with fewer than three vertices and zero-area triangles can be counted as they are skipped.
 //!
-//! MTL keys read: `Ka Kd Ks Ke Ns d Tr Ni illum map_Kd`. rayme's own annotations are extra MTL
-//! keys, ignored by other programs: `rayme_reflective r g b` (mirror colour/strength),
-//! `rayme_cast_shadow 0|1`, `rayme_texture_mode modulate|replace|blend|decal` and
-//! `rayme_blend_color r g b`.
+//! Materials are [`super::mtl`]'s.
 
-use super::mtl_map;
+use super::mtl;
 use super::{check_finite, is_degenerate, LoadBudget, LoadOptions};
 use crate::error::{Error, Result};
 use crate::files::{self, FileRole};
-use crate::scene::{Instance, LoadStats, Material, Mesh, Primitive, Scene, TextureMode, UvTransform};
+use crate::scene::{Instance, LoadStats, Material, Mesh, Primitive, Scene};
 use glam::{Mat4, Vec2, Vec3, Vec4};
 use std::cell::RefCell;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// Loads an OBJ file (and the MTL files it references) into a one-instance scene, with default
 /// options.
@@ -58,7 +55,7 @@ pub fn load_obj_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
             }
         };
         let text = String::from_utf8_lossy(&bytes);
-        let normalised = match normalise_mtl(&text) {
+        let normalised = match mtl::normalise_mtl(&text) {
             Ok(t) => t,
             Err(m) => {
                 *mtl_failure.borrow_mut() = Some(Error::parse(&mtl_path, format!("malformed MTL: {m}")));
@@ -78,12 +75,9 @@ pub fn load_obj_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
     }
     let materials = materials.map_err(|e| Error::parse(path, format!("material library: {e}")))?;
 
-    let mut textures = TextureCache::new(budget, options);
-    textures.warnings = warnings.into_inner();
-    let mut scene_materials: Vec<Material> = materials
-        .iter()
-        .map(|m| convert_material(m, &dir, &mut textures))
-        .collect::<Result<_>>()?;
+    let mut warnings = warnings.into_inner();
+    let (mut scene_materials, textures) =
+        mtl::convert_materials(&materials, &dir, options, &mut budget, &mut warnings)?;
     let default_material = scene_materials.len() as u32;
     scene_materials.push(Material::default());
 
@@ -110,8 +104,8 @@ pub fn load_obj_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
         instances: vec![Instance::new(mesh.name.clone(), 0, Mat4::IDENTITY)],
         meshes: vec![mesh],
         materials: scene_materials,
-        textures: textures.textures,
-        warnings: textures.warnings,
+        textures,
+        warnings,
         stats,
         ..Scene::default()
     })
@@ -134,7 +128,11 @@ fn convert_mesh(path: &Path, mesh: &tobj::Mesh, material: u32, stats: &mut LoadS
     };
     check_finite(path, "vertex normal", normals.iter().flat_map(|n| n.to_array()))?;
     let uvs: Vec<Vec2> = if mesh.texcoords.len() / 2 == positions.len() {
-        mesh.texcoords.chunks_exact(2).map(|c| Vec2::new(c[0], c[1])).collect()
+        // OBJ's v runs up the image; rayme's (glTF's) runs down from the top row.
+        mesh.texcoords
+            .chunks_exact(2)
+            .map(|c| Vec2::new(c[0], 1.0 - c[1]))
+            .collect()
     } else {
         Vec::new()
     };
@@ -205,179 +203,4 @@ fn convert_mesh(path: &Path, mesh: &tobj::Mesh, material: u32, stats: &mut LoadS
         material,
         ..Primitive::default()
     }))
-}
-
-/// Colour statements (`Ka Kd Ks Ke Tf`) may give one value for grey (the MTL spec: g and b
-/// default to r); tobj needs three. Rewrites one-value colours and rejects two-value ones.
-fn normalise_mtl(text: &str) -> std::result::Result<String, String> {
-    let mut out = String::with_capacity(text.len() + 64);
-    for (n, line) in text.lines().enumerate() {
-        let mut words = line.split_whitespace();
-        let key = words.next();
-        if let Some(k @ ("Ka" | "Kd" | "Ks" | "Ke" | "Tf")) = key {
-            let values: Vec<&str> = words.collect();
-            match values.len() {
-                1 => {
-                    out.push_str(&format!("{k} {v} {v} {v}\n", v = values[0]));
-                    continue;
-                }
-                0 | 2 => return Err(format!("line {}: {k} needs 1 or 3 numbers", n + 1)),
-                _ => {}
-            }
-        }
-        out.push_str(line);
-        out.push('\n');
-    }
-    Ok(out)
-}
-
-fn color(c: Option<[f32; 3]>, default: Vec3) -> Vec3 {
-    c.map(Vec3::from_array).unwrap_or(default)
-}
-
-fn parse_floats(text: &str) -> Option<Vec<f32>> {
-    text.split_whitespace()
-        .map(|t| t.parse::<f32>().ok().filter(|v| v.is_finite()))
-        .collect()
-}
-
-fn parse_color(m: &tobj::Material, key: &str) -> Result<Option<Vec3>> {
-    let Some(text) = m.unknown_param.get(key) else {
-        return Ok(None);
-    };
-    match parse_floats(text).as_deref() {
-        Some([r, g, b]) => Ok(Some(Vec3::new(*r, *g, *b))),
-        Some([v]) => Ok(Some(Vec3::splat(*v))),
-        _ => Err(Error::Invalid(format!(
-            "material {}: {key} expects 1 or 3 numbers, got {text:?}",
-            m.name
-        ))),
-    }
-}
-
-/// Texture files loaded once each; a file that cannot be read becomes a warning and the
-/// material renders with its plain diffuse colour.
-struct TextureCache<'a> {
-    options: &'a LoadOptions,
-    budget: LoadBudget,
-    by_path: std::collections::HashMap<PathBuf, Option<u32>>,
-    textures: Vec<crate::texture::Texture>,
-    warnings: Vec<String>,
-}
-
-impl<'a> TextureCache<'a> {
-    fn new(budget: LoadBudget, options: &'a LoadOptions) -> TextureCache<'a> {
-        TextureCache {
-            options,
-            budget,
-            by_path: Default::default(),
-            textures: Vec::new(),
-            warnings: Vec::new(),
-        }
-    }
-
-    /// The texture at `path`, loaded on first use; `None` (with a warning) when it cannot be
-    /// read or decoded; an error when the file boundary refuses it.
-    fn get(&mut self, path: PathBuf, clamp: bool) -> Result<Option<u32>> {
-        if let Some(found) = self.by_path.get(&path) {
-            return Ok(*found);
-        }
-        let index = match super::texture::load_texture_file(&path, self.options, &mut self.budget)? {
-            Ok(mut t) => {
-                if clamp {
-                    t.wrap_s = crate::texture::WrapMode::ClampToEdge;
-                    t.wrap_t = crate::texture::WrapMode::ClampToEdge;
-                }
-                self.textures.push(t);
-                Some(self.textures.len() as u32 - 1)
-            }
-            Err(e) => {
-                self.warnings.push(format!("{e}; rendering without this texture"));
-                None
-            }
-        };
-        self.by_path.insert(path, index);
-        Ok(index)
-    }
-}
-
-fn convert_material(m: &tobj::Material, dir: &Path, textures: &mut TextureCache<'_>) -> Result<Material> {
-    let defaults = Material::default();
-    let mut opacity = m.dissolve.unwrap_or(1.0);
-    if m.dissolve.is_none() {
-        if let Some(tr) = m.unknown_param.get("Tr").and_then(|t| t.trim().parse::<f32>().ok()) {
-            opacity = 1.0 - tr;
-        }
-    }
-    let texture_mode = match m
-        .unknown_param
-        .get("rayme_texture_mode")
-        .map(|s| s.trim().to_ascii_lowercase())
-    {
-        None => TextureMode::Modulate,
-        Some(s) => match s.as_str() {
-            "modulate" => TextureMode::Modulate,
-            "replace" => TextureMode::Replace,
-            "blend" => TextureMode::Blend,
-            "decal" => TextureMode::Decal,
-            other => {
-                return Err(Error::Invalid(format!(
-                    "material {}: unknown rayme_texture_mode {other:?}",
-                    m.name
-                )))
-            }
-        },
-    };
-    let cast_shadow = match m.unknown_param.get("rayme_cast_shadow").map(|s| s.trim()) {
-        None => true,
-        Some("1") | Some("true") => true,
-        Some("0") | Some("false") => false,
-        Some(other) => {
-            return Err(Error::Invalid(format!(
-                "material {}: rayme_cast_shadow {other:?} is not 0 or 1",
-                m.name
-            )))
-        }
-    };
-    let scalar = |v: Option<f32>, name: &str| -> Result<Option<f32>> {
-        match v {
-            Some(x) if !x.is_finite() => Err(Error::Invalid(format!("material {}: {name} is not finite", m.name))),
-            other => Ok(other),
-        }
-    };
-    let diffuse_map = m.diffuse_texture.as_deref().and_then(mtl_map::parse);
-    let diffuse_texture = match &diffuse_map {
-        None => None,
-        Some(map) => textures.get(mtl_map::locate(dir, &map.file), map.clamp)?,
-    };
-    // `-s` and `-o` act in OBJ's texture space (v up from the image's bottom); the loader's
-    // coordinates have v down from the top: v' = s·v + (1 − s − o).
-    let uv_transform = diffuse_map.as_ref().map_or(UvTransform::IDENTITY, |map| {
-        UvTransform::from_offset_rotation_scale(
-            Vec2::new(map.offset.x, 1.0 - map.scale.y - map.offset.y),
-            0.0,
-            map.scale,
-        )
-    });
-    Ok(Material {
-        name: m.name.clone(),
-        ambient: color(m.ambient, defaults.ambient),
-        diffuse: color(m.diffuse, defaults.diffuse),
-        specular: color(m.specular, defaults.specular),
-        emission: color(m.emissive, Vec3::ZERO),
-        // MTL Ns runs 0..1000, OpenGL's GL_SHININESS 0..128.
-        shininess: (scalar(m.shininess, "Ns")?.unwrap_or(0.0) * 0.128).clamp(0.0, 128.0),
-        opacity: opacity.clamp(0.0, 1.0),
-        refractive_index: scalar(m.optical_density, "Ni")?.filter(|&n| n > 0.0),
-        reflective_color: parse_color(m, "rayme_reflective")?,
-        cast_shadow,
-        illum: m.illumination_model.map(u32::from),
-        diffuse_texture,
-        uv_transform,
-        texture_mode,
-        blend_color: parse_color(m, "rayme_blend_color")?.unwrap_or(Vec3::ZERO),
-        alpha_mode: crate::scene::AlphaMode::Opaque,
-        double_sided: true,
-        pbr: None,
-    })
 }

@@ -1,12 +1,8 @@
 //! Decoding texture images (PNG, JPEG, WebP) into linear-RGBA [`Texture`]s.
 
-use super::{LoadBudget, LoadOptions};
-use crate::error::{Error, Result};
-use crate::files::FileRole;
 use crate::film::decode_srgb8;
 use crate::texture::Texture;
 use glam::Vec4;
-use std::path::Path;
 
 /// Largest accepted texture side; larger images are refused before decoding.
 pub const MAX_TEXTURE_SIDE: u32 = 16_384;
@@ -84,38 +80,4 @@ fn srgb_to_linear(v: f32) -> f32 {
     } else {
         ((v + 0.055) / 1.055).powf(2.4)
     }
-}
-
-/// [`probe`], the claim against `budget` (passing the memory limit is the outer error), then
-/// [`decode`] (an image that cannot be read is the inner error, for a warning).
-pub(super) fn decode_texture(
-    name: &str,
-    bytes: &[u8],
-    space: ColorSpace,
-    budget: &mut LoadBudget,
-) -> Result<std::result::Result<Texture, String>> {
-    let (w, h) = match probe(bytes) {
-        Ok(d) => d,
-        Err(e) => return Ok(Err(e)),
-    };
-    budget.claim(&format!("texture {name}, {w}x{h}"), texture_bytes(w, h))?;
-    Ok(decode(name, bytes, space))
-}
-
-/// Loads a texture file referenced by a scene: the asset-root check and the file boundary
-/// first (refusals there are errors, the outer result), then decoding (a missing file or one
-/// that cannot be decoded is the inner error, for a warning).
-pub(super) fn load_texture_file(
-    path: &Path,
-    options: &LoadOptions,
-    budget: &mut LoadBudget,
-) -> Result<std::result::Result<Texture, Error>> {
-    let bytes = match super::read_referenced(path, FileRole::Image, options)? {
-        Ok(b) => b,
-        Err(e) => return Ok(Err(e)),
-    };
-    Ok(
-        decode_texture(&path.display().to_string(), &bytes, ColorSpace::Srgb, budget)?
-            .map_err(|m| Error::parse(path, m)),
-    )
 }

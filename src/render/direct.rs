@@ -2,11 +2,14 @@
 //! shadow rays — one at a time, or for a whole batch of camera hits light by light so packet
 //! backends trace coherent rays — and OpenGL/Phong shading from the visible ones.
 
-use super::interaction::{surface_extras, surface_interaction, SurfaceExtras, SurfaceInteraction};
+use super::interaction::{surface_extras, surface_interaction, uv_derivatives, SurfaceExtras, SurfaceInteraction};
 use super::lighting::{arrive_with, direction_to, phong_terms, Unreachable, FAINT_LIGHT};
 use super::spawn::{offset_origin, spawn_ray, spawn_ray_to, SHADOW_EPSILON};
 use super::stats::{RayKind, RenderStats};
-use super::surface_material::{mapped_normal, pbr_material, phong_material, MaterialContext, PbrHit, ShadingMaterial};
+use super::surface_material::{
+    bumped_normal, mapped_normal, mapped_phong_material, pbr_material, phong_material, MaterialContext, PbrHit,
+    ShadingMaterial,
+};
 use super::whitted::{ChildRay, Media, PathState, WhittedIntegrator, SHADOW_REFERENCE_THICKNESS};
 use crate::accel::{Accelerator, Hit};
 use crate::math::Ray;
@@ -71,7 +74,7 @@ impl WhittedIntegrator<'_> {
         let mut si = surface_interaction(self.scene, &self.geometry, ray, hit);
         let v = -ray.direction;
         let info = &self.materials[si.material as usize];
-        let mat = if !info.pbr && !si.has_extras {
+        let mat = if !info.per_texel && !si.has_extras {
             info.phong
         } else {
             self.textured_material(hit, &mut si, v, path, stats)
@@ -93,34 +96,39 @@ impl WhittedIntegrator<'_> {
         stats: &mut RenderStats,
     ) -> ShadingMaterial {
         let m = &self.scene.materials[si.material as usize];
-        match &m.pbr {
-            None => {
-                let color = surface_extras(self.scene, &self.geometry, hit).color;
-                phong_material(m, color, self.materials[si.material as usize].mirror)
-            }
-            Some(pbr) => {
-                let extras = if si.has_extras {
-                    surface_extras(self.scene, &self.geometry, hit)
-                } else {
-                    SurfaceExtras::NONE
-                };
-                let cone_width = path.cone_width_at(hit.t);
-                let ctx = self.material_context();
-                let at = PbrHit {
-                    si,
-                    extras: &extras,
-                    cos_theta: si.ns.dot(v),
-                };
-                let mapped = mapped_normal(&ctx, pbr, &at, cone_width);
-                if let Some(n) = mapped {
-                    stats.normal_map_lookups += 1;
-                    si.ns = n;
-                }
-                let at = PbrHit {
-                    si,
-                    extras: &extras,
-                    cos_theta: si.ns.dot(v),
-                };
+        let extras = if si.has_extras {
+            surface_extras(self.scene, &self.geometry, hit)
+        } else {
+            SurfaceExtras::NONE
+        };
+        let info = &self.materials[si.material as usize];
+        if !info.per_texel {
+            return phong_material(m, extras.color, info.mirror);
+        }
+        let cone_width = path.cone_width_at(hit.t);
+        let ctx = self.material_context();
+        let at = PbrHit {
+            si,
+            extras: &extras,
+            cos_theta: si.ns.dot(v),
+        };
+        let shading_normal = match (&m.normal_map, &m.bump_map) {
+            (Some(map), _) => mapped_normal(&ctx, map, &at, cone_width),
+            (None, Some(map)) => uv_derivatives(self.scene, &self.geometry, hit)
+                .and_then(|(dpdu, dpdv)| bumped_normal(&ctx, map, &at, dpdu, dpdv)),
+            (None, None) => None,
+        };
+        if let Some(n) = shading_normal {
+            stats.normal_map_lookups += 1;
+            si.ns = n;
+        }
+        let at = PbrHit {
+            si,
+            extras: &extras,
+            cos_theta: si.ns.dot(v),
+        };
+        match (&m.pbr, &m.phong_maps) {
+            (Some(pbr), _) => {
                 match pbr.texture_count() {
                     0 if self.settings.skip.shading => stats.texture_lookups_skipped += 1,
                     0 => {
@@ -133,6 +141,11 @@ impl WhittedIntegrator<'_> {
                 }
                 pbr_material(&ctx, m, pbr, &at, cone_width)
             }
+            (None, Some(maps)) => {
+                stats.texture_lookups += maps.texture_count();
+                mapped_phong_material(&ctx, m, maps, &at, cone_width, info.mirror)
+            }
+            (None, None) => phong_material(m, extras.color, info.mirror),
         }
     }
 
@@ -194,11 +207,11 @@ impl WhittedIntegrator<'_> {
         hp: &HitPoint,
         falloff: f32,
         l: Vec3,
-        visibility: f32,
+        visibility: Vec3,
         (primary, specular): &mut (Vec3, Vec3),
         stats: &mut RenderStats,
     ) {
-        if visibility <= 0.0 {
+        if visibility.max_element() <= 0.0 {
             return;
         }
         let skip_specular = self.settings.skip.shading;
@@ -278,7 +291,7 @@ impl WhittedIntegrator<'_> {
             });
             for (req, &blocked) in scratch.requests.iter().zip(&scratch.blocked) {
                 let k = req.point as usize;
-                let visibility = if blocked { 0.0 } else { 1.0 };
+                let visibility = if blocked { Vec3::ZERO } else { Vec3::ONE };
                 let hp = &points[k];
                 self.add_light(index, hp, req.falloff, req.to_light, visibility, &mut local[k], stats);
             }
@@ -302,15 +315,15 @@ impl WhittedIntegrator<'_> {
         l: Vec3,
         position: Option<Vec3>,
         stats: &mut RenderStats,
-    ) -> f32 {
+    ) -> Vec3 {
         let ray = shadow_ray(si, l, position);
         if !self.walk.needs_walk(&ray) {
             stats.shadow_rays += 1;
             stats.shadow_rays_any_hit += 1;
             return if stats.timed(RayKind::Shadow, || accel.occluded(&ray)) {
-                0.0
+                Vec3::ZERO
             } else {
-                1.0
+                Vec3::ONE
             };
         }
         self.walk_shadow(accel, ray, l, position, stats)
@@ -325,8 +338,8 @@ impl WhittedIntegrator<'_> {
         l: Vec3,
         position: Option<Vec3>,
         stats: &mut RenderStats,
-    ) -> f32 {
-        let mut transmittance = 1.0f32;
+    ) -> Vec3 {
+        let mut transmittance = Vec3::ONE;
         let mut media = Media::default();
         let mut segment_start = ray.origin;
         for _ in 0..MAX_SHADOW_HITS {
@@ -340,21 +353,27 @@ impl WhittedIntegrator<'_> {
                 let info = &self.materials[hsi.material as usize];
                 if info.transparency <= 0.0 {
                     if m.alpha_mode != AlphaMode::Blend {
-                        return 0.0;
+                        return Vec3::ZERO;
                     }
                     // A BLEND surface stops the share of the light its alpha covers.
                     transmittance *= 1.0 - self.alpha_at(m, &hsi, &hit);
                 } else {
                     // Attenuate the segment just travelled by the medium it was in.
                     let inside = if hsi.front_face {
-                        (media.len > 0).then(|| media.materials[media.len as usize - 1])
+                        media.current()
                     } else {
                         Some(hsi.material)
                     };
                     if let Some(mat) = inside {
-                        let t = self.materials[mat as usize].transparency;
                         let d = (hsi.p - segment_start).length();
-                        transmittance *= t.powf(d / SHADOW_REFERENCE_THICKNESS);
+                        let volume = &self.materials[mat as usize];
+                        // A volume absorbs by Beer's law; a plain transparent material by the
+                        // scalar rule of SHADOW_REFERENCE_THICKNESS.
+                        transmittance *= if volume.absorption != Vec3::ZERO {
+                            (-volume.absorption * d).exp()
+                        } else {
+                            Vec3::splat(volume.transparency.powf(d / SHADOW_REFERENCE_THICKNESS))
+                        };
                     }
                     media = if hsi.front_face {
                         let mut m = media;
@@ -364,8 +383,8 @@ impl WhittedIntegrator<'_> {
                         media.without(hsi.material)
                     };
                 }
-                if transmittance < FAINT_LIGHT {
-                    return 0.0;
+                if transmittance.max_element() < FAINT_LIGHT {
+                    return Vec3::ZERO;
                 }
             }
             segment_start = hsi.p;
@@ -377,7 +396,7 @@ impl WhittedIntegrator<'_> {
             };
             ray = Ray::segment(origin, l, t_max);
         }
-        0.0
+        Vec3::ZERO
     }
 }
 

@@ -225,3 +225,30 @@ pub fn surface_extras(scene: &Scene, geometry: &ShadingGeometry, hit: &Hit) -> S
         tangent,
     }
 }
+
+/// The world-space derivatives ∂p/∂u and ∂p/∂v of the triangle of `hit` in its first UV set
+/// (pbrt's triangle rule), or `None` when the mesh has no texture coordinates or the mapping
+/// is degenerate.
+pub fn uv_derivatives(scene: &Scene, geometry: &ShadingGeometry, hit: &Hit) -> Option<(Vec3, Vec3)> {
+    let geo = geometry.table.get(hit.geometry);
+    let inst = &scene.instances[geo.instance as usize];
+    let prim: &Primitive = &scene.meshes[inst.mesh as usize].primitives[geo.primitive as usize];
+    if prim.uvs.is_empty() {
+        return None;
+    }
+    let [a, b, c] = prim.triangles[hit.triangle as usize];
+    let [p0, p1, p2] = prim
+        .corners(hit.triangle)
+        .map(|p| inst.object_to_world.transform_point3(p));
+    let [t0, t1, t2] = [a, b, c].map(|i| prim.uvs[i as usize]);
+    let (duv02, duv12) = (t0 - t2, t1 - t2);
+    let (dp02, dp12) = (p0 - p2, p1 - p2);
+    let determinant = duv02.perp_dot(duv12);
+    if determinant.abs() < 1e-12 {
+        return None;
+    }
+    let inv = 1.0 / determinant;
+    let dpdu = (duv12.y * dp02 - duv02.y * dp12) * inv;
+    let dpdv = (duv02.x * dp12 - duv12.x * dp02) * inv;
+    Some((dpdu, dpdv))
+}

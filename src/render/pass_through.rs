@@ -10,29 +10,39 @@ use super::stats::{RayKind, RenderStats};
 use super::whitted::WhittedIntegrator;
 use crate::accel::{Accelerator, Hit};
 use crate::math::Ray;
-use crate::scene::{AlphaMode, Material};
+use crate::scene::{AlphaMode, Material, TextureRef};
 
 /// Most surfaces one ray passes before the rest counts as a miss (a stack of cut-out leaves).
 const MAX_PASSES: u32 = 64;
 
 impl WhittedIntegrator<'_> {
-    /// The alpha of `m` at a hit (base colour alpha × its texture's alpha × the vertex alpha),
+    /// The alpha of `m` at a hit (its alpha map's channel; else base colour alpha × its
+    /// texture's alpha × the vertex alpha),
     /// looked up at the finest texture level, so that camera, secondary and shadow rays see the
     /// same cut-out edge.
     pub(super) fn alpha_at(&self, m: &Material, si: &SurfaceInteraction, hit: &Hit) -> f32 {
-        let Some(pbr) = &m.pbr else {
+        if m.pbr.is_none() && m.alpha_map.is_none() {
             return 1.0;
-        };
+        }
         let extras = if si.has_extras {
             surface_extras(self.scene, &self.geometry, hit)
         } else {
             SurfaceExtras::NONE
         };
-        let mut alpha = pbr.base_color.w * extras.color.w;
-        if let Some(r) = &pbr.base_color_texture {
+        let lookup = |r: &TextureRef| {
             let uv = if r.tex_coord == 1 { extras.uv1 } else { si.uv };
             let tex = &self.scene.textures[r.texture as usize];
-            alpha *= tex.sample(r.transform.apply(uv), 0.0, self.settings.texture_filter).w;
+            tex.sample(r.transform.apply(uv), 0.0, self.settings.texture_filter)
+        };
+        if let Some(map) = &m.alpha_map {
+            return map.channel.of(lookup(&map.texture));
+        }
+        let Some(pbr) = &m.pbr else {
+            return 1.0;
+        };
+        let mut alpha = pbr.base_color.w * extras.color.w;
+        if let Some(r) = &pbr.base_color_texture {
+            alpha *= lookup(r).w;
         }
         alpha
     }

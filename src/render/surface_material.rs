@@ -3,7 +3,7 @@
 //! normal map.
 
 use super::interaction::{SurfaceExtras, SurfaceInteraction};
-use crate::scene::{AlphaMode, Material, PbrMaterial, Scene, TextureRef};
+use crate::scene::{AlphaMode, BumpMap, Material, NormalMap, PbrMaterial, PhongMaps, ScalarTexture, Scene, TextureRef};
 use crate::texture::Filter;
 use glam::{Vec3, Vec4};
 
@@ -87,6 +87,35 @@ pub struct PbrHit<'a> {
     pub cos_theta: f32,
 }
 
+/// A scalar map's value at a hit.
+fn sample_scalar(ctx: &MaterialContext, r: &ScalarTexture, at: &PbrHit, cone_width: f32) -> f32 {
+    r.channel.of(sample(ctx, &r.texture, at, cone_width))
+}
+
+/// [`phong_material`] with the MTL maps beyond the diffuse texture: `map_Ks` × Ks,
+/// `map_Ns` × the shininess, `map_Ke` × Ke. The mirror weight stays the material's (the
+/// reflectivity estimate from the untextured shininess).
+pub fn mapped_phong_material(
+    ctx: &MaterialContext,
+    m: &Material,
+    maps: &PhongMaps,
+    at: &PbrHit,
+    cone_width: f32,
+    mirror: Vec3,
+) -> ShadingMaterial {
+    let mut out = phong_material(m, at.extras.color, mirror);
+    if let Some(r) = &maps.specular {
+        out.specular *= sample(ctx, r, at, cone_width).truncate();
+    }
+    if let Some(r) = &maps.shininess {
+        out.shininess *= sample_scalar(ctx, r, at, cone_width);
+    }
+    if let Some(r) = &maps.emission {
+        out.emission *= sample(ctx, r, at, cone_width).truncate();
+    }
+    out
+}
+
 /// The hit's material for a Phong material: its own parameters, with the vertex colour
 /// multiplying ambient and diffuse; `mirror` is the material's precomputed mirror weight.
 pub fn phong_material(m: &Material, color: Vec4, mirror: Vec3) -> ShadingMaterial {
@@ -112,6 +141,11 @@ pub fn phong_material(m: &Material, color: Vec4, mirror: Vec3) -> ShadingMateria
 /// [`PbrMaterial::phong`]; ambient × occlusion (red, by its strength); emission × the emissive
 /// texture; the mirror by Schlick's Fresnel at the viewing angle, unless the material's
 /// `reflectiveColor` annotation sets it. `cos_theta` is N·V.
+///
+/// A clearcoat (KHR_materials_clearcoat) is a clear layer of index 1.5 over all that: it
+/// reflects F = clearcoat × Schlick(0.04, N·V), as a mirror by the coat's smoothness
+/// (1 − coat roughness)² (the rest of its rough reflection is left out until glossy
+/// reflection exists), and everything below it is seen through 1 − F.
 pub fn pbr_material(
     ctx: &MaterialContext,
     m: &Material,
@@ -147,40 +181,68 @@ pub fn pbr_material(
         };
     }
     let (mut metallic, mut roughness) = (pbr.metallic, pbr.roughness);
-    if let Some(texel) = lookup(&pbr.metallic_roughness_texture) {
-        metallic *= texel.z;
-        roughness *= texel.y;
+    match (&pbr.metallic_texture, &pbr.roughness_texture) {
+        // glTF packs both in one texture: one lookup.
+        (Some(mt), Some(rt)) if mt.texture == rt.texture => {
+            let texel = sample(ctx, &mt.texture, at, cone_width);
+            metallic *= mt.channel.of(texel);
+            roughness *= rt.channel.of(texel);
+        }
+        (mt, rt) => {
+            if let Some(mt) = mt {
+                metallic *= sample_scalar(ctx, mt, at, cone_width);
+            }
+            if let Some(rt) = rt {
+                roughness *= sample_scalar(ctx, rt, at, cone_width);
+            }
+        }
     }
     let phong = pbr.phong(base.truncate(), metallic, roughness, m.index_of_refraction());
     let mut ambient = phong.ambient;
     if let Some(texel) = lookup(&pbr.occlusion_texture) {
         ambient *= 1.0 + pbr.occlusion_strength * (texel.x - 1.0);
     }
-    let mirror = m.reflective_color.unwrap_or_else(|| phong.mirror_at(cos_theta))
-        * (m.opacity * coverage * ctx.reflection_scale);
+    let mut mirror = m.reflective_color.unwrap_or_else(|| phong.mirror_at(cos_theta));
+    let (mut diffuse, mut specular) = (phong.diffuse, phong.specular);
+    if pbr.clearcoat > 0.0 {
+        let mut coat = pbr.clearcoat;
+        if let Some(r) = &pbr.clearcoat_texture {
+            coat *= sample_scalar(ctx, r, at, cone_width);
+        }
+        let mut coat_roughness = pbr.clearcoat_roughness;
+        if let Some(r) = &pbr.clearcoat_roughness_texture {
+            coat_roughness *= sample_scalar(ctx, r, at, cone_width);
+        }
+        let fresnel = coat * (0.04 + 0.96 * (1.0 - cos_theta).powi(5));
+        let below = 1.0 - fresnel;
+        diffuse *= below;
+        specular *= below;
+        ambient *= below;
+        emission *= below;
+        mirror = mirror * below + Vec3::splat(fresnel * (1.0 - coat_roughness).powi(2));
+    }
     ShadingMaterial {
         ambient,
-        diffuse: phong.diffuse,
-        specular: phong.specular,
+        diffuse,
+        specular,
         shininess: phong.shininess,
         lobe: SpecularLobe::Normalized,
         emission,
-        mirror,
+        mirror: mirror * (m.opacity * coverage * ctx.reflection_scale),
         coverage,
     }
 }
 
-/// The shading normal after `pbr`'s normal map, or `None` when it has none (or the mesh has
-/// no tangent frame). Tangent space is T, B = w·N × T, N with green +Y (OpenGL); on a back face
-/// the whole frame turns with the normal, so the map's relief stays on the surface seen.
-pub fn mapped_normal(ctx: &MaterialContext, pbr: &PbrMaterial, at: &PbrHit, cone_width: f32) -> Option<Vec3> {
-    let r = pbr.normal_texture.as_ref()?;
+/// The shading normal after a normal map, or `None` when the mesh has no tangent frame.
+/// Tangent space is T, B = w·N × T, N with green +Y (OpenGL); on a back face the whole frame
+/// turns with the normal, so the map's relief stays on the surface seen.
+pub fn mapped_normal(ctx: &MaterialContext, map: &NormalMap, at: &PbrHit, cone_width: f32) -> Option<Vec3> {
     let si = at.si;
     if at.extras.tangent == Vec4::ZERO {
         return None;
     }
-    let texel = sample(ctx, r, at, cone_width);
-    let t = (texel.truncate() * 2.0 - Vec3::ONE) * Vec3::new(pbr.normal_scale, pbr.normal_scale, 1.0);
+    let texel = sample(ctx, &map.texture, at, cone_width);
+    let t = (texel.truncate() * 2.0 - Vec3::ONE) * Vec3::new(map.scale, map.scale, 1.0);
     // `si.ns` faces the ray; the frame of the side seen is the mesh's turned by that flip.
     let side = if si.front_face { 1.0 } else { -1.0 };
     let n = si.ns;
@@ -190,4 +252,31 @@ pub fn mapped_normal(ctx: &MaterialContext, pbr: &PbrMaterial, at: &PbrHit, cone
     let tangent = (tangent - mesh_n * mesh_n.dot(tangent)).try_normalize()?;
     let bitangent = at.extras.tangent.w * mesh_n.cross(tangent);
     (side * (tangent * t.x + bitangent * t.y) + n * t.z).try_normalize()
+}
+
+/// The shading normal after a bump map (pbrt's bump mapping): the surface p(u, v) displaced
+/// to p + h(u, v)·n, with h = multiplier × height, has the normal ∂p'/∂u × ∂p'/∂v, where
+/// ∂p'/∂u ≈ ∂p/∂u + (∂h/∂u)·n (the normal's own change is neglected). ∂h/∂u is a forward
+/// difference of one texel. `dpdu`/`dpdv` are the triangle's world-space derivatives; `None`
+/// without them (no texture coordinates).
+pub fn bumped_normal(ctx: &MaterialContext, map: &BumpMap, at: &PbrHit, dpdu: Vec3, dpdv: Vec3) -> Option<Vec3> {
+    let r = &map.height.texture;
+    let tex = &ctx.scene.textures[r.texture as usize];
+    let uv = if r.tex_coord == 1 { at.extras.uv1 } else { at.si.uv };
+    let (du, dv) = (1.0 / tex.width() as f32, 1.0 / tex.height() as f32);
+    let height = |offset: glam::Vec2| {
+        let texel = tex.sample(r.transform.apply(uv + offset), 0.0, ctx.filter);
+        map.multiplier * map.height.channel.of(texel)
+    };
+    let h = height(glam::Vec2::ZERO);
+    let dhdu = (height(glam::Vec2::new(du, 0.0)) - h) / du;
+    let dhdv = (height(glam::Vec2::new(0.0, dv)) - h) / dv;
+    // Displace along the mesh's side of the normal (`ns` faces the ray), so a back face shows
+    // the same relief from behind.
+    let side = if at.si.front_face { 1.0 } else { -1.0 };
+    let n = side * at.si.ns;
+    let bumped = (dpdu + dhdu * n).cross(dpdv + dhdv * n).try_normalize()?;
+    // The cross product's side follows the UV winding; return it on the side of `ns`.
+    let winding = dpdu.cross(dpdv).dot(at.si.ns).signum();
+    Some(winding * bumped)
 }

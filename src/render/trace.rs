@@ -59,7 +59,8 @@ pub enum LightVerdict {
     Culled(String),
     /// Its shadow ray was blocked.
     Occluded,
-    /// Its light passed transparent occluders and arrived dimmed to this fraction.
+    /// Its light passed transparent occluders and arrived dimmed to this fraction (the mean
+    /// over red, green and blue).
     Dimmed(f32),
     /// Unobstructed.
     Used,
@@ -219,10 +220,12 @@ impl WhittedIntegrator<'_> {
                     let shadow = shadow_ray(si, l, light.position());
                     let visibility = self.shadow(accel, si, l, light.position(), stats);
                     self.add_light(index, &hp, falloff, l, visibility, &mut local, stats);
-                    record.verdict = if visibility <= 0.0 {
+                    // Coloured transmittance (a tinted volume) is reported by its mean.
+                    let visibility_mean = visibility.element_sum() / 3.0;
+                    record.verdict = if visibility.max_element() <= 0.0 {
                         LightVerdict::Occluded
-                    } else if visibility < 1.0 {
-                        LightVerdict::Dimmed(visibility)
+                    } else if visibility.min_element() < 1.0 {
+                        LightVerdict::Dimmed(visibility_mean)
                     } else {
                         LightVerdict::Used
                     };
@@ -230,7 +233,7 @@ impl WhittedIntegrator<'_> {
                         origin: shadow.origin.to_array(),
                         direction: shadow.direction.to_array(),
                         t_max: shadow.t_max,
-                        visibility,
+                        visibility: visibility_mean,
                     });
                 }
             }
@@ -255,8 +258,8 @@ impl WhittedIntegrator<'_> {
             let mut sub = self.tree_node(accel, &child.ray, kind, &child.state, child.weight, stats);
             let t = sub.hit.as_ref().map_or(f32::INFINITY, |h| h.t);
             let l = Vec3::from_array(sub.radiance);
-            radiance += child.weight * l * self.falloff(t);
-            rescale(&mut sub, child.weight * self.falloff(t));
+            radiance += child.weight * l * self.along(&child.state, t);
+            rescale(&mut sub, child.weight * self.along(&child.state, t));
             node.children.push(sub);
         }
         node.radiance = radiance.to_array();

@@ -79,14 +79,20 @@ pub(super) struct MaterialInfo {
     pub(super) transparency: f32,
     /// Index of refraction (given or default).
     pub(super) ior: f32,
+    /// Beer-Lambert absorption per world unit inside.
+    pub(super) absorption: Vec3,
     /// Texture index, if the material has a texture that loaded.
     pub(super) texture: Option<u32>,
     /// Texels (width × height) of that texture, scaled by the UV transform's area scale.
     pub(super) texel_area: f32,
     /// The hit material of a Phong material (before vertex colours).
     pub(super) phong: ShadingMaterial,
-    /// True for glTF metallic-roughness materials, evaluated per texel.
+    /// True for glTF metallic-roughness materials (their base colour texture is applied per
+    /// texel, not by the OpenGL texture modes).
     pub(super) pbr: bool,
+    /// True for materials evaluated per texel beyond the diffuse texture: glTF
+    /// metallic-roughness, MTL maps, normal and bump maps.
+    pub(super) per_texel: bool,
     /// True when a closest-hit ray may go through it (single-sided, or alpha-masked).
     pub(super) may_pass: bool,
     /// True for a BLEND material: a hit covers only its alpha.
@@ -102,6 +108,11 @@ pub(super) struct Media {
 }
 
 impl Media {
+    /// The material whose volume the ray is in, innermost.
+    pub(super) fn current(&self) -> Option<u32> {
+        (self.len > 0).then(|| self.materials[self.len as usize - 1])
+    }
+
     pub(super) fn current_ior(&self) -> f32 {
         if self.len == 0 {
             1.0
@@ -205,10 +216,15 @@ impl<'a> WhittedIntegrator<'a> {
                     mirror,
                     transparency: 1.0 - m.opacity,
                     ior: m.index_of_refraction(),
+                    absorption: m.absorption,
                     texture,
                     texel_area,
                     phong: phong_material(m, Vec4::ONE, mirror),
                     pbr: m.pbr.is_some(),
+                    per_texel: m.pbr.is_some()
+                        || m.phong_maps.is_some()
+                        || m.normal_map.is_some()
+                        || m.bump_map.is_some(),
                     may_pass: m.culls_back_faces() || matches!(m.alpha_mode, AlphaMode::Mask { .. }),
                     blend: m.alpha_mode == AlphaMode::Blend,
                 }
@@ -322,7 +338,7 @@ impl<'a> WhittedIntegrator<'a> {
                 }
                 None => (self.settings.background, f32::INFINITY),
             };
-            out[*i as usize] += child.weight * l * self.falloff(t);
+            out[*i as usize] += child.weight * l * self.along(&child.state, t);
         }
     }
 
@@ -375,7 +391,7 @@ impl<'a> WhittedIntegrator<'a> {
         let (mut color, children, _) = self.surface(ray, hit_t, hp, local, path, stats);
         for child in children.into_iter().flatten() {
             let (l, t) = self.trace(accel, &child.ray, &child.state, stats);
-            color += child.weight * l * self.falloff(t);
+            color += child.weight * l * self.along(&child.state, t);
         }
         color
     }
@@ -528,6 +544,18 @@ impl<'a> WhittedIntegrator<'a> {
             }
         }
         (color, children, reflectance)
+    }
+
+    /// What reaches a ray's origin of the light it brings back from distance `t`: the
+    /// secondary falloff and the absorption of the volume it travels in.
+    pub(super) fn along(&self, state: &PathState, t: f32) -> Vec3 {
+        let absorbed = match state.media.current() {
+            Some(m) if self.materials[m as usize].absorption != Vec3::ZERO => {
+                (-self.materials[m as usize].absorption * t).exp()
+            }
+            _ => Vec3::ONE,
+        };
+        absorbed * self.falloff(t)
     }
 
     pub(super) fn falloff(&self, t: f32) -> f32 {

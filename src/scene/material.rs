@@ -86,6 +86,85 @@ pub struct TextureRef {
     pub transform: UvTransform,
 }
 
+/// The channel a scalar map reads (MTL `-imfchan`; glTF fixes one per slot).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Channel {
+    /// Red.
+    Red,
+    /// Green.
+    Green,
+    /// Blue.
+    Blue,
+    /// Alpha (MTL `m`, matte).
+    Alpha,
+    /// Rec. 709 luminance of red, green and blue (MTL `l`, the default of MTL scalar maps).
+    Luminance,
+}
+
+impl Channel {
+    /// The channel's value in a texel.
+    #[inline]
+    pub fn of(self, texel: Vec4) -> f32 {
+        match self {
+            Channel::Red => texel.x,
+            Channel::Green => texel.y,
+            Channel::Blue => texel.z,
+            Channel::Alpha => texel.w,
+            Channel::Luminance => texel.truncate().dot(Vec3::new(0.2126, 0.7152, 0.0722)),
+        }
+    }
+}
+
+/// One channel of a texture as a scalar material input.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ScalarTexture {
+    /// The texture and its coordinates.
+    pub texture: TextureRef,
+    /// The channel read.
+    pub channel: Channel,
+}
+
+/// A tangent-space normal map (glTF `normalTexture`, MTL `norm`): linear RGB, green is +Y
+/// (OpenGL's convention).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NormalMap {
+    /// The map.
+    pub texture: TextureRef,
+    /// Scales the map's X and Y.
+    pub scale: f32,
+}
+
+/// A height map that tilts the shading normal (MTL `bump`/`map_Bump`): the surface is
+/// displaced along its normal by `multiplier` × height world units (pbrt's and Mitsuba's
+/// bump mapping; Blender's Bump node at distance 1), so the tilt depends on how large the
+/// texture is laid out in the world.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BumpMap {
+    /// The heights (linear, 0–1).
+    pub height: ScalarTexture,
+    /// MTL `-bm`: world units of displacement per unit of height.
+    pub multiplier: f32,
+}
+
+/// The per-texel inputs of a classic (Phong) MTL material beyond `map_Kd`: each multiplies the
+/// material's own value, as in the MTL specification.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PhongMaps {
+    /// `map_Ks`: sRGB, multiplies `Ks`.
+    pub specular: Option<TextureRef>,
+    /// `map_Ns`: scalar, multiplies the shininess.
+    pub shininess: Option<ScalarTexture>,
+    /// `map_Ke`: sRGB, multiplies `Ke`.
+    pub emission: Option<TextureRef>,
+}
+
+impl PhongMaps {
+    /// How many textures a hit looks up.
+    pub fn texture_count(&self) -> u64 {
+        u64::from(self.specular.is_some()) + u64::from(self.shininess.is_some()) + u64::from(self.emission.is_some())
+    }
+}
+
 /// The glTF metallic-roughness material: its factors and textures, mapped to Phong per texel
 /// by [`PbrMaterial::phong`] when a hit is shaded.
 #[derive(Clone, Debug, PartialEq)]
@@ -98,12 +177,12 @@ pub struct PbrMaterial {
     pub metallic: f32,
     /// Perceptual roughness factor (0–1).
     pub roughness: f32,
-    /// Linear texture: blue = metallic, green = roughness (multiply the factors).
-    pub metallic_roughness_texture: Option<TextureRef>,
-    /// Linear tangent-space normal map (OpenGL convention: green is +Y).
-    pub normal_texture: Option<TextureRef>,
-    /// Scales the normal map's X and Y.
-    pub normal_scale: f32,
+    /// Multiplies the metallic factor (glTF: the metallic-roughness texture's blue channel;
+    /// MTL `map_Pm`).
+    pub metallic_texture: Option<ScalarTexture>,
+    /// Multiplies the roughness factor (glTF: the metallic-roughness texture's green channel;
+    /// MTL `map_Pr`).
+    pub roughness_texture: Option<ScalarTexture>,
     /// Linear ambient-occlusion texture (red channel).
     pub occlusion_texture: Option<TextureRef>,
     /// How much of the occlusion applies: ambient × (1 + strength × (occlusion − 1)).
@@ -114,6 +193,15 @@ pub struct PbrMaterial {
     pub specular_factor: f32,
     /// KHR_materials_specular `specularColorFactor`: tints the dielectric reflection only.
     pub specular_color: Vec3,
+    /// KHR_materials_clearcoat `clearcoatFactor` (MTL `Pc`): the strength of a clear,
+    /// index-1.5 layer over the base.
+    pub clearcoat: f32,
+    /// Multiplies the clearcoat factor (red channel).
+    pub clearcoat_texture: Option<ScalarTexture>,
+    /// KHR_materials_clearcoat `clearcoatRoughnessFactor` (MTL `Pcr`).
+    pub clearcoat_roughness: f32,
+    /// Multiplies the clearcoat roughness (green channel).
+    pub clearcoat_roughness_texture: Option<ScalarTexture>,
     /// KHR_materials_unlit: the base colour is emitted as it is, no light is computed.
     pub unlit: bool,
 }
@@ -126,14 +214,17 @@ impl Default for PbrMaterial {
             base_color_texture: None,
             metallic: 1.0,
             roughness: 1.0,
-            metallic_roughness_texture: None,
-            normal_texture: None,
-            normal_scale: 1.0,
+            metallic_texture: None,
+            roughness_texture: None,
             occlusion_texture: None,
             occlusion_strength: 1.0,
             emissive_texture: None,
             specular_factor: 1.0,
             specular_color: Vec3::ONE,
+            clearcoat: 0.0,
+            clearcoat_texture: None,
+            clearcoat_roughness: 0.0,
+            clearcoat_roughness_texture: None,
             unlit: false,
         }
     }
@@ -168,18 +259,26 @@ impl PbrPhong {
 }
 
 impl PbrMaterial {
-    /// How many textures a hit looks up (base colour, metallic-roughness, occlusion,
-    /// emission; the normal map is counted apart).
+    /// How many textures a hit looks up (base colour, metallic, roughness, occlusion,
+    /// emission, clearcoat; one when metallic and roughness share a texture; the normal map
+    /// is counted apart).
     pub fn texture_count(&self) -> u64 {
-        [
+        let colors = [
             &self.base_color_texture,
-            &self.metallic_roughness_texture,
             &self.occlusion_texture,
             &self.emissive_texture,
-        ]
-        .iter()
-        .filter(|t| t.is_some())
-        .count() as u64
+        ];
+        let scalars = [
+            &self.metallic_texture,
+            &self.roughness_texture,
+            &self.clearcoat_texture,
+            &self.clearcoat_roughness_texture,
+        ];
+        let shared = match (&self.metallic_texture, &self.roughness_texture) {
+            (Some(m), Some(r)) if m.texture == r.texture => 1,
+            _ => 0,
+        };
+        (colors.iter().filter(|t| t.is_some()).count() + scalars.iter().filter(|t| t.is_some()).count()) as u64 - shared
     }
 
     /// Maps base colour, metallic and roughness (one texel's, after textures) to Phong, for a
@@ -281,6 +380,20 @@ pub struct Material {
     /// from these per texel (energy-normalised lobe) instead of from the Phong fields above,
     /// which hold the untextured equivalent.
     pub pbr: Option<PbrMaterial>,
+    /// Per-texel inputs of a Phong material beyond the diffuse texture (MTL maps).
+    pub phong_maps: Option<Box<PhongMaps>>,
+    /// Tangent-space normal map.
+    pub normal_map: Option<NormalMap>,
+    /// Height map (applied when there is no normal map).
+    pub bump_map: Option<BumpMap>,
+    /// A scalar alpha map (MTL `map_d`) used by the alpha mode in place of the base colour's
+    /// alpha.
+    pub alpha_map: Option<ScalarTexture>,
+    /// Beer-Lambert absorption per world unit of the volume inside a transparent material
+    /// (KHR_materials_volume: −ln(attenuationColor) / attenuationDistance): light that travels
+    /// d inside keeps exp(−absorption × d), for camera, secondary and shadow rays. Zero for a
+    /// clear material.
+    pub absorption: Vec3,
 }
 
 impl Material {
@@ -301,6 +414,16 @@ impl Material {
     pub fn mirror_reflectance(&self) -> Vec3 {
         self.reflective_color
             .unwrap_or_else(|| self.specular * reflectivity_from_shininess(self.shininess))
+    }
+
+    /// KHR_materials_volume's absorption coefficient for light keeping `color` of itself after
+    /// `distance` (zero for an infinite distance).
+    pub fn absorption_for(color: Vec3, distance: f32) -> Vec3 {
+        if distance.is_finite() && distance > 0.0 {
+            -color.clamp(Vec3::splat(1e-6), Vec3::ONE).map(f32::ln) / distance
+        } else {
+            Vec3::ZERO
+        }
     }
 
     /// The index of refraction: the file's (or annotation's), else [`DEFAULT_REFRACTIVE_INDEX`].
@@ -331,6 +454,11 @@ impl Default for Material {
             alpha_mode: AlphaMode::Opaque,
             double_sided: true,
             pbr: None,
+            phong_maps: None,
+            normal_map: None,
+            bump_map: None,
+            alpha_map: None,
+            absorption: Vec3::ZERO,
         }
     }
 }

@@ -6,8 +6,8 @@ mod material;
 
 pub use light::{Light, LightKind};
 pub use material::{
-    reflectivity_from_shininess, AlphaMode, Material, PbrMaterial, TextureMode, TextureRef, UvTransform,
-    DEFAULT_REFRACTIVE_INDEX, GLTF_DEFAULT_IOR, MAX_PBR_SHININESS,
+    reflectivity_from_shininess, AlphaMode, BumpMap, Channel, Material, NormalMap, PbrMaterial, PhongMaps,
+    ScalarTexture, TextureMode, TextureRef, UvTransform, DEFAULT_REFRACTIVE_INDEX, GLTF_DEFAULT_IOR, MAX_PBR_SHININESS,
 };
 
 use crate::camera::CameraSpec;

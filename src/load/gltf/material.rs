@@ -10,7 +10,9 @@ use super::super::{LoadBudget, LoadOptions};
 use super::decode_data_uri;
 use crate::error::{Error, Result};
 use crate::files::{self, FileRole};
-use crate::scene::{AlphaMode, Material, PbrMaterial, TextureRef, UvTransform, GLTF_DEFAULT_IOR};
+use crate::scene::{
+    AlphaMode, Channel, Material, NormalMap, PbrMaterial, ScalarTexture, TextureRef, UvTransform, GLTF_DEFAULT_IOR,
+};
 use crate::texture::{Texture, WrapMode};
 use glam::{Vec2, Vec3, Vec4};
 use std::collections::HashMap;
@@ -32,10 +34,21 @@ impl GltfTextures {
     }
 }
 
+/// KHR_materials_clearcoat's texture slots (read as JSON: the gltf crate has no accessor).
+const CLEARCOAT_TEXTURES: [&str; 2] = ["clearcoatTexture", "clearcoatRoughnessTexture"];
+
 /// The texture slots of `m`, with the colour space each is decoded in.
-fn slots<'a>(m: &gltf::Material<'a>) -> Vec<(gltf::Texture<'a>, ColorSpace)> {
+fn slots<'a>(document: &'a gltf::Document, m: &gltf::Material<'a>) -> Vec<(gltf::Texture<'a>, ColorSpace)> {
     let pbr = m.pbr_metallic_roughness();
     let mut out = Vec::new();
+    if let Some(coat) = m.extension_value("KHR_materials_clearcoat") {
+        for slot in CLEARCOAT_TEXTURES {
+            let index = coat.get(slot).and_then(|t| t.get("index")).and_then(|i| i.as_u64());
+            if let Some(t) = index.and_then(|i| document.textures().nth(i as usize)) {
+                out.push((t, ColorSpace::Linear));
+            }
+        }
+    }
     if let Some(t) = pbr.base_color_texture() {
         out.push((t.texture(), ColorSpace::Srgb));
     }
@@ -109,7 +122,7 @@ pub(super) fn load_textures(
 ) -> Result<GltfTextures> {
     let mut planned: Vec<(TextureKey, gltf::Texture)> = Vec::new();
     for m in document.materials() {
-        for (texture, space) in slots(&m) {
+        for (texture, space) in slots(document, &m) {
             let key = (texture.index(), space);
             if !planned.iter().any(|(k, _)| *k == key) {
                 planned.push((key, texture));
@@ -222,6 +235,41 @@ fn raw_transform(value: Option<&serde_json::Value>) -> (UvTransform, Option<u32>
     )
 }
 
+/// A texture slot given as raw JSON (a textureInfo of an extension the gltf crate does not
+/// read), as a [`ScalarTexture`] of `channel`.
+fn raw_scalar_ref(
+    textures: &GltfTextures,
+    info: Option<&serde_json::Value>,
+    channel: Channel,
+) -> Option<ScalarTexture> {
+    let info = info?;
+    let index = info.get("index")?.as_u64()? as usize;
+    let tex_coord = info.get("texCoord").and_then(|t| t.as_u64()).unwrap_or(0) as u32;
+    let (transform, override_set) = raw_transform(info.get("extensions").and_then(|e| e.get("KHR_texture_transform")));
+    Some(ScalarTexture {
+        texture: TextureRef {
+            texture: textures.get(index, ColorSpace::Linear)?,
+            tex_coord: override_set.unwrap_or(tex_coord),
+            transform,
+        },
+        channel,
+    })
+}
+
+/// KHR_materials_clearcoat into `pbr`: factor × texture (red), roughness × texture (green).
+/// The coat's own normal map is not read: the coat takes the base's shading normal.
+fn read_clearcoat(m: &gltf::Material, textures: &GltfTextures, pbr: &mut PbrMaterial) {
+    let Some(coat) = m.extension_value("KHR_materials_clearcoat") else {
+        return;
+    };
+    let factor = |key: &str| coat.get(key).and_then(|v| v.as_f64()).unwrap_or(0.0) as f32;
+    pbr.clearcoat = factor("clearcoatFactor").clamp(0.0, 1.0);
+    pbr.clearcoat_roughness = factor("clearcoatRoughnessFactor").clamp(0.0, 1.0);
+    let [coat_slot, roughness_slot] = CLEARCOAT_TEXTURES;
+    pbr.clearcoat_texture = raw_scalar_ref(textures, coat.get(coat_slot), Channel::Red);
+    pbr.clearcoat_roughness_texture = raw_scalar_ref(textures, coat.get(roughness_slot), Channel::Green);
+}
+
 /// A material's texture slot as rayme's [`TextureRef`]: the decoded texture, the UV set (the
 /// transform's `texCoord` override wins, as KHR_texture_transform says), the transform.
 fn texture_ref(
@@ -266,21 +314,33 @@ pub(super) fn convert_material(path: &Path, m: &gltf::Material, textures: &GltfT
         base_color_texture: info_ref(textures, pbr_json.base_color_texture(), ColorSpace::Srgb),
         metallic: pbr_json.metallic_factor().clamp(0.0, 1.0),
         roughness: pbr_json.roughness_factor().clamp(0.0, 1.0),
-        metallic_roughness_texture: info_ref(textures, pbr_json.metallic_roughness_texture(), ColorSpace::Linear),
         emissive_texture: info_ref(textures, m.emissive_texture(), ColorSpace::Srgb),
         unlit: m.unlit(),
         ..PbrMaterial::default()
     };
-    if let Some(n) = m.normal_texture() {
-        pbr.normal_scale = n.scale();
-        let transform = raw_transform(n.extension_value("KHR_texture_transform"));
-        pbr.normal_texture = texture_ref(textures, n.texture(), ColorSpace::Linear, n.tex_coord(), transform);
+    if let Some(t) = info_ref(textures, pbr_json.metallic_roughness_texture(), ColorSpace::Linear) {
+        pbr.metallic_texture = Some(ScalarTexture {
+            texture: t,
+            channel: Channel::Blue,
+        });
+        pbr.roughness_texture = Some(ScalarTexture {
+            texture: t,
+            channel: Channel::Green,
+        });
     }
+    let normal_map = m.normal_texture().and_then(|n| {
+        let transform = raw_transform(n.extension_value("KHR_texture_transform"));
+        Some(NormalMap {
+            texture: texture_ref(textures, n.texture(), ColorSpace::Linear, n.tex_coord(), transform)?,
+            scale: n.scale(),
+        })
+    });
     if let Some(o) = m.occlusion_texture() {
         pbr.occlusion_strength = o.strength().clamp(0.0, 1.0);
         let transform = raw_transform(o.extension_value("KHR_texture_transform"));
         pbr.occlusion_texture = texture_ref(textures, o.texture(), ColorSpace::Linear, o.tex_coord(), transform);
     }
+    read_clearcoat(m, textures, &mut pbr);
     if let Some(s) = m.specular() {
         pbr.specular_factor = s.specular_factor();
         pbr.specular_color = Vec3::from_array(s.specular_color_factor());
@@ -324,6 +384,14 @@ pub(super) fn convert_material(path: &Path, m: &gltf::Material, textures: &GltfT
         alpha_mode,
         double_sided: m.double_sided(),
         pbr: Some(pbr),
+        normal_map,
+        // A volume of thickness 0 is thin-walled: nothing inside to absorb.
+        absorption: m
+            .volume()
+            .filter(|v| v.thickness_factor() > 0.0)
+            .map_or(Vec3::ZERO, |v| {
+                Material::absorption_for(Vec3::from_array(v.attenuation_color()), v.attenuation_distance())
+            }),
         ..Material::default()
     };
     let values = [material.ambient, material.diffuse, material.specular, material.emission];

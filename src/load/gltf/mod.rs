@@ -94,11 +94,17 @@ pub fn load_gltf_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
             visit_node(path, &node, Mat4::IDENTITY, &mut stack, &mut scene)?;
         }
     }
+    if written_by_blender(&document) || photometric_by_magnitude(&scene) {
+        for light in &mut scene.lights {
+            light.diffuse *= BLENDER_PHOTOMETRIC_SCALE;
+            light.specular *= BLENDER_PHOTOMETRIC_SCALE;
+        }
+    }
     Ok(scene)
 }
 
 /// Extensions rayme reads itself (the gltf crate's validation refuses files that require them).
-const OWN_EXTENSIONS: &[&str] = &[meshopt::EXTENSION, "KHR_mesh_quantization"];
+const OWN_EXTENSIONS: &[&str] = &[meshopt::EXTENSION, "KHR_mesh_quantization", "KHR_materials_clearcoat"];
 
 /// Extensions the gltf crate lets through (texture sources it leaves to the reader) that
 /// rayme cannot decode.
@@ -554,6 +560,48 @@ fn convert_primitive(
         triangles,
         material,
     }))
+}
+
+/// Blender's glTF exporter writes its lights in photometric units by default ("Standard"
+/// lighting mode): a point light of P watts as P/(4π) × 683 candela, a sun of S W/m² as
+/// S × 683 lux. Blender renders the diffuse radiance albedo/π × P/(4π d²), so the OpenGL light
+/// that shows the file as its author saw it is candela / (683 π). Blender's own importer undoes
+/// the same conversion.
+const BLENDER_PHOTOMETRIC_SCALE: f32 = 1.0 / (683.0 * std::f32::consts::PI);
+
+/// Irradiance (in display units, 1 = white) past which a light is taken to be in photometric
+/// units: no light meant for direct display is a hundred times white across a whole scene.
+const PHOTOMETRIC_IRRADIANCE: f32 = 100.0;
+
+/// True when some light, read as a plain OpenGL intensity, would light the scene more than
+/// [`PHOTOMETRIC_IRRADIANCE`] at the distance of the scene's bounding sphere (a point light)
+/// or everywhere (a directional one): the file then gives candela and lux, as Blender writes
+/// them, even when a later tool (glTF Transform, say) replaced the generator that says so.
+fn photometric_by_magnitude(scene: &Scene) -> bool {
+    let bounds = scene.bounds();
+    if bounds.is_empty() {
+        return false;
+    }
+    let centre = bounds.center();
+    let radius = 0.5 * bounds.diagonal();
+    scene.lights.iter().any(|light| {
+        let intensity = light.diffuse.max_element();
+        let irradiance = match light.position() {
+            None => intensity,
+            Some(p) => intensity / (p - centre).length().max(radius).max(f32::MIN_POSITIVE).powi(2),
+        };
+        irradiance > PHOTOMETRIC_IRRADIANCE
+    })
+}
+
+/// True when the file says Blender's glTF exporter wrote it.
+fn written_by_blender(document: &gltf::Document) -> bool {
+    document
+        .as_json()
+        .asset
+        .generator
+        .as_deref()
+        .is_some_and(|g| g.contains("Blender I/O"))
 }
 
 /// KHR_lights_punctual → OpenGL light: diffuse = specular = colour × intensity, no ambient;
