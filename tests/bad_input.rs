@@ -151,14 +151,24 @@ fn malformed_gltf() {
 
     // A required extension rayme cannot read is named.
     let mut doc = common::gltf_doc(dir.path(), "e", &common::TRIANGLE, Some(&[0, 1, 2]));
-    doc["extensionsUsed"] = serde_json::json!(["KHR_draco_mesh_compression", "KHR_mesh_quantization", "EXT_fancy"]);
-    doc["extensionsRequired"] = serde_json::json!(["KHR_draco_mesh_compression", "KHR_mesh_quantization", "EXT_fancy"]);
+    doc["extensionsUsed"] = serde_json::json!(["KHR_texture_basisu", "KHR_mesh_quantization", "EXT_fancy"]);
+    doc["extensionsRequired"] = serde_json::json!(["KHR_texture_basisu", "KHR_mesh_quantization", "EXT_fancy"]);
+    expect(
+        &render_fails(&common::write_gltf(dir.path(), "basisu", &doc), &[]),
+        &[
+            "basisu.gltf",
+            "requires the glTF extensions KHR_texture_basisu, EXT_fancy, which rayme cannot read",
+        ],
+    );
+    // A Draco stream that is not one is an error naming the extension.
+    let mut doc = common::gltf_doc(dir.path(), "d", &common::TRIANGLE, Some(&[0, 1, 2]));
+    doc["extensionsUsed"] = serde_json::json!(["KHR_draco_mesh_compression"]);
+    doc["extensionsRequired"] = serde_json::json!(["KHR_draco_mesh_compression"]);
+    doc["meshes"][0]["primitives"][0]["extensions"] = serde_json::json!({
+        "KHR_draco_mesh_compression": {"bufferView": 0, "attributes": {"POSITION": 0}}});
     expect(
         &render_fails(&common::write_gltf(dir.path(), "draco", &doc), &[]),
-        &[
-            "draco.gltf",
-            "requires the glTF extensions KHR_draco_mesh_compression, EXT_fancy, which rayme cannot read",
-        ],
+        &["draco.gltf", "KHR_draco_mesh_compression data: cannot decode"],
     );
 
     // A scene index past the file's scenes.

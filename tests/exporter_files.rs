@@ -124,3 +124,19 @@ fn blender_obj_pbr_keys_maps_and_normal_map_are_read() {
     let level = mean(&middle);
     assert!(level > 0.1, "not black: mean {level}");
 }
+
+#[test]
+fn a_draco_copy_loads_and_renders_like_the_original() {
+    // `gltf-transform draco` of the same file: KHR_draco_mesh_compression, required.
+    let original = load("blender-scene.glb");
+    let copy = load("blender-scene-draco.glb");
+    assert_eq!(copy.unique_triangle_count(), original.unique_triangle_count());
+    let (a, b) = (render(&original), render(&copy));
+    let diff = a
+        .iter()
+        .zip(&b)
+        .map(|(x, y)| (*x - *y).abs().element_sum() / 3.0)
+        .sum::<f32>()
+        / a.len() as f32;
+    assert!(diff < 0.01, "mean difference {diff}");
+}

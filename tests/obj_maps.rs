@@ -251,3 +251,23 @@ fn pbr_mtl_keys_map_like_gltf() {
         assert!(close(row[3], right, TOL), "{keys:?}: {} vs {right}", row[3]);
     }
 }
+
+#[test]
+fn texture_names_are_relative_to_their_mtl_file() {
+    // `mtllib materials/m.mtl` whose `map_Kd red.png` lies next to it, not next to the OBJ.
+    let dir = tempfile::tempdir().unwrap();
+    let sub = dir.path().join("materials");
+    std::fs::create_dir(&sub).unwrap();
+    png(&sub, "red.png", 1, 1, &[[255, 0, 0, 255]]);
+    common::write(&sub, "m.mtl", "newmtl q\nKa 0 0 0\nKd 1 1 1\nmap_Kd red.png\n");
+    let obj = QUAD_OBJ.replace("mtllib m.mtl", "mtllib materials/m.mtl");
+    let path = common::write(dir.path(), "q.obj", obj);
+    let scene = rayme::load_scene(&path).unwrap();
+    assert!(scene.warnings.is_empty(), "{:?}", scene.warnings);
+    let texture = scene.materials[0].diffuse_texture.expect("map_Kd found beside the MTL");
+    assert!(close(
+        scene.textures[texture as usize].average().truncate(),
+        Vec3::X,
+        1e-6
+    ));
+}

@@ -36,7 +36,7 @@ use crate::scene::{
 use crate::texture::{Texture, WrapMode};
 use glam::{Vec2, Vec3};
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Colour statements (`Ka Kd Ks Ke Tf`) may give one value for grey (the MTL spec: g and b
 /// default to r); tobj needs three. Rewrites one-value colours and rejects two-value ones.
@@ -189,17 +189,19 @@ fn load_textures(
     Ok(out)
 }
 
-/// Converts a material library: the materials, in order, and the textures they use.
+/// Converts material libraries: the materials, in order, and the textures they use, each
+/// material's texture names relative to its own library's folder in `dirs`.
 pub(super) fn convert_materials(
     materials: &[tobj::Material],
-    dir: &Path,
+    dirs: &[PathBuf],
     options: &LoadOptions,
     budget: &mut LoadBudget,
     warnings: &mut Vec<String>,
 ) -> Result<(Vec<Material>, Vec<Texture>)> {
     let plans: Vec<Vec<(Slot, MapStatement, PathBuf)>> = materials
         .iter()
-        .map(|m| {
+        .zip(dirs)
+        .map(|(m, dir)| {
             map_statements(m)
                 .into_iter()
                 .map(|(slot, map)| {

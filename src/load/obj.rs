@@ -39,6 +39,7 @@ pub fn load_obj_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
     // tobj does not say which MTL file failed; remember it ourselves.
     let mtl_failure: RefCell<Option<Error>> = RefCell::new(None);
     let warnings: RefCell<Vec<String>> = RefCell::new(Vec::new());
+    let library_dirs: RefCell<Vec<std::path::PathBuf>> = RefCell::new(Vec::new());
     let load_mtl = |mtl_name: &Path| {
         let mtl_path = dir.join(mtl_name);
         let bytes = match super::read_referenced(&mtl_path, FileRole::MaterialLibrary, options) {
@@ -62,9 +63,17 @@ pub fn load_obj_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
                 return Err(tobj::LoadError::MaterialParseError);
             }
         };
-        tobj::load_mtl_buf(&mut normalised.as_bytes()).inspect_err(|e| {
+        let parsed = tobj::load_mtl_buf(&mut normalised.as_bytes()).inspect_err(|e| {
             *mtl_failure.borrow_mut() = Some(Error::parse(&mtl_path, format!("malformed MTL: {e}")));
-        })
+        });
+        if let Ok((materials, _)) = &parsed {
+            // Texture names are relative to their MTL file; tobj appends libraries in order.
+            let mtl_dir = mtl_path.parent().map(Path::to_path_buf).unwrap_or_default();
+            library_dirs
+                .borrow_mut()
+                .extend(std::iter::repeat_n(mtl_dir, materials.len()));
+        }
+        parsed
     };
     // Defence in depth: a parser panic on a hostile file becomes an error, not a crash.
     let loaded = super::catching_parser_panics(|| tobj::load_obj_buf(&mut reader, &tobj_options, load_mtl))
@@ -76,8 +85,10 @@ pub fn load_obj_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
     let materials = materials.map_err(|e| Error::parse(path, format!("material library: {e}")))?;
 
     let mut warnings = warnings.into_inner();
+    let mut library_dirs = library_dirs.into_inner();
+    library_dirs.resize(materials.len(), dir.clone());
     let (mut scene_materials, textures) =
-        mtl::convert_materials(&materials, &dir, options, &mut budget, &mut warnings)?;
+        mtl::convert_materials(&materials, &library_dirs, options, &mut budget, &mut warnings)?;
     let default_material = scene_materials.len() as u32;
     scene_materials.push(Material::default());
 

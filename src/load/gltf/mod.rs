@@ -8,6 +8,7 @@
 //! (`[r,g,b]` or a number) and `refractiveIndex` (number); on nodes `castShadow`.
 
 mod accessor;
+mod draco;
 mod material;
 mod meshopt;
 
@@ -60,7 +61,7 @@ pub fn load_gltf_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
     for mesh in document.meshes() {
         let mut primitives = Vec::new();
         for prim in mesh.primitives() {
-            if let Some(p) = convert_primitive(path, &prim, &buffers, default_material, &mut stats)? {
+            if let Some(p) = convert_primitive(path, &document, &prim, &buffers, default_material, &mut stats)? {
                 primitives.push(p);
             }
         }
@@ -104,7 +105,12 @@ pub fn load_gltf_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
 }
 
 /// Extensions rayme reads itself (the gltf crate's validation refuses files that require them).
-const OWN_EXTENSIONS: &[&str] = &[meshopt::EXTENSION, "KHR_mesh_quantization", "KHR_materials_clearcoat"];
+const OWN_EXTENSIONS: &[&str] = &[
+    meshopt::EXTENSION,
+    draco::EXTENSION,
+    "KHR_mesh_quantization",
+    "KHR_materials_clearcoat",
+];
 
 /// Extensions the gltf crate lets through (texture sources it leaves to the reader) that
 /// rayme cannot decode.
@@ -159,6 +165,7 @@ fn parse(path: &Path, bytes: &[u8]) -> Result<gltf::Gltf> {
     let mut json = raw.document.into_json();
     json.extensions_required
         .retain(|e| !OWN_EXTENSIONS.contains(&e.as_str()));
+    draco::point_accessors_at_streams(&mut json);
     let document = super::catching_parser_panics(|| gltf::Document::from_json(json))
         .ok_or_else(|| Error::parse(path, "malformed glTF (the parser gave up)"))?
         .map_err(|e| Error::parse(path, format!("malformed glTF: {e}")))?;
@@ -388,8 +395,42 @@ where
     })
 }
 
+/// A primitive's vertex attributes and indices as read, before they are checked and assembled.
+struct VertexStreams {
+    positions: Vec<[f32; 3]>,
+    normals: Vec<[f32; 3]>,
+    uvs: Vec<[f32; 2]>,
+    uvs1: Vec<[f32; 2]>,
+    colors: Vec<[f32; 4]>,
+    tangents: Vec<[f32; 4]>,
+    /// `None`: not indexed.
+    indices: Option<Vec<u32>>,
+}
+
+/// The streams of a primitive stored in accessors.
+fn read_streams(path: &Path, prim: &gltf::Primitive, buffers: &[gltf::buffer::Data]) -> Result<VertexStreams> {
+    use gltf::mesh::Semantic;
+    let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
+    let position_accessor = prim
+        .get(&Semantic::Positions)
+        .ok_or_else(|| Error::parse(path, "a mesh primitive has no POSITION attribute"))?;
+    Ok(VertexStreams {
+        positions: read_attribute::<3>(path, Some(position_accessor), buffers, "POSITION")?,
+        normals: read_attribute::<3>(path, prim.get(&Semantic::Normals), buffers, "NORMAL")?,
+        uvs: read_attribute::<2>(path, prim.get(&Semantic::TexCoords(0)), buffers, "TEXCOORD")?,
+        uvs1: read_attribute::<2>(path, prim.get(&Semantic::TexCoords(1)), buffers, "TEXCOORD")?,
+        colors: reader
+            .read_colors(0)
+            .map(|c| c.into_rgba_f32().collect())
+            .unwrap_or_default(),
+        tangents: read_attribute::<4>(path, prim.get(&Semantic::Tangents), buffers, "TANGENT")?,
+        indices: reader.read_indices().map(|i| i.into_u32().collect()),
+    })
+}
+
 fn convert_primitive(
     path: &Path,
+    document: &gltf::Document,
     prim: &gltf::Primitive,
     buffers: &[gltf::buffer::Data],
     default_material: u32,
@@ -398,8 +439,12 @@ fn convert_primitive(
     use gltf::accessor::{DataType, Dimensions};
     use gltf::mesh::Semantic;
     let kind = |a: &gltf::Accessor| (a.dimensions(), a.data_type());
+    // A Draco primitive's accessors hold no data of their own (the stream does).
+    let is_draco = prim.extension_value(draco::EXTENSION).is_some();
     for (semantic, accessor) in prim.attributes() {
-        check_accessor(path, &accessor, buffers)?;
+        if !is_draco {
+            check_accessor(path, &accessor, buffers)?;
+        }
         let ok = match semantic {
             // KHR_mesh_quantization's integer types besides floats.
             Semantic::Positions => matches!(
@@ -443,7 +488,9 @@ fn convert_primitive(
         }
     }
     if let Some(indices) = prim.indices() {
-        check_accessor(path, &indices, buffers)?;
+        if !is_draco {
+            check_accessor(path, &indices, buffers)?;
+        }
         if !matches!(
             kind(&indices),
             (Dimensions::Scalar, DataType::U8 | DataType::U16 | DataType::U32)
@@ -454,30 +501,43 @@ fn convert_primitive(
             ));
         }
     }
-    let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
-    let position_accessor = prim
-        .get(&Semantic::Positions)
-        .ok_or_else(|| Error::parse(path, "a mesh primitive has no POSITION attribute"))?;
-    let positions: Vec<Vec3> = read_attribute::<3>(path, Some(position_accessor), buffers, "POSITION")?
-        .into_iter()
-        .map(Vec3::from_array)
-        .collect();
+    let draco = draco::decode(path, document, prim, buffers, MAX_ACCESSOR_COUNT)?;
+    let streams = match &draco {
+        Some(d) => VertexStreams {
+            positions: d.vertices::<3>("POSITION"),
+            normals: d.vertices::<3>("NORMAL"),
+            uvs: d.vertices::<2>("TEXCOORD_0"),
+            uvs1: d.vertices::<2>("TEXCOORD_1"),
+            colors: match prim.get(&Semantic::Colors(0)).map(|a| a.dimensions()) {
+                Some(Dimensions::Vec3) => d
+                    .vertices::<3>("COLOR_0")
+                    .into_iter()
+                    .map(|c| [c[0], c[1], c[2], 1.0])
+                    .collect(),
+                _ => d.vertices::<4>("COLOR_0"),
+            },
+            tangents: d.vertices::<4>("TANGENT"),
+            indices: Some(d.indices.clone()),
+        },
+        None => read_streams(path, prim, buffers)?,
+    };
+    if draco.is_some() && streams.positions.is_empty() {
+        return Err(Error::parse(
+            path,
+            "a Draco-compressed primitive has no POSITION attribute",
+        ));
+    }
+    let positions: Vec<Vec3> = streams.positions.into_iter().map(Vec3::from_array).collect();
     check_finite(path, "vertex position", positions.iter().flat_map(|p| p.to_array()))?;
     // An attribute whose count differs from the positions' is dropped (regenerated or unused).
     let vertices = positions.len();
-    let same_count = |v: Vec<[f32; 3]>| if v.len() == vertices { v } else { Vec::new() };
-    let normals: Vec<Vec3> = same_count(read_attribute::<3>(
-        path,
-        prim.get(&Semantic::Normals),
-        buffers,
-        "NORMAL",
-    )?)
-    .into_iter()
-    .map(Vec3::from_array)
-    .collect();
+    let normals: Vec<Vec3> = if streams.normals.len() == vertices {
+        streams.normals.into_iter().map(Vec3::from_array).collect()
+    } else {
+        Vec::new()
+    };
     check_finite(path, "vertex normal", normals.iter().flat_map(|n| n.to_array()))?;
-    let read_uvs = |set: u32| -> Result<Vec<Vec2>> {
-        let uvs = read_attribute::<2>(path, prim.get(&Semantic::TexCoords(set)), buffers, "TEXCOORD")?;
+    let same_count_uvs = |uvs: Vec<[f32; 2]>| -> Result<Vec<Vec2>> {
         let uvs: Vec<Vec2> = if uvs.len() == vertices {
             uvs.into_iter().map(Vec2::from_array).collect()
         } else {
@@ -486,31 +546,22 @@ fn convert_primitive(
         check_finite(path, "texture coordinate", uvs.iter().flat_map(|t| t.to_array()))?;
         Ok(uvs)
     };
-    let uvs = read_uvs(0)?;
-    let uvs1 = read_uvs(1)?;
-    let mut colors: Vec<Vec4> = reader
-        .read_colors(0)
-        .map(|c| c.into_rgba_f32().map(Vec4::from_array).collect())
-        .unwrap_or_default();
-    if colors.len() != positions.len() {
+    let uvs = same_count_uvs(streams.uvs)?;
+    let uvs1 = same_count_uvs(streams.uvs1)?;
+    let mut colors: Vec<Vec4> = streams.colors.into_iter().map(Vec4::from_array).collect();
+    if colors.len() != vertices {
         colors.clear();
     }
     check_finite(path, "vertex colour", colors.iter().flat_map(|c| c.to_array()))?;
-    let mut tangents: Vec<Vec4> = read_attribute::<4>(path, prim.get(&Semantic::Tangents), buffers, "TANGENT")?
-        .into_iter()
-        .map(Vec4::from_array)
-        .collect();
-    if tangents.len() != positions.len() || normals.is_empty() {
+    let mut tangents: Vec<Vec4> = streams.tangents.into_iter().map(Vec4::from_array).collect();
+    if tangents.len() != vertices || normals.is_empty() {
         // Tangents without the normals they were made for are regenerated with the normals.
         tangents.clear();
     }
     check_finite(path, "vertex tangent", tangents.iter().flat_map(|t| t.to_array()))?;
 
     let n = positions.len() as u32;
-    let indices: Vec<u32> = match reader.read_indices() {
-        Some(i) => i.into_u32().collect(),
-        None => (0..n).collect(),
-    };
+    let indices: Vec<u32> = streams.indices.unwrap_or_else(|| (0..n).collect());
     if let Some(&bad) = indices.iter().find(|&&i| i >= n) {
         return Err(Error::parse(
             path,
