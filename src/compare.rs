@@ -11,7 +11,7 @@ use serde::Serialize;
 
 /// How far a test image is from a reference.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct ImageError {
+pub struct ImageMetrics {
     /// Root-mean-square error of the display values (0–1 scale, all channels).
     pub rmse: f64,
     /// Peak signal-to-noise ratio in dB (peak 1); infinite for identical images.
@@ -68,13 +68,13 @@ fn flip_map(reference: &[u8], test: &[u8], width: u32, height: u32) -> nv_flip::
 }
 
 /// Compares `test` against `reference`.
-pub fn compare(reference: &Film, test: &Film) -> Result<ImageError> {
+pub fn compare(reference: &Film, test: &Film) -> Result<ImageMetrics> {
     compare_with_map(reference, test).map(|(e, _)| e)
 }
 
 /// Compares `test` against `reference` and returns the ꟻLIP heat map too (the magma colour
 /// map of the per-pixel error, as ꟻLIP's own tool draws it).
-pub fn compare_with_map(reference: &Film, test: &Film) -> Result<(ImageError, Film)> {
+pub fn compare_with_map(reference: &Film, test: &Film) -> Result<(ImageMetrics, Film)> {
     check_sizes(reference, test)?;
     let (w, h) = (reference.width(), reference.height());
     let (a, b) = (display(reference), display(test));
@@ -85,13 +85,13 @@ pub fn compare_with_map(reference: &Film, test: &Film) -> Result<(ImageError, Fi
     let mut heat = Film::new(w, h);
     for (px, rgb) in heat.pixels_mut().iter_mut().zip(colours.chunks_exact(3)) {
         *px = glam::Vec3::new(
-            crate::film::decode_srgb8(rgb[0]),
-            crate::film::decode_srgb8(rgb[1]),
-            crate::film::decode_srgb8(rgb[2]),
+            crate::color::decode_srgb8(rgb[0]),
+            crate::color::decode_srgb8(rgb[1]),
+            crate::color::decode_srgb8(rgb[2]),
         );
     }
     Ok((
-        ImageError {
+        ImageMetrics {
             rmse,
             psnr_db,
             flip_mean,

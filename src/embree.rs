@@ -338,7 +338,8 @@ impl Drop for Scene {
     }
 }
 
-/// A 16-byte aligned validity mask for packet queries (-1 = active lane, 0 = inactive).
+/// A validity mask for packet queries (-1 = active lane, 0 = inactive), 64-byte aligned as
+/// Embree requires of a 16-wide packet's data (and more than 4- and 8-wide ones need).
 #[repr(C, align(64))]
 pub struct ValidMask<const N: usize>(pub [i32; N]);
 
@@ -434,8 +435,8 @@ impl Scene {
         unsafe { sys::rtcOccluded16(valid.0.as_ptr(), self.raw, ray, &mut args) }
     }
 
-    /// The scene's world-space bounds as (lower, upper).
-    #[cfg_attr(not(test), allow(dead_code))] // packet API kept complete; tested below
+    /// The scene's world-space bounds as (lower, upper), for the tests' exactness check.
+    #[cfg(test)]
     pub fn bounds(&self) -> ([f32; 3], [f32; 3]) {
         let mut b = sys::RTCBounds::default();
         // SAFETY: valid committed scene, b is a properly aligned RTCBounds.

@@ -101,9 +101,9 @@ pub fn load_film(path: &Path) -> Result<Film> {
     let mut film = Film::new(img.width(), img.height());
     for (x, y, p) in img.enumerate_pixels() {
         let c = glam::Vec3::new(
-            crate::film::decode_srgb8(p[0]),
-            crate::film::decode_srgb8(p[1]),
-            crate::film::decode_srgb8(p[2]),
+            crate::color::decode_srgb8(p[0]),
+            crate::color::decode_srgb8(p[1]),
+            crate::color::decode_srgb8(p[2]),
         );
         film.set(x, y, c);
     }

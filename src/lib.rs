@@ -18,6 +18,7 @@
 pub mod accel;
 pub mod bench;
 pub mod camera;
+pub mod color;
 pub mod compare;
 pub mod contact_sheet;
 #[cfg(rayme_embree)]

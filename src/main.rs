@@ -1,4 +1,5 @@
-//! The `rayme` command line: render, merge, info, bench, compare, gallery.
+//! The `rayme` command line: render, info, bench, bench-frame, compare, bench-quality, gallery,
+//! merge, trace-pixel and view.
 #![forbid(unsafe_code)]
 
 mod cli;

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 /// A reserved output: the temporary file exists from [`PendingOutput::create`] on, so an
 /// unwritable destination fails before any rendering work; dropping it without
-/// [`PendingOutput::commit`] removes the temporary file.
+/// [`PendingOutput::commit_bytes`] or [`PendingOutput::finish`] removes the temporary file.
 pub struct PendingOutput {
     target: PathBuf,
     temp: PathBuf,

@@ -3,7 +3,7 @@
 //! pixel's rays can be followed in the picture.
 
 use crate::camera::PinholeCamera;
-use crate::render::trace::{LightVerdict, TreeRay, TreeRayKind};
+use crate::render::ray_tree::{LightVerdict, TreeRay, TreeRayKind};
 use glam::Vec3;
 
 /// Colours of the drawn rays.

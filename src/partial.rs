@@ -9,54 +9,14 @@
 
 use crate::error::{Error, Result};
 use crate::film::Film;
-use crate::render::{Tile, MAX_IMAGE_PIXELS, MAX_IMAGE_SIDE, TILE_SIZE};
+use crate::film::{MAX_IMAGE_PIXELS, MAX_IMAGE_SIDE};
+use crate::render::{Tile, TileShare, TILE_SIZE};
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// The first line of every partial file.
 const MAGIC: &[u8] = b"RAYME-PART 1\n";
-
-/// A share of the image's tiles: share `index` of `count` holds the tiles whose row-major
-/// index is `index` modulo `count` (interleaved, so shares cost about the same).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub struct TileShare {
-    /// Which share, from 0.
-    pub index: u32,
-    /// How many shares the image is split into.
-    pub count: u32,
-}
-
-impl TileShare {
-    /// Whether tile number `tile` (row-major) belongs to this share.
-    pub fn holds(&self, tile: usize) -> bool {
-        tile % self.count as usize == self.index as usize
-    }
-}
-
-impl std::str::FromStr for TileShare {
-    type Err = Error;
-    /// Parses `K/N` (0 ≤ K < N), e.g. `0/4` … `3/4`, as a Slurm array index or a Kubernetes
-    /// completion index gives it.
-    fn from_str(s: &str) -> Result<TileShare> {
-        let bad = || Error::Invalid(format!("--tiles {s:?}: expected K/N with 0 <= K < N, e.g. 0/4"));
-        let (k, n) = s.split_once('/').ok_or_else(bad)?;
-        let (index, count): (u32, u32) = (
-            k.trim().parse().map_err(|_| bad())?,
-            n.trim().parse().map_err(|_| bad())?,
-        );
-        if count == 0 || index >= count {
-            return Err(bad());
-        }
-        Ok(TileShare { index, count })
-    }
-}
-
-impl std::fmt::Display for TileShare {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{}/{}", self.index, self.count)
-    }
-}
 
 /// What a partial file says about itself.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -90,15 +50,10 @@ impl PartialFilm {
     pub fn from_film(film: &Film, share: TileShare, settings: &str) -> PartialFilm {
         let mut tiles = Vec::new();
         let mut pixels = Vec::new();
-        for (i, t) in crate::render::tiles(film.width(), film.height())
-            .into_iter()
-            .enumerate()
-        {
-            if share.holds(i) {
-                tiles.push([t.x0, t.y0, t.x1, t.y1]);
-                for y in t.y0..t.y1 {
-                    pixels.extend((t.x0..t.x1).map(|x| film.get(x, y)));
-                }
+        for t in share.select(crate::render::tiles(film.width(), film.height())) {
+            tiles.push([t.x0, t.y0, t.x1, t.y1]);
+            for y in t.y0..t.y1 {
+                pixels.extend((t.x0..t.x1).map(|x| film.get(x, y)));
             }
         }
         PartialFilm {

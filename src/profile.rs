@@ -5,6 +5,36 @@
 use crate::render::{RenderStats, Timings};
 use serde::Serialize;
 
+/// What one run rendered.
+#[derive(Clone, Debug)]
+pub struct RunSetup {
+    /// Scene file.
+    pub scene: String,
+    /// Backend name.
+    pub backend: String,
+    /// Image width.
+    pub width: u32,
+    /// Image height.
+    pub height: u32,
+    /// Worker threads.
+    pub threads: usize,
+    /// A one-line summary of the render settings.
+    pub settings: String,
+}
+
+/// Wall seconds of a run's phases.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PhaseTimes {
+    /// Loading the scene.
+    pub load_s: f64,
+    /// Building the acceleration structure.
+    pub build_s: f64,
+    /// Rendering.
+    pub render_s: f64,
+    /// Writing the image.
+    pub write_s: f64,
+}
+
 /// The profile of one run.
 #[derive(Clone, Debug, Serialize)]
 pub struct RunProfile {
@@ -54,17 +84,21 @@ fn seconds(ns: u64) -> f64 {
 
 impl RunProfile {
     /// Fills the derived figures from the render's statistics.
-    #[allow(clippy::too_many_arguments)]
-    pub fn new(
-        scene: String,
-        backend: String,
-        (width, height): (u32, u32),
-        threads: usize,
-        settings: String,
-        (load_s, build_s, render_s, write_s): (f64, f64, f64, f64),
-        stats: RenderStats,
-        timer_read_ns: f64,
-    ) -> RunProfile {
+    pub fn new(setup: RunSetup, phases: PhaseTimes, stats: RenderStats, timer_read_ns: f64) -> RunProfile {
+        let RunSetup {
+            scene,
+            backend,
+            width,
+            height,
+            threads,
+            settings,
+        } = setup;
+        let PhaseTimes {
+            load_s,
+            build_s,
+            render_s,
+            write_s,
+        } = phases;
         let t: &Timings = &stats.timings;
         let overhead = t.overhead_ns(timer_read_ns);
         RunProfile {

@@ -5,7 +5,6 @@ use glam::Vec3;
 use rayme::accel::{Accel, Accelerator, Backend, BuildOptions, GeometryTable, Hit};
 use rayme::camera::{CameraSpec, PinholeCamera};
 use rayme::math::{cosine_direction, hash32, unit_float, Ray};
-use rayme::render::{surface_interaction, ShadingGeometry};
 use rayme::{load_scene, Scene};
 
 /// Largest tolerated rate of hit/miss or distance disagreements.
@@ -130,17 +129,28 @@ fn random_rays(scene: &Scene, n: u32, seed: u32) -> Vec<Ray> {
 
 /// Cosine-distributed rays leaving the camera-ray hit points (offset along the normal).
 fn bounce_rays(scene: &Scene, accel: &Accel, primary: &[Ray], seed: u32) -> Vec<Ray> {
-    let geometry = ShadingGeometry::new(scene);
+    let table = rayme::accel::GeometryTable::new(scene);
     let offset = 1e-4 * scene.bounds().diagonal();
     primary
         .iter()
         .enumerate()
         .filter_map(|(i, ray)| {
             let hit: Hit = accel.intersect(ray)?;
-            let si = surface_interaction(scene, &geometry, ray, &hit);
+            // The hit's world-space geometric normal, facing the ray.
+            let geo = table.get(hit.geometry);
+            let inst = &scene.instances[geo.instance as usize];
+            let prim = &scene.meshes[inst.mesh as usize].primitives[geo.primitive as usize];
+            let [a, b, c] = prim
+                .corners(hit.triangle)
+                .map(|p| inst.object_to_world.transform_point3(p));
+            let mut ng = (b - a).cross(c - a).normalize();
+            if ng.dot(ray.direction) > 0.0 {
+                ng = -ng;
+            }
+            let p = ray.origin + ray.direction * hit.t;
             let h = hash32(seed ^ i as u32);
-            let d = cosine_direction(si.ng, unit_float(h), unit_float(hash32(h)));
-            Some(Ray::new(si.p + si.ng * offset, d))
+            let d = cosine_direction(ng, unit_float(h), unit_float(hash32(h)));
+            Some(Ray::new(p + ng * offset, d))
         })
         .collect()
 }

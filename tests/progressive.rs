@@ -4,8 +4,8 @@
 mod common;
 
 use rayme::accel::{Accel, Backend};
-use rayme::partial::TileShare;
 use rayme::render::progressive::Progress;
+use rayme::render::TileShare;
 use rayme::render::{tiles, AntiAliasing};
 use rayme::{Film, Renderer};
 use std::process::Command;

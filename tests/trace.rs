@@ -7,7 +7,7 @@ use common::build;
 use glam::Vec3;
 use rayme::accel::{Accel, Backend};
 use rayme::camera::CameraSpec;
-use rayme::render::trace::{LightVerdict, TreeRay, TreeRayKind};
+use rayme::render::ray_tree::{LightVerdict, TreeRay, TreeRayKind};
 use rayme::scene::{Light, LightKind, Material};
 use rayme::Renderer;
 use std::process::Command;

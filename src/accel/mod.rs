@@ -1,6 +1,6 @@
 //! Acceleration structures: the scene's triangles in a BVH, answering closest-hit and any-hit
 //! queries. Two backends share one interface and one id scheme: Intel Embree 4 (through
-//! [`crate::embree`]) and the pure-Rust obvhs CWBVH, which is also the reference Embree is
+//! `embree.rs`) and the pure-Rust obvhs CWBVH, which is also the reference Embree is
 //! tested against.
 
 mod bvh;
@@ -259,7 +259,7 @@ impl Accel {
             Backend::Embree => Ok(Accel::Embree(EmbreeAccel::build(scene, options)?)),
             #[cfg(not(rayme_embree))]
             Backend::Embree => Err(Error::Invalid(
-                "this rayme was built without Embree; run scripts/install-embree and rebuild, or use --backend bvh"
+                "this rayme was built without Embree; run scripts/install-embree and rebuild, or use the bvh backend"
                     .into(),
             )),
             Backend::Bvh => Ok(Accel::Bvh(BvhAccel::build(scene, options.quality))),

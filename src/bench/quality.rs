@@ -4,7 +4,7 @@
 
 use crate::accel::Accel;
 use crate::camera::CameraSpec;
-use crate::compare::{compare, ImageError};
+use crate::compare::{compare, ImageMetrics};
 use crate::error::Result;
 use crate::film::Film;
 use crate::render::{AntiAliasing, RenderStats, Renderer, WhittedSettings};
@@ -56,7 +56,7 @@ pub fn standard_sweep() -> Vec<QualitySetting> {
     let d = WhittedSettings::default();
     let base = QualitySetting {
         aa: AntiAliasing::None,
-        aa_threshold: 0.05,
+        aa_threshold: crate::render::DEFAULT_AA_THRESHOLD,
         max_depth: d.max_depth,
         min_contribution: d.min_contribution,
     };
@@ -109,7 +109,7 @@ pub struct QualityPoint {
     /// Rays per frame.
     pub rays: u64,
     /// Error against the reference.
-    pub error: ImageError,
+    pub error: ImageMetrics,
     /// Whether no other point of the same scene is both faster and has a lower ꟻLIP error.
     pub pareto: bool,
 }
@@ -298,7 +298,7 @@ mod tests {
             setting: standard_sweep()[0],
             time_ms,
             rays: 0,
-            error: ImageError {
+            error: ImageMetrics {
                 rmse: flip,
                 psnr_db: 0.0,
                 flip_mean: flip,

@@ -11,7 +11,7 @@ use rayme::load::normals::DEFAULT_CREASE_ANGLE_DEG;
 use rayme::load::settings::Settings;
 use rayme::load::{load_scene_with, LoadOptions};
 use rayme::render::optics::FresnelModel;
-use rayme::render::{AntiAliasing, SkipWork, WhittedSettings, REFERENCE_MAX_DEPTH, REFERENCE_MIN_CONTRIBUTION};
+use rayme::render::{AntiAliasing, SkipWork, WhittedSettings};
 use rayme::scene::{Light, LightKind, Scene};
 use rayme::texture::Filter;
 use std::path::{Path, PathBuf};
@@ -117,31 +117,31 @@ impl FileArgs {
 #[derive(Args)]
 pub struct ShadingArgs {
     /// Maximum recursion depth (camera rays are depth 0).
-    #[arg(long, default_value_t = 5)]
+    #[arg(long, default_value_t = WhittedSettings::default().max_depth)]
     pub max_depth: u32,
     /// Secondary rays whose weight is below this are not traced.
-    #[arg(long, default_value_t = 1.0 / 256.0)]
+    #[arg(long, default_value_t = WhittedSettings::default().min_contribution)]
     pub min_contribution: f32,
     /// Anti-aliasing: none, 4, 8, 16 or adaptive.
     #[arg(long, default_value_t = AntiAliasing::None)]
     pub aa: AntiAliasing,
     /// Adaptive AA refines a pixel whose corners and centre differ by more than this (0-1, display values).
-    #[arg(long, default_value_t = 0.05)]
+    #[arg(long, default_value_t = rayme::render::DEFAULT_AA_THRESHOLD)]
     pub aa_threshold: f32,
     /// Fresnel formula at dielectric interfaces: schlick or exact.
-    #[arg(long, default_value_t = FresnelModel::Schlick)]
+    #[arg(long, default_value_t = WhittedSettings::default().fresnel)]
     pub fresnel: FresnelModel,
     /// Multiplies every reflection's strength.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = WhittedSettings::default().reflection_scale)]
     pub reflection_scale: f32,
     /// Multiplies every refraction's strength.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = WhittedSettings::default().refraction_scale)]
     pub refraction_scale: f32,
     /// Dim secondary rays' radiance by 1/(1 + K·distance), as the original method did (0 = off).
-    #[arg(long, value_name = "K", default_value_t = 0.0)]
+    #[arg(long, value_name = "K", default_value_t = WhittedSettings::default().secondary_falloff)]
     pub secondary_falloff: f32,
     /// Texture filtering: nearest, bilinear or trilinear (mip-mapped, ray-cone footprint).
-    #[arg(long, default_value_t = Filter::Trilinear)]
+    #[arg(long, default_value_t = WhittedSettings::default().texture_filter)]
     pub texture_filter: Filter,
     /// Background colour "r,g,b" (linear).
     #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
@@ -297,14 +297,9 @@ pub fn load_lit_scene(path: &Path, shading: &ShadingArgs, quiet: bool) -> Result
 
 pub fn whitted_settings(s: &ShadingArgs) -> WhittedSettings {
     let defaults = WhittedSettings::default();
-    let (max_depth, min_contribution) = if s.reference {
-        (REFERENCE_MAX_DEPTH, REFERENCE_MIN_CONTRIBUTION)
-    } else {
-        (s.max_depth, s.min_contribution)
-    };
-    WhittedSettings {
-        max_depth,
-        min_contribution,
+    let settings = WhittedSettings {
+        max_depth: s.max_depth,
+        min_contribution: s.min_contribution,
         fresnel: s.fresnel,
         reflection_scale: s.reflection_scale,
         refraction_scale: s.refraction_scale,
@@ -312,6 +307,11 @@ pub fn whitted_settings(s: &ShadingArgs) -> WhittedSettings {
         texture_filter: s.texture_filter,
         background: s.background.unwrap_or(defaults.background),
         skip: s.no_skip.unwrap_or(SkipWork::ALL),
+    };
+    if s.reference {
+        settings.reference()
+    } else {
+        settings
     }
 }
 

@@ -101,9 +101,9 @@ pub fn bench_quality(args: QualityArgs) -> Result<()> {
     let mut film = rayme::Film::new(w, h);
     for (px, c) in film.pixels_mut().iter_mut().zip(rgb.chunks_exact(3)) {
         *px = Vec3::new(
-            rayme::film::decode_srgb8(c[0]),
-            rayme::film::decode_srgb8(c[1]),
-            rayme::film::decode_srgb8(c[2]),
+            rayme::color::decode_srgb8(c[0]),
+            rayme::color::decode_srgb8(c[1]),
+            rayme::color::decode_srgb8(c[2]),
         );
     }
     rayme::save_film(&film, &args.out_dir.join("quality.png"))?;

@@ -10,10 +10,11 @@ use rayme::accel::{Accel, Backend, BuildOptions, BuildQuality};
 use rayme::camera::CameraSpec;
 use rayme::error::{Error, Result};
 use rayme::output::PendingOutput;
-use rayme::partial::{PartialFilm, TileShare};
-use rayme::profile::RunProfile;
+use rayme::partial::PartialFilm;
+use rayme::profile::{PhaseTimes, RunProfile, RunSetup};
 use rayme::render::progressive::Progress;
 use rayme::render::timer_read_cost_ns;
+use rayme::render::TileShare;
 use rayme::render::WhittedSettings;
 use rayme::Renderer;
 use rayme::Scene;
@@ -133,6 +134,17 @@ pub fn render(args: RenderArgs) -> Result<()> {
         }
         (Some(_), true) => {}
     }
+    // The library checks these too; the command names its flags.
+    if args.threads == Some(0) {
+        return Err(Error::Invalid("--threads must be at least 1".into()));
+    }
+    if args.shading.max_depth > rayme::render::MAX_DEPTH {
+        return Err(Error::Invalid(format!(
+            "--max-depth {} is above the limit of {}",
+            args.shading.max_depth,
+            rayme::render::MAX_DEPTH
+        )));
+    }
     let backend = args.backend.unwrap_or_else(Backend::default_available);
     if !backend.is_available() {
         return Err(Error::Invalid(format!(
@@ -191,9 +203,9 @@ pub fn render(args: RenderArgs) -> Result<()> {
     let start = Instant::now();
     let accel = Accel::build_with(&scene, backend, options)?;
     let build_s = start.elapsed().as_secs_f64();
-    let interrupted = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let cancel = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
     if args.progressive.is_some() {
-        let flag = interrupted.clone();
+        let flag = cancel.clone();
         ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::Relaxed))
             .map_err(|e| Error::Invalid(format!("cannot catch Ctrl-C: {e}")))?;
     }
@@ -203,24 +215,29 @@ pub fn render(args: RenderArgs) -> Result<()> {
         accel: &accel,
         backend,
         profile,
-        interrupted: &interrupted,
+        cancel: &cancel,
     };
     let mut runs = Vec::new();
     for ((&index, output), pending) in frames.iter().zip(&outputs).zip(pending) {
         let base = listed.as_ref().map_or(default_camera, |l| l[index]);
         let camera = apply_camera_overrides(&args.camera, base)?;
-        let (stats, render_s, write_s, thread_count, settings) = frame.render(camera, output, pending)?;
+        let done = frame.render(camera, output, pending)?;
         if profile {
-            let mut run = RunProfile::new(
-                args.scene.display().to_string(),
-                backend.to_string(),
-                (args.width, args.height),
-                thread_count,
-                settings,
-                (load_s, build_s, render_s, write_s),
-                stats,
-                timer_read_ns,
-            );
+            let setup = RunSetup {
+                scene: args.scene.display().to_string(),
+                backend: backend.to_string(),
+                width: args.width,
+                height: args.height,
+                threads: done.threads,
+                settings: done.settings,
+            };
+            let phases = PhaseTimes {
+                load_s,
+                build_s,
+                render_s: done.render_s,
+                write_s: done.write_s,
+            };
+            let mut run = RunProfile::new(setup, phases, done.stats, timer_read_ns);
             if count > 1 {
                 run.settings = format!("frame {index}: {}", run.settings);
             }
@@ -272,6 +289,16 @@ pub fn frame_path(output: &std::path::Path, index: usize) -> PathBuf {
     output.with_file_name(name)
 }
 
+/// One rendered frame: its statistics, seconds rendering and writing, threads and a
+/// settings line.
+struct FrameOutcome {
+    stats: rayme::render::RenderStats,
+    render_s: f64,
+    write_s: f64,
+    threads: usize,
+    settings: String,
+}
+
 /// What every frame of one `rayme render` shares.
 struct FrameContext<'a> {
     args: &'a RenderArgs,
@@ -279,18 +306,12 @@ struct FrameContext<'a> {
     accel: &'a Accel,
     backend: Backend,
     profile: bool,
-    interrupted: &'a std::sync::atomic::AtomicBool,
+    cancel: &'a std::sync::atomic::AtomicBool,
 }
 
 impl FrameContext<'_> {
-    /// Renders one frame with `camera` and writes it to `pending` (reserved for `output`):
-    /// returns its statistics, render and write seconds, threads and a settings line.
-    fn render(
-        &self,
-        camera: CameraSpec,
-        output: &std::path::Path,
-        pending: PendingOutput,
-    ) -> Result<(rayme::render::RenderStats, f64, f64, usize, String)> {
+    /// Renders one frame with `camera` and writes it to `pending` (reserved for `output`).
+    fn render(&self, camera: CameraSpec, output: &std::path::Path, pending: PendingOutput) -> Result<FrameOutcome> {
         let args = self.args;
         let mut renderer = Renderer::new(self.scene, self.accel)
             .resolution(args.width, args.height)
@@ -306,7 +327,7 @@ impl FrameContext<'_> {
             renderer = renderer.share(share);
         }
         if args.progressive.is_some() {
-            renderer = renderer.cancel(self.interrupted);
+            renderer = renderer.cancel(self.cancel);
         }
         renderer.validate()?;
         let bar = if args.quiet {
@@ -389,6 +410,12 @@ impl FrameContext<'_> {
             s.min_contribution,
             s.skip
         );
-        Ok((stats, render_s, write_s, renderer.thread_count(), settings))
+        Ok(FrameOutcome {
+            stats,
+            render_s,
+            write_s,
+            threads: renderer.thread_count(),
+            settings,
+        })
     }
 }

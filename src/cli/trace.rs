@@ -6,7 +6,7 @@ use clap::Args;
 use rayme::accel::{Accel, Backend};
 use rayme::error::{Error, Result};
 use rayme::overlay::Canvas;
-use rayme::render::trace::{LightVerdict, TreeRay, TreeRayKind};
+use rayme::render::ray_tree::{LightVerdict, TreeRay, TreeRayKind};
 use rayme::Renderer;
 use serde::Serialize;
 use std::path::PathBuf;

@@ -5,6 +5,7 @@ mod mtl;
 mod mtl_map;
 pub mod normals;
 mod obj;
+mod primitive;
 pub mod settings;
 pub mod tangents;
 pub mod texture;

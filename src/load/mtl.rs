@@ -366,6 +366,70 @@ fn parse_scalar(m: &tobj::Material, key: &str) -> Result<Option<f32>> {
 /// The keys that make an MTL material a metallic-roughness one.
 const PBR_KEYS: [&str; 6] = ["Pr", "Pm", "Pc", "Pcr", "map_Pr", "map_Pm"];
 
+/// The `rayme_texture_mode` annotation (OpenGL's modulate by default).
+fn texture_mode(m: &tobj::Material) -> Result<TextureMode> {
+    let Some(mode) = m.unknown_param.get("rayme_texture_mode") else {
+        return Ok(TextureMode::Modulate);
+    };
+    Ok(match mode.trim().to_ascii_lowercase().as_str() {
+        "modulate" => TextureMode::Modulate,
+        "replace" => TextureMode::Replace,
+        "blend" => TextureMode::Blend,
+        "decal" => TextureMode::Decal,
+        other => {
+            return Err(Error::Invalid(format!(
+                "material {}: unknown rayme_texture_mode {other:?}",
+                m.name
+            )))
+        }
+    })
+}
+
+/// The `rayme_cast_shadow` annotation (true by default).
+fn cast_shadow(m: &tobj::Material) -> Result<bool> {
+    match m.unknown_param.get("rayme_cast_shadow").map(|s| s.trim()) {
+        None | Some("1") | Some("true") => Ok(true),
+        Some("0") | Some("false") => Ok(false),
+        Some(other) => Err(Error::Invalid(format!(
+            "material {}: rayme_cast_shadow {other:?} is not 0 or 1",
+            m.name
+        ))),
+    }
+}
+
+/// Makes `material` a metallic-roughness one from the PBR keys of `m` (see the module's
+/// documentation); its Phong fields become the untextured equivalent, as glTF's do.
+fn apply_pbr_keys(material: &mut Material, m: &tobj::Material, maps: &Maps, ns: Option<f32>) -> Result<()> {
+    let metallic = parse_scalar(m, "Pm")?.unwrap_or(0.0).clamp(0.0, 1.0);
+    let roughness = match parse_scalar(m, "Pr")? {
+        Some(r) => r,
+        None => 1.0 - (ns.unwrap_or(0.0) / 1000.0).clamp(0.0, 1.0).sqrt(),
+    }
+    .clamp(0.0, 1.0);
+    let pbr = PbrMaterial {
+        base_color: material.diffuse.extend(1.0),
+        base_color_texture: maps.texture(Slot::Diffuse),
+        metallic,
+        roughness,
+        metallic_texture: maps.scalar(Slot::Metallic, Channel::Luminance),
+        roughness_texture: maps.scalar(Slot::Roughness, Channel::Luminance),
+        emissive_texture: maps.texture(Slot::Emission),
+        clearcoat: parse_scalar(m, "Pc")?.unwrap_or(0.0).clamp(0.0, 1.0),
+        clearcoat_roughness: parse_scalar(m, "Pcr")?.unwrap_or(0.0).clamp(0.0, 1.0),
+        ..PbrMaterial::default()
+    };
+    let ior = material.refractive_index.unwrap_or(GLTF_DEFAULT_IOR);
+    let phong = pbr.phong(material.diffuse, metallic, roughness, ior);
+    material.refractive_index = Some(ior);
+    material.ambient = phong.ambient;
+    material.diffuse = phong.diffuse;
+    material.specular = phong.specular;
+    material.shininess = phong.shininess;
+    material.diffuse_texture = None;
+    material.pbr = Some(pbr);
+    Ok(())
+}
+
 fn convert_material(
     m: &tobj::Material,
     plan: &[(Slot, MapStatement, PathBuf)],
@@ -379,36 +443,8 @@ fn convert_material(
             opacity = 1.0 - tr;
         }
     }
-    let texture_mode = match m
-        .unknown_param
-        .get("rayme_texture_mode")
-        .map(|s| s.trim().to_ascii_lowercase())
-    {
-        None => TextureMode::Modulate,
-        Some(s) => match s.as_str() {
-            "modulate" => TextureMode::Modulate,
-            "replace" => TextureMode::Replace,
-            "blend" => TextureMode::Blend,
-            "decal" => TextureMode::Decal,
-            other => {
-                return Err(Error::Invalid(format!(
-                    "material {}: unknown rayme_texture_mode {other:?}",
-                    m.name
-                )))
-            }
-        },
-    };
-    let cast_shadow = match m.unknown_param.get("rayme_cast_shadow").map(|s| s.trim()) {
-        None => true,
-        Some("1") | Some("true") => true,
-        Some("0") | Some("false") => false,
-        Some(other) => {
-            return Err(Error::Invalid(format!(
-                "material {}: rayme_cast_shadow {other:?} is not 0 or 1",
-                m.name
-            )))
-        }
-    };
+    let texture_mode = texture_mode(m)?;
+    let cast_shadow = cast_shadow(m)?;
     let scalar = |v: Option<f32>, name: &str| -> Result<Option<f32>> {
         match v {
             Some(x) if !x.is_finite() => Err(Error::Invalid(format!("material {}: {name} is not finite", m.name))),
@@ -450,33 +486,7 @@ fn convert_material(
         absorption: Vec3::ZERO,
     };
     if PBR_KEYS.iter().any(|k| m.unknown_param.contains_key(*k)) {
-        let metallic = parse_scalar(m, "Pm")?.unwrap_or(0.0).clamp(0.0, 1.0);
-        let roughness = match parse_scalar(m, "Pr")? {
-            Some(r) => r,
-            None => 1.0 - (ns.unwrap_or(0.0) / 1000.0).clamp(0.0, 1.0).sqrt(),
-        }
-        .clamp(0.0, 1.0);
-        let pbr = PbrMaterial {
-            base_color: material.diffuse.extend(1.0),
-            base_color_texture: diffuse_map,
-            metallic,
-            roughness,
-            metallic_texture: maps.scalar(Slot::Metallic, Channel::Luminance),
-            roughness_texture: maps.scalar(Slot::Roughness, Channel::Luminance),
-            emissive_texture: maps.texture(Slot::Emission),
-            clearcoat: parse_scalar(m, "Pc")?.unwrap_or(0.0).clamp(0.0, 1.0),
-            clearcoat_roughness: parse_scalar(m, "Pcr")?.unwrap_or(0.0).clamp(0.0, 1.0),
-            ..PbrMaterial::default()
-        };
-        let ior = material.refractive_index.unwrap_or(GLTF_DEFAULT_IOR);
-        let phong = pbr.phong(material.diffuse, metallic, roughness, ior);
-        material.refractive_index = Some(ior);
-        material.ambient = phong.ambient;
-        material.diffuse = phong.diffuse;
-        material.specular = phong.specular;
-        material.shininess = phong.shininess;
-        material.diffuse_texture = None;
-        material.pbr = Some(pbr);
+        apply_pbr_keys(&mut material, m, &maps, ns)?;
     } else {
         let phong_maps = PhongMaps {
             specular: maps.texture(Slot::Specular),

@@ -4,7 +4,8 @@
 //! Materials are [`super::mtl`]'s.
 
 use super::mtl;
-use super::{check_finite, is_degenerate, LoadBudget, LoadOptions};
+use super::primitive::{PrimitiveBuilder, VertexStreams};
+use super::{LoadBudget, LoadOptions};
 use crate::error::{Error, Result};
 use crate::files::{self, FileRole};
 use crate::scene::{Instance, LoadStats, Material, Mesh, Primitive, Scene};
@@ -123,72 +124,28 @@ pub fn load_obj_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
 }
 
 fn convert_mesh(path: &Path, mesh: &tobj::Mesh, material: u32, stats: &mut LoadStats) -> Result<Option<Primitive>> {
-    let positions: Vec<Vec3> = mesh
-        .positions
-        .chunks_exact(3)
-        .map(|c| Vec3::new(c[0], c[1], c[2]))
-        .collect();
-    check_finite(path, "vertex position", positions.iter().flat_map(|p| p.to_array()))?;
-    let normals: Vec<Vec3> = if mesh.normals.len() == mesh.positions.len() {
-        mesh.normals
-            .chunks_exact(3)
-            .map(|c| Vec3::new(c[0], c[1], c[2]))
-            .collect()
-    } else {
-        Vec::new()
-    };
-    check_finite(path, "vertex normal", normals.iter().flat_map(|n| n.to_array()))?;
-    let uvs: Vec<Vec2> = if mesh.texcoords.len() / 2 == positions.len() {
+    let vec3s = |v: &[f32]| v.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect();
+    let streams = VertexStreams {
+        positions: vec3s(&mesh.positions),
+        normals: vec3s(&mesh.normals),
         // OBJ's v runs up the image; rayme's (glTF's) runs down from the top row.
-        mesh.texcoords
+        uvs: mesh
+            .texcoords
             .chunks_exact(2)
             .map(|c| Vec2::new(c[0], 1.0 - c[1]))
-            .collect()
-    } else {
-        Vec::new()
-    };
-    check_finite(path, "texture coordinate", uvs.iter().flat_map(|t| t.to_array()))?;
-
-    // `v x y z r g b`: colours given as Kd is, multiplying it.
-    let colors: Vec<Vec4> = if mesh.vertex_color.len() == mesh.positions.len() {
-        mesh.vertex_color
+            .collect(),
+        // `v x y z r g b`: colours given as Kd is, multiplying it.
+        colors: mesh
+            .vertex_color
             .chunks_exact(3)
             .map(|c| Vec4::new(c[0], c[1], c[2], 1.0))
-            .collect()
-    } else {
-        Vec::new()
+            .collect(),
+        ..VertexStreams::default()
     };
-    check_finite(path, "vertex colour", colors.iter().flat_map(|c| c.to_array()))?;
-    let n_vertices = positions.len() as u32;
-    let mut triangles = Vec::with_capacity(mesh.indices.len() / 3);
-    let mut push_fan = |face: &[u32], stats: &mut LoadStats| -> Result<()> {
-        stats.faces_read += 1;
-        if face.len() < 3 {
-            stats.skipped_short_faces += 1;
-            return Ok(());
-        }
-        if let Some(&bad) = face.iter().find(|&&i| i >= n_vertices) {
-            return Err(Error::parse(
-                path,
-                format!("face vertex index {bad} out of range ({n_vertices} vertices)"),
-            ));
-        }
-        if face.len() > 3 {
-            stats.polygons_triangulated += 1;
-        }
-        for k in 1..face.len() - 1 {
-            let tri = [face[0], face[k], face[k + 1]];
-            if is_degenerate(&positions, tri) {
-                stats.skipped_degenerate += 1;
-            } else {
-                triangles.push(tri);
-            }
-        }
-        Ok(())
-    };
+    let mut builder = PrimitiveBuilder::new(path, streams)?;
     if mesh.face_arities.is_empty() {
         for face in mesh.indices.chunks_exact(3) {
-            push_fan(face, stats)?;
+            builder.polygon(face, stats)?;
         }
     } else {
         let mut start = 0usize;
@@ -198,20 +155,9 @@ fn convert_mesh(path: &Path, mesh: &tobj::Mesh, material: u32, stats: &mut LoadS
                 .indices
                 .get(start..end)
                 .ok_or_else(|| Error::parse(path, "face list shorter than its face sizes"))?;
-            push_fan(face, stats)?;
+            builder.polygon(face, stats)?;
             start = end;
         }
     }
-    if triangles.is_empty() {
-        return Ok(None);
-    }
-    Ok(Some(Primitive {
-        positions,
-        normals,
-        uvs,
-        colors,
-        triangles,
-        material,
-        ..Primitive::default()
-    }))
+    Ok(builder.finish(material))
 }

@@ -1,6 +1,6 @@
 //! Decoding texture images (PNG, JPEG, WebP) into linear-RGBA [`Texture`]s.
 
-use crate::film::decode_srgb8;
+use crate::color::{decode_srgb, decode_srgb8};
 use crate::texture::Texture;
 use glam::Vec4;
 
@@ -53,7 +53,7 @@ pub(super) fn decode(name: &str, bytes: &[u8], space: ColorSpace) -> std::result
     );
     let texels: Vec<Vec4> = if sixteen_bit {
         let channel = |v: f32| match space {
-            ColorSpace::Srgb => srgb_to_linear(v),
+            ColorSpace::Srgb => decode_srgb(v),
             ColorSpace::Linear => v,
         };
         img.to_rgba32f()
@@ -71,15 +71,6 @@ pub(super) fn decode(name: &str, bytes: &[u8], space: ColorSpace) -> std::result
             .collect()
     };
     Ok(Texture::new(name, w, h, texels))
-}
-
-/// The sRGB transfer function's inverse, for one channel in 0–1.
-fn srgb_to_linear(v: f32) -> f32 {
-    if v <= 0.04045 {
-        v / 12.92
-    } else {
-        ((v + 0.055) / 1.055).powf(2.4)
-    }
 }
 
 #[cfg(test)]

@@ -2,15 +2,18 @@
 //! shadow rays — one at a time, or for a whole batch of camera hits light by light so packet
 //! backends trace coherent rays — and OpenGL/Phong shading from the visible ones.
 
+use super::interaction::HitPoint;
 use super::interaction::{surface_extras, surface_interaction, uv_derivatives, SurfaceExtras, SurfaceInteraction};
-use super::lighting::{arrive_with, direction_to, phong_terms, Unreachable, FAINT_LIGHT};
+use super::lighting::{arrive_with, direction_to, phong_terms, Illumination, LocalLight, Unreachable, FAINT_LIGHT};
+use super::media::Media;
+use super::shading_material::ShadingMaterial;
+use super::shadow_batch::{LightRequest, ShadowScratch};
 use super::spawn::{offset_origin, spawn_ray, spawn_ray_to, SHADOW_EPSILON};
 use super::stats::{RayKind, RenderStats};
 use super::surface_material::{
     bumped_normal, mapped_normal, mapped_phong_material, pbr_material, phong_material, MaterialContext, PbrHit,
-    ShadingMaterial,
 };
-use super::whitted::{ChildRay, Media, PathState, WhittedIntegrator, SHADOW_REFERENCE_THICKNESS};
+use super::whitted::{PathState, WhittedIntegrator, SHADOW_REFERENCE_THICKNESS};
 use crate::accel::{Accelerator, Hit};
 use crate::math::Ray;
 use crate::scene::AlphaMode;
@@ -18,54 +21,6 @@ use glam::Vec3;
 
 /// Most surfaces a transparent-shadow walk passes before giving up (counted as blocked).
 const MAX_SHADOW_HITS: u32 = 64;
-
-/// A hit reconstructed for shading.
-#[derive(Clone, Copy, Debug)]
-pub struct HitPoint {
-    /// The surface point.
-    pub si: SurfaceInteraction,
-    /// Shading normal facing the viewer (after the normal map; the geometric normal where the
-    /// shading one does not face the viewer).
-    pub n: Vec3,
-    /// Unit direction towards the viewer.
-    pub v: Vec3,
-    /// The material at the point.
-    pub mat: ShadingMaterial,
-}
-
-/// A light that can reach a hit, waiting for its shadow ray's answer.
-#[derive(Clone, Copy, Debug)]
-struct LightRequest {
-    /// Which hit of the batch.
-    point: u32,
-    /// OpenGL attenuation × spot factor (0 when culling is off and the light cannot reach).
-    falloff: f32,
-    /// Unit direction to the light.
-    to_light: Vec3,
-}
-
-/// Reusable buffers for [`WhittedIntegrator::radiance_batch`] (one per worker, so batches
-/// allocate nothing once warm).
-#[derive(Default)]
-pub struct BatchScratch {
-    pub(super) points: Vec<HitPoint>,
-    pub(super) index: Vec<u32>,
-    pub(super) local: Vec<(Vec3, Vec3)>,
-    pub(super) children: Vec<(u32, ChildRay)>,
-    pub(super) child_rays: Vec<Ray>,
-    pub(super) child_hits: Vec<Option<Hit>>,
-    pub(super) child_points: Vec<HitPoint>,
-    pub(super) child_local: Vec<(Vec3, Vec3)>,
-    pub(super) shadow: ShadowScratch,
-}
-
-/// Buffers for one batch of shadow rays.
-#[derive(Default)]
-pub(super) struct ShadowScratch {
-    requests: Vec<LightRequest>,
-    shadow_rays: Vec<Ray>,
-    blocked: Vec<bool>,
-}
 
 impl WhittedIntegrator<'_> {
     /// Reconstructs `hit` of a ray on `path` for shading: the surface point, then its material
@@ -81,7 +36,13 @@ impl WhittedIntegrator<'_> {
         };
         // The shading normal must face the viewer; fall back to the geometric one if not.
         let n = if si.ns.dot(v) > 0.0 { si.ns } else { si.ng };
-        HitPoint { si, n, v, mat }
+        HitPoint {
+            si,
+            t: hit.t,
+            n,
+            v,
+            mat,
+        }
     }
 
     /// The material at a hit whose material or mesh varies over the surface (textures, vertex
@@ -170,7 +131,7 @@ impl WhittedIntegrator<'_> {
         hp: &HitPoint,
         primary: &mut Vec3,
         stats: &mut RenderStats,
-    ) -> Option<(f32, Vec3)> {
+    ) -> Option<Illumination> {
         let light = &self.lights[index];
         let cull = self.settings.skip.lights;
         let (falloff, l) = match arrive_with(light, &self.light_constants[index], hp.si.p) {
@@ -178,7 +139,7 @@ impl WhittedIntegrator<'_> {
             Err(reason) => {
                 if !cull {
                     // Without culling the shadow ray is traced anyway; the light adds nothing.
-                    return direction_to(light, hp.si.p).map(|l| (0.0, l));
+                    return direction_to(light, hp.si.p).map(|to_light| Illumination { falloff: 0.0, to_light });
                 }
                 match reason {
                     Unreachable::OutOfRange => stats.lights_skipped_range += 1,
@@ -191,24 +152,24 @@ impl WhittedIntegrator<'_> {
         *primary += falloff * light.ambient * hp.mat.ambient;
         if hp.n.dot(l) <= 0.0 || hp.si.ng.dot(l) <= 0.0 {
             if !cull {
-                return Some((0.0, l));
+                return Some(Illumination {
+                    falloff: 0.0,
+                    to_light: l,
+                });
             }
             stats.lights_skipped_behind += 1;
             return None;
         }
-        Some((falloff, l))
+        Some(Illumination { falloff, to_light: l })
     }
 
     /// Adds light `index`'s diffuse and specular terms, scaled by `visibility`.
-    #[allow(clippy::too_many_arguments)]
     pub(super) fn add_light(
         &self,
-        index: usize,
+        (index, arrival): (usize, Illumination),
         hp: &HitPoint,
-        falloff: f32,
-        l: Vec3,
         visibility: Vec3,
-        (primary, specular): &mut (Vec3, Vec3),
+        local: &mut LocalLight,
         stats: &mut RenderStats,
     ) {
         if visibility.max_element() <= 0.0 {
@@ -218,25 +179,31 @@ impl WhittedIntegrator<'_> {
         if skip_specular && hp.mat.specular == Vec3::ZERO {
             stats.specular_skipped += 1;
         }
-        let (d, s) = phong_terms(hp.n, hp.v, l, &self.lights[index], &hp.mat, skip_specular);
-        *primary += (falloff * visibility) * d;
-        *specular += (falloff * visibility) * s;
+        let terms = phong_terms(
+            hp.n,
+            hp.v,
+            arrival.to_light,
+            &self.lights[index],
+            &hp.mat,
+            skip_specular,
+        );
+        local.primary += (arrival.falloff * visibility) * terms.primary;
+        local.specular += (arrival.falloff * visibility) * terms.specular;
     }
 
     /// OpenGL lighting at one hit: (emission + ambient + diffuse, specular), shadowed.
-    pub(super) fn local_light<A: Accelerator>(
-        &self,
-        accel: &A,
-        hp: &HitPoint,
-        stats: &mut RenderStats,
-    ) -> (Vec3, Vec3) {
-        let mut local = (self.unlit(hp), Vec3::ZERO);
+    pub(super) fn local_light<A: Accelerator>(&self, accel: &A, hp: &HitPoint, stats: &mut RenderStats) -> LocalLight {
+        let mut local = LocalLight {
+            primary: self.unlit(hp),
+            specular: Vec3::ZERO,
+        };
         for index in 0..self.lights.len() {
-            let Some((falloff, l)) = self.request(index, hp, &mut local.0, stats) else {
+            let Some(arrival) = self.request(index, hp, &mut local.primary, stats) else {
                 continue;
             };
-            let visibility = self.shadow(accel, &hp.si, l, self.lights[index].position(), stats);
-            self.add_light(index, hp, falloff, l, visibility, &mut local, stats);
+            let position = self.lights[index].position();
+            let visibility = self.shadow(accel, &hp.si, arrival.to_light, position, stats);
+            self.add_light((index, arrival), hp, visibility, &mut local, stats);
         }
         local
     }
@@ -250,28 +217,30 @@ impl WhittedIntegrator<'_> {
         accel: &A,
         points: &[HitPoint],
         coherent: bool,
-        local: &mut Vec<(Vec3, Vec3)>,
+        local: &mut Vec<LocalLight>,
         scratch: &mut ShadowScratch,
         stats: &mut RenderStats,
     ) {
         local.clear();
-        local.extend(points.iter().map(|hp| (self.unlit(hp), Vec3::ZERO)));
+        local.extend(points.iter().map(|hp| LocalLight {
+            primary: self.unlit(hp),
+            specular: Vec3::ZERO,
+        }));
         for index in 0..self.lights.len() {
             let position = self.lights[index].position();
             scratch.requests.clear();
             scratch.shadow_rays.clear();
             for (k, (hp, out)) in points.iter().zip(local.iter_mut()).enumerate() {
-                if let Some((falloff, to_light)) = self.request(index, hp, &mut out.0, stats) {
-                    let ray = shadow_ray(&hp.si, to_light, position);
+                if let Some(arrival) = self.request(index, hp, &mut out.primary, stats) {
+                    let ray = shadow_ray(&hp.si, arrival.to_light, position);
                     if self.walk.needs_walk(&ray) {
-                        let visibility = self.walk_shadow(accel, ray, to_light, position, stats);
-                        self.add_light(index, hp, falloff, to_light, visibility, out, stats);
+                        let visibility = self.walk_shadow(accel, ray, arrival.to_light, position, stats);
+                        self.add_light((index, arrival), hp, visibility, out, stats);
                         continue;
                     }
                     scratch.requests.push(LightRequest {
                         point: k as u32,
-                        falloff,
-                        to_light,
+                        arrival,
                     });
                     scratch.shadow_rays.push(ray);
                 }
@@ -293,7 +262,7 @@ impl WhittedIntegrator<'_> {
                 let k = req.point as usize;
                 let visibility = if blocked { Vec3::ZERO } else { Vec3::ONE };
                 let hp = &points[k];
-                self.add_light(index, hp, req.falloff, req.to_light, visibility, &mut local[k], stats);
+                self.add_light((index, req.arrival), hp, visibility, &mut local[k], stats);
             }
         }
     }

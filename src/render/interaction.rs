@@ -2,6 +2,7 @@
 //! bound), normals, texture coordinates and material, reconstructed from the hit's ids and
 //! barycentrics (backend-independent).
 
+use super::shading_material::ShadingMaterial;
 use super::spawn::gamma;
 use crate::accel::{GeometryTable, Hit};
 use crate::math::Ray;
@@ -26,7 +27,7 @@ pub struct SurfaceInteraction {
     /// Texture-space area of the triangle (zero without texture coordinates).
     pub uv_area: f32,
     /// True when the mesh has attributes beyond normals and one UV set (vertex colours, a
-    /// second UV set, tangents): [`surface_extras`] interpolates them.
+    /// second UV set, tangents), which a second lookup interpolates.
     pub has_extras: bool,
     /// True when the ray hit the side the triangle's winding faces (entering a closed solid).
     pub front_face: bool,
@@ -169,7 +170,7 @@ pub fn surface_interaction(scene: &Scene, geometry: &ShadingGeometry, ray: &Ray,
 
 /// The attributes of a hit that few meshes have, interpolated only for those that do.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SurfaceExtras {
+pub(crate) struct SurfaceExtras {
     /// Second-set texture coordinates (`TEXCOORD_1`; zero when the mesh has none).
     pub uv1: Vec2,
     /// Texture-space area of the triangle in the second set.
@@ -192,7 +193,7 @@ impl SurfaceExtras {
 }
 
 /// Interpolates the extra attributes of `hit` (vertex colour, second UV set, tangent).
-pub fn surface_extras(scene: &Scene, geometry: &ShadingGeometry, hit: &Hit) -> SurfaceExtras {
+pub(crate) fn surface_extras(scene: &Scene, geometry: &ShadingGeometry, hit: &Hit) -> SurfaceExtras {
     let geo = geometry.table.get(hit.geometry);
     let inst = &scene.instances[geo.instance as usize];
     let prim: &Primitive = &scene.meshes[inst.mesh as usize].primitives[geo.primitive as usize];
@@ -229,7 +230,7 @@ pub fn surface_extras(scene: &Scene, geometry: &ShadingGeometry, hit: &Hit) -> S
 /// The world-space derivatives ∂p/∂u and ∂p/∂v of the triangle of `hit` in its first UV set
 /// (pbrt's triangle rule), or `None` when the mesh has no texture coordinates or the mapping
 /// is degenerate.
-pub fn uv_derivatives(scene: &Scene, geometry: &ShadingGeometry, hit: &Hit) -> Option<(Vec3, Vec3)> {
+pub(crate) fn uv_derivatives(scene: &Scene, geometry: &ShadingGeometry, hit: &Hit) -> Option<(Vec3, Vec3)> {
     let geo = geometry.table.get(hit.geometry);
     let inst = &scene.instances[geo.instance as usize];
     let prim: &Primitive = &scene.meshes[inst.mesh as usize].primitives[geo.primitive as usize];
@@ -251,4 +252,20 @@ pub fn uv_derivatives(scene: &Scene, geometry: &ShadingGeometry, hit: &Hit) -> O
     let dpdu = (duv12.y * dp02 - duv02.y * dp12) * inv;
     let dpdv = (duv02.x * dp12 - duv12.x * dp02) * inv;
     Some((dpdu, dpdv))
+}
+
+/// A hit reconstructed for shading.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct HitPoint {
+    /// The surface point.
+    pub si: SurfaceInteraction,
+    /// Distance along the ray that found it.
+    pub t: f32,
+    /// Shading normal facing the viewer (after the normal map; the geometric normal where the
+    /// shading one does not face the viewer).
+    pub n: Vec3,
+    /// Unit direction towards the viewer.
+    pub v: Vec3,
+    /// The material at the point.
+    pub mat: ShadingMaterial,
 }

@@ -1,7 +1,7 @@
 //! OpenGL's fixed-function light model, evaluated per light at a surface point, and the tests
 //! that skip a light before any shadow ray is cast.
 
-use super::surface_material::{ShadingMaterial, SpecularLobe};
+use super::shading_material::{ShadingMaterial, SpecularLobe};
 use crate::scene::{Light, LightKind};
 use glam::Vec3;
 
@@ -39,13 +39,7 @@ pub fn attenuation(coefficients: [f32; 3], d: f32) -> f32 {
     1.0 / (kc + kl * d + kq * d * d)
 }
 
-/// OpenGL's spot factor: 0 outside the cutoff cone, else max(−L·axis, 0)^exponent.
-#[inline]
-pub fn spot_factor(to_light: Vec3, axis: Vec3, cutoff_deg: f32, exponent: f32) -> f32 {
-    spot_factor_cos(to_light, axis, cutoff_deg.to_radians().cos(), exponent)
-}
-
-/// [`spot_factor`] with the cutoff given as its cosine.
+/// OpenGL's spot factor with the cutoff given as its cosine.
 #[inline]
 fn spot_factor_cos(to_light: Vec3, axis: Vec3, cutoff_cos: f32, exponent: f32) -> f32 {
     let cos_angle = (-to_light).dot(axis);
@@ -82,6 +76,7 @@ impl LightConstants {
 }
 
 /// Where `light` comes from as seen from `p`, or why it cannot reach `p`.
+#[cfg(test)]
 pub fn arrive(light: &Light, p: Vec3) -> Result<LightArrival, Unreachable> {
     arrive_with(light, &LightConstants::of(light), p)
 }
@@ -144,6 +139,32 @@ pub fn direction_to(light: &Light, p: Vec3) -> Option<Vec3> {
     }
 }
 
+/// Local (OpenGL) light at a hit, kept in two parts because only the first is textured:
+/// emission + ambient + diffuse, and the specular highlight.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LocalLight {
+    /// Emission, ambient and diffuse light (the texture modes apply to it).
+    pub primary: Vec3,
+    /// The specular highlight (added after the texture).
+    pub specular: Vec3,
+}
+
+impl LocalLight {
+    /// Both parts together.
+    pub fn total(&self) -> Vec3 {
+        self.primary + self.specular
+    }
+}
+
+/// How a light that can reach a hit arrives there, before its shadow ray.
+#[derive(Clone, Copy, Debug)]
+pub struct Illumination {
+    /// OpenGL attenuation × spot factor (0 when culling is off and the light cannot reach).
+    pub falloff: f32,
+    /// Unit direction to the light.
+    pub to_light: Vec3,
+}
+
 /// OpenGL's diffuse and specular terms of one light for unit normal `n`, unit view direction
 /// `v` (towards the eye) and unit light direction `l`, before attenuation and shadowing:
 /// diffuse = kd·Ld·max(N·L, 0); specular = ks·Ls·max(N·H, 0)^shininess with H = (L + V)/|L + V|
@@ -158,10 +179,10 @@ pub fn phong_terms(
     light: &Light,
     material: &ShadingMaterial,
     skip_black_specular: bool,
-) -> (Vec3, Vec3) {
+) -> LocalLight {
     let n_dot_l = n.dot(l);
     if n_dot_l <= 0.0 {
-        return (Vec3::ZERO, Vec3::ZERO);
+        return LocalLight::default();
     }
     let diffuse = material.diffuse * light.diffuse * n_dot_l;
     let ks = material.specular;
@@ -175,7 +196,10 @@ pub fn phong_terms(
             SpecularLobe::Normalized => highlight * ((material.shininess + 8.0) / 8.0 * n_dot_l),
         }
     };
-    (diffuse, specular)
+    LocalLight {
+        primary: diffuse,
+        specular,
+    }
 }
 
 #[cfg(test)]
@@ -245,7 +269,10 @@ mod tests {
             mirror: Vec3::ZERO,
             coverage: 1.0,
         };
-        let (d, s) = phong_terms(
+        let LocalLight {
+            primary: d,
+            specular: s,
+        } = phong_terms(
             n,
             view,
             light_dir,
@@ -256,7 +283,10 @@ mod tests {
         let cos = 45f32.to_radians().cos();
         assert!((d - Vec3::new(0.5, 0.25, 0.125) * cos).length() < 1e-6);
         assert!((s - Vec3::new(1.0, 0.5, 0.25)).length() < 1e-5, "highlight peak");
-        let (d2, s2) = phong_terms(
+        let LocalLight {
+            primary: d2,
+            specular: s2,
+        } = phong_terms(
             n,
             view,
             light_dir,
@@ -269,7 +299,10 @@ mod tests {
             (s2 - s * (28.0 / 8.0 * cos)).length() < 1e-5,
             "normalised peak (s + 8)/8 · N·L"
         );
-        let (d, s) = phong_terms(n, view, -light_dir, &l, &mat(Vec3::ONE, SpecularLobe::OpenGl), true);
+        let LocalLight {
+            primary: d,
+            specular: s,
+        } = phong_terms(n, view, -light_dir, &l, &mat(Vec3::ONE, SpecularLobe::OpenGl), true);
         assert_eq!((d, s), (Vec3::ZERO, Vec3::ZERO), "light below the horizon");
     }
 }

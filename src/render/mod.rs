@@ -4,38 +4,48 @@
 mod adaptive;
 mod direct;
 mod interaction;
-pub mod lighting;
+mod lighting;
+mod media;
 pub mod optics;
 mod pass_through;
 pub mod progressive;
+pub mod ray_tree;
 pub mod sampling;
+mod shading_material;
+mod shadow_batch;
 mod skip;
 pub mod spawn;
 mod stats;
-pub mod surface_material;
+mod surface_material;
 mod tiles;
-pub mod trace;
 mod walk_regions;
 mod whitted;
 
-pub use direct::{BatchScratch, HitPoint};
+// Public for the robustness tests, which spawn rays from reconstructed surface points.
 pub use interaction::{surface_interaction, ShadingGeometry, SurfaceInteraction};
 pub use sampling::AntiAliasing;
+
+/// Adaptive anti-aliasing's default threshold: a pixel whose corners and centre differ by more
+/// than this (display values, 0–1) is refined.
+pub const DEFAULT_AA_THRESHOLD: f32 = 0.05;
+
+/// Deepest recursion a render accepts (camera rays are depth 0).
+pub const MAX_DEPTH: u32 = 64;
 pub use skip::SkipWork;
 pub use stats::{timer_read_cost_ns, RayKind, RenderStats, Timings};
-pub use tiles::{tiles, Tile, TileContext, TileScratch, TILE_SIZE};
+pub use tiles::{tiles, Tile, TileShare, TILE_SIZE};
+pub(crate) use tiles::{TileContext, TileScratch};
 pub use whitted::{apply_texture, WhittedIntegrator, WhittedSettings, SHADOW_REFERENCE_THICKNESS};
 
 use crate::accel::{Accel, AccelVisitor, Accelerator};
 use crate::camera::{CameraSpec, PinholeCamera};
 use crate::error::{Error, Result};
 use crate::film::Film;
-use crate::partial::TileShare;
 use crate::scene::Scene;
 use optics::FresnelModel;
+use ray_tree::TreeRay;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use trace::TreeRay;
 
 /// Recursion depth of reference renders.
 pub const REFERENCE_MAX_DEPTH: u32 = 16;
@@ -84,7 +94,7 @@ impl<'a> Renderer<'a> {
             threads: None,
             settings: WhittedSettings::default(),
             aa: AntiAliasing::None,
-            aa_threshold: 0.05,
+            aa_threshold: DEFAULT_AA_THRESHOLD,
             progress: None,
             profile: false,
             share: None,
@@ -160,8 +170,7 @@ impl<'a> Renderer<'a> {
     /// [`REFERENCE_MAX_DEPTH`] and minimum contribution [`REFERENCE_MIN_CONTRIBUTION`].
     pub fn reference(mut self) -> Self {
         self.aa = AntiAliasing::Reference;
-        self.settings.max_depth = REFERENCE_MAX_DEPTH;
-        self.settings.min_contribution = REFERENCE_MIN_CONTRIBUTION;
+        self.settings = self.settings.reference();
         self
     }
 
@@ -236,7 +245,7 @@ impl<'a> Renderer<'a> {
             }
         }
         if self.threads == Some(0) {
-            return Err(Error::Invalid("--threads must be at least 1".into()));
+            return Err(Error::Invalid("the thread count must be at least 1".into()));
         }
         let s = &self.settings;
         let finite_nonneg = |v: f32| v.is_finite() && v >= 0.0;
@@ -252,9 +261,9 @@ impl<'a> Renderer<'a> {
                     .into(),
             ));
         }
-        if s.max_depth > 64 {
+        if s.max_depth > MAX_DEPTH {
             return Err(Error::Invalid(format!(
-                "--max-depth {} is above the limit of 64",
+                "maximum depth {} is above the limit of {MAX_DEPTH}",
                 s.max_depth
             )));
         }
@@ -388,11 +397,7 @@ impl AccelVisitor for TileJob<'_, '_> {
         let r = self.renderer;
         let mut tiles = tiles::tiles_of(self.film);
         if let Some(share) = r.share {
-            let mut index = 0;
-            tiles.retain(|_| {
-                index += 1;
-                share.holds(index - 1)
-            });
+            tiles = share.select(tiles).collect();
         }
         let total = tiles.len();
         let done = AtomicUsize::new(0);

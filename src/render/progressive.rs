@@ -2,10 +2,10 @@
 //! interleaved shares of its tiles, so that every intermediate film is a complete picture that
 //! sharpens where the final tiles have landed, and the last one is exactly the one-pass render.
 
+use super::tiles::TileShare;
 use super::{AntiAliasing, RenderStats, Renderer};
 use crate::error::Result;
 use crate::film::Film;
-use crate::partial::TileShare;
 
 /// How a progressive render ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -313,7 +313,7 @@ static REFERENCE_PATTERN: std::sync::LazyLock<Vec<[f32; 2]>> = std::sync::LazyLo
 #[inline]
 pub fn display(c: Vec3) -> [f32; 3] {
     // Written out: `array::map` here compiled to an out-of-line call per channel.
-    let encode = |v: f32| f32::from(crate::film::encode_srgb8(v)) / 255.0;
+    let encode = |v: f32| f32::from(crate::color::encode_srgb8(v)) / 255.0;
     [encode(c.x), encode(c.y), encode(c.z)]
 }
 

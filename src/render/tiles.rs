@@ -2,15 +2,17 @@
 //! blocks so packet backends see coherent rays; each pixel's samples follow the
 //! anti-aliasing pattern (adaptive AA has its own pass, in `adaptive.rs`).
 
-use super::direct::BatchScratch;
 use super::sampling::AntiAliasing;
 use super::stats::{RayKind, RenderStats};
+use super::whitted::BatchScratch;
 use super::whitted::WhittedIntegrator;
 use crate::accel::{Accelerator, Hit};
 use crate::camera::PinholeCamera;
+use crate::error::{Error, Result};
 use crate::film::Film;
 use crate::math::Ray;
 use glam::Vec3;
+use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
 /// Tile side in pixels.
@@ -91,7 +93,7 @@ pub fn tiles(width: u32, height: u32) -> Vec<Tile> {
 
 /// Per-worker buffers reused from tile to tile.
 #[derive(Default)]
-pub struct TileScratch {
+pub(crate) struct TileScratch {
     pub(super) pixels: Vec<(u32, u32)>,
     rays: Vec<Ray>,
     hits: Vec<Option<Hit>>,
@@ -100,7 +102,7 @@ pub struct TileScratch {
 }
 
 /// What every tile of one render shares.
-pub struct TileContext<'r, A> {
+pub(crate) struct TileContext<'r, A> {
     /// The camera.
     pub camera: &'r PinholeCamera,
     /// The backend.
@@ -193,6 +195,56 @@ impl<A: Accelerator> TileContext<'_, A> {
             stats.timings.tiles_ns += start.elapsed().as_nanos() as u64;
             stats.timings.timer_reads += 2;
         }
+    }
+}
+
+/// A share of the image's tiles: share `index` of `count` holds the tiles whose row-major
+/// index is `index` modulo `count` (interleaved, so shares cost about the same).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct TileShare {
+    /// Which share, from 0.
+    pub index: u32,
+    /// How many shares the image is split into.
+    pub count: u32,
+}
+
+impl TileShare {
+    /// Whether tile number `tile` (row-major) belongs to this share: the one rule.
+    pub fn holds(&self, tile: usize) -> bool {
+        tile % self.count as usize == self.index as usize
+    }
+
+    /// The items (tiles in row-major order) this share holds, in order.
+    pub fn select<T>(self, items: impl IntoIterator<Item = T>) -> impl Iterator<Item = T> {
+        items
+            .into_iter()
+            .enumerate()
+            .filter(move |(i, _)| self.holds(*i))
+            .map(|(_, t)| t)
+    }
+}
+
+impl std::str::FromStr for TileShare {
+    type Err = Error;
+    /// Parses `K/N` (0 ≤ K < N), e.g. `0/4` … `3/4`, as a Slurm array index or a Kubernetes
+    /// completion index gives it.
+    fn from_str(s: &str) -> Result<TileShare> {
+        let bad = || Error::Invalid(format!("tile share {s:?}: expected K/N with 0 <= K < N, e.g. 0/4"));
+        let (k, n) = s.split_once('/').ok_or_else(bad)?;
+        let (index, count): (u32, u32) = (
+            k.trim().parse().map_err(|_| bad())?,
+            n.trim().parse().map_err(|_| bad())?,
+        );
+        if count == 0 || index >= count {
+            return Err(bad());
+        }
+        Ok(TileShare { index, count })
+    }
+}
+
+impl std::fmt::Display for TileShare {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
     }
 }
 

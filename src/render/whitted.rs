@@ -6,14 +6,17 @@
 //! refracted ray weighted by Fresnel (R + T = 1). Recursion ends at the maximum depth or when a
 //! ray's weight falls below the minimum contribution.
 
-use super::direct::{BatchScratch, HitPoint};
+use super::interaction::HitPoint;
 use super::interaction::{ShadingGeometry, SurfaceInteraction};
-use super::lighting::LightConstants;
+use super::lighting::{LightConstants, LocalLight};
+use super::media::Media;
 use super::optics::{fresnel, reflect, refract, FresnelModel};
+use super::shading_material::ShadingMaterial;
+use super::shadow_batch::ShadowScratch;
 use super::skip::SkipWork;
 use super::spawn::spawn_ray;
 use super::stats::{RayKind, RenderStats};
-use super::surface_material::{cone_lod, phong_material, ShadingMaterial};
+use super::surface_material::{cone_lod, phong_material};
 use super::walk_regions::WalkRegions;
 use crate::accel::{Accelerator, Hit};
 use crate::math::Ray;
@@ -24,10 +27,6 @@ use glam::{Vec3, Vec4};
 /// Distance (scene units) over which a transparent material's `opacity` is the fraction of
 /// light a shadow ray loses: light travelling `d` inside keeps (1 − opacity)^(d / this).
 pub const SHADOW_REFERENCE_THICKNESS: f32 = 1.0;
-
-/// Deepest nesting of transparent media tracked along a ray (ice in water in a glass is three;
-/// kept small because every ray's state carries the stack and is copied with it).
-const MAX_MEDIA: usize = 4;
 
 /// Parameters of the Whitted integrator.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -70,6 +69,19 @@ impl Default for WhittedSettings {
     }
 }
 
+impl WhittedSettings {
+    /// These settings at the reference quality's depth and contribution cut
+    /// ([`super::REFERENCE_MAX_DEPTH`], [`super::REFERENCE_MIN_CONTRIBUTION`]); the reference's
+    /// sampling is [`super::AntiAliasing::Reference`].
+    pub fn reference(self) -> WhittedSettings {
+        WhittedSettings {
+            max_depth: super::REFERENCE_MAX_DEPTH,
+            min_contribution: super::REFERENCE_MIN_CONTRIBUTION,
+            ..self
+        }
+    }
+}
+
 /// Per-material facts decided once per scene, so each hit does only the work it needs.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct MaterialInfo {
@@ -99,47 +111,19 @@ pub(super) struct MaterialInfo {
     pub(super) blend: bool,
 }
 
-/// The transparent media a ray is inside, innermost last.
-#[derive(Clone, Copy, Debug, Default)]
-pub(super) struct Media {
-    pub(super) materials: [u32; MAX_MEDIA],
-    iors: [f32; MAX_MEDIA],
-    pub(super) len: u32,
-}
-
-impl Media {
-    /// The material whose volume the ray is in, innermost.
-    pub(super) fn current(&self) -> Option<u32> {
-        (self.len > 0).then(|| self.materials[self.len as usize - 1])
-    }
-
-    pub(super) fn current_ior(&self) -> f32 {
-        if self.len == 0 {
-            1.0
-        } else {
-            self.iors[self.len as usize - 1]
-        }
-    }
-
-    pub(super) fn push(&mut self, material: u32, ior: f32) {
-        if (self.len as usize) < MAX_MEDIA {
-            self.materials[self.len as usize] = material;
-            self.iors[self.len as usize] = ior;
-            self.len += 1;
-        }
-    }
-
-    /// The media after leaving `material` (removing its innermost entry, if present).
-    pub(super) fn without(&self, material: u32) -> Media {
-        let mut out = *self;
-        let len = self.len as usize;
-        if let Some(i) = (0..len).rev().find(|&i| self.materials[i] == material) {
-            out.materials.copy_within(i + 1..len, i);
-            out.iors.copy_within(i + 1..len, i);
-            out.len -= 1;
-        }
-        out
-    }
+/// Reusable buffers for [`WhittedIntegrator::radiance_batch`] (one per worker, so batches
+/// allocate nothing once warm).
+#[derive(Default)]
+pub(crate) struct BatchScratch {
+    pub(super) points: Vec<HitPoint>,
+    pub(super) index: Vec<u32>,
+    pub(super) local: Vec<LocalLight>,
+    pub(super) children: Vec<(u32, ChildRay)>,
+    pub(super) child_rays: Vec<Ray>,
+    pub(super) child_hits: Vec<Option<Hit>>,
+    pub(super) child_points: Vec<HitPoint>,
+    pub(super) child_local: Vec<LocalLight>,
+    pub(super) shadow: ShadowScratch,
 }
 
 /// State carried down one branch of the ray tree.
@@ -168,6 +152,34 @@ pub(super) struct ChildRay {
     pub(super) ray: Ray,
     pub(super) weight: Vec3,
     pub(super) state: PathState,
+}
+
+/// A dielectric interface's answer to a ray.
+struct Interface {
+    /// Fresnel reflectance.
+    reflectance: f32,
+    /// Refracted direction, weight and the media the ray enters; `None` under total internal
+    /// reflection.
+    refraction: Option<(Vec3, Vec3, Media)>,
+}
+
+/// What a hit gives back: its own colour and the rays that continue from it.
+pub(super) struct SurfaceResponse {
+    /// Local light, textured and weighed by opacity (and by coverage).
+    pub(super) color: Vec3,
+    /// The mirror ray, if one is traced.
+    pub(super) reflected: Option<ChildRay>,
+    /// The refracted ray, or a BLEND surface's straight-through ray, if one is traced.
+    pub(super) transmitted: Option<ChildRay>,
+    /// Fresnel reflectance at a transmitting surface.
+    pub(super) reflectance: Option<f32>,
+}
+
+impl SurfaceResponse {
+    /// The continuing rays, reflected first.
+    pub(super) fn children(self) -> impl Iterator<Item = ChildRay> {
+        [self.reflected, self.transmitted].into_iter().flatten()
+    }
 }
 
 /// The Whitted integrator for one scene.
@@ -271,7 +283,7 @@ impl<'a> WhittedIntegrator<'a> {
     /// camera hits are traced together, light by light, and so are their reflected and refracted
     /// rays (and those rays' shadow rays), as coherent batches for packet backends
     /// ([`Accelerator::occluded_coherent`]); deeper rays recurse one at a time.
-    pub fn radiance_batch<A: Accelerator>(
+    pub(crate) fn radiance_batch<A: Accelerator>(
         &self,
         accel: &A,
         rays: &[Ray],
@@ -297,10 +309,9 @@ impl<'a> WhittedIntegrator<'a> {
         s.children.clear();
         for (k, &i) in s.index.iter().enumerate() {
             let i = i as usize;
-            let t = hits[i].map_or(0.0, |h| h.t);
-            let (color, children, _) = self.surface(&rays[i], t, &s.points[k], s.local[k], &path, stats);
-            out[i] = color;
-            s.children.extend(children.into_iter().flatten().map(|c| (i as u32, c)));
+            let response = self.surface(&rays[i], &s.points[k], s.local[k], &path, stats);
+            out[i] = response.color;
+            s.children.extend(response.children().map(|c| (i as u32, c)));
         }
         if s.children.is_empty() {
             return;
@@ -328,7 +339,6 @@ impl<'a> WhittedIntegrator<'a> {
                     let l = self.finish(
                         accel,
                         &child.ray,
-                        hit.t,
                         &s.child_points[k],
                         s.child_local[k],
                         &child.state,
@@ -372,57 +382,44 @@ impl<'a> WhittedIntegrator<'a> {
         };
         let hp = self.hit_point(ray, &hit, path, stats);
         let local = self.local_light(accel, &hp, stats);
-        self.finish(accel, ray, hit.t, &hp, local, path, stats)
+        self.finish(accel, ray, &hp, local, path, stats)
     }
 
     /// Completes the shading of a hit whose local lighting `(primary, specular)` is known:
     /// texture, then the reflected and refracted rays, traced one at a time.
-    #[allow(clippy::too_many_arguments)]
     fn finish<A: Accelerator>(
         &self,
         accel: &A,
         ray: &Ray,
-        hit_t: f32,
         hp: &HitPoint,
-        local: (Vec3, Vec3),
+        local: LocalLight,
         path: &PathState,
         stats: &mut RenderStats,
     ) -> Vec3 {
-        let (mut color, children, _) = self.surface(ray, hit_t, hp, local, path, stats);
-        for child in children.into_iter().flatten() {
+        let response = self.surface(ray, hp, local, path, stats);
+        let mut color = response.color;
+        for child in response.children() {
             let (l, t) = self.trace(accel, &child.ray, &child.state, stats);
             color += child.weight * l * self.along(&child.state, t);
         }
         color
     }
 
-    /// The hit's own colour (local light, texture, opacity), the reflected and refracted rays
-    /// it needs, in that order, each with the weight its radiance is added with, and the
-    /// Fresnel reflectance when the surface transmits.
-    #[inline]
-    pub(super) fn surface(
-        &self,
-        ray: &Ray,
-        hit_t: f32,
-        hp: &HitPoint,
-        (mut primary, specular): (Vec3, Vec3),
-        path: &PathState,
-        stats: &mut RenderStats,
-    ) -> (Vec3, [Option<ChildRay>; 2], Option<f32>) {
+    /// The colour `local` light gives the hit once its texture applies (OpenGL's modes on the
+    /// primary part; a PBR material's textures were applied per texel already), weighed by its
+    /// opacity, with the specular highlight added.
+    fn textured(&self, hp: &HitPoint, local: LocalLight, cone_width: f32, stats: &mut RenderStats) -> Vec3 {
         let si = &hp.si;
-        let (n, v) = (hp.n, hp.v);
         let material = &self.scene.materials[si.material as usize];
         let info = &self.materials[si.material as usize];
-        let skip = self.settings.skip;
-        // Ray-cone width at the hit: texture footprint here, origin width of the secondary rays.
-        let cone_width = path.cone_width_at(hit_t);
+        let mut primary = local.primary;
         if info.pbr {
             // Its textures were applied per texel when the hit was reconstructed.
         } else if let Some(t) = info.texture {
-            let texel = self.texel(t, si, info, material, n.dot(v), cone_width);
+            let texel = self.texel(t, si, info, material, hp.n.dot(hp.v), cone_width);
             stats.texture_lookups += 1;
             primary = apply_texture(material.texture_mode, primary, texel, material.blend_color);
-        } else if skip.shading {
+        } else if self.settings.skip.shading {
             stats.texture_lookups_skipped += 1;
         } else {
             // The work an untextured material would cost without the skip: a white texel.
@@ -430,19 +427,104 @@ impl<'a> WhittedIntegrator<'a> {
             stats.texture_lookups += 1;
             primary = apply_texture(TextureMode::Modulate, primary, texel, material.blend_color);
         }
-        let mut color = primary * material.opacity + specular;
-        let mut children = [None, None];
+        primary * material.opacity + local.specular
+    }
+
+    /// The dielectric interface at `hp`: Fresnel reflectance, and the refracted direction,
+    /// weight and media beyond unless the light is totally reflected (counted).
+    fn dielectric(&self, ray: &Ray, hp: &HitPoint, path: &PathState, stats: &mut RenderStats) -> Interface {
+        let si = &hp.si;
+        let info = &self.materials[si.material as usize];
+        // Entering through the front face: from the current medium into the material.
+        // Leaving through the back face: from the material into what surrounds it.
+        let (n_i, n_t, beyond) = if si.front_face {
+            let mut inside = path.media;
+            inside.push(si.material, info.ior);
+            (path.media.current_ior(), info.ior, inside)
+        } else {
+            let outside = path.media.without(si.material);
+            (info.ior, outside.current_ior(), outside)
+        };
+        let n = hp.n;
+        let reflectance = fresnel(self.settings.fresnel, n.dot(hp.v), n_i, n_t);
+        let mut refraction = None;
+        if reflectance >= 1.0 {
+            stats.total_internal_reflections += 1;
+        } else {
+            let dir = refract(ray.direction, n, n_i / n_t)
+                .filter(|d| d.dot(si.ng) < 0.0)
+                .or_else(|| refract(ray.direction, si.ng, n_i / n_t));
+            if let Some(dir) = dir {
+                let w = Vec3::splat(info.transparency * (1.0 - reflectance) * self.settings.refraction_scale);
+                refraction = Some((dir, w, beyond));
+            } else {
+                stats.total_internal_reflections += 1;
+            }
+        }
+        Interface {
+            reflectance,
+            refraction,
+        }
+    }
+
+    /// A secondary ray from `hp` along `direction` carrying `weight`, unless its path's weight
+    /// falls below `min_contribution` (counted).
+    fn child_ray(
+        &self,
+        hp: &HitPoint,
+        direction: Vec3,
+        weight: Vec3,
+        state: PathState,
+        min_contribution: f32,
+        stats: &mut RenderStats,
+    ) -> Option<ChildRay> {
+        if state.weight.max_element() < min_contribution {
+            stats.contribution_cutoffs += 1;
+            return None;
+        }
+        let si = &hp.si;
+        Some(ChildRay {
+            ray: spawn_ray(si.p, si.p_error, si.ng, direction),
+            weight,
+            state,
+        })
+    }
+
+    /// The hit's own colour (local light, texture, opacity), the reflected and refracted rays
+    /// it needs, each with the weight its radiance is added with, and the Fresnel reflectance
+    /// when the surface transmits.
+    #[inline]
+    pub(super) fn surface(
+        &self,
+        ray: &Ray,
+        hp: &HitPoint,
+        local: LocalLight,
+        path: &PathState,
+        stats: &mut RenderStats,
+    ) -> SurfaceResponse {
+        let si = &hp.si;
+        let n = hp.n;
+        let info = &self.materials[si.material as usize];
+        let skip = self.settings.skip;
+        // Ray-cone width at the hit: texture footprint here, origin width of the secondary rays.
+        let cone_width = path.cone_width_at(hp.t);
+        let mut out = SurfaceResponse {
+            color: self.textured(hp, local, cone_width, stats),
+            reflected: None,
+            transmitted: None,
+            reflectance: None,
+        };
         if info.blend && hp.mat.coverage < 1.0 {
             // BLEND: the surface covers `coverage` of the hit; the rest of the light comes
             // straight through (its mirror weight is already scaled; a refraction, if the
-            // material also transmits, takes the second child's place).
-            color *= hp.mat.coverage;
+            // material also transmits, takes this ray's place).
+            out.color *= hp.mat.coverage;
             let weight = Vec3::splat(1.0 - hp.mat.coverage);
             if path.depth < self.settings.max_depth
                 && (path.weight * weight).max_element() >= self.settings.min_contribution
             {
                 stats.pass_through_rays += 1;
-                children[1] = Some(ChildRay {
+                out.transmitted = Some(ChildRay {
                     ray: spawn_ray(si.p, si.p_error, si.ng, ray.direction),
                     weight,
                     state: PathState {
@@ -462,11 +544,11 @@ impl<'a> WhittedIntegrator<'a> {
         }
         if !wants_mirror && !wants_dielectric {
             stats.secondary_skipped += 1;
-            return (color, children, None);
+            return out;
         }
         if path.depth >= self.settings.max_depth {
             stats.depth_cutoffs += 1;
-            return (color, children, None);
+            return out;
         }
         let min_contribution = if skip.secondary {
             self.settings.min_contribution
@@ -483,67 +565,30 @@ impl<'a> WhittedIntegrator<'a> {
 
         let mut reflect_weight = hp.mat.mirror;
         let mut refraction = None;
-        let mut reflectance = None;
         if wants_dielectric {
-            // Entering through the front face: from the current medium into the material.
-            // Leaving through the back face: from the material into what surrounds it.
-            let (n_i, n_t, outside) = if si.front_face {
-                let mut inside = path.media;
-                inside.push(si.material, info.ior);
-                (path.media.current_ior(), info.ior, inside)
-            } else {
-                let outside = path.media.without(si.material);
-                (info.ior, outside.current_ior(), outside)
-            };
-            let r = fresnel(self.settings.fresnel, n.dot(v), n_i, n_t);
-            reflectance = Some(r);
-            reflect_weight += Vec3::splat(info.transparency * r * self.settings.reflection_scale);
-            if r >= 1.0 {
-                stats.total_internal_reflections += 1;
-            } else {
-                let dir = refract(ray.direction, n, n_i / n_t)
-                    .filter(|d| d.dot(si.ng) < 0.0)
-                    .or_else(|| refract(ray.direction, si.ng, n_i / n_t));
-                if let Some(dir) = dir {
-                    let w = Vec3::splat(info.transparency * (1.0 - r) * self.settings.refraction_scale);
-                    refraction = Some((dir, w, outside));
-                } else {
-                    stats.total_internal_reflections += 1;
-                }
-            }
+            let interface = self.dielectric(ray, hp, path, stats);
+            out.reflectance = Some(interface.reflectance);
+            reflect_weight += Vec3::splat(info.transparency * interface.reflectance * self.settings.reflection_scale);
+            refraction = interface.refraction;
         }
 
         if reflect_weight.max_element() > 0.0 || !skip.secondary {
-            let state = child(reflect_weight, path.media);
-            if state.weight.max_element() < min_contribution {
-                stats.contribution_cutoffs += 1;
-            } else {
-                let mut dir = reflect(ray.direction, n);
-                if dir.dot(si.ng) <= 0.0 {
-                    dir = reflect(ray.direction, si.ng);
-                }
-                stats.reflection_rays += 1;
-                children[0] = Some(ChildRay {
-                    ray: spawn_ray(si.p, si.p_error, si.ng, dir),
-                    weight: reflect_weight,
-                    state,
-                });
+            let mut dir = reflect(ray.direction, n);
+            if dir.dot(si.ng) <= 0.0 {
+                dir = reflect(ray.direction, si.ng);
             }
+            let state = child(reflect_weight, path.media);
+            out.reflected = self.child_ray(hp, dir, reflect_weight, state, min_contribution, stats);
+            stats.reflection_rays += u64::from(out.reflected.is_some());
         }
         if let Some((dir, w, media)) = refraction {
             let state = child(w, media);
-            if state.weight.max_element() < min_contribution {
-                stats.contribution_cutoffs += 1;
-            } else {
+            if let Some(refracted) = self.child_ray(hp, dir, w, state, min_contribution, stats) {
                 stats.refraction_rays += 1;
-                children[1] = Some(ChildRay {
-                    ray: spawn_ray(si.p, si.p_error, si.ng, dir),
-                    weight: w,
-                    state,
-                });
+                out.transmitted = Some(refracted);
             }
         }
-        (color, children, reflectance)
+        out
     }
 
     /// What reaches a ray's origin of the light it brings back from distance `t`: the
@@ -613,23 +658,5 @@ mod tests {
         assert!((blend - Vec3::new(0.5 * 0.8 + 0.2, 0.4 * 0.4, 0.5)).length() < 1e-6);
         let decal = apply_texture(TextureMode::Decal, lit, texel, cc);
         assert!((decal - (lit * 0.75 + Vec3::new(0.2, 0.6, 1.0) * 0.25)).length() < 1e-6);
-    }
-
-    #[test]
-    fn media_stack_tracks_nesting() {
-        let mut m = Media::default();
-        assert_eq!(m.current_ior(), 1.0);
-        m.push(3, 1.5);
-        m.push(7, 1.33);
-        assert_eq!(m.current_ior(), 1.33);
-        let out = m.without(7);
-        assert_eq!(out.current_ior(), 1.5);
-        assert_eq!(
-            m.without(3).current_ior(),
-            1.33,
-            "leaving an outer medium keeps the inner one"
-        );
-        assert_eq!(out.without(3).current_ior(), 1.0);
-        assert_eq!(Media::default().without(9).len, 0);
     }
 }

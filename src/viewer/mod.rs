@@ -13,7 +13,7 @@ use crate::accel::{Accel, Backend};
 use crate::camera::CameraSpec;
 use crate::error::{Error, Result};
 use crate::film::Film;
-use crate::render::trace::TreeRay;
+use crate::render::ray_tree::TreeRay;
 use crate::render::{AntiAliasing, Renderer, WhittedSettings};
 use crate::scene::Scene;
 use controls::OrbitCamera;

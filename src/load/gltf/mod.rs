@@ -12,7 +12,8 @@ mod draco;
 mod material;
 mod meshopt;
 
-use super::{check_finite, is_degenerate, LoadBudget, LoadOptions};
+use super::primitive::{PrimitiveBuilder, VertexStreams};
+use super::{LoadBudget, LoadOptions};
 use crate::camera::CameraSpec;
 use crate::error::{Error, Result};
 use crate::files::{self, FileRole};
@@ -395,51 +396,84 @@ where
     })
 }
 
-/// A primitive's vertex attributes and indices as read, before they are checked and assembled.
-struct VertexStreams {
-    positions: Vec<[f32; 3]>,
-    normals: Vec<[f32; 3]>,
-    uvs: Vec<[f32; 2]>,
-    uvs1: Vec<[f32; 2]>,
-    colors: Vec<[f32; 4]>,
-    tangents: Vec<[f32; 4]>,
-    /// `None`: not indexed.
-    indices: Option<Vec<u32>>,
-}
-
-/// The streams of a primitive stored in accessors.
-fn read_streams(path: &Path, prim: &gltf::Primitive, buffers: &[gltf::buffer::Data]) -> Result<VertexStreams> {
+/// The vertex attributes and indices (`None`: not indexed) of a primitive stored in accessors.
+fn read_streams(
+    path: &Path,
+    prim: &gltf::Primitive,
+    buffers: &[gltf::buffer::Data],
+) -> Result<(VertexStreams, Option<Vec<u32>>)> {
     use gltf::mesh::Semantic;
     let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
     let position_accessor = prim
         .get(&Semantic::Positions)
         .ok_or_else(|| Error::parse(path, "a mesh primitive has no POSITION attribute"))?;
-    Ok(VertexStreams {
-        positions: read_attribute::<3>(path, Some(position_accessor), buffers, "POSITION")?,
-        normals: read_attribute::<3>(path, prim.get(&Semantic::Normals), buffers, "NORMAL")?,
-        uvs: read_attribute::<2>(path, prim.get(&Semantic::TexCoords(0)), buffers, "TEXCOORD")?,
-        uvs1: read_attribute::<2>(path, prim.get(&Semantic::TexCoords(1)), buffers, "TEXCOORD")?,
+    let read3 = |a, name| -> Result<Vec<Vec3>> {
+        Ok(read_attribute::<3>(path, a, buffers, name)?
+            .into_iter()
+            .map(Vec3::from_array)
+            .collect())
+    };
+    let read2 = |a, name| -> Result<Vec<Vec2>> {
+        Ok(read_attribute::<2>(path, a, buffers, name)?
+            .into_iter()
+            .map(Vec2::from_array)
+            .collect())
+    };
+    let streams = VertexStreams {
+        positions: read3(Some(position_accessor), "POSITION")?,
+        normals: read3(prim.get(&Semantic::Normals), "NORMAL")?,
+        uvs: read2(prim.get(&Semantic::TexCoords(0)), "TEXCOORD")?,
+        uvs1: read2(prim.get(&Semantic::TexCoords(1)), "TEXCOORD")?,
         colors: reader
             .read_colors(0)
-            .map(|c| c.into_rgba_f32().collect())
+            .map(|c| c.into_rgba_f32().map(Vec4::from_array).collect())
             .unwrap_or_default(),
-        tangents: read_attribute::<4>(path, prim.get(&Semantic::Tangents), buffers, "TANGENT")?,
-        indices: reader.read_indices().map(|i| i.into_u32().collect()),
-    })
+        tangents: read_attribute::<4>(path, prim.get(&Semantic::Tangents), buffers, "TANGENT")?
+            .into_iter()
+            .map(Vec4::from_array)
+            .collect(),
+    };
+    Ok((streams, reader.read_indices().map(|i| i.into_u32().collect())))
 }
 
-fn convert_primitive(
-    path: &Path,
-    document: &gltf::Document,
-    prim: &gltf::Primitive,
-    buffers: &[gltf::buffer::Data],
-    default_material: u32,
-    stats: &mut LoadStats,
-) -> Result<Option<Primitive>> {
+/// The vertex attributes and indices of a Draco-compressed primitive.
+fn draco_streams(prim: &gltf::Primitive, d: &draco::DracoGeometry) -> (VertexStreams, Option<Vec<u32>>) {
+    use gltf::accessor::Dimensions;
+    use gltf::mesh::Semantic;
+    let colors = match prim.get(&Semantic::Colors(0)).map(|a| a.dimensions()) {
+        Some(Dimensions::Vec3) => d
+            .vertices::<3>("COLOR_0")
+            .into_iter()
+            .map(|c| Vec4::new(c[0], c[1], c[2], 1.0))
+            .collect(),
+        _ => d.vertices::<4>("COLOR_0").into_iter().map(Vec4::from_array).collect(),
+    };
+    let streams = VertexStreams {
+        positions: d.vertices::<3>("POSITION").into_iter().map(Vec3::from_array).collect(),
+        normals: d.vertices::<3>("NORMAL").into_iter().map(Vec3::from_array).collect(),
+        uvs: d
+            .vertices::<2>("TEXCOORD_0")
+            .into_iter()
+            .map(Vec2::from_array)
+            .collect(),
+        uvs1: d
+            .vertices::<2>("TEXCOORD_1")
+            .into_iter()
+            .map(Vec2::from_array)
+            .collect(),
+        colors,
+        tangents: d.vertices::<4>("TANGENT").into_iter().map(Vec4::from_array).collect(),
+    };
+    (streams, Some(d.indices.clone()))
+}
+
+/// Checks that every attribute accessor has a type rayme reads for its semantic, and the index
+/// accessor unsigned integers. A Draco primitive's accessors hold no data of their own (the
+/// stream does), so only their types are checked.
+fn check_primitive_accessors(path: &Path, prim: &gltf::Primitive, buffers: &[gltf::buffer::Data]) -> Result<()> {
     use gltf::accessor::{DataType, Dimensions};
     use gltf::mesh::Semantic;
     let kind = |a: &gltf::Accessor| (a.dimensions(), a.data_type());
-    // A Draco primitive's accessors hold no data of their own (the stream does).
     let is_draco = prim.extension_value(draco::EXTENSION).is_some();
     for (semantic, accessor) in prim.attributes() {
         if !is_draco {
@@ -501,116 +535,48 @@ fn convert_primitive(
             ));
         }
     }
-    let draco = draco::decode(path, document, prim, buffers, MAX_ACCESSOR_COUNT)?;
-    let streams = match &draco {
-        Some(d) => VertexStreams {
-            positions: d.vertices::<3>("POSITION"),
-            normals: d.vertices::<3>("NORMAL"),
-            uvs: d.vertices::<2>("TEXCOORD_0"),
-            uvs1: d.vertices::<2>("TEXCOORD_1"),
-            colors: match prim.get(&Semantic::Colors(0)).map(|a| a.dimensions()) {
-                Some(Dimensions::Vec3) => d
-                    .vertices::<3>("COLOR_0")
-                    .into_iter()
-                    .map(|c| [c[0], c[1], c[2], 1.0])
-                    .collect(),
-                _ => d.vertices::<4>("COLOR_0"),
-            },
-            tangents: d.vertices::<4>("TANGENT"),
-            indices: Some(d.indices.clone()),
-        },
+    Ok(())
+}
+
+fn convert_primitive(
+    path: &Path,
+    document: &gltf::Document,
+    prim: &gltf::Primitive,
+    buffers: &[gltf::buffer::Data],
+    default_material: u32,
+    stats: &mut LoadStats,
+) -> Result<Option<Primitive>> {
+    check_primitive_accessors(path, prim, buffers)?;
+    let (streams, indices) = match draco::decode(path, document, prim, buffers, MAX_ACCESSOR_COUNT)? {
+        Some(d) => draco_streams(prim, &d),
         None => read_streams(path, prim, buffers)?,
     };
-    if draco.is_some() && streams.positions.is_empty() {
-        return Err(Error::parse(
-            path,
-            "a Draco-compressed primitive has no POSITION attribute",
-        ));
+    if streams.positions.is_empty() {
+        return Err(Error::parse(path, "a mesh primitive has no POSITION values"));
     }
-    let positions: Vec<Vec3> = streams.positions.into_iter().map(Vec3::from_array).collect();
-    check_finite(path, "vertex position", positions.iter().flat_map(|p| p.to_array()))?;
-    // An attribute whose count differs from the positions' is dropped (regenerated or unused).
-    let vertices = positions.len();
-    let normals: Vec<Vec3> = if streams.normals.len() == vertices {
-        streams.normals.into_iter().map(Vec3::from_array).collect()
-    } else {
-        Vec::new()
+    let mut builder = PrimitiveBuilder::new(path, streams)?;
+    let indices: Vec<u32> = indices.unwrap_or_else(|| (0..builder.vertex_count() as u32).collect());
+    let triangle = |i: usize| -> [u32; 3] {
+        match prim.mode() {
+            Mode::TriangleStrip if i % 2 == 1 => [indices[i - 1], indices[i - 2], indices[i]],
+            Mode::TriangleStrip => [indices[i - 2], indices[i - 1], indices[i]],
+            Mode::TriangleFan => [indices[0], indices[i - 1], indices[i]],
+            _ => [indices[3 * i], indices[3 * i + 1], indices[3 * i + 2]],
+        }
     };
-    check_finite(path, "vertex normal", normals.iter().flat_map(|n| n.to_array()))?;
-    let same_count_uvs = |uvs: Vec<[f32; 2]>| -> Result<Vec<Vec2>> {
-        let uvs: Vec<Vec2> = if uvs.len() == vertices {
-            uvs.into_iter().map(Vec2::from_array).collect()
-        } else {
-            Vec::new()
-        };
-        check_finite(path, "texture coordinate", uvs.iter().flat_map(|t| t.to_array()))?;
-        Ok(uvs)
-    };
-    let uvs = same_count_uvs(streams.uvs)?;
-    let uvs1 = same_count_uvs(streams.uvs1)?;
-    let mut colors: Vec<Vec4> = streams.colors.into_iter().map(Vec4::from_array).collect();
-    if colors.len() != vertices {
-        colors.clear();
-    }
-    check_finite(path, "vertex colour", colors.iter().flat_map(|c| c.to_array()))?;
-    let mut tangents: Vec<Vec4> = streams.tangents.into_iter().map(Vec4::from_array).collect();
-    if tangents.len() != vertices || normals.is_empty() {
-        // Tangents without the normals they were made for are regenerated with the normals.
-        tangents.clear();
-    }
-    check_finite(path, "vertex tangent", tangents.iter().flat_map(|t| t.to_array()))?;
-
-    let n = positions.len() as u32;
-    let indices: Vec<u32> = streams.indices.unwrap_or_else(|| (0..n).collect());
-    if let Some(&bad) = indices.iter().find(|&&i| i >= n) {
-        return Err(Error::parse(
-            path,
-            format!("vertex index {bad} out of range ({n} vertices)"),
-        ));
-    }
-    let corners: Vec<[u32; 3]> = match prim.mode() {
-        Mode::Triangles => indices.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
-        Mode::TriangleStrip => (2..indices.len())
-            .map(|i| {
-                if i % 2 == 0 {
-                    [indices[i - 2], indices[i - 1], indices[i]]
-                } else {
-                    [indices[i - 1], indices[i - 2], indices[i]]
-                }
-            })
-            .collect(),
-        Mode::TriangleFan => (2..indices.len())
-            .map(|i| [indices[0], indices[i - 1], indices[i]])
-            .collect(),
+    let corners: Box<dyn Iterator<Item = [u32; 3]>> = match prim.mode() {
+        Mode::Triangles => Box::new((0..indices.len() / 3).map(triangle)),
+        Mode::TriangleStrip | Mode::TriangleFan => Box::new((2..indices.len()).map(triangle)),
         _ => {
             // Points and lines have no area to hit.
             stats.skipped_short_faces += indices.len();
             return Ok(None);
         }
     };
-    stats.faces_read += corners.len();
-    let mut triangles = Vec::with_capacity(corners.len());
     for tri in corners {
-        if is_degenerate(&positions, tri) {
-            stats.skipped_degenerate += 1;
-        } else {
-            triangles.push(tri);
-        }
+        builder.triangle(tri, stats)?;
     }
-    if triangles.is_empty() {
-        return Ok(None);
-    }
-    let material = prim.material().index().map_or(default_material, |i| i as u32);
-    Ok(Some(Primitive {
-        positions,
-        normals,
-        uvs,
-        uvs1,
-        colors,
-        tangents,
-        triangles,
-        material,
-    }))
+    Ok(builder.finish(prim.material().index().map_or(default_material, |i| i as u32)))
 }
 
 /// Blender's glTF exporter writes its lights in photometric units by default ("Standard"

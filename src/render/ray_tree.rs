@@ -5,6 +5,7 @@
 //! secondary rays), in the same order, so its radiance is the renderer's, bit for bit.
 
 use super::direct::shadow_ray;
+use super::lighting::LocalLight;
 use super::stats::RenderStats;
 use super::whitted::{PathState, WhittedIntegrator};
 use crate::accel::Accelerator;
@@ -202,10 +203,13 @@ impl WhittedIntegrator<'_> {
             material_name: self.scene.materials[si.material as usize].name.clone(),
         });
         // Local light, light by light, as `local_light` does it.
-        let mut local = (self.unlit(&hp), Vec3::ZERO);
+        let mut local = LocalLight {
+            primary: self.unlit(&hp),
+            specular: Vec3::ZERO,
+        };
         for index in 0..self.lights.len() {
             let light = &self.lights[index];
-            let before = (local.0 + local.1, culled_counts(stats));
+            let before = (local.total(), culled_counts(stats));
             let mut record = TreeLight {
                 index,
                 name: light.name.clone(),
@@ -214,12 +218,12 @@ impl WhittedIntegrator<'_> {
                 shadow_ray: None,
                 added: [0.0; 3],
             };
-            match self.request(index, &hp, &mut local.0, stats) {
+            match self.request(index, &hp, &mut local.primary, stats) {
                 None => record.verdict = LightVerdict::Culled(cull_reason(before.1, culled_counts(stats))),
-                Some((falloff, l)) => {
-                    let shadow = shadow_ray(si, l, light.position());
-                    let visibility = self.shadow(accel, si, l, light.position(), stats);
-                    self.add_light(index, &hp, falloff, l, visibility, &mut local, stats);
+                Some(arrival) => {
+                    let shadow = shadow_ray(si, arrival.to_light, light.position());
+                    let visibility = self.shadow(accel, si, arrival.to_light, light.position(), stats);
+                    self.add_light((index, arrival), &hp, visibility, &mut local, stats);
                     // Coloured transmittance (a tinted volume) is reported by its mean.
                     let visibility_mean = visibility.element_sum() / 3.0;
                     record.verdict = if visibility.max_element() <= 0.0 {
@@ -237,23 +241,23 @@ impl WhittedIntegrator<'_> {
                     });
                 }
             }
-            record.added = (local.0 + local.1 - before.0).to_array();
+            record.added = (local.total() - before.0).to_array();
             node.lights.push(record);
         }
-        let (color, children, reflectance) = self.surface(ray, hit.t, &hp, local, path, stats);
+        let response = self.surface(ray, &hp, local, path, stats);
+        let color = response.color;
         node.surface = color.to_array();
-        node.fresnel = reflectance.map(|r| TreeFresnel {
+        node.fresnel = response.reflectance.map(|r| TreeFresnel {
             reflectance: r,
             transmittance: 1.0 - r,
         });
         let mut radiance = color;
-        for (slot, child) in children.into_iter().enumerate() {
+        let children = [
+            (TreeRayKind::Reflected, response.reflected),
+            (TreeRayKind::Refracted, response.transmitted),
+        ];
+        for (kind, child) in children {
             let Some(child) = child else { continue };
-            let kind = if slot == 0 {
-                TreeRayKind::Reflected
-            } else {
-                TreeRayKind::Refracted
-            };
             // The falloff depends on the child's hit distance: trace first, then scale.
             let mut sub = self.tree_node(accel, &child.ray, kind, &child.state, child.weight, stats);
             let t = sub.hit.as_ref().map_or(f32::INFINITY, |h| h.t);
