@@ -46,6 +46,6 @@ pub use camera::CameraSpec;
 pub use error::{Error, Result};
 pub use film::Film;
 pub use image_io::save_film;
-pub use load::load_scene;
+pub use load::{load_scene, load_scene_lit};
 pub use render::Renderer;
 pub use scene::Scene;

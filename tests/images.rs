@@ -21,12 +21,7 @@ fn reference_path(name: &str) -> PathBuf {
 
 fn render(name: &str, backend: Backend) -> Film {
     let path = common::scene_path(name);
-    let mut scene = rayme::load_scene(&path).unwrap();
-    if let Some(settings) = rayme::load::settings::Settings::sibling_of(&path) {
-        rayme::load::settings::Settings::load(&settings)
-            .unwrap()
-            .apply(&mut scene);
-    }
+    let scene = rayme::load_scene_lit(&path, None, Default::default()).unwrap().scene;
     let accel = Accel::build(&scene, backend).unwrap();
     Renderer::new(&scene, &accel)
         .resolution(WIDTH, HEIGHT)

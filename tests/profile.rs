@@ -15,11 +15,7 @@ use std::process::Command;
 
 fn committed(name: &str) -> Scene {
     let path = common::scene_path(name);
-    let mut scene = load_scene(&path).unwrap();
-    if let Some(s) = Settings::sibling_of(&path) {
-        Settings::load(&s).unwrap().apply(&mut scene);
-    }
-    scene
+    rayme::load_scene_lit(&path, None, Default::default()).unwrap().scene
 }
 
 fn render(scene: &Scene, accel: &Accel, skip: SkipWork, aa: AntiAliasing, profile: bool) -> (Film, RenderStats) {
@@ -271,6 +267,8 @@ fn stats_json_and_compare_from_the_cli() {
         "64",
         "--height",
         "48",
+        "--aa",
+        "none",
         "--stats",
         "--stats-json",
         &json,

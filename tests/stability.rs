@@ -430,10 +430,7 @@ fn committed_scenes_render_without_non_finite_samples() {
         "still-life.obj",
     ] {
         let path = common::scene_path(name);
-        let mut scene = rayme::load_scene(&path).unwrap();
-        if let Some(p) = rayme::load::settings::Settings::sibling_of(&path) {
-            rayme::load::settings::Settings::load(&p).unwrap().apply(&mut scene);
-        }
+        let scene = rayme::load_scene_lit(&path, None, Default::default()).unwrap().scene;
         let camera = scene
             .cameras
             .first()

@@ -201,7 +201,7 @@ fn cli_prints_json_and_draws_the_overlay() {
     let status = Command::new(common::rayme_bin())
         .arg("render")
         .arg(&scene)
-        .args(["--width", "480", "--height", "270", "-q", "-o"])
+        .args(["--width", "480", "--height", "270", "--aa", "none", "-q", "-o"])
         .arg(&plain)
         .status()
         .unwrap();

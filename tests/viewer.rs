@@ -166,7 +166,7 @@ fn scripted_headless_runs_save_the_camera_render_uses() {
     let out = Command::new(common::rayme_bin())
         .arg("render")
         .arg(&scene)
-        .args(["--width", "640", "--height", "360", "-q", "--camera"])
+        .args(["--width", "640", "--height", "360", "--aa", "none", "-q", "--camera"])
         .arg(&saved)
         .arg("-o")
         .arg(&rendered)

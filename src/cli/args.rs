@@ -122,9 +122,10 @@ pub struct ShadingArgs {
     /// Secondary rays whose weight is below this are not traced.
     #[arg(long, default_value_t = WhittedSettings::default().min_contribution)]
     pub min_contribution: f32,
-    /// Anti-aliasing: none, 4, 8, 16 or adaptive.
-    #[arg(long, default_value_t = AntiAliasing::None)]
-    pub aa: AntiAliasing,
+    /// Anti-aliasing: none, 4, 8, 16 or adaptive (default: adaptive for render and gallery; none
+    /// for view, trace-pixel and the benchmarks).
+    #[arg(long)]
+    pub aa: Option<AntiAliasing>,
     /// Adaptive AA refines a pixel whose corners and centre differ by more than this (0-1, display values).
     #[arg(long, default_value_t = rayme::render::DEFAULT_AA_THRESHOLD)]
     pub aa_threshold: f32,
@@ -250,16 +251,11 @@ pub fn load_lit_scene(path: &Path, shading: &ShadingArgs, quiet: bool) -> Result
             shading.crease_angle
         )));
     }
-    // The settings file first: it may name an asset root for the scene's files.
-    let settings_path = shading.settings.clone().or_else(|| Settings::sibling_of(path));
-    let settings = settings_path.as_deref().map(Settings::load).transpose()?;
-    let options = shading.files.load_options(shading.crease_angle, settings.as_ref())?;
-    let mut scene = load_scene_with(path, &options)?;
-    if let (Some(settings), Some(p)) = (settings, settings_path) {
-        settings.apply(&mut scene);
-        if !quiet {
-            eprintln!("rayme: lights from {}", p.display());
-        }
+    let options = shading.files.load_options(shading.crease_angle, None)?;
+    let lit = rayme::load_scene_lit(path, shading.settings.as_deref(), options)?;
+    let mut scene = lit.scene;
+    if let (Some(p), false) = (lit.settings_file, quiet) {
+        eprintln!("rayme: lights from {}", p.display());
     }
     for &position in &shading.point_light {
         scene.lights.push(Light {
@@ -316,12 +312,13 @@ pub fn whitted_settings(s: &ShadingArgs) -> WhittedSettings {
 }
 
 impl ShadingArgs {
-    /// The anti-aliasing in effect (the reference pattern under --reference).
-    pub fn anti_aliasing(&self) -> AntiAliasing {
+    /// The anti-aliasing in effect: the reference pattern under --reference, else --aa, else
+    /// the command's `default`.
+    pub fn anti_aliasing_or(&self, default: AntiAliasing) -> AntiAliasing {
         if self.reference {
             AntiAliasing::Reference
         } else {
-            self.aa
+            self.aa.unwrap_or(default)
         }
     }
 }

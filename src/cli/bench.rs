@@ -227,7 +227,7 @@ pub fn bench_frame(args: BenchFrameArgs) -> Result<()> {
         width: args.target.width,
         height: args.target.height,
         settings: whitted_settings(&args.shading),
-        aa: args.shading.anti_aliasing(),
+        aa: args.shading.anti_aliasing_or(rayme::render::AntiAliasing::None),
         aa_threshold: args.shading.aa_threshold,
         threads: args.threads,
         reps: args.reps,

@@ -72,7 +72,7 @@ fn render_tile(path: &Path, args: &GalleryArgs, backend: Backend) -> Result<raym
         .resolution(args.tile_width, args.tile_height)
         .camera(scene.default_camera())
         .settings(whitted_settings(&args.shading))
-        .anti_aliasing(args.shading.anti_aliasing())
+        .anti_aliasing(args.shading.anti_aliasing_or(rayme::render::AntiAliasing::Adaptive))
         .render()
 }
 

@@ -48,7 +48,7 @@ fn render_fingerprint(
         args.height,
         args.build_quality,
         args.robust,
-        args.shading.anti_aliasing(),
+        args.shading.anti_aliasing_or(rayme::render::AntiAliasing::Adaptive),
         args.shading.aa_threshold
     )
 }
@@ -317,7 +317,7 @@ impl FrameContext<'_> {
             .resolution(args.width, args.height)
             .camera(camera)
             .settings(whitted_settings(&args.shading))
-            .anti_aliasing(args.shading.anti_aliasing())
+            .anti_aliasing(args.shading.anti_aliasing_or(rayme::render::AntiAliasing::Adaptive))
             .aa_threshold(args.shading.aa_threshold)
             .profile(self.profile);
         if let Some(t) = args.threads {
@@ -405,7 +405,7 @@ impl FrameContext<'_> {
         let s = renderer.settings_ref();
         let settings = format!(
             "aa {}, max depth {}, min contribution {}, {}",
-            args.shading.anti_aliasing(),
+            args.shading.anti_aliasing_or(rayme::render::AntiAliasing::Adaptive),
             s.max_depth,
             s.min_contribution,
             s.skip

@@ -95,7 +95,7 @@ pub fn trace_pixel(args: TraceArgs) -> Result<()> {
         .resolution(args.width, args.height)
         .camera(camera)
         .settings(whitted_settings(&args.shading))
-        .anti_aliasing(args.shading.anti_aliasing())
+        .anti_aliasing(args.shading.anti_aliasing_or(rayme::render::AntiAliasing::None))
         .aa_threshold(args.shading.aa_threshold);
     let mut trees = Vec::new();
     for pair in args.coords.chunks(2) {

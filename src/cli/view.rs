@@ -77,7 +77,7 @@ pub fn view(args: ViewArgs) -> Result<()> {
         width: args.width,
         height: args.height,
         whitted: whitted_settings(&args.shading),
-        aa: args.shading.anti_aliasing(),
+        aa: args.shading.anti_aliasing_or(rayme::render::AntiAliasing::None),
         aa_threshold: args.shading.aa_threshold,
         reflections: true,
         refractions: true,

@@ -24,6 +24,34 @@ pub fn load_scene(path: &Path) -> Result<Scene> {
     load_scene_with(path, &LoadOptions::default())
 }
 
+/// A scene with its scene-settings file applied.
+#[derive(Clone, Debug)]
+pub struct LitScene {
+    /// The scene, with the file's lights, ambient light and camera.
+    pub scene: Scene,
+    /// The settings file that was applied, if any.
+    pub settings_file: Option<std::path::PathBuf>,
+}
+
+/// Loads `path` as `rayme render` does: with its scene-settings file (`settings`, else
+/// `SCENE.rayme.json` beside the scene when there is one). The file is read first: its
+/// `asset_root` narrows `options`' roots; then the scene loads and the file's lights, ambient
+/// light and camera are applied ([`settings::Settings::apply`]).
+pub fn load_scene_lit(path: &Path, settings: Option<&Path>, mut options: LoadOptions) -> Result<LitScene> {
+    let settings_file = settings
+        .map(Path::to_path_buf)
+        .or_else(|| settings::Settings::sibling_of(path));
+    let parsed = settings_file.as_deref().map(settings::Settings::load).transpose()?;
+    if let Some(root) = parsed.as_ref().and_then(|s| s.asset_root.as_deref()) {
+        options.asset_roots.add(root)?;
+    }
+    let mut scene = load_scene_with(path, &options)?;
+    if let Some(s) = &parsed {
+        s.apply(&mut scene);
+    }
+    Ok(LitScene { scene, settings_file })
+}
+
 /// Fails with a message naming `what` when any value is NaN or infinite.
 fn check_finite(path: &Path, what: &str, values: impl IntoIterator<Item = f32>) -> Result<()> {
     if values.into_iter().any(|v| !v.is_finite()) {
