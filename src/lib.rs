@@ -16,10 +16,13 @@
 #![warn(missing_docs)]
 
 pub mod accel;
+#[cfg(feature = "bench")]
 pub mod bench;
 pub mod camera;
 pub mod color;
+#[cfg(feature = "compare")]
 pub mod compare;
+#[cfg(feature = "labels")]
 pub mod contact_sheet;
 #[cfg(rayme_embree)]
 #[allow(unsafe_code)]
@@ -32,13 +35,17 @@ pub mod image_io;
 pub mod load;
 pub mod math;
 pub mod output;
+#[cfg(feature = "overlay")]
 pub mod overlay;
 pub mod partial;
+#[cfg(feature = "profile")]
 pub mod profile;
 pub mod render;
 pub mod scene;
+#[cfg(feature = "labels")]
 pub mod text;
 pub mod texture;
+#[cfg(feature = "viewer")]
 pub mod viewer;
 
 pub use accel::{Accel, Accelerator, Backend};

@@ -7,10 +7,9 @@ mod common;
 use glam::Vec3;
 use rayme::accel::{Accel, Backend};
 use rayme::camera::PinholeCamera;
-use rayme::load::settings::Settings;
 use rayme::render::{AntiAliasing, RenderStats, SkipWork, WhittedIntegrator, WhittedSettings};
 use rayme::scene::{Light, Material};
-use rayme::{load_scene, Film, Renderer, Scene};
+use rayme::{Film, Renderer, Scene};
 use std::process::Command;
 
 fn committed(name: &str) -> Scene {
