@@ -1,5 +1,5 @@
 //! Rendering: closed-form images, determinism across threads, both backends, the CLI.
-mod common;
+use crate::common;
 
 use glam::Vec3;
 use rayme::accel::{Accel, Backend};

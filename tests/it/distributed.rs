@@ -1,7 +1,7 @@
 //! Split renders: `rayme render --tiles K/N` and `rayme merge` give the one-process image byte
 //! for byte, and refuse parts that do not make one image.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

@@ -1,7 +1,7 @@
 //! Many views in one run: `--camera` with a list of cameras or a glob of camera files renders
 //! one frame each; `--frames K/N` splits them across processes.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::process::{Command, Output};

@@ -1,7 +1,7 @@
 //! Hostile files at the file boundary: devices, FIFOs, directories, endless or oversized input,
 //! truncated buffers and paths that escape the asset root end with a one-line error naming the
 //! file, exit status 1 and no output, on every command that reads files.
-mod common;
+use crate::common;
 
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};

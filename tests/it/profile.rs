@@ -2,7 +2,7 @@
 //! allow (rays under the minimum contribution, lights under the faint limit), only the work
 //! done (and the counts say what was skipped); batched shadow rays give the per-ray integrator's image; profiled
 //! renders give the same image and a consistent time split; `--stats-json` and `compare`.
-mod common;
+use crate::common;
 
 use glam::Vec3;
 use rayme::accel::{Accel, Backend};

@@ -1,9 +1,9 @@
 //! `rayme trace-pixel` and `Renderer::trace_pixel`: the ray tree equals the render, and says
 //! truthfully what happened to every light.
 
-mod common;
+use crate::common;
 
-use common::build;
+use crate::common::build;
 use glam::Vec3;
 use rayme::accel::{Accel, Backend};
 use rayme::camera::CameraSpec;

@@ -1,6 +1,6 @@
 //! `rayme gallery`: scene files under a folder become one labelled contact sheet; a scene that
 //! fails is a red tile, and the sheet is still written.
-mod common;
+use crate::common;
 
 use std::process::Command;
 

@@ -3,7 +3,7 @@
 //! Transform 4.5.1's meshopt compression): every material input the scene uses is read, the
 //! lights come out as bright as Blender shows them, and the compressed copy renders like the
 //! original.
-mod common;
+use crate::common;
 
 use glam::Vec3;
 use rayme::accel::{Accel, Backend};

@@ -1,6 +1,6 @@
 //! Bad input: a one-line error naming the file and the problem, a non-zero exit, no panic and
 //! no output file.
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

@@ -5,7 +5,7 @@
 //! The mapping under test (see `PbrMaterial::phong`): at roughness 1 the lobe's exponent is 0
 //! and it is Lambert-shaped, so a rough surface's radiance is (diffuse + F0) × E; a rough
 //! metal's F0 is its base colour, a rough dielectric's diffuse is 0.96 × base and its F0 0.04.
-mod common;
+use crate::common;
 
 use glam::{Vec3, Vec4};
 use rayme::accel::{Accel, Backend};

@@ -2,7 +2,7 @@
 //! (every view encoded by meshoptimizer, the original buffer left as an empty fallback) renders
 //! byte-identical to the original; KHR_mesh_quantization's integer attributes load as the
 //! floats they stand for.
-mod common;
+use crate::common;
 
 use glam::{Vec2, Vec3};
 use rayme::accel::{Accel, Backend};

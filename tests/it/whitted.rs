@@ -1,8 +1,7 @@
 //! The Whitted light model against closed forms: OpenGL lighting per pixel, shadows through
 //! transparent slabs, mirrors, Fresnel-weighted glass, recursion limits, culling, textures, AA.
-mod common;
 
-use common::build;
+use crate::common::build;
 use glam::{Vec2, Vec3, Vec4};
 use rayme::accel::{Accel, Backend};
 use rayme::camera::{CameraSpec, PinholeCamera};

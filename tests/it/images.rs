@@ -1,7 +1,7 @@
 //! The committed scenes against stored reference images, with a numeric metric and a
 //! tolerance rather than byte equality (floating point differs across CPUs and backends).
 //! Regenerate after an intended change with `RAYME_UPDATE_REFERENCES=1 cargo test --test images`.
-mod common;
+use crate::common;
 
 use rayme::accel::{Accel, Backend};
 use rayme::render::AntiAliasing;

@@ -1,9 +1,9 @@
 //! Numerical stability under stress: shadow acne, light leaks through seams, scenes far from
 //! the origin and at extreme scales, grazing light, degenerate-looking geometry, and glass that
 //! traps rays. Every backend must pass; figures are printed for the record.
-mod common;
+use crate::common;
 
-use common::build;
+use crate::common::build;
 use glam::{Mat4, Vec3};
 use rayme::accel::{Accel, Backend, BuildOptions};
 use rayme::camera::CameraSpec;

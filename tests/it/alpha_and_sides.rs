@@ -1,9 +1,9 @@
 //! glTF alpha modes and single-sided materials against closed forms: back faces culled for
 //! camera rays but casting shadows, alpha-masked shadows pixel-exact away from the cut, coverage
 //! (BLEND) mixing what lies behind, on every backend this build has.
-mod common;
+use crate::common;
 
-use common::build;
+use crate::common::build;
 use glam::{Vec3, Vec4};
 use rayme::accel::{Accel, Backend};
 use rayme::camera::CameraSpec;

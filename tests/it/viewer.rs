@@ -1,7 +1,7 @@
 //! The interactive viewer: its core refines to exactly the render, keys do what they say, the
 //! scripted headless mode drives it, and a real window under Xvfb shows the same pixels.
 
-mod common;
+use crate::common;
 
 use rayme::accel::{Accel, Backend};
 use rayme::camera::CameraSpec;

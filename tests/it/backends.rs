@@ -1,5 +1,5 @@
 //! Embree against the pure-Rust BVH: the same rays must give the same hits.
-mod common;
+use crate::common;
 
 use glam::Vec3;
 use rayme::accel::{Accel, Accelerator, Backend, BuildOptions, GeometryTable, Hit};

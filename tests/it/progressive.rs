@@ -1,7 +1,7 @@
 //! Progressive renders: a preview, then interleaved shares of the final tiles; the last image
 //! is the one-pass render, and Ctrl-C keeps the best image so far.
 
-mod common;
+use crate::common;
 
 use rayme::accel::{Accel, Backend};
 use rayme::render::progressive::Progress;

@@ -2,7 +2,7 @@
 //! facing +Z (texture coordinates 0–1 over it, u along +x, v along +y), seen head-on through a
 //! narrow field of view (u ∈ [0.33, 0.67] across the row), lit by one directional light, with
 //! no ambient light and nearest texture filtering (texel-exact).
-mod common;
+use crate::common;
 
 use glam::Vec3;
 use rayme::accel::{Accel, Backend};

@@ -1,5 +1,5 @@
 //! OBJ+MTL and glTF loading: counts, materials, hierarchy, instancing, cameras and lights.
-mod common;
+use crate::common;
 
 use glam::{Mat4, Vec3};
 use rayme::load_scene;

@@ -1,0 +1,25 @@
+//! rayme's integration tests, in one binary so that they link once: each module is one area
+//! (closed-form renders, loaders, hostile files, the CLI, backends...), `common` their helpers.
+
+mod common;
+
+mod alpha_and_sides;
+mod backends;
+mod bad_input;
+mod compressed_gltf;
+mod distributed;
+mod exporter_files;
+mod frames;
+mod gallery;
+mod hostile_files;
+mod images;
+mod loaders;
+mod materials;
+mod obj_maps;
+mod profile;
+mod progressive;
+mod render;
+mod stability;
+mod trace;
+mod viewer;
+mod whitted;
