@@ -156,8 +156,7 @@ fn bounce_rays(scene: &Scene, accel: &Accel, primary: &[Ray], seed: u32) -> Vec<
 }
 
 fn check_scene(name: &str, scene: &Scene, camera: &CameraSpec, (w, h): (u32, u32), n_random: u32) {
-    if !Backend::Embree.is_available() {
-        eprintln!("{name}: skipped: this build has no Embree backend (run scripts/install-embree)");
+    if !common::embree_or_skip(name) {
         return;
     }
     let robust = BuildOptions {
@@ -262,8 +261,7 @@ fn backends_agree_on_the_monastery() {
 
 #[test]
 fn embree_packets_match_single_rays() {
-    if !Backend::Embree.is_available() {
-        eprintln!("embree_packets_match_single_rays: skipped: no Embree in this build");
+    if !common::embree_or_skip("embree_packets_match_single_rays") {
         return;
     }
     let scene = load_scene(&common::scene_path("mirror-table.gltf")).unwrap();

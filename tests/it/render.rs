@@ -97,8 +97,7 @@ fn images_do_not_depend_on_thread_count() {
 
 #[test]
 fn backends_render_the_same_image() {
-    if !Backend::Embree.is_available() {
-        eprintln!("backends_render_the_same_image: skipped: no Embree in this build");
+    if !common::embree_or_skip("backends_render_the_same_image") {
         return;
     }
     for name in ["cornell-box.gltf", "mirror-table.gltf", "still-life.obj"] {

@@ -218,11 +218,14 @@ fn scripted_headless_runs_save_the_camera_render_uses() {
 
 #[test]
 fn a_real_window_under_xvfb_shows_the_viewer_frame() {
-    let Ok(found) = Command::new("sh").args(["-c", "command -v xvfb-run"]).output() else {
-        return eprintln!("SKIPPED: no sh");
-    };
-    if !found.status.success() {
-        eprintln!("SKIPPED: xvfb-run not installed (apt-get install xvfb); the window test needs it");
+    let test = "a_real_window_under_xvfb_shows_the_viewer_frame";
+    let found = Command::new("sh").args(["-c", "command -v xvfb-run"]).output();
+    if !found.is_ok_and(|f| f.status.success()) {
+        common::skip(
+            test,
+            "xvfb-run is not installed (apt-get install xvfb)",
+            "RAYME_REQUIRE_XVFB",
+        );
         return;
     }
     let dir = tempfile::tempdir().unwrap();

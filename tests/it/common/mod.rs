@@ -20,13 +20,39 @@ pub fn shared_dir() -> PathBuf {
         .unwrap_or_else(|| root().join("../shared"))
 }
 
-/// A file under shared/, or `None` with a skip message when it is absent.
+/// Reports that `test` cannot run because `missing` is absent: a visible SKIPPED line, or a
+/// failure when the environment variable `required_by` is 1 (CI sets it where the thing must
+/// be there: `RAYME_REQUIRE_EMBREE`, `RAYME_REQUIRE_XVFB`, `RAYME_REQUIRE_SHARED`).
+pub fn skip(test: &str, missing: &str, required_by: &str) {
+    if std::env::var(required_by).is_ok_and(|v| v == "1") {
+        panic!("{test}: {missing}, but {required_by}=1 requires it");
+    }
+    // Straight to stderr, past the test harness's capture of `eprintln!`, so it is seen.
+    use std::io::Write;
+    let _ = writeln!(std::io::stderr().lock(), "SKIPPED {test}: {missing}");
+}
+
+/// Skips `test` (see [`skip`]) unless this build has the Embree backend; true when it has.
+pub fn embree_or_skip(test: &str) -> bool {
+    let available = rayme::accel::Backend::Embree.is_available();
+    if !available {
+        skip(
+            test,
+            "this build has no Embree backend (run scripts/install-embree)",
+            "RAYME_REQUIRE_EMBREE",
+        );
+    }
+    available
+}
+
+/// A file under shared/, or `None` after a skip (see [`skip`]) when it is absent.
 pub fn shared_file(relative: &str, test: &str) -> Option<PathBuf> {
     let p = shared_dir().join(relative);
     if p.is_file() {
         Some(p)
     } else {
-        eprintln!("{test}: skipped: {} not present (set RAYME_SHARED_DIR)", p.display());
+        let missing = format!("{} is not present (set RAYME_SHARED_DIR)", p.display());
+        skip(test, &missing, "RAYME_REQUIRE_SHARED");
         None
     }
 }
