@@ -15,43 +15,10 @@ use rayme::profile::{PhaseTimes, RunProfile, RunSetup};
 use rayme::render::progressive::Progress;
 use rayme::render::timer_read_cost_ns;
 use rayme::render::TileShare;
-use rayme::render::WhittedSettings;
 use rayme::Renderer;
 use rayme::Scene;
 use std::path::PathBuf;
 use std::time::Instant;
-
-/// Everything that decides a render's pixels, so that `rayme merge` refuses shares of
-/// different renders: the scene's file name and size (paths differ between machines),
-/// its lights (a hash: they may come from options), resolution, camera, backend and build
-/// options, integrator settings and AA.
-fn render_fingerprint(
-    args: &RenderArgs,
-    scene: &Scene,
-    backend: Backend,
-    camera: &CameraSpec,
-    settings: &WhittedSettings,
-) -> String {
-    use std::hash::{Hash, Hasher};
-    let name = args
-        .scene
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let size = std::fs::metadata(&args.scene).map(|m| m.len()).unwrap_or(0);
-    let mut lights = std::collections::hash_map::DefaultHasher::new();
-    format!("{:?}", scene.lights).hash(&mut lights);
-    format!(
-        "scene {name} ({size} bytes) lights {:016x}, {}x{}, {camera:?}, {backend} {} robust {}, {settings:?}, aa {} threshold {}",
-        lights.finish(),
-        args.width,
-        args.height,
-        args.build_quality,
-        args.robust,
-        args.shading.anti_aliasing_or(rayme::render::AntiAliasing::Adaptive),
-        args.shading.aa_threshold
-    )
-}
 
 #[derive(Args)]
 pub struct RenderArgs {
@@ -114,7 +81,9 @@ pub struct RenderArgs {
 /// Shares of the tiles a progressive render lands its final image in.
 const PROGRESSIVE_PASSES: u32 = 16;
 
-pub fn render(args: RenderArgs) -> Result<()> {
+/// Checks the options that do not need the scene: the output's kind, threads, depth, backend
+/// and progressive interval (the library checks some of these too; the command names its flags).
+fn check_options(args: &RenderArgs) -> Result<Backend> {
     let is_part = args.output.extension().is_some_and(|e| e.eq_ignore_ascii_case("rpart"));
     match (args.tiles, is_part) {
         (Some(_), false) => {
@@ -134,7 +103,6 @@ pub fn render(args: RenderArgs) -> Result<()> {
         }
         (Some(_), true) => {}
     }
-    // The library checks these too; the command names its flags.
     if args.threads == Some(0) {
         return Err(Error::Invalid("--threads must be at least 1".into()));
     }
@@ -158,10 +126,21 @@ pub fn render(args: RenderArgs) -> Result<()> {
             )));
         }
     }
-    // The cameras (one per frame) and the frames this process renders.
-    let listed = load_camera_list(&args.camera)?;
-    let count = listed.as_ref().map_or(1, Vec::len);
-    let frames: Vec<usize> = (0..count)
+    Ok(backend)
+}
+
+/// The frames this process renders: the cameras of `--camera` (one per frame; `None` for the
+/// scene's own camera) and the indices `--frames` gives it.
+struct FramePlan {
+    cameras: Option<Vec<CameraSpec>>,
+    count: usize,
+    mine: Vec<usize>,
+}
+
+fn plan_frames(args: &RenderArgs) -> Result<FramePlan> {
+    let cameras = load_camera_list(&args.camera)?;
+    let count = cameras.as_ref().map_or(1, Vec::len);
+    let mine: Vec<usize> = (0..count)
         .filter(|&i| args.frames.is_none_or(|share| share.holds(i)))
         .collect();
     if count > 1 && args.save_camera.is_some() {
@@ -169,15 +148,32 @@ pub fn render(args: RenderArgs) -> Result<()> {
             "--save-camera saves one camera; the --camera list has several".into(),
         ));
     }
-    if frames.is_empty() {
+    if mine.is_empty() {
         return Err(Error::Invalid(format!(
             "--frames {}: no frame of the {count} cameras falls in this share",
             args.frames.map(|f| f.to_string()).unwrap_or_default()
         )));
     }
+    Ok(FramePlan { cameras, count, mine })
+}
+
+/// Writes the profiles of the frames to `--stats-json`: one object, or a list for several.
+fn write_profiles(pending: PendingOutput, runs: &[RunProfile]) -> Result<()> {
+    let text = if runs.len() == 1 {
+        serde_json::to_string_pretty(&runs[0])
+    } else {
+        serde_json::to_string_pretty(runs)
+    }
+    .expect("profile serialises");
+    pending.commit_bytes(text.as_bytes())
+}
+
+pub fn render(args: RenderArgs) -> Result<()> {
+    let backend = check_options(&args)?;
+    let plan = plan_frames(&args)?;
     // Reserve every output first: an unwritable path fails before any work.
-    let outputs: Vec<PathBuf> = if count > 1 {
-        frames.iter().map(|&i| frame_path(&args.output, i)).collect()
+    let outputs: Vec<PathBuf> = if plan.count > 1 {
+        plan.mine.iter().map(|&i| frame_path(&args.output, i)).collect()
     } else {
         vec![args.output.clone()]
     };
@@ -195,7 +191,6 @@ pub fn render(args: RenderArgs) -> Result<()> {
         .files
         .check_footprint(&scene, backend, args.width, args.height)?;
     let load_s = start.elapsed().as_secs_f64();
-    let default_camera = scene.default_camera();
     let options = BuildOptions {
         quality: args.build_quality,
         robust: args.robust,
@@ -218,45 +213,40 @@ pub fn render(args: RenderArgs) -> Result<()> {
         cancel: &cancel,
     };
     let mut runs = Vec::new();
-    for ((&index, output), pending) in frames.iter().zip(&outputs).zip(pending) {
-        let base = listed.as_ref().map_or(default_camera, |l| l[index]);
+    for ((&index, output), pending) in plan.mine.iter().zip(&outputs).zip(pending) {
+        let base = plan.cameras.as_ref().map_or(scene.default_camera(), |l| l[index]);
         let camera = apply_camera_overrides(&args.camera, base)?;
         let done = frame.render(camera, output, pending)?;
-        if profile {
-            let setup = RunSetup {
-                scene: args.scene.display().to_string(),
-                backend: backend.to_string(),
-                width: args.width,
-                height: args.height,
-                threads: done.threads,
-                settings: done.settings,
-            };
-            let phases = PhaseTimes {
-                load_s,
-                build_s,
-                render_s: done.render_s,
-                write_s: done.write_s,
-            };
-            let mut run = RunProfile::new(setup, phases, done.stats, timer_read_ns);
-            if count > 1 {
-                run.settings = format!("frame {index}: {}", run.settings);
-            }
-            if args.stats {
-                print_stdout(&run.report());
-            }
-            runs.push(run);
+        if !profile {
+            continue;
         }
-    }
-    if let Some(pending) = pending_stats {
-        let text = if runs.len() == 1 {
-            serde_json::to_string_pretty(&runs[0])
-        } else {
-            serde_json::to_string_pretty(&runs)
+        let setup = RunSetup {
+            scene: args.scene.display().to_string(),
+            backend: backend.to_string(),
+            width: args.width,
+            height: args.height,
+            threads: done.threads,
+            settings: done.settings,
+        };
+        let phases = PhaseTimes {
+            load_s,
+            build_s,
+            render_s: done.render_s,
+            write_s: done.write_s,
+        };
+        let mut run = RunProfile::new(setup, phases, done.stats, timer_read_ns);
+        if plan.count > 1 {
+            run.settings = format!("frame {index}: {}", run.settings);
         }
-        .expect("profile serialises");
-        pending.commit_bytes(text.as_bytes())?;
+        if args.stats {
+            print_stdout(&run.report());
+        }
+        runs.push(run);
     }
-    Ok(())
+    match pending_stats {
+        Some(pending) => write_profiles(pending, &runs),
+        None => Ok(()),
+    }
 }
 
 /// The output of frame `index` of several: `%d`/`%04d`-style patterns in the name are replaced
@@ -378,7 +368,10 @@ impl FrameContext<'_> {
         let start = Instant::now();
         match args.tiles {
             Some(share) => {
-                let settings = render_fingerprint(args, self.scene, self.backend, &camera, renderer.settings_ref());
+                let settings = renderer.fingerprint(BuildOptions {
+                    quality: args.build_quality,
+                    robust: args.robust,
+                });
                 pending.commit_bytes(&PartialFilm::from_film(&film, share, &settings).to_bytes())?;
             }
             None => rayme::image_io::write_film(&film, pending)?,

@@ -91,7 +91,7 @@ impl WhittedIntegrator<'_> {
         match (&m.pbr, &m.phong_maps) {
             (Some(pbr), _) => {
                 match pbr.texture_count() {
-                    0 if self.settings.skip.shading => stats.texture_lookups_skipped += 1,
+                    0 if self.settings.skip.untextured => stats.texture_lookups_skipped += 1,
                     0 => {
                         // The work an untextured material would cost without the skip.
                         let white = self.white.sample(si.uv, 0.0, self.settings.texture_filter);
@@ -175,7 +175,7 @@ impl WhittedIntegrator<'_> {
         if visibility.max_element() <= 0.0 {
             return;
         }
-        let skip_specular = self.settings.skip.shading;
+        let skip_specular = self.settings.skip.black_specular;
         if skip_specular && hp.mat.specular == Vec3::ZERO {
             stats.specular_skipped += 1;
         }

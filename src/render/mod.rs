@@ -218,6 +218,35 @@ impl<'a> Renderer<'a> {
         &self.settings
     }
 
+    /// Everything that decides this render's pixels, for a [`crate::partial::PartialFilm`]'s
+    /// header, so that `merge` refuses shares of different renders: the scene's file name and
+    /// size (paths differ between machines), its lights (a hash: they may come from options),
+    /// resolution, camera, backend and its `build` options, integrator settings and AA.
+    pub fn fingerprint(&self, build: crate::accel::BuildOptions) -> String {
+        use std::hash::{Hash, Hasher};
+        let source = &self.scene.source;
+        let name = source
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let size = std::fs::metadata(source).map(|m| m.len()).unwrap_or(0);
+        let mut lights = std::collections::hash_map::DefaultHasher::new();
+        format!("{:?}", self.scene.lights).hash(&mut lights);
+        format!(
+            "scene {name} ({size} bytes) lights {:016x}, {}x{}, {:?}, {} {} robust {}, {:?}, aa {} threshold {}",
+            lights.finish(),
+            self.width,
+            self.height,
+            self.resolved_camera(),
+            self.accel.backend(),
+            build.quality,
+            build.robust,
+            self.settings,
+            self.aa,
+            self.aa_threshold
+        )
+    }
+
     /// Worker threads the render will use.
     pub fn thread_count(&self) -> usize {
         self.threads.unwrap_or_else(rayon::current_num_threads)

@@ -12,8 +12,10 @@ use std::str::FromStr;
 pub struct SkipWork {
     /// Cull lights by range, spot cone, faintness and facing before any shadow ray.
     pub lights: bool,
-    /// No texture lookup for untextured materials, no specular term for black specular.
-    pub shading: bool,
+    /// No texture lookup for untextured materials.
+    pub untextured: bool,
+    /// No specular term for a black specular colour.
+    pub black_specular: bool,
     /// No reflection/refraction rays (or Fresnel work) for surfaces that neither reflect nor
     /// transmit, and recursion cut by the minimum contribution.
     pub secondary: bool,
@@ -28,7 +30,8 @@ impl SkipWork {
     /// Every skip on (the default).
     pub const ALL: SkipWork = SkipWork {
         lights: true,
-        shading: true,
+        untextured: true,
+        black_specular: true,
         secondary: true,
         shadows: true,
         aa: true,
@@ -36,26 +39,30 @@ impl SkipWork {
     /// Every skip off: all work done.
     pub const NONE: SkipWork = SkipWork {
         lights: false,
-        shading: false,
+        untextured: false,
+        black_specular: false,
         secondary: false,
         shadows: false,
         aa: false,
     };
 
     /// These skips with the ones named in `spec` turned off: a comma-separated list of
-    /// `lights`, `shading`, `secondary`, `shadows`, `aa`, or `all`.
+    /// `lights`, `untextured`, `black-specular`, `shading` (both of those), `secondary`,
+    /// `shadows`, `aa`, or `all`.
     pub fn without(mut self, spec: &str) -> Result<SkipWork> {
         for name in spec.split(',').map(str::trim).filter(|s| !s.is_empty()) {
             match name.to_ascii_lowercase().as_str() {
                 "all" => self = SkipWork::NONE,
                 "lights" => self.lights = false,
-                "shading" => self.shading = false,
+                "untextured" => self.untextured = false,
+                "black-specular" => self.black_specular = false,
+                "shading" => (self.untextured, self.black_specular) = (false, false),
                 "secondary" => self.secondary = false,
                 "shadows" => self.shadows = false,
                 "aa" => self.aa = false,
                 other => {
                     return Err(Error::Invalid(format!(
-                        "unknown skip {other:?}; expected all, lights, shading, secondary, shadows or aa"
+                        "unknown skip {other:?}; expected all, lights, untextured, black-specular, shading, secondary, shadows or aa"
                     )))
                 }
             }
@@ -82,7 +89,8 @@ impl fmt::Display for SkipWork {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let off: Vec<&str> = [
             (self.lights, "lights"),
-            (self.shading, "shading"),
+            (self.untextured, "untextured"),
+            (self.black_specular, "black-specular"),
             (self.secondary, "secondary"),
             (self.shadows, "shadows"),
             (self.aa, "aa"),
@@ -107,7 +115,10 @@ mod tests {
     fn parses_lists_and_rejects_unknown_names() {
         assert_eq!("all".parse::<SkipWork>().unwrap(), SkipWork::NONE);
         let s: SkipWork = "lights, aa".parse().unwrap();
-        assert!(!s.lights && !s.aa && s.shading && s.secondary && s.shadows);
+        assert!(!s.lights && !s.aa && s.untextured && s.black_specular && s.secondary && s.shadows);
+        let shading: SkipWork = "shading".parse().unwrap();
+        assert!(!shading.untextured && !shading.black_specular && shading.lights);
+        assert_eq!(shading.to_string(), "skips off: untextured,black-specular");
         assert_eq!(s.to_string(), "skips off: lights,aa");
         assert_eq!(SkipWork::ALL.to_string(), "all skips on");
         assert!("light".parse::<SkipWork>().is_err());

@@ -419,7 +419,7 @@ impl<'a> WhittedIntegrator<'a> {
             let texel = self.texel(t, si, info, material, hp.n.dot(hp.v), cone_width);
             stats.texture_lookups += 1;
             primary = apply_texture(material.texture_mode, primary, texel, material.blend_color);
-        } else if self.settings.skip.shading {
+        } else if self.settings.skip.untextured {
             stats.texture_lookups_skipped += 1;
         } else {
             // The work an untextured material would cost without the skip: a white texel.
