@@ -6,7 +6,7 @@ use crate::render::{RenderStats, Timings};
 use serde::Serialize;
 
 /// What one run rendered.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize)]
 pub struct RunSetup {
     /// Scene file.
     pub scene: String,
@@ -23,7 +23,7 @@ pub struct RunSetup {
 }
 
 /// Wall seconds of a run's phases.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug, Default, Serialize)]
 pub struct PhaseTimes {
     /// Loading the scene.
     pub load_s: f64,
@@ -35,29 +35,16 @@ pub struct PhaseTimes {
     pub write_s: f64,
 }
 
-/// The profile of one run.
+/// The profile of one run. Serialised flat: the setup's and the phases' fields sit beside the
+/// others (`scene`, `width`, `load_s`, ...).
 #[derive(Clone, Debug, Serialize)]
 pub struct RunProfile {
-    /// Scene file.
-    pub scene: String,
-    /// Backend name.
-    pub backend: String,
-    /// Image width.
-    pub width: u32,
-    /// Image height.
-    pub height: u32,
-    /// Worker threads.
-    pub threads: usize,
-    /// A one-line summary of the render settings.
-    pub settings: String,
-    /// Wall seconds loading the scene (parsing, normals, textures).
-    pub load_s: f64,
-    /// Wall seconds building the acceleration structure.
-    pub build_s: f64,
-    /// Wall seconds rendering.
-    pub render_s: f64,
-    /// Wall seconds writing the image.
-    pub write_s: f64,
+    /// What was rendered.
+    #[serde(flatten)]
+    pub setup: RunSetup,
+    /// Wall seconds of each phase.
+    #[serde(flatten)]
+    pub phases: PhaseTimes,
     /// Thread-seconds inside the backend for camera rays.
     pub intersect_primary_s: f64,
     /// Thread-seconds inside the backend for shadow rays.
@@ -85,33 +72,12 @@ fn seconds(ns: u64) -> f64 {
 impl RunProfile {
     /// Fills the derived figures from the render's statistics.
     pub fn new(setup: RunSetup, phases: PhaseTimes, stats: RenderStats, timer_read_ns: f64) -> RunProfile {
-        let RunSetup {
-            scene,
-            backend,
-            width,
-            height,
-            threads,
-            settings,
-        } = setup;
-        let PhaseTimes {
-            load_s,
-            build_s,
-            render_s,
-            write_s,
-        } = phases;
+        let render_s = phases.render_s;
         let t: &Timings = &stats.timings;
         let overhead = t.overhead_ns(timer_read_ns);
         RunProfile {
-            scene,
-            backend,
-            width,
-            height,
-            threads,
-            settings,
-            load_s,
-            build_s,
-            render_s,
-            write_s,
+            setup,
+            phases,
             intersect_primary_s: seconds(t.intersect_primary_ns),
             intersect_shadow_s: seconds(t.intersect_shadow_ns),
             intersect_secondary_s: seconds(t.intersect_secondary_ns),
@@ -143,14 +109,14 @@ impl RunProfile {
              throughput: {:.2} Mrays/s ({} rays: {:.2} per pixel)\n\
              profiling overhead: {} clock reads x {:.1} ns = {:.4} s thread-time ({:.2}% of the render, estimated)\n\
              {}",
-            self.load_s,
-            self.build_s,
-            self.render_s,
-            self.write_s,
-            self.width,
-            self.height,
-            self.backend,
-            self.threads,
+            self.phases.load_s,
+            self.phases.build_s,
+            self.phases.render_s,
+            self.phases.write_s,
+            self.setup.width,
+            self.setup.height,
+            self.setup.backend,
+            self.setup.threads,
             tiles,
             self.intersect_primary_s + self.intersect_shadow_s + self.intersect_secondary_s,
             share(self.intersect_primary_s + self.intersect_shadow_s + self.intersect_secondary_s),
@@ -161,7 +127,7 @@ impl RunProfile {
             share(self.shade_s),
             self.mrays_per_s,
             s.total_rays(),
-            s.total_rays() as f64 / (f64::from(self.width) * f64::from(self.height)).max(1.0),
+            s.total_rays() as f64 / (f64::from(self.setup.width) * f64::from(self.setup.height)).max(1.0),
             s.timings.timer_reads,
             self.timer_read_ns,
             self.timer_overhead_s,

@@ -80,6 +80,14 @@ def principled(name):
     return mat, mat.node_tree.nodes["Principled BSDF"], mat.node_tree
 
 
+def smooth_sphere(name, radius, location):
+    bpy.ops.mesh.primitive_uv_sphere_add(radius=radius, location=location, segments=24, ring_count=12)
+    obj = bpy.context.object
+    obj.name = name
+    bpy.ops.object.shade_smooth()
+    return obj
+
+
 def tex_node(tree, img):
     node = tree.nodes.new("ShaderNodeTexImage")
     node.image = img
@@ -139,10 +147,7 @@ def build():
     pane.data.materials.append(mat)
 
     # Glass ball: transmission and IOR.
-    bpy.ops.mesh.primitive_uv_sphere_add(radius=0.6, location=(0.2, 0.4, 0.6), segments=24, ring_count=12)
-    ball = bpy.context.object
-    ball.name = "GlassBall"
-    bpy.ops.object.shade_smooth()
+    ball = smooth_sphere("GlassBall", 0.6, (0.2, 0.4, 0.6))
     mat, bsdf, tree = principled("Glass")
     bsdf.inputs["Transmission Weight"].default_value = 1.0
     bsdf.inputs["Roughness"].default_value = 0.0
@@ -150,10 +155,7 @@ def build():
     ball.data.materials.append(mat)
 
     # Clear-coated red ball.
-    bpy.ops.mesh.primitive_uv_sphere_add(radius=0.5, location=(1.7, 0.8, 0.5), segments=24, ring_count=12)
-    coat = bpy.context.object
-    coat.name = "CoatedBall"
-    bpy.ops.object.shade_smooth()
+    coat = smooth_sphere("CoatedBall", 0.5, (1.7, 0.8, 0.5))
     mat, bsdf, tree = principled("CarPaint")
     bsdf.inputs["Base Color"].default_value = (0.6, 0.05, 0.05, 1)
     bsdf.inputs["Roughness"].default_value = 0.6

@@ -236,7 +236,7 @@ pub fn render(args: RenderArgs) -> Result<()> {
         };
         let mut run = RunProfile::new(setup, phases, done.stats, timer_read_ns);
         if plan.count > 1 {
-            run.settings = format!("frame {index}: {}", run.settings);
+            run.setup.settings = format!("frame {index}: {}", run.setup.settings);
         }
         if args.stats {
             print_stdout(&run.report());

@@ -8,7 +8,7 @@ use glam::{Vec3, Vec4};
 use rayme::accel::{Accel, Backend};
 use rayme::camera::CameraSpec;
 use rayme::render::{AntiAliasing, RenderStats, WhittedSettings};
-use rayme::scene::{AlphaMode, Light, LightKind, Material, PbrMaterial, Primitive, Scene, TextureRef, UvTransform};
+use rayme::scene::{AlphaMode, Material, PbrMaterial, Primitive, Scene, TextureRef, UvTransform};
 use rayme::texture::{Filter, Texture};
 use rayme::Renderer;
 
@@ -59,15 +59,6 @@ fn floor_material() -> Material {
     }
 }
 
-fn sun(direction: Vec3) -> Light {
-    Light {
-        kind: LightKind::Directional {
-            direction: direction.normalize(),
-        },
-        ..Light::point(Vec3::ZERO, Vec3::ONE)
-    }
-}
-
 /// Looks straight down at (`x`, 0, 0) from height 10, seeing `width` world units across in
 /// `pixels` × 1 pixels (image right = +x).
 fn render_down(scene: &Scene, x: f32, width: f32, pixels: u32, backend: Backend) -> (Vec<Vec3>, RenderStats) {
@@ -108,7 +99,7 @@ fn single_sided_back_faces_are_invisible_but_cast_shadows() {
                 prims.push(slab(1.0, -2.0, 2.0, down, 1));
                 materials.push(unlit(red, AlphaMode::Opaque, double_sided, false));
             }
-            let scene = build::scene(prims, materials, vec![sun(-Vec3::Y)]);
+            let scene = build::scene(prims, materials, vec![build::sun(-Vec3::Y)]);
             render_down(&scene, 0.0, 1.0, 2, backend)
         };
         let lit = case(None).0[0];
@@ -141,7 +132,7 @@ fn alpha_masked_shadows_are_pixel_exact() {
             let mut scene = build::scene(
                 vec![build::floor(0.0, 5.0, 0), slab(1.0, 0.5, 1.5, false, 1)],
                 vec![floor_material(), unlit(Vec4::ONE, mode, true, true)],
-                vec![sun(Vec3::new(1.0, -1.0, 0.0))],
+                vec![build::sun(Vec3::new(1.0, -1.0, 0.0))],
             );
             scene.textures.push(texture.clone());
             let (row, stats) = render_down(&scene, 2.0, 1.0, 8, backend);
@@ -159,7 +150,7 @@ fn alpha_masked_shadows_are_pixel_exact() {
             // Straight down onto the occluder: its opaque half is seen (green), the floor
             // through the cut half, lit by light that passes the cut too.
             let mut overhead = scene.clone();
-            overhead.lights = vec![sun(-Vec3::Y)];
+            overhead.lights = vec![build::sun(-Vec3::Y)];
             let (row, _) = render_down(&overhead, 1.0, 0.5, 4, backend);
             assert!(close(row[0], Vec3::Y), "{backend} {mode:?}: {}", row[0]);
             let through = if expect_lit_half { Vec3::splat(0.8) } else { Vec3::Y };
@@ -179,7 +170,7 @@ fn blend_is_coverage_for_camera_and_shadow_rays() {
                 floor_material(),
                 unlit(Vec4::new(1.0, 0.0, 0.0, 0.25), AlphaMode::Blend, true, false),
             ],
-            vec![sun(-Vec3::Y)],
+            vec![build::sun(-Vec3::Y)],
         );
         let (row, stats) = render_down(&scene, 0.0, 1.0, 1, backend);
         let floor = 0.8 * 0.75;
@@ -233,7 +224,7 @@ fn a_tinted_volume_tints_what_is_seen_through_it_and_its_shadow_by_beers_law() {
                 build::cuboid(Vec3::new(-1.0, 1.0, -1.0), Vec3::new(0.0, 2.0, 1.0), 1),
             ],
             vec![floor_material(), glass.clone()],
-            vec![sun(-Vec3::Y)],
+            vec![build::sun(-Vec3::Y)],
         );
         let (row, _) = render_down(&scene, 0.0, 1.0, 4, backend);
         let under = 0.8 * color * color;

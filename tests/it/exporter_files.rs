@@ -38,6 +38,15 @@ fn render(scene: &Scene) -> Vec<Vec3> {
         .collect()
 }
 
+/// The mean absolute difference of two renders, per channel.
+fn mean_difference(a: &[Vec3], b: &[Vec3]) -> f32 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (*x - *y).abs().element_sum() / 3.0)
+        .sum::<f32>()
+        / a.len() as f32
+}
+
 fn mean(pixels: &[Vec3]) -> f32 {
     pixels.iter().map(|p| p.element_sum() / 3.0).sum::<f32>() / pixels.len() as f32
 }
@@ -92,12 +101,7 @@ fn blender_gltf_renders_lit_and_its_meshopt_copy_renders_alike() {
     assert_eq!(lights(&copy), lights(&load("blender-scene.glb")));
     let compressed = render(&copy);
     // Quantised positions move edges by a fraction of a pixel: compare the mean difference.
-    let diff = original
-        .iter()
-        .zip(&compressed)
-        .map(|(a, b)| (*a - *b).abs().element_sum() / 3.0)
-        .sum::<f32>()
-        / original.len() as f32;
+    let diff = mean_difference(&original, &compressed);
     assert!(diff < 0.01, "mean difference {diff}");
 }
 
@@ -132,11 +136,6 @@ fn a_draco_copy_loads_and_renders_like_the_original() {
     let copy = load("blender-scene-draco.glb");
     assert_eq!(copy.unique_triangle_count(), original.unique_triangle_count());
     let (a, b) = (render(&original), render(&copy));
-    let diff = a
-        .iter()
-        .zip(&b)
-        .map(|(x, y)| (*x - *y).abs().element_sum() / 3.0)
-        .sum::<f32>()
-        / a.len() as f32;
+    let diff = mean_difference(&a, &b);
     assert!(diff < 0.01, "mean difference {diff}");
 }

@@ -8,11 +8,7 @@
 use crate::common;
 
 use glam::{Vec3, Vec4};
-use rayme::accel::{Accel, Backend};
-use rayme::camera::CameraSpec;
-use rayme::render::{AntiAliasing, RenderStats, WhittedSettings};
-use rayme::texture::Filter;
-use rayme::Renderer;
+use rayme::render::RenderStats;
 use serde_json::{json, Value};
 
 /// Encodes RGBA8 texels (`width` × `height`, row-major) as a PNG data URI.
@@ -105,27 +101,7 @@ fn render_row(doc: &Value, width: u32, ambient: Vec3) -> (Vec<Vec3>, RenderStats
     let mut scene = rayme::load_scene(&path).unwrap();
     assert!(scene.warnings.is_empty(), "{:?}", scene.warnings);
     scene.ambient = ambient;
-    let accel = Accel::build(&scene, Backend::default_available()).unwrap();
-    // A narrow field of view: every pixel looks at the quad almost head-on.
-    let camera = CameraSpec {
-        eye: Vec3::new(0.0, 0.0, 20.0),
-        target: Vec3::ZERO,
-        up: Vec3::Y,
-        vfov_deg: 0.5,
-    };
-    let settings = WhittedSettings {
-        background: Vec3::ZERO,
-        texture_filter: Filter::Nearest,
-        ..WhittedSettings::default()
-    };
-    let (film, stats) = Renderer::new(&scene, &accel)
-        .resolution(width, 1)
-        .camera(camera)
-        .settings(settings)
-        .anti_aliasing(AntiAliasing::None)
-        .render_with_stats()
-        .unwrap();
-    ((0..width).map(|x| film.get(x, 0)).collect(), stats)
+    common::render_row_head_on(&scene, width)
 }
 
 fn close(a: Vec3, b: Vec3, tol: f32) -> bool {

@@ -8,7 +8,6 @@ use glam::Vec3;
 use rayme::accel::{Accel, Backend};
 use rayme::camera::CameraSpec;
 use rayme::render::{AntiAliasing, RenderStats, WhittedSettings};
-use rayme::scene::{Light, LightKind};
 use rayme::texture::Filter;
 use rayme::Renderer;
 use std::path::Path;
@@ -44,15 +43,6 @@ fn grey_png(dir: &Path, name: &str, width: u32, height: u32, texels: &[u8]) {
         .unwrap();
 }
 
-fn sun(towards_light: Vec3) -> Light {
-    Light {
-        kind: LightKind::Directional {
-            direction: -towards_light.normalize(),
-        },
-        ..Light::point(Vec3::ZERO, Vec3::ONE)
-    }
-}
-
 /// Loads `obj` with the material library `mtl` (both written to `dir`), lights it by `light`
 /// (none: unlit), and renders `width` × 1 pixels across the quad's middle.
 fn render(dir: &Path, obj: &str, mtl: &str, light: Option<Vec3>, width: u32) -> (Vec<Vec3>, RenderStats) {
@@ -61,27 +51,8 @@ fn render(dir: &Path, obj: &str, mtl: &str, light: Option<Vec3>, width: u32) -> 
     let mut scene = rayme::load_scene(&path).unwrap();
     assert!(scene.warnings.is_empty(), "{:?}", scene.warnings);
     scene.ambient = Vec3::ZERO;
-    scene.lights = light.map(sun).into_iter().collect();
-    let accel = Accel::build(&scene, Backend::default_available()).unwrap();
-    let camera = CameraSpec {
-        eye: Vec3::new(0.0, 0.0, 20.0),
-        target: Vec3::ZERO,
-        up: Vec3::Y,
-        vfov_deg: 0.5,
-    };
-    let settings = WhittedSettings {
-        background: Vec3::ZERO,
-        texture_filter: Filter::Nearest,
-        ..WhittedSettings::default()
-    };
-    let (film, stats) = Renderer::new(&scene, &accel)
-        .resolution(width, 1)
-        .camera(camera)
-        .settings(settings)
-        .anti_aliasing(AntiAliasing::None)
-        .render_with_stats()
-        .unwrap();
-    ((0..width).map(|x| film.get(x, 0)).collect(), stats)
+    scene.lights = light.map(|towards| common::build::sun(-towards)).into_iter().collect();
+    common::render_row_head_on(&scene, width)
 }
 
 fn close(a: Vec3, b: Vec3, tol: f32) -> bool {
@@ -102,7 +73,7 @@ fn map_kd_is_upright_and_its_options_move_it() {
         common::write(dir.path(), "m.mtl", &mtl);
         let mut scene = rayme::load_scene(&dir.path().join("q.obj")).unwrap();
         scene.ambient = Vec3::ZERO;
-        scene.lights = vec![sun(Vec3::Z)];
+        scene.lights = vec![common::build::sun(-Vec3::Z)];
         let accel = Accel::build(&scene, Backend::default_available()).unwrap();
         let camera = CameraSpec {
             eye: Vec3::new(0.0, 0.0, 4.0),

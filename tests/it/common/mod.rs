@@ -186,6 +186,16 @@ pub mod build {
         )
     }
 
+    /// A white directional light travelling along `direction`.
+    pub fn sun(direction: Vec3) -> Light {
+        Light {
+            kind: rayme::scene::LightKind::Directional {
+                direction: direction.normalize(),
+            },
+            ..Light::point(Vec3::ZERO, Vec3::ONE)
+        }
+    }
+
     /// A black, non-reflective, opaque material (only what a test sets shows).
     pub fn black() -> Material {
         Material {
@@ -241,4 +251,31 @@ pub fn flatten_instances(scene: &rayme::Scene) -> rayme::Scene {
         flat.meshes.push(mesh);
     }
     flat
+}
+
+/// Renders `scene` seen head-on along −Z from z = 20 through a narrow field (0.5°: every pixel
+/// looks at a quad in z = 0 almost straight on), `width` × 1 pixels across the middle, black
+/// background, nearest texture filtering, no AA; returns each pixel's linear colour.
+pub fn render_row_head_on(scene: &rayme::Scene, width: u32) -> (Vec<glam::Vec3>, rayme::render::RenderStats) {
+    use glam::Vec3;
+    let accel = rayme::Accel::build(scene, rayme::Backend::default_available()).unwrap();
+    let camera = rayme::CameraSpec {
+        eye: Vec3::new(0.0, 0.0, 20.0),
+        target: Vec3::ZERO,
+        up: Vec3::Y,
+        vfov_deg: 0.5,
+    };
+    let settings = rayme::render::WhittedSettings {
+        background: Vec3::ZERO,
+        texture_filter: rayme::texture::Filter::Nearest,
+        ..rayme::render::WhittedSettings::default()
+    };
+    let (film, stats) = rayme::Renderer::new(scene, &accel)
+        .resolution(width, 1)
+        .camera(camera)
+        .settings(settings)
+        .anti_aliasing(rayme::render::AntiAliasing::None)
+        .render_with_stats()
+        .unwrap();
+    ((0..width).map(|x| film.get(x, 0)).collect(), stats)
 }
