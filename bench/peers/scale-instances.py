@@ -3,11 +3,11 @@
 same N copies as N distinct meshes (flattened: rayme loads, normals and builds each copy), on
 a square grid. Renders each with `rayme render --stats-json` and reports peak memory (max RSS)
 and time. Writes the scenes to target/scale/.
-Usage: scripts/scale-instances.py [COUNTS...]   (default: 1 10 100, and 100 flattened)"""
+Usage: bench/peers/scale-instances.py [COUNTS...]   (default: 1 10 100, and 100 flattened)"""
 import json, os, pathlib, resource, subprocess, sys, struct, time
-ROOT = pathlib.Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "bench" / "peers"))
-import common  # noqa: E402
+import common  # beside this script
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent.parent
 
 def write_scene(path, verts, tris, n, flatten):
     blob = b"".join(struct.pack("<3f", *v) for v in verts) + b"".join(struct.pack("<3I", *t) for t in tris)
