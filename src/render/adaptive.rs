@@ -19,7 +19,79 @@ use glam::Vec3;
 /// ⅔·0 + ⅓·¼ = 1/12 (equal weights would blur smooth gradients such as textures more).
 const CENTRE_WEIGHT: f32 = 2.0 / 3.0;
 
+/// A pixel being refined: its index in the tile's tracing order, the sum of its refinement
+/// samples and their display moments.
+#[derive(Clone, Copy)]
+struct RefiningPixel {
+    index: usize,
+    sum: Vec3,
+    moments: DisplayMoments,
+}
+
+impl RefiningPixel {
+    fn new(index: usize) -> RefiningPixel {
+        RefiningPixel {
+            index,
+            sum: Vec3::ZERO,
+            moments: DisplayMoments::default(),
+        }
+    }
+}
+
+/// A pixel whose centre decides whether it is refined, with its corners' per-channel extremes.
+#[derive(Clone, Copy)]
+struct CentredPixel {
+    index: usize,
+    lo: Vec3,
+    hi: Vec3,
+}
+
+/// The radiance at a tile's (w+1)×(h+1) grid of pixel corners.
+struct CornerGrid {
+    values: Vec<Vec3>,
+    stride: usize,
+    origin: (u32, u32),
+}
+
+impl CornerGrid {
+    /// The four corners of pixel (`x`, `y`): top-left, top-right, bottom-left, bottom-right.
+    fn quad(&self, x: u32, y: u32) -> [Vec3; 4] {
+        let (cx, cy) = ((x - self.origin.0) as usize, (y - self.origin.1) as usize);
+        let at = |dx: usize, dy: usize| self.values[(cy + dy) * self.stride + cx + dx];
+        [at(0, 0), at(1, 0), at(0, 1), at(1, 1)]
+    }
+}
+
 impl<A: Accelerator> TileContext<'_, A> {
+    /// Traces the corners of `tile`'s pixels, in blocks like pixels; returns them and the
+    /// corner positions' buffer for reuse.
+    fn corner_grid(
+        &self,
+        tile: &Tile,
+        scratch: &mut TileScratch,
+        stats: &mut RenderStats,
+    ) -> (CornerGrid, Vec<(u32, u32)>) {
+        let (tw, th) = ((tile.x1 - tile.x0) as usize, (tile.y1 - tile.y0) as usize);
+        let corner_tile = Tile {
+            x1: tile.x1 + 1,
+            y1: tile.y1 + 1,
+            ..*tile
+        };
+        let mut corner_pixels = Vec::with_capacity((tw + 1) * (th + 1));
+        corner_tile.pixels_into(&mut corner_pixels);
+        self.shade_samples(&corner_pixels, &[[0.0, 0.0]], scratch, stats);
+        let mut values = vec![Vec3::ZERO; (tw + 1) * (th + 1)];
+        for (&(x, y), &v) in corner_pixels.iter().zip(&scratch.values) {
+            values[(y - tile.y0) as usize * (tw + 1) + (x - tile.x0) as usize] = v;
+        }
+        let grid = CornerGrid {
+            values,
+            stride: tw + 1,
+            origin: (tile.x0, tile.y0),
+        };
+        (grid, corner_pixels)
+    }
+
     /// Renders `tile` (whose pixels, in tracing order, are `pixels`) with adaptive AA.
     pub(super) fn render_tile_adaptive(
         &self,
@@ -29,68 +101,61 @@ impl<A: Accelerator> TileContext<'_, A> {
         scratch: &mut TileScratch,
         stats: &mut RenderStats,
     ) {
-        let (tw, th) = ((tile.x1 - tile.x0) as usize, (tile.y1 - tile.y0) as usize);
-        // Corners: the tile's (w+1)×(h+1) grid of pixel corners, traced in blocks like pixels.
-        let corner_tile = Tile {
-            x1: tile.x1 + 1,
-            y1: tile.y1 + 1,
-            ..*tile
-        };
-        let mut corner_pixels = Vec::with_capacity((tw + 1) * (th + 1));
-        corner_tile.pixels_into(&mut corner_pixels);
-        self.shade_samples(&corner_pixels, &[[0.0, 0.0]], scratch, stats);
-        let mut corners = vec![Vec3::ZERO; (tw + 1) * (th + 1)];
-        for (&(x, y), &v) in corner_pixels.iter().zip(&scratch.values) {
-            corners[(y - tile.y0) as usize * (tw + 1) + (x - tile.x0) as usize] = v;
-        }
+        let (corners, mut centre_pixels) = self.corner_grid(tile, scratch, stats);
         let t = self.aa_threshold;
         let skip_flat = self.integrator.settings().skip.aa;
-        let quad = |x: u32, y: u32| {
-            let (cx, cy) = ((x - tile.x0) as usize, (y - tile.y0) as usize);
-            let at = |dx: usize, dy: usize| corners[(cy + dy) * (tw + 1) + cx + dx];
-            [at(0, 0), at(1, 0), at(0, 1), at(1, 1)]
-        };
-        // Pixels to refine: (pixel index, sum of the refinement samples, their display moments).
         // A pixel whose corners alone differ by more than the threshold is refined whatever its
         // centre shows, and a refined pixel's value uses only its refinement samples, so its
         // centre is not traced.
-        let mut active: Vec<(usize, Vec3, DisplayMoments)> = Vec::new();
-        // Pixels whose centre decides, with their corners' per-channel extremes.
-        let mut centred: Vec<(usize, Vec3, Vec3)> = Vec::with_capacity(pixels.len());
-        for (i, &(x, y)) in pixels.iter().enumerate() {
-            let q = quad(x, y);
+        let mut active: Vec<RefiningPixel> = Vec::new();
+        let mut centred: Vec<CentredPixel> = Vec::with_capacity(pixels.len());
+        for (index, &(x, y)) in pixels.iter().enumerate() {
+            let q = corners.quad(x, y);
             let (lo, hi) = q[1..].iter().fold((q[0], q[0]), |(lo, hi), &v| (lo.min(v), hi.max(v)));
             if !skip_flat || needs_refinement(lo, hi, t) {
-                active.push((i, Vec3::ZERO, DisplayMoments::default()));
+                active.push(RefiningPixel::new(index));
             } else {
-                centred.push((i, lo, hi));
+                centred.push(CentredPixel { index, lo, hi });
             }
         }
-        let mut centre_pixels = corner_pixels;
         centre_pixels.clear();
-        centre_pixels.extend(centred.iter().map(|&(i, ..)| pixels[i]));
+        centre_pixels.extend(centred.iter().map(|c| pixels[c.index]));
         self.shade_samples(&centre_pixels, &[[0.5, 0.5]], scratch, stats);
-        for (&(i, lo, hi), &centre) in centred.iter().zip(&scratch.values) {
-            if needs_refinement(lo.min(centre), hi.max(centre), t) {
-                active.push((i, Vec3::ZERO, DisplayMoments::default()));
+        for (c, &centre) in centred.iter().zip(&scratch.values) {
+            if needs_refinement(c.lo.min(centre), c.hi.max(centre), t) {
+                active.push(RefiningPixel::new(c.index));
             } else {
-                let (x, y) = pixels[i];
+                let (x, y) = pixels[c.index];
                 rows[(y - tile.y0) as usize][(x - tile.x0) as usize] =
-                    centre * CENTRE_WEIGHT + quad(x, y).iter().sum::<Vec3>() * ((1.0 - CENTRE_WEIGHT) / 4.0);
+                    centre * CENTRE_WEIGHT + corners.quad(x, y).iter().sum::<Vec3>() * ((1.0 - CENTRE_WEIGHT) / 4.0);
                 stats.aa_samples_skipped += ADAPTIVE_MAX_SAMPLES as u64;
             }
         }
         // In tracing order again, so refinement packets hold neighbouring pixels.
-        active.sort_unstable_by_key(|a| a.0);
+        active.sort_unstable_by_key(|a| a.index);
         stats.pixels_refined += active.len() as u64;
-        // Refinement: the pixel's sequence in doublings, one batch each, until the deviation of
-        // its samples asks for no more.
+        self.refine(tile, pixels, active, rows, scratch, stats);
+    }
+
+    /// Refinement: each pixel's sequence in doublings, one batch each, until the deviation of
+    /// its samples asks for no more; the pixel's value is the mean of its refinement samples.
+    fn refine(
+        &self,
+        tile: &Tile,
+        pixels: &[(u32, u32)],
+        mut active: Vec<RefiningPixel>,
+        rows: &mut [&mut [Vec3]],
+        scratch: &mut TileScratch,
+        stats: &mut RenderStats,
+    ) {
+        let t = self.aa_threshold;
+        let skip_flat = self.integrator.settings().skip.aa;
         let mut positions: Vec<[f32; 2]> = Vec::new();
         let (mut have, mut next) = (0, ADAPTIVE_FIRST_REFINEMENT);
         while !active.is_empty() {
             positions.clear();
             for a in &active {
-                let (x, y) = pixels[a.0];
+                let (x, y) = pixels[a.index];
                 let sequence = AdaptiveSequence::for_pixel(x, y);
                 positions.extend((have..next).map(|i| {
                     let [u, v] = sequence.sample(i as u32);
@@ -101,22 +166,22 @@ impl<A: Accelerator> TileContext<'_, A> {
             let added = next - have;
             let mut kept = 0;
             for k in 0..active.len() {
-                let (i, mut sum, mut moments) = active[k];
+                let mut a = active[k];
                 for &v in &scratch.values[k * added..(k + 1) * added] {
-                    sum += v;
-                    moments.add(v);
+                    a.sum += v;
+                    a.moments.add(v);
                 }
                 let wanted = if skip_flat {
-                    adaptive_sample_count(moments.deviation(), t)
+                    adaptive_sample_count(a.moments.deviation(), t)
                 } else {
                     ADAPTIVE_MAX_SAMPLES
                 };
                 if wanted > next {
-                    active[kept] = (i, sum, moments);
+                    active[kept] = a;
                     kept += 1;
                 } else {
-                    let (x, y) = pixels[i];
-                    rows[(y - tile.y0) as usize][(x - tile.x0) as usize] = sum / next as f32;
+                    let (x, y) = pixels[a.index];
+                    rows[(y - tile.y0) as usize][(x - tile.x0) as usize] = a.sum / next as f32;
                     stats.aa_samples_skipped += (ADAPTIVE_MAX_SAMPLES - next) as u64;
                 }
             }
