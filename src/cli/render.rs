@@ -299,9 +299,24 @@ struct FrameContext<'a> {
     cancel: &'a std::sync::atomic::AtomicBool,
 }
 
-impl FrameContext<'_> {
-    /// Renders one frame with `camera` and writes it to `pending` (reserved for `output`).
-    fn render(&self, camera: CameraSpec, output: &std::path::Path, pending: PendingOutput) -> Result<FrameOutcome> {
+/// The tile progress bar on stderr (hidden under `--quiet`).
+fn progress_bar(quiet: bool) -> ProgressBar {
+    let bar = if quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(0)
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} rendering [{bar:40}] {pos}/{len} tiles {elapsed_precise} eta {eta}")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
+    bar
+}
+
+impl<'a> FrameContext<'a> {
+    /// The renderer of one frame with `camera`, checked.
+    fn renderer(&self, camera: CameraSpec) -> Result<Renderer<'a>> {
         let args = self.args;
         let mut renderer = Renderer::new(self.scene, self.accel)
             .resolution(args.width, args.height)
@@ -320,18 +335,14 @@ impl FrameContext<'_> {
             renderer = renderer.cancel(self.cancel);
         }
         renderer.validate()?;
-        let bar = if args.quiet {
-            ProgressBar::hidden()
-        } else {
-            ProgressBar::new(0)
-        };
-        bar.set_style(
-            ProgressStyle::with_template(
-                "{spinner} rendering [{bar:40}] {pos}/{len} tiles {elapsed_precise} eta {eta}",
-            )
-            .expect("valid template")
-            .progress_chars("=> "),
-        );
+        Ok(renderer)
+    }
+
+    /// Renders one frame with `camera` and writes it to `pending` (reserved for `output`).
+    fn render(&self, camera: CameraSpec, output: &std::path::Path, pending: PendingOutput) -> Result<FrameOutcome> {
+        let args = self.args;
+        let renderer = self.renderer(camera)?;
+        let bar = progress_bar(args.quiet);
         let on_progress = |done: usize, total: usize| {
             bar.set_length(total as u64);
             bar.set_position(done as u64);
