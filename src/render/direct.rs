@@ -90,7 +90,7 @@ impl WhittedIntegrator<'_> {
         };
         match (&m.pbr, &m.phong_maps) {
             (Some(pbr), _) => {
-                match pbr.texture_count() {
+                match info.texture_lookups {
                     0 if self.settings.skip.untextured => stats.texture_lookups_skipped += 1,
                     0 => {
                         // The work an untextured material would cost without the skip.
@@ -103,7 +103,7 @@ impl WhittedIntegrator<'_> {
                 pbr_material(&ctx, m, pbr, &at, cone_width)
             }
             (None, Some(maps)) => {
-                stats.texture_lookups += maps.texture_count();
+                stats.texture_lookups += info.texture_lookups;
                 mapped_phong_material(&ctx, m, maps, &at, cone_width, info.mirror)
             }
             (None, None) => phong_material(m, extras.color, info.mirror),

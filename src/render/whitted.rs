@@ -102,6 +102,8 @@ pub(super) struct MaterialInfo {
     /// True for glTF metallic-roughness materials (their base colour texture is applied per
     /// texel, not by the OpenGL texture modes).
     pub(super) pbr: bool,
+    /// Textures a hit of a per-texel material looks up (the normal or bump map apart).
+    pub(super) texture_lookups: u64,
     /// True for materials evaluated per texel beyond the diffuse texture: glTF
     /// metallic-roughness, MTL maps, normal and bump maps.
     pub(super) per_texel: bool,
@@ -233,6 +235,11 @@ impl<'a> WhittedIntegrator<'a> {
                     texel_area,
                     phong: phong_material(m, Vec4::ONE, mirror),
                     pbr: m.pbr.is_some(),
+                    texture_lookups: match (&m.pbr, &m.phong_maps) {
+                        (Some(pbr), _) => pbr.texture_count(),
+                        (None, Some(maps)) => maps.texture_count(),
+                        (None, None) => 0,
+                    },
                     per_texel: m.pbr.is_some()
                         || m.phong_maps.is_some()
                         || m.normal_map.is_some()

@@ -7,10 +7,9 @@ use crate::common::build;
 use glam::{Vec3, Vec4};
 use rayme::accel::{Accel, Backend};
 use rayme::camera::CameraSpec;
-use rayme::render::{AntiAliasing, RenderStats, WhittedSettings};
+use rayme::render::RenderStats;
 use rayme::scene::{AlphaMode, Material, PbrMaterial, Primitive, Scene, TextureRef, UvTransform};
-use rayme::texture::{Filter, Texture};
-use rayme::Renderer;
+use rayme::texture::Texture;
 
 /// A horizontal quad at height `y` over x ∈ [x0, x1], z ∈ [−1, 1]; facing up unless `down`.
 /// u runs along +x.
@@ -70,17 +69,7 @@ fn render_down(scene: &Scene, x: f32, width: f32, pixels: u32, backend: Backend)
         up: -Vec3::Z,
         vfov_deg: 2.0 * (height / 2.0 / 10.0).atan().to_degrees(),
     };
-    let (film, stats) = Renderer::new(scene, &accel)
-        .resolution(pixels, 1)
-        .camera(camera)
-        .settings(WhittedSettings {
-            background: Vec3::ZERO,
-            texture_filter: Filter::Nearest,
-            ..WhittedSettings::default()
-        })
-        .anti_aliasing(AntiAliasing::None)
-        .render_with_stats()
-        .unwrap();
+    let (film, stats) = common::render_exact(scene, &accel, camera, (pixels, 1));
     ((0..pixels).map(|i| film.get(i, 0)).collect(), stats)
 }
 

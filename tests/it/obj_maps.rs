@@ -7,9 +7,7 @@ use crate::common;
 use glam::Vec3;
 use rayme::accel::{Accel, Backend};
 use rayme::camera::CameraSpec;
-use rayme::render::{AntiAliasing, RenderStats, WhittedSettings};
-use rayme::texture::Filter;
-use rayme::Renderer;
+use rayme::render::RenderStats;
 use std::path::Path;
 
 const QUAD_OBJ: &str = "mtllib m.mtl
@@ -81,17 +79,7 @@ fn map_kd_is_upright_and_its_options_move_it() {
             up: Vec3::Y,
             vfov_deg: 2.0 * (0.5f32 / 4.0).atan().to_degrees(),
         };
-        let film = Renderer::new(&scene, &accel)
-            .resolution(1, 4)
-            .camera(camera)
-            .settings(WhittedSettings {
-                background: Vec3::ZERO,
-                texture_filter: Filter::Nearest,
-                ..WhittedSettings::default()
-            })
-            .anti_aliasing(AntiAliasing::None)
-            .render()
-            .unwrap();
+        let (film, _) = common::render_exact(&scene, &accel, camera, (1, 4));
         let bottom = Vec3::ONE - top - Vec3::Y;
         assert!(close(film.get(0, 0), top, TOL), "{statement}: top {}", film.get(0, 0));
         assert!(

@@ -253,9 +253,31 @@ pub fn flatten_instances(scene: &rayme::Scene) -> rayme::Scene {
     flat
 }
 
-/// Renders `scene` seen head-on along −Z from z = 20 through a narrow field (0.5°: every pixel
-/// looks at a quad in z = 0 almost straight on), `width` × 1 pixels across the middle, black
-/// background, nearest texture filtering, no AA; returns each pixel's linear colour.
+/// Renders `scene` through `accel` from `camera` at `width` × `height` for exact comparisons:
+/// black background, nearest texture filtering, no AA.
+pub fn render_exact(
+    scene: &rayme::Scene,
+    accel: &rayme::Accel,
+    camera: rayme::CameraSpec,
+    (width, height): (u32, u32),
+) -> (rayme::Film, rayme::render::RenderStats) {
+    let settings = rayme::render::WhittedSettings {
+        background: glam::Vec3::ZERO,
+        texture_filter: rayme::texture::Filter::Nearest,
+        ..rayme::render::WhittedSettings::default()
+    };
+    rayme::Renderer::new(scene, accel)
+        .resolution(width, height)
+        .camera(camera)
+        .settings(settings)
+        .anti_aliasing(rayme::render::AntiAliasing::None)
+        .render_with_stats()
+        .unwrap()
+}
+
+/// [`render_exact`] of `scene` seen head-on along −Z from z = 20 through a narrow field (0.5°:
+/// every pixel looks at a quad in z = 0 almost straight on), `width` × 1 pixels across the
+/// middle; returns each pixel's linear colour.
 pub fn render_row_head_on(scene: &rayme::Scene, width: u32) -> (Vec<glam::Vec3>, rayme::render::RenderStats) {
     use glam::Vec3;
     let accel = rayme::Accel::build(scene, rayme::Backend::default_available()).unwrap();
@@ -265,17 +287,6 @@ pub fn render_row_head_on(scene: &rayme::Scene, width: u32) -> (Vec<glam::Vec3>,
         up: Vec3::Y,
         vfov_deg: 0.5,
     };
-    let settings = rayme::render::WhittedSettings {
-        background: Vec3::ZERO,
-        texture_filter: rayme::texture::Filter::Nearest,
-        ..rayme::render::WhittedSettings::default()
-    };
-    let (film, stats) = rayme::Renderer::new(scene, &accel)
-        .resolution(width, 1)
-        .camera(camera)
-        .settings(settings)
-        .anti_aliasing(rayme::render::AntiAliasing::None)
-        .render_with_stats()
-        .unwrap();
+    let (film, stats) = render_exact(scene, &accel, camera, (width, 1));
     ((0..width).map(|x| film.get(x, 0)).collect(), stats)
 }
