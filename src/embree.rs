@@ -1,6 +1,6 @@
 //! The one module that touches Embree 4's C API: a small safe wrapper over the bindgen
 //! bindings (device, scene, triangle geometry, instances, commit, single rays and 4/8/16-wide
-//! packets). Every handle is released on drop; Embree's error callback is collected per device
+//! packets, and filter callbacks passed with a query). Every handle is released on drop; Embree's error callback is collected per device
 //! and turned into `Result`s. Nothing outside this module uses `unsafe`.
 
 use std::ffi::{c_char, c_void, CStr, CString};
@@ -185,6 +185,9 @@ pub struct SceneBuilder {
     raw: sys::RTCScene,
     device: Device,
     children: Vec<Arc<Scene>>,
+    flags: sys::RTCSceneFlags,
+    /// Whether a geometry of this scene or of an instanced child consults query filters.
+    filtered: bool,
 }
 
 impl SceneBuilder {
@@ -205,14 +208,13 @@ impl SceneBuilder {
             sys::RTC_SCENE_FLAG_NONE
         };
         // SAFETY: valid scene handle.
-        unsafe {
-            sys::rtcSetSceneBuildQuality(raw, quality.raw());
-            sys::rtcSetSceneFlags(raw, flags);
-        }
+        unsafe { sys::rtcSetSceneBuildQuality(raw, quality.raw()) };
         let builder = SceneBuilder {
             raw,
             device: device.clone(),
             children: Vec::new(),
+            flags,
+            filtered: false,
         };
         device.inner.check("rtcNewScene")?;
         Ok(builder)
@@ -220,7 +222,9 @@ impl SceneBuilder {
 
     /// Attaches a triangle mesh (vertices copied into Embree-owned buffers) and returns its
     /// geometry id, which Embree hands back in hits. Ids are assigned 0, 1, 2... in call order.
-    pub fn attach_triangles(&mut self, positions: &[[f32; 3]], triangles: &[[u32; 3]]) -> Result<u32> {
+    /// A `filtered` mesh shows its candidate hits to the filter of a `*_filtered` query; the
+    /// others never call back.
+    pub fn attach_triangles(&mut self, positions: &[[f32; 3]], triangles: &[[u32; 3]], filtered: bool) -> Result<u32> {
         let n_vertices = positions.len();
         if let Some(bad) = triangles.iter().flatten().find(|&&i| i as usize >= n_vertices) {
             return Err(EmbreeError(format!(
@@ -260,10 +264,12 @@ impl SceneBuilder {
             ptr::copy_nonoverlapping(positions.as_ptr(), vbuf, n_vertices);
             ptr::write(vbuf.add(n_vertices), [0.0; 3]);
             ptr::copy_nonoverlapping(triangles.as_ptr(), ibuf, triangles.len());
+            sys::rtcSetGeometryEnableFilterFunctionFromArguments(geom, filtered);
             sys::rtcCommitGeometry(geom);
             let id = sys::rtcAttachGeometry(self.raw, geom);
             sys::rtcReleaseGeometry(geom);
             inner.check("attaching triangle geometry")?;
+            self.filtered |= filtered;
             Ok(id)
         }
     }
@@ -292,6 +298,7 @@ impl SceneBuilder {
             let id = sys::rtcAttachGeometry(self.raw, geom);
             sys::rtcReleaseGeometry(geom);
             inner.check("attaching instance")?;
+            self.filtered |= child.filtered;
             self.children.push(Arc::clone(child));
             Ok(id)
         }
@@ -299,14 +306,23 @@ impl SceneBuilder {
 
     /// Builds the BVH and returns the scene ready for ray queries.
     pub fn commit(self) -> Result<Scene> {
+        let flags = if self.filtered {
+            self.flags | sys::RTC_SCENE_FLAG_FILTER_FUNCTION_IN_ARGUMENTS
+        } else {
+            self.flags
+        };
         // SAFETY: valid scene handle.
-        unsafe { sys::rtcCommitScene(self.raw) };
+        unsafe {
+            sys::rtcSetSceneFlags(self.raw, flags);
+            sys::rtcCommitScene(self.raw);
+        }
         self.device.inner.check("rtcCommitScene")?;
         let this = std::mem::ManuallyDrop::new(self);
         // SAFETY: moving the fields out of a ManuallyDrop that is never used again.
         let (device, children) = unsafe { (ptr::read(&this.device), ptr::read(&this.children)) };
         Ok(Scene {
             raw: this.raw,
+            filtered: this.filtered,
             _device: device,
             _children: children,
         })
@@ -323,6 +339,7 @@ impl Drop for SceneBuilder {
 /// A committed Embree scene: immutable and safe to query from many threads at once.
 pub struct Scene {
     raw: sys::RTCScene,
+    filtered: bool,
     _device: Device,
     _children: Vec<Arc<Scene>>,
 }
@@ -435,6 +452,53 @@ impl Scene {
         unsafe { sys::rtcOccluded16(valid.0.as_ptr(), self.raw, ray, &mut args) }
     }
 
+    /// Whether any geometry (here or in an instanced scene) consults query filters.
+    pub fn is_filtered(&self) -> bool {
+        self.filtered
+    }
+
+    /// [`Scene::intersect1`] with `accept` shown every candidate hit on a filtered geometry.
+    pub fn intersect1_filtered(&self, rayhit: &mut RTCRayHit, accept: &Accept<'_>) {
+        let mut context = FilterContext::new(accept);
+        let mut args = intersect_arguments(false, &mut context);
+        // SAFETY: as for intersect1; `args` and the context it points to outlive the call, and
+        // the trampoline reads the context as the `FilterContext` it is.
+        unsafe { sys::rtcIntersect1(self.raw, rayhit, &mut args) }
+    }
+
+    /// [`Scene::occluded1`] with `accept` shown every candidate hit on a filtered geometry.
+    pub fn occluded1_filtered(&self, ray: &mut RTCRay, accept: &Accept<'_>) -> bool {
+        let mut context = FilterContext::new(accept);
+        let mut args = occluded_arguments(false, &mut context);
+        // SAFETY: as for intersect1_filtered.
+        unsafe { sys::rtcOccluded1(self.raw, ray, &mut args) };
+        ray.tfar == f32::NEG_INFINITY
+    }
+
+    /// [`Scene::intersect16`] (coherent or not) with `accept` shown every candidate hit on a
+    /// filtered geometry.
+    pub fn intersect16_filtered(
+        &self,
+        valid: &ValidMask<16>,
+        rayhit: &mut RTCRayHit16,
+        coherent: bool,
+        accept: &Accept<'_>,
+    ) {
+        let mut context = FilterContext::new(accept);
+        let mut args = intersect_arguments(coherent, &mut context);
+        // SAFETY: as for intersect4 and intersect1_filtered.
+        unsafe { sys::rtcIntersect16(valid.0.as_ptr(), self.raw, rayhit, &mut args) }
+    }
+
+    /// [`Scene::occluded16`] (coherent or not) with `accept` shown every candidate hit on a
+    /// filtered geometry.
+    pub fn occluded16_filtered(&self, valid: &ValidMask<16>, ray: &mut RTCRay16, coherent: bool, accept: &Accept<'_>) {
+        let mut context = FilterContext::new(accept);
+        let mut args = occluded_arguments(coherent, &mut context);
+        // SAFETY: as for intersect16_filtered.
+        unsafe { sys::rtcOccluded16(valid.0.as_ptr(), self.raw, ray, &mut args) }
+    }
+
     /// The scene's world-space bounds as (lower, upper), for the tests' exactness check.
     #[cfg(test)]
     pub fn bounds(&self) -> ([f32; 3], [f32; 3]) {
@@ -442,6 +506,109 @@ impl Scene {
         // SAFETY: valid committed scene, b is a properly aligned RTCBounds.
         unsafe { sys::rtcGetSceneBounds(self.raw, &mut b) };
         ([b.lower_x, b.lower_y, b.lower_z], [b.upper_x, b.upper_y, b.upper_z])
+    }
+}
+
+/// A candidate hit shown to a query's filter.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Candidate {
+    /// The ray's `id` field (its index in the caller's batch).
+    pub ray: u32,
+    /// Distance along the ray.
+    pub t: f32,
+    /// Barycentric coordinate of the triangle's second corner.
+    pub u: f32,
+    /// Barycentric coordinate of the third corner.
+    pub v: f32,
+    /// The triangle's index in its geometry.
+    pub prim_id: u32,
+    /// The geometry's id in its scene.
+    pub geom_id: u32,
+    /// The instance's id in the top-level scene, or [`INVALID_GEOMETRY_ID`].
+    pub inst_id: u32,
+}
+
+/// A query's filter: false rejects the candidate, and traversal goes on past it.
+pub type Accept<'a> = dyn Fn(&Candidate) -> bool + 'a;
+
+/// The query context handed to Embree: its own context first, so that the pointer Embree
+/// passes back to the filter is the pointer to this whole struct.
+#[repr(C)]
+struct FilterContext<'a, 'b> {
+    base: sys::RTCRayQueryContext,
+    accept: &'a Accept<'b>,
+}
+
+impl<'a, 'b> FilterContext<'a, 'b> {
+    fn new(accept: &'a Accept<'b>) -> Self {
+        let mut base = sys::RTCRayQueryContext::default();
+        base.instID.fill(INVALID_GEOMETRY_ID);
+        base.instPrimID.fill(INVALID_GEOMETRY_ID);
+        FilterContext { base, accept }
+    }
+}
+
+fn query_flags(coherent: bool) -> sys::RTCRayQueryFlags {
+    if coherent {
+        sys::RTC_RAY_QUERY_FLAG_COHERENT
+    } else {
+        sys::RTC_RAY_QUERY_FLAG_INCOHERENT
+    }
+}
+
+fn intersect_arguments(coherent: bool, context: &mut FilterContext<'_, '_>) -> sys::RTCIntersectArguments {
+    sys::RTCIntersectArguments {
+        flags: query_flags(coherent),
+        feature_mask: sys::RTC_FEATURE_FLAG_ALL,
+        context: (context as *mut FilterContext).cast(),
+        filter: Some(filter_trampoline),
+        intersect: None,
+    }
+}
+
+fn occluded_arguments(coherent: bool, context: &mut FilterContext<'_, '_>) -> sys::RTCOccludedArguments {
+    sys::RTCOccludedArguments {
+        flags: query_flags(coherent),
+        feature_mask: sys::RTC_FEATURE_FLAG_ALL,
+        context: (context as *mut FilterContext).cast(),
+        filter: Some(filter_trampoline),
+        occluded: None,
+    }
+}
+
+/// Embree's filter callback: shows each valid lane's candidate to the query's `accept` and
+/// clears the lanes it rejects.
+unsafe extern "C" fn filter_trampoline(args: *const sys::RTCFilterFunctionNArguments) {
+    // SAFETY: Embree passes valid arguments for the call; `context` is the `FilterContext` a
+    // `*_filtered` query put in its arguments (only those queries install this callback). The
+    // ray and hit packets are N-wide structures of arrays (rtcore_ray.h's RTCRayN_* and
+    // RTCHitN_* accessors): ray tfar at 8N, id at 10N; hit u at 3N, v 4N, primID 5N, geomID
+    // 6N, instID (level 0) 7N. During the callback the ray's tfar is the candidate's distance.
+    unsafe {
+        let args = &*args;
+        let context = &*(args.context as *const FilterContext);
+        let n = args.N as usize;
+        let ray = args.ray as *const u32;
+        let hit = args.hit as *const u32;
+        let float = |p: *const u32, k: usize| f32::from_bits(*p.add(k));
+        for i in 0..n {
+            let valid = args.valid.add(i);
+            if *valid == 0 {
+                continue;
+            }
+            let candidate = Candidate {
+                ray: *ray.add(10 * n + i),
+                t: float(ray, 8 * n + i),
+                u: float(hit, 3 * n + i),
+                v: float(hit, 4 * n + i),
+                prim_id: *hit.add(5 * n + i),
+                geom_id: *hit.add(6 * n + i),
+                inst_id: *hit.add(7 * n + i),
+            };
+            if !(context.accept)(&candidate) {
+                *valid = 0;
+            }
+        }
     }
 }
 
@@ -466,7 +633,10 @@ mod tests {
     fn quad_scene(device: &Device) -> Scene {
         let mut b = SceneBuilder::new(device, BuildQuality::Medium, false).unwrap();
         let positions = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]];
-        assert_eq!(b.attach_triangles(&positions, &[[0, 1, 2], [0, 2, 3]]).unwrap(), 0);
+        assert_eq!(
+            b.attach_triangles(&positions, &[[0, 1, 2], [0, 2, 3]], true).unwrap(),
+            0
+        );
         b.commit().unwrap()
     }
 
@@ -556,6 +726,78 @@ mod tests {
     }
 
     #[test]
+    fn filters_see_every_candidate_and_rejected_ones_are_passed() {
+        let device = Device::new("").unwrap();
+        // Two quads at z = 0 and z = -1, the near one filtered, the far one not.
+        let mut b = SceneBuilder::new(&device, BuildQuality::Medium, false).unwrap();
+        let quad = |z: f32| [[0.0, 0.0, z], [1.0, 0.0, z], [1.0, 1.0, z], [0.0, 1.0, z]];
+        let corners = [[0, 1, 2], [0, 2, 3]];
+        assert_eq!(b.attach_triangles(&quad(0.0), &corners, true).unwrap(), 0);
+        assert_eq!(b.attach_triangles(&quad(-1.0), &corners, false).unwrap(), 1);
+        let scene = b.commit().unwrap();
+        assert!(scene.is_filtered());
+        let seen = std::cell::RefCell::new(Vec::new());
+        // Rejects triangle 0 of the near quad: rays there go on to the far quad.
+        let accept = |c: &Candidate| {
+            seen.borrow_mut().push(*c);
+            c.prim_id != 0
+        };
+        let hit_of = |x: f32, y: f32| {
+            let mut rh = RTCRayHit {
+                ray: ray(x, y),
+                hit: RTCHit {
+                    geomID: INVALID_GEOMETRY_ID,
+                    ..Default::default()
+                },
+            };
+            scene.intersect1_filtered(&mut rh, &accept);
+            (rh.hit.geomID, (rh.ray.tfar * 1e4).round() / 1e4)
+        };
+        // (0.8, 0.2) lies in triangle 0 (below the diagonal), (0.2, 0.8) in triangle 1.
+        assert_eq!(hit_of(0.8, 0.2), (1, 2.0));
+        assert_eq!(hit_of(0.2, 0.8), (0, 1.0));
+        let candidates = seen.borrow().clone();
+        assert_eq!(
+            candidates.len(),
+            2,
+            "the unfiltered quad never calls back: {candidates:?}"
+        );
+        assert!(candidates
+            .iter()
+            .all(|c| c.geom_id == 0 && (c.t - 1.0).abs() < 1e-5 && c.inst_id == INVALID_GEOMETRY_ID));
+        // Occlusion and 16-wide packets (ids index the lanes) see the same.
+        let mut r = ray(0.8, 0.2);
+        r.tfar = 1.5;
+        assert!(!scene.occluded1_filtered(&mut r, &accept));
+        let mut r = ray(0.2, 0.8);
+        r.tfar = 1.5;
+        assert!(scene.occluded1_filtered(&mut r, &accept));
+        let mut valid = ValidMask([0; 16]);
+        let mut rh = RTCRayHit16::default();
+        for k in 0..16 {
+            let (x, y) = if k % 2 == 0 { (0.8, 0.2) } else { (0.2, 0.8) };
+            valid.0[k] = -1;
+            rh.ray.org_x[k] = x;
+            rh.ray.org_y[k] = y;
+            rh.ray.org_z[k] = 1.0;
+            rh.ray.dir_z[k] = -1.0;
+            rh.ray.tfar[k] = f32::INFINITY;
+            rh.ray.mask[k] = u32::MAX;
+            rh.ray.id[k] = k as u32;
+            rh.hit.geomID[k] = INVALID_GEOMETRY_ID;
+        }
+        seen.borrow_mut().clear();
+        for coherent in [false, true] {
+            let mut packet = RTCRayHit16 { ..rh };
+            scene.intersect16_filtered(&valid, &mut packet, coherent, &accept);
+            for k in 0..16 {
+                assert_eq!(packet.hit.geomID[k], if k % 2 == 0 { 1 } else { 0 }, "lane {k}");
+            }
+        }
+        assert!(seen.borrow().iter().all(|c| (c.ray % 2 == 0) == (c.prim_id == 0)));
+    }
+
+    #[test]
     fn embree_errors_become_results() {
         let device = Device::new("").unwrap();
         let b = SceneBuilder::new(&device, BuildQuality::Medium, false).unwrap();
@@ -572,6 +814,6 @@ mod tests {
         assert!(device.inner.check("again").is_ok(), "errors are reported once");
         // Out-of-range indices are refused before Embree sees them.
         let mut b = SceneBuilder::new(&device, BuildQuality::Medium, false).unwrap();
-        assert!(b.attach_triangles(&[[0.0; 3]; 3], &[[0, 1, 3]]).is_err());
+        assert!(b.attach_triangles(&[[0.0; 3]; 3], &[[0, 1, 3]], false).is_err());
     }
 }

@@ -2,7 +2,7 @@
 //! CWBVH (8-wide compressed BVH, PLOC build). Instancing is not kept here: memory grows with
 //! the instance count, which is the documented price of this fallback.
 
-use super::{Accelerator, BuildQuality, GeometryTable, Hit};
+use super::{Accelerator, BuildQuality, GeometryTable, Hit, HitFilter};
 use crate::math::Ray;
 use crate::scene::Scene;
 use glam::{Vec3, Vec3A};
@@ -27,12 +27,25 @@ pub struct BvhAccel {
     triangles: Vec<Triangle>,
     /// For each triangle in leaf order: (geometry id, triangle index within its primitive).
     ids: Vec<(u32, u32)>,
+    /// Per geometry-table id: whether its material lets rays pass (filters are consulted).
+    filtered: Vec<bool>,
 }
 
 impl BvhAccel {
     /// Flattens `scene` and builds the BVH.
     pub fn build(scene: &Scene, quality: BuildQuality) -> BvhAccel {
         let table = GeometryTable::new(scene);
+        let filtered = (0..table.len() as u32)
+            .map(|id| {
+                let geo = table.get(id);
+                let mesh = scene.instances[geo.instance as usize].mesh;
+                let material = scene.meshes[mesh as usize].primitives[geo.primitive as usize].material;
+                scene
+                    .materials
+                    .get(material as usize)
+                    .is_some_and(|m| m.lets_rays_pass())
+            })
+            .collect();
         let mut triangles = Vec::with_capacity(scene.instanced_triangle_count());
         let mut ids = Vec::with_capacity(triangles.capacity());
         for (i, inst) in scene.instances.iter().enumerate() {
@@ -56,6 +69,7 @@ impl BvhAccel {
                 scale: 1.0,
                 triangles,
                 ids,
+                filtered,
             };
         }
         let diagonal = scene.bounds().diagonal();
@@ -83,6 +97,7 @@ impl BvhAccel {
             scale,
             triangles,
             ids,
+            filtered,
         }
     }
 
@@ -171,8 +186,24 @@ impl WatertightRay {
     }
 }
 
-impl Accelerator for BvhAccel {
-    fn intersect(&self, ray: &Ray) -> Option<Hit> {
+impl BvhAccel {
+    /// The hit of the candidate triangle at bvh position `index`, its distance in world units.
+    #[inline]
+    fn hit(&self, index: u32, t_scaled: f32, (u, v): (f32, f32)) -> Hit {
+        let (geometry, triangle) = self.ids[index as usize];
+        Hit {
+            t: t_scaled / self.scale,
+            u,
+            v,
+            geometry,
+            triangle,
+        }
+    }
+
+    /// Closest hit of `ray` among the candidates (bvh position, scaled distance, barycentrics)
+    /// that `passes` does not reject.
+    #[inline(always)]
+    fn closest(&self, ray: &Ray, passes: impl Fn(u32, f32, (f32, f32)) -> bool) -> Option<Hit> {
         if self.triangles.is_empty() {
             return None;
         }
@@ -183,27 +214,19 @@ impl Accelerator for BvhAccel {
         let mut uv = (0.0, 0.0);
         let found = self.bvh.ray_traverse(Self::to_bvh_ray(ray), &mut hit, |r, id| {
             match wt.intersect(&tris[id], r.tmax) {
-                Some((t, u, v)) => {
+                Some((t, u, v)) if !passes(id as u32, t, (u, v)) => {
                     uv = (u, v);
                     t
                 }
-                None => f32::INFINITY,
+                _ => f32::INFINITY,
             }
         });
-        if !found {
-            return None;
-        }
-        let (geometry, triangle) = self.ids[hit.primitive_id as usize];
-        Some(Hit {
-            t: hit.t / self.scale,
-            u: uv.0,
-            v: uv.1,
-            geometry,
-            triangle,
-        })
+        found.then(|| self.hit(hit.primitive_id, hit.t, uv))
     }
 
-    fn occluded(&self, ray: &Ray) -> bool {
+    /// Whether a candidate `passes` does not reject lies on `ray`'s segment.
+    #[inline(always)]
+    fn blocked(&self, ray: &Ray, passes: impl Fn(u32, f32, (f32, f32)) -> bool) -> bool {
         if self.triangles.is_empty() {
             return false;
         }
@@ -211,9 +234,38 @@ impl Accelerator for BvhAccel {
         let wt = WatertightRay::new(ray);
         let tris = &self.triangles;
         let t_end = ray.t_max.next_up();
-        !self.bvh.ray_traverse_miss(Self::to_bvh_ray(ray), |_, id| {
-            wt.intersect(&tris[id], t_end).map_or(f32::INFINITY, |(t, _, _)| t)
-        })
+        !self
+            .bvh
+            .ray_traverse_miss(Self::to_bvh_ray(ray), |_, id| match wt.intersect(&tris[id], t_end) {
+                Some((t, u, v)) if !passes(id as u32, t, (u, v)) => t,
+                _ => f32::INFINITY,
+            })
+    }
+
+    /// Whether `filter` lets `ray` through the candidate at bvh position `index` (only asked
+    /// of primitives whose material lets rays pass, as on Embree).
+    #[inline]
+    fn filter_passes(&self, filter: &dyn HitFilter, ray: &Ray, index: u32, t_scaled: f32, uv: (f32, f32)) -> bool {
+        let hit = self.hit(index, t_scaled, uv);
+        self.filtered[hit.geometry as usize] && filter.passes(ray, &hit)
+    }
+}
+
+impl Accelerator for BvhAccel {
+    fn intersect(&self, ray: &Ray) -> Option<Hit> {
+        self.closest(ray, |_, _, _| false)
+    }
+
+    fn occluded(&self, ray: &Ray) -> bool {
+        self.blocked(ray, |_, _, _| false)
+    }
+
+    fn intersect_filtered(&self, ray: &Ray, filter: &dyn HitFilter) -> Option<Hit> {
+        self.closest(ray, |i, t, uv| self.filter_passes(filter, ray, i, t, uv))
+    }
+
+    fn occluded_filtered(&self, ray: &Ray, filter: &dyn HitFilter) -> bool {
+        self.blocked(ray, |i, t, uv| self.filter_passes(filter, ray, i, t, uv))
     }
 }
 

@@ -2,13 +2,14 @@
 //! attached directly to the top-level scene (no instancing overhead per ray); a mesh placed by
 //! several instances is committed once as its own scene and referenced by Embree instances.
 
-use super::{Accelerator, BuildOptions, BuildQuality, GeometryTable, Hit};
+use super::{Accelerator, BuildOptions, BuildQuality, GeometryTable, Hit, HitFilter};
 use crate::embree::{
-    self, Device, RTCHit, RTCRay, RTCRay16, RTCRayHit, RTCRayHit16, SceneBuilder, ValidMask, INVALID_GEOMETRY_ID,
+    self, Candidate, Device, RTCHit, RTCRay, RTCRay16, RTCRayHit, RTCRayHit16, SceneBuilder, ValidMask,
+    INVALID_GEOMETRY_ID,
 };
 use crate::error::{Error, Result};
 use crate::math::{Bounds3, Ray};
-use crate::scene::{Mesh, Scene};
+use crate::scene::{Material, Mesh, Scene};
 use glam::Mat4;
 use std::sync::Arc;
 
@@ -27,7 +28,14 @@ fn backend_err(e: embree::EmbreeError) -> Error {
     Error::Backend(e.to_string())
 }
 
-fn attach_mesh(builder: &mut SceneBuilder, mesh: &Mesh, transform: Option<&Mat4>) -> Result<Vec<u32>> {
+/// Attaches `mesh`'s primitives (placed by `transform`, else as they are); those whose material
+/// lets rays pass consult query filters.
+fn attach_mesh(
+    builder: &mut SceneBuilder,
+    mesh: &Mesh,
+    materials: &[Material],
+    transform: Option<&Mat4>,
+) -> Result<Vec<u32>> {
     let mut ids = Vec::with_capacity(mesh.primitives.len());
     for prim in &mesh.primitives {
         let positions: Vec<[f32; 3]> = match transform {
@@ -40,7 +48,13 @@ fn attach_mesh(builder: &mut SceneBuilder, mesh: &Mesh, transform: Option<&Mat4>
         };
         ids.push(
             builder
-                .attach_triangles(&positions, &prim.triangles)
+                .attach_triangles(
+                    &positions,
+                    &prim.triangles,
+                    materials
+                        .get(prim.material as usize)
+                        .is_some_and(|m| m.lets_rays_pass()),
+                )
                 .map_err(backend_err)?,
         );
     }
@@ -66,7 +80,7 @@ impl EmbreeAccel {
         for (m, mesh) in scene.meshes.iter().enumerate() {
             if counts[m] > 1 {
                 let mut child = SceneBuilder::new(&device, quality, robust).map_err(backend_err)?;
-                let ids = attach_mesh(&mut child, mesh, None)?;
+                let ids = attach_mesh(&mut child, mesh, &scene.materials, None)?;
                 debug_assert!(ids.iter().enumerate().all(|(i, &id)| id == i as u32));
                 shared[m] = Some(Arc::new(child.commit().map_err(backend_err)?));
             }
@@ -83,7 +97,7 @@ impl EmbreeAccel {
                         .map_err(backend_err)?;
                     vec![id]
                 }
-                None => attach_mesh(&mut top, mesh, Some(&inst.object_to_world))?,
+                None => attach_mesh(&mut top, mesh, &scene.materials, Some(&inst.object_to_world))?,
             };
             for (k, id) in ids.into_iter().enumerate() {
                 let id = id as usize;
@@ -134,6 +148,42 @@ impl EmbreeAccel {
         }
     }
 
+    #[inline]
+    fn rtc_ray_hit(ray: &Ray) -> RTCRayHit {
+        RTCRayHit {
+            ray: Self::rtc_ray(ray),
+            hit: RTCHit {
+                geomID: INVALID_GEOMETRY_ID,
+                instID: [INVALID_GEOMETRY_ID],
+                ..Default::default()
+            },
+        }
+    }
+
+    /// The hit a single-ray query found, if any.
+    #[inline]
+    fn hit_of(&self, rh: &RTCRayHit) -> Option<Hit> {
+        (rh.hit.geomID != INVALID_GEOMETRY_ID).then(|| Hit {
+            t: rh.ray.tfar,
+            u: rh.hit.u,
+            v: rh.hit.v,
+            geometry: self.table_id(rh.hit.geomID, rh.hit.instID[0]),
+            triangle: rh.hit.primID,
+        })
+    }
+
+    /// A filter candidate as the hit it would be.
+    #[inline]
+    fn candidate_hit(&self, c: &Candidate) -> Hit {
+        Hit {
+            t: c.t,
+            u: c.u,
+            v: c.v,
+            geometry: self.table_id(c.geom_id, c.inst_id),
+            triangle: c.prim_id,
+        }
+    }
+
     fn fill_packet(rays: &[Ray], packet: &mut RTCRay16, valid: &mut ValidMask<16>) {
         for k in 0..16 {
             match rays.get(k) {
@@ -148,6 +198,7 @@ impl EmbreeAccel {
                     packet.tnear[k] = r.t_min;
                     packet.tfar[k] = r.t_max;
                     packet.mask[k] = u32::MAX;
+                    packet.id[k] = k as u32;
                 }
                 None => valid.0[k] = 0,
             }
@@ -158,22 +209,9 @@ impl EmbreeAccel {
 impl Accelerator for EmbreeAccel {
     #[inline]
     fn intersect(&self, ray: &Ray) -> Option<Hit> {
-        let mut rh = RTCRayHit {
-            ray: Self::rtc_ray(ray),
-            hit: RTCHit {
-                geomID: INVALID_GEOMETRY_ID,
-                instID: [INVALID_GEOMETRY_ID],
-                ..Default::default()
-            },
-        };
+        let mut rh = Self::rtc_ray_hit(ray);
         self.scene.intersect1(&mut rh);
-        (rh.hit.geomID != INVALID_GEOMETRY_ID).then(|| Hit {
-            t: rh.ray.tfar,
-            u: rh.hit.u,
-            v: rh.hit.v,
-            geometry: self.table_id(rh.hit.geomID, rh.hit.instID[0]),
-            triangle: rh.hit.primID,
-        })
+        self.hit_of(&rh)
     }
 
     #[inline]
@@ -197,10 +235,67 @@ impl Accelerator for EmbreeAccel {
     fn occluded_coherent(&self, rays: &[Ray], blocked: &mut [bool]) {
         self.occluded_packets(rays, blocked, true);
     }
+
+    fn intersect_filtered(&self, ray: &Ray, filter: &dyn HitFilter) -> Option<Hit> {
+        if !self.scene.is_filtered() {
+            return self.intersect(ray);
+        }
+        let mut rh = Self::rtc_ray_hit(ray);
+        let accept = |c: &Candidate| !filter.passes(ray, &self.candidate_hit(c));
+        self.scene.intersect1_filtered(&mut rh, &accept);
+        self.hit_of(&rh)
+    }
+
+    fn occluded_filtered(&self, ray: &Ray, filter: &dyn HitFilter) -> bool {
+        if !self.scene.is_filtered() {
+            return self.occluded(ray);
+        }
+        let mut r = Self::rtc_ray(ray);
+        let accept = |c: &Candidate| !filter.passes(ray, &self.candidate_hit(c));
+        self.scene.occluded1_filtered(&mut r, &accept)
+    }
+
+    fn intersect_many_filtered(&self, rays: &[Ray], hits: &mut [Option<Hit>], coherent: bool, filter: &dyn HitFilter) {
+        if !self.scene.is_filtered() {
+            return self.intersect_packets(rays, hits, coherent);
+        }
+        self.intersect_packets_with(rays, hits, |chunk, valid, rh| {
+            let accept = |c: &Candidate| !filter.passes(&chunk[c.ray as usize], &self.candidate_hit(c));
+            self.scene.intersect16_filtered(valid, rh, coherent, &accept);
+        });
+    }
+
+    fn occluded_many_filtered(&self, rays: &[Ray], blocked: &mut [bool], coherent: bool, filter: &dyn HitFilter) {
+        if !self.scene.is_filtered() {
+            return self.occluded_packets(rays, blocked, coherent);
+        }
+        self.occluded_packets_with(rays, blocked, |chunk, valid, packet| {
+            let accept = |c: &Candidate| !filter.passes(&chunk[c.ray as usize], &self.candidate_hit(c));
+            self.scene.occluded16_filtered(valid, packet, coherent, &accept);
+        });
+    }
 }
 
 impl EmbreeAccel {
     fn intersect_packets(&self, rays: &[Ray], hits: &mut [Option<Hit>], coherent: bool) {
+        self.intersect_packets_with(rays, hits, |_, valid, rh| {
+            if coherent {
+                self.scene.intersect16_coherent(valid, rh);
+            } else {
+                self.scene.intersect16(valid, rh);
+            }
+        });
+    }
+
+    /// Closest hits of `rays` in 16-wide packets, each traced by `trace` (given the packet's
+    /// rays, whose `id`s index them).
+    #[inline(always)]
+    fn intersect_packets_with(
+        &self,
+        rays: &[Ray],
+        hits: &mut [Option<Hit>],
+        trace: impl Fn(&[Ray], &ValidMask<16>, &mut RTCRayHit16),
+    ) {
         let mut rh = RTCRayHit16::default();
         let mut valid = ValidMask([0; 16]);
         for (chunk, out) in rays.chunks(16).zip(hits.chunks_mut(16)) {
@@ -211,11 +306,7 @@ impl EmbreeAccel {
             }
             rh.hit.geomID = [INVALID_GEOMETRY_ID; 16];
             rh.hit.instID[0] = [INVALID_GEOMETRY_ID; 16];
-            if coherent {
-                self.scene.intersect16_coherent(&valid, &mut rh);
-            } else {
-                self.scene.intersect16(&valid, &mut rh);
-            }
+            trace(chunk, &valid, &mut rh);
             for (k, h) in out.iter_mut().enumerate() {
                 let g = rh.hit.geomID[k];
                 *h = (g != INVALID_GEOMETRY_ID).then(|| Hit {
@@ -242,15 +333,28 @@ impl EmbreeAccel {
     }
 
     fn occluded_packets(&self, rays: &[Ray], blocked: &mut [bool], coherent: bool) {
+        self.occluded_packets_with(rays, blocked, |_, valid, packet| {
+            if coherent {
+                self.scene.occluded16_coherent(valid, packet);
+            } else {
+                self.scene.occluded16(valid, packet);
+            }
+        });
+    }
+
+    /// Occlusion of `rays` in 16-wide packets, each traced by `trace`.
+    #[inline(always)]
+    fn occluded_packets_with(
+        &self,
+        rays: &[Ray],
+        blocked: &mut [bool],
+        trace: impl Fn(&[Ray], &ValidMask<16>, &mut RTCRay16),
+    ) {
         let mut packet = RTCRay16::default();
         let mut valid = ValidMask([0; 16]);
         for (chunk, out) in rays.chunks(16).zip(blocked.chunks_mut(16)) {
             Self::fill_packet(chunk, &mut packet, &mut valid);
-            if coherent {
-                self.scene.occluded16_coherent(&valid, &mut packet);
-            } else {
-                self.scene.occluded16(&valid, &mut packet);
-            }
+            trace(chunk, &valid, &mut packet);
             for (k, b) in out.iter_mut().enumerate() {
                 *b = packet.tfar[k] == f32::NEG_INFINITY;
             }

@@ -88,6 +88,16 @@ impl GeometryTable {
     }
 }
 
+/// Decides which surfaces a query's rays go through as if they were not there (cut out by an
+/// alpha mask, or the back face of a single-sided material): the backends show it each
+/// candidate hit on a primitive whose material [lets rays pass](crate::scene::Material::lets_rays_pass),
+/// in no particular order, and look beyond the candidates it passes. Primitives of other
+/// materials never consult it, so opaque geometry pays nothing.
+pub trait HitFilter {
+    /// Whether `ray` goes through the surface at the candidate `hit`.
+    fn passes(&self, ray: &Ray, hit: &Hit) -> bool;
+}
+
 /// Ray queries against a built acceleration structure.
 ///
 /// Renderers are generic over this trait so the per-ray calls are static, not virtual.
@@ -124,6 +134,29 @@ pub trait Accelerator: Sync + Send {
     /// hits towards one light); see [`Accelerator::intersect_coherent`].
     fn occluded_coherent(&self, rays: &[Ray], blocked: &mut [bool]) {
         self.occluded_many(rays, blocked);
+    }
+
+    /// Closest hit within `[ray.t_min, ray.t_max]` that `filter` does not pass through.
+    fn intersect_filtered(&self, ray: &Ray, filter: &dyn HitFilter) -> Option<Hit>;
+
+    /// True when a surface `filter` does not pass through lies within `[ray.t_min, ray.t_max]`.
+    fn occluded_filtered(&self, ray: &Ray, filter: &dyn HitFilter) -> bool;
+
+    /// [`Accelerator::intersect_filtered`] for many rays, coherent ones (see
+    /// [`Accelerator::intersect_coherent`]) or not.
+    fn intersect_many_filtered(&self, rays: &[Ray], hits: &mut [Option<Hit>], coherent: bool, filter: &dyn HitFilter) {
+        let _ = coherent;
+        for (ray, hit) in rays.iter().zip(hits.iter_mut()) {
+            *hit = self.intersect_filtered(ray, filter);
+        }
+    }
+
+    /// [`Accelerator::occluded_filtered`] for many rays, coherent ones or not.
+    fn occluded_many_filtered(&self, rays: &[Ray], blocked: &mut [bool], coherent: bool, filter: &dyn HitFilter) {
+        let _ = coherent;
+        for (ray, b) in rays.iter().zip(blocked.iter_mut()) {
+            *b = self.occluded_filtered(ray, filter);
+        }
     }
 }
 
@@ -324,6 +357,18 @@ impl Accelerator for Accel {
     }
     fn occluded_coherent(&self, rays: &[Ray], blocked: &mut [bool]) {
         with_accel!(self, a => a.occluded_coherent(rays, blocked))
+    }
+    fn intersect_filtered(&self, ray: &Ray, filter: &dyn HitFilter) -> Option<Hit> {
+        with_accel!(self, a => a.intersect_filtered(ray, filter))
+    }
+    fn occluded_filtered(&self, ray: &Ray, filter: &dyn HitFilter) -> bool {
+        with_accel!(self, a => a.occluded_filtered(ray, filter))
+    }
+    fn intersect_many_filtered(&self, rays: &[Ray], hits: &mut [Option<Hit>], coherent: bool, filter: &dyn HitFilter) {
+        with_accel!(self, a => a.intersect_many_filtered(rays, hits, coherent, filter))
+    }
+    fn occluded_many_filtered(&self, rays: &[Ray], blocked: &mut [bool], coherent: bool, filter: &dyn HitFilter) {
+        with_accel!(self, a => a.occluded_many_filtered(rays, blocked, coherent, filter))
     }
 }
 

@@ -9,7 +9,7 @@ use super::media::Media;
 use super::shading_material::ShadingMaterial;
 use super::shadow_batch::{LightRequest, ShadowScratch};
 use super::spawn::{offset_origin, spawn_ray, spawn_ray_to, SHADOW_EPSILON};
-use super::stats::{RayKind, RenderStats};
+use super::stats::RenderStats;
 use super::surface_material::{
     bumped_normal, mapped_normal, mapped_phong_material, pbr_material, phong_material, MaterialContext, PbrHit,
 };
@@ -251,13 +251,7 @@ impl WhittedIntegrator<'_> {
             stats.shadow_rays += n as u64;
             stats.shadow_rays_any_hit += n as u64;
             let (rays, blocked) = (&scratch.shadow_rays, &mut scratch.blocked);
-            stats.timed(RayKind::Shadow, || {
-                if coherent {
-                    accel.occluded_coherent(rays, blocked)
-                } else {
-                    accel.occluded_many(rays, blocked)
-                }
-            });
+            self.blocked_many(accel, rays, blocked, coherent, stats);
             for (req, &blocked) in scratch.requests.iter().zip(&scratch.blocked) {
                 let k = req.point as usize;
                 let visibility = if blocked { Vec3::ZERO } else { Vec3::ONE };
@@ -289,7 +283,7 @@ impl WhittedIntegrator<'_> {
         if !self.walk.needs_walk(&ray) {
             stats.shadow_rays += 1;
             stats.shadow_rays_any_hit += 1;
-            return if stats.timed(RayKind::Shadow, || accel.occluded(&ray)) {
+            return if self.blocked(accel, &ray, stats) {
                 Vec3::ZERO
             } else {
                 Vec3::ONE
@@ -313,12 +307,12 @@ impl WhittedIntegrator<'_> {
         let mut segment_start = ray.origin;
         for _ in 0..MAX_SHADOW_HITS {
             stats.shadow_rays += 1;
-            let Some(hit) = stats.timed(RayKind::Shadow, || accel.intersect(&ray)) else {
+            let Some(hit) = self.shadow_hit(accel, &ray, stats) else {
                 return transmittance;
             };
             let hsi = surface_interaction(self.scene, &self.geometry, &ray, &hit);
             let m = &self.scene.materials[hsi.material as usize];
-            if self.casts_shadow(&hsi) && !self.cut_out(m, &hsi, &hit, stats) {
+            if self.casts_shadow(&hsi) {
                 let info = &self.materials[hsi.material as usize];
                 if info.transparency <= 0.0 {
                     if m.alpha_mode != AlphaMode::Blend {

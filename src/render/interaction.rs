@@ -103,6 +103,28 @@ fn interpolate_uvs(uvs: &[Vec2], corners: [u32; 3], [w0, w1, w2]: [f32; 3]) -> (
     (w0 * t0 + w1 * t1 + w2 * t2, 0.5 * (t1 - t0).perp_dot(t2 - t0).abs())
 }
 
+/// Whether `ray` meets the side of a triangle whose (unnormalised, world-space) normal is
+/// `n_raw`: the front, where the corners turn counter-clockwise.
+#[inline]
+fn is_front_face(n_raw: Vec3, ray: &Ray) -> bool {
+    n_raw.normalize_or_zero().dot(ray.direction) < 0.0
+}
+
+/// Whether `ray` meets the front face of the triangle of `hit`, exactly as
+/// [`surface_interaction`] decides it, without reconstructing the rest of the point.
+pub(crate) fn hits_front_face(scene: &Scene, geometry: &ShadingGeometry, ray: &Ray, hit: &Hit) -> bool {
+    let geo = geometry.table.get(hit.geometry);
+    let inst = &scene.instances[geo.instance as usize];
+    let prim: &Primitive = &scene.meshes[inst.mesh as usize].primitives[geo.primitive as usize];
+    let [p0, p1, p2] = if geometry.identity[geo.instance as usize] {
+        prim.corners(hit.triangle)
+    } else {
+        prim.corners(hit.triangle)
+            .map(|p| inst.object_to_world.transform_point3(p))
+    };
+    is_front_face((p1 - p0).cross(p2 - p0), ray)
+}
+
 /// Reconstructs the surface point of `hit` on `ray` (`geometry` prepared from `scene`).
 pub fn surface_interaction(scene: &Scene, geometry: &ShadingGeometry, ray: &Ray, hit: &Hit) -> SurfaceInteraction {
     let geo = geometry.table.get(hit.geometry);
@@ -131,7 +153,7 @@ pub fn surface_interaction(scene: &Scene, geometry: &ShadingGeometry, ray: &Ray,
     let n_raw = (p1 - p0).cross(p2 - p0);
     let world_area = 0.5 * n_raw.length();
     let mut ng = n_raw.normalize_or_zero();
-    let front_face = ng.dot(ray.direction) < 0.0;
+    let front_face = is_front_face(n_raw, ray);
     if !front_face {
         ng = -ng;
     }

@@ -6,7 +6,7 @@
 
 use super::direct::shadow_ray;
 use super::lighting::LocalLight;
-use super::stats::RenderStats;
+use super::stats::{RayKind, RenderStats};
 use super::whitted::{PathState, WhittedIntegrator};
 use crate::accel::Accelerator;
 use crate::math::Ray;
@@ -184,7 +184,7 @@ impl WhittedIntegrator<'_> {
             contribution: self.settings.background.to_array(),
             children: Vec::new(),
         };
-        let Some(hit) = self.resolve_hit(accel, ray, accel.intersect(ray), stats) else {
+        let Some(hit) = self.closest_hit(accel, ray, RayKind::Secondary, stats) else {
             return node;
         };
         let hp = self.hit_point(ray, &hit, path, stats);

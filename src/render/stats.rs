@@ -108,10 +108,10 @@ pub struct RenderStats {
     pub normal_map_lookups: u64,
     /// Alpha-mask tests (hits on MASK materials, by every kind of ray).
     pub alpha_tests: u64,
-    /// Back faces of single-sided materials that camera and secondary rays went through.
+    /// Back faces of single-sided materials that camera and secondary rays went through
+    /// (candidate hits the backend showed the filter, so a ray grazing an edge may count twice).
     pub back_faces_culled: u64,
-    /// Rays continued past a culled or cut-out surface, or through a BLEND surface's
-    /// uncovered part.
+    /// Rays continued through a BLEND surface's uncovered part.
     pub pass_through_rays: u64,
     /// Lit light evaluations whose specular term was skipped (black specular colour).
     pub specular_skipped: u64,
@@ -212,7 +212,7 @@ impl RenderStats {
              lights skipped before a shadow ray: {} (range {}, cone {}, faint {}, behind {})\n\
              secondary rays cut: {} by depth, {} by contribution; hits needing none: {}; opaque hits (no refraction work): {}\n\
              texture lookups: {} ({} untextured hits skipped), normal-map lookups: {}; specular terms skipped (black specular): {}\n\
-             alpha tests: {}, back faces culled: {}, rays continued past them or through blended surfaces: {}\n\
+             alpha tests: {}, back faces culled: {} (both during traversal), rays continued through blended surfaces: {}\n\
              adaptive AA: {} pixels refined, {} samples not taken; non-finite samples: {}\n",
             self.primary_rays,
             self.shadow_rays,

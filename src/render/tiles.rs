@@ -143,8 +143,8 @@ impl<A: Accelerator> TileContext<'_, A> {
         scratch.hits.clear();
         scratch.hits.resize(scratch.rays.len(), None);
         let (rays, hits) = (&scratch.rays, &mut scratch.hits);
-        stats.timed(RayKind::Primary, || self.accel.intersect_coherent(rays, hits));
-        self.integrator.resolve_hits(self.accel, rays, hits, stats);
+        self.integrator
+            .closest_hits(self.accel, rays, hits, RayKind::Primary, stats);
         stats.primary_rays += rays.len() as u64;
         self.integrator
             .radiance_batch(self.accel, rays, hits, &mut scratch.values, &mut scratch.batch, stats);

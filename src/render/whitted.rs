@@ -193,8 +193,10 @@ pub struct WhittedIntegrator<'a> {
     pub(super) light_constants: Vec<LightConstants>,
     pub(super) settings: WhittedSettings,
     pub(super) materials: Vec<MaterialInfo>,
-    /// True when some material lets closest-hit rays through (see `pass_through`).
+    /// True when some material lets camera and secondary rays through (see `pass_through`).
     pub(super) any_pass_through: bool,
+    /// True when some material has an alpha mask, which shadow rays go through too.
+    pub(super) any_cut_out: bool,
     /// Where shadow rays must walk through surfaces (around transparent or non-casting ones,
     /// or everywhere when the skip is off).
     pub(super) walk: WalkRegions,
@@ -244,18 +246,23 @@ impl<'a> WhittedIntegrator<'a> {
                         || m.phong_maps.is_some()
                         || m.normal_map.is_some()
                         || m.bump_map.is_some(),
-                    may_pass: m.culls_back_faces() || matches!(m.alpha_mode, AlphaMode::Mask { .. }),
+                    may_pass: m.lets_rays_pass(),
                     blend: m.alpha_mode == AlphaMode::Blend,
                 }
             })
             .collect();
-        // Shadow rays walk near surfaces that let light through: transparent, or by alpha.
+        // Shadow rays walk near surfaces that dim light: transparent, or BLEND coverage (alpha
+        // masks are the any-hit query's own filter).
         let walk = WalkRegions::of(
             scene,
-            |m| materials[m as usize].transparency > 0.0 || scene.materials[m as usize].alpha_mode != AlphaMode::Opaque,
+            |m| materials[m as usize].transparency > 0.0 || materials[m as usize].blend,
             !settings.skip.shadows,
         );
         let any_pass_through = materials.iter().any(|m| m.may_pass);
+        let any_cut_out = scene
+            .materials
+            .iter()
+            .any(|m| matches!(m.alpha_mode, AlphaMode::Mask { .. }));
         WhittedIntegrator {
             scene,
             geometry: ShadingGeometry::new(scene),
@@ -264,6 +271,7 @@ impl<'a> WhittedIntegrator<'a> {
             settings,
             materials,
             any_pass_through,
+            any_cut_out,
             walk,
             pixel_spread,
             white: Texture::new("white", 1, 1, vec![Vec4::ONE]),
@@ -328,8 +336,7 @@ impl<'a> WhittedIntegrator<'a> {
         s.child_hits.clear();
         s.child_hits.resize(s.child_rays.len(), None);
         let (child_rays, child_hits) = (&s.child_rays, &mut s.child_hits);
-        stats.timed(RayKind::Secondary, || accel.intersect_coherent(child_rays, child_hits));
-        self.resolve_hits(accel, child_rays, child_hits, stats);
+        self.closest_hits(accel, child_rays, child_hits, RayKind::Secondary, stats);
         s.child_points.clear();
         for ((ray, hit), (_, child)) in s.child_rays.iter().zip(&s.child_hits).zip(&s.children) {
             if let Some(hit) = hit {
@@ -370,8 +377,7 @@ impl<'a> WhittedIntegrator<'a> {
     }
 
     fn trace<A: Accelerator>(&self, accel: &A, ray: &Ray, path: &PathState, stats: &mut RenderStats) -> (Vec3, f32) {
-        let hit = stats.timed(RayKind::Secondary, || accel.intersect(ray));
-        let hit = self.resolve_hit(accel, ray, hit, stats);
+        let hit = self.closest_hit(accel, ray, RayKind::Secondary, stats);
         let t = hit.map_or(f32::INFINITY, |h| h.t);
         (self.shade(accel, ray, hit, path, stats), t)
     }

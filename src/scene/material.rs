@@ -408,6 +408,13 @@ impl Material {
         !self.double_sided && !self.is_transparent()
     }
 
+    /// True when rays may go through its surface as if it were not there: through back faces
+    /// it culls, or where an alpha mask cuts it out. Acceleration backends consult a query's
+    /// hit filter on such surfaces only.
+    pub fn lets_rays_pass(&self) -> bool {
+        self.culls_back_faces() || matches!(self.alpha_mode, AlphaMode::Mask { .. })
+    }
+
     /// Mirror reflectance of the opaque part: the `reflectiveColor` annotation when given, else
     /// [`reflectivity_from_shininess`] × the specular colour (a surface without a specular
     /// highlight does not mirror).

@@ -2,10 +2,12 @@
 use crate::common;
 
 use glam::Vec3;
-use rayme::accel::{Accel, Accelerator, Backend, BuildOptions, GeometryTable, Hit};
+use rayme::accel::{Accel, Accelerator, Backend, BuildOptions, GeometryTable, Hit, HitFilter};
 use rayme::camera::{CameraSpec, PinholeCamera};
 use rayme::math::{cosine_direction, hash32, unit_float, Ray};
+use rayme::scene::AlphaMode;
 use rayme::{load_scene, Scene};
+use std::cell::Cell;
 
 /// Largest tolerated rate of hit/miss or distance disagreements.
 const MAX_MISMATCH_RATE: f64 = 1e-4;
@@ -60,6 +62,15 @@ impl Agreement {
 }
 
 fn compare(scene: &Scene, a: &Accel, b: &Accel, rays: &[Ray]) -> Agreement {
+    compare_through(scene, a, b, rays, None)
+}
+
+/// [`compare`] for queries through `filter`, when given.
+fn compare_through(scene: &Scene, a: &Accel, b: &Accel, rays: &[Ray], filter: Option<&dyn HitFilter>) -> Agreement {
+    let query = |accel: &Accel, ray: &Ray| match filter {
+        Some(f) => accel.intersect_filtered(ray, f),
+        None => accel.intersect(ray),
+    };
     let scale = scene.bounds().diagonal();
     let table = GeometryTable::new(scene);
     let mut out = Agreement {
@@ -67,7 +78,7 @@ fn compare(scene: &Scene, a: &Accel, b: &Accel, rays: &[Ray]) -> Agreement {
         ..Default::default()
     };
     for ray in rays {
-        match (a.intersect(ray), b.intersect(ray)) {
+        match (query(a, ray), query(b, ray)) {
             (None, None) => {}
             (Some(x), Some(y)) => {
                 out.hits += 1;
@@ -324,4 +335,151 @@ fn instanced_and_flattened_meshes_give_the_same_hits() {
     // Same ids: instance i of the instanced scene is instance i of the flat one, so apart from
     // rays through corners (equal distance to two walls) the triangles agree.
     assert!(agreement.ties * 100 < agreement.hits, "{agreement:?}");
+}
+
+/// A stand-in for an alpha texture and back-face culling: cuts surfaces out in a checkerboard
+/// and lets rays through the back faces of odd geometry ids.
+struct CheckerCut<'a> {
+    scene: &'a Scene,
+    table: GeometryTable,
+    cells_per_unit: f32,
+    asked: Cell<u64>,
+}
+
+impl CheckerCut<'_> {
+    fn new(scene: &Scene) -> CheckerCut<'_> {
+        CheckerCut {
+            scene,
+            table: GeometryTable::new(scene),
+            cells_per_unit: 7.3 / scene.bounds().diagonal(),
+            asked: Cell::new(0),
+        }
+    }
+}
+
+impl HitFilter for CheckerCut<'_> {
+    fn passes(&self, ray: &Ray, hit: &Hit) -> bool {
+        self.asked.set(self.asked.get() + 1);
+        let g = self.table.get(hit.geometry);
+        let inst = &self.scene.instances[g.instance as usize];
+        let prim = &self.scene.meshes[inst.mesh as usize].primitives[g.primitive as usize];
+        let [a, b, c] = prim
+            .corners(hit.triangle)
+            .map(|p| inst.object_to_world.transform_point3(p));
+        // A checkerboard in space, continuous across triangle edges as an alpha texture is, its
+        // cells tilted and sized off the scene's planes and grid lines.
+        let p = (1.0 - hit.u - hit.v) * a + hit.u * b + hit.v * c;
+        let cell = |axis: Vec3| (p.dot(axis.normalize()) * self.cells_per_unit).floor() as i32;
+        let cut =
+            (cell(Vec3::new(1.0, 0.31, 0.17)) + cell(Vec3::new(-0.23, 1.0, 0.41)) + cell(Vec3::new(0.37, -0.19, 1.0)))
+                .rem_euclid(2)
+                == 0;
+        let back = (b - a).cross(c - a).dot(ray.direction) > 0.0;
+        cut || (hit.geometry % 2 == 1 && back)
+    }
+}
+
+#[test]
+fn backends_agree_through_filtered_surfaces() {
+    if !common::embree_or_skip("backends_agree_through_filtered_surfaces") {
+        return;
+    }
+    // The Cornell box has Embree instances (instance ids in the filter), the still life none.
+    for name in ["cornell-box.gltf", "still-life.obj"] {
+        let mut scene = load_scene(&common::scene_path(name)).unwrap();
+        // Opaque, double-sided materials never consult a filter.
+        for m in &mut scene.materials {
+            m.double_sided = true;
+            m.alpha_mode = AlphaMode::Opaque;
+        }
+        let rays = {
+            let mut r = camera_rays(&scene_camera(&scene), 120, 90);
+            r.extend(random_rays(&scene, 20_000, 5));
+            r
+        };
+        for backend in [Backend::Embree, Backend::Bvh] {
+            let accel = Accel::build(&scene, backend).unwrap();
+            let f = CheckerCut::new(&scene);
+            for ray in &rays {
+                let _ = accel.intersect_filtered(ray, &f);
+            }
+            assert_eq!(
+                f.asked.get(),
+                0,
+                "{name} {backend}: opaque surfaces consulted the filter"
+            );
+        }
+        for m in &mut scene.materials {
+            m.alpha_mode = AlphaMode::Mask { cutoff: 0.5 };
+        }
+        let f = CheckerCut::new(&scene);
+        let robust = BuildOptions {
+            robust: true,
+            ..BuildOptions::default()
+        };
+        let embree_robust = Accel::build_with(&scene, Backend::Embree, robust).unwrap();
+        let embree = Accel::build(&scene, Backend::Embree).unwrap();
+        let bvh = Accel::build(&scene, Backend::Bvh).unwrap();
+        for (mode, embree, max_rate) in [
+            ("robust", &embree_robust, MAX_MISMATCH_RATE),
+            ("default", &embree, MAX_DEFAULT_MISMATCH_RATE),
+        ] {
+            let agreement = compare_through(&scene, embree, &bvh, &rays, Some(&f));
+            println!("{name} filtered (embree {mode}): {agreement:?}");
+            assert!(agreement.hits > 1000, "{name}: {agreement:?}");
+            assert!(agreement.mismatch_rate() <= max_rate, "{name} {mode}: {agreement:?}");
+            assert!(
+                agreement.ties as f64 <= 1e-2 * agreement.hits as f64,
+                "{name}: {agreement:?}"
+            );
+        }
+        assert!(
+            f.asked.get() > rays.len() as u64 / 4,
+            "{name}: the filter was hardly asked"
+        );
+        for accel in [&embree_robust, &embree, &bvh] {
+            let backend = accel.backend();
+            // The filter changes what is hit: about half of the surfaces are cut out.
+            let changed = rays
+                .iter()
+                .filter(|r| {
+                    accel.intersect(r).map(|h| (h.geometry, h.triangle))
+                        != accel.intersect_filtered(r, &f).map(|h| (h.geometry, h.triangle))
+                })
+                .count();
+            assert!(
+                changed * 5 > rays.len() / 4,
+                "{name} {backend}: only {changed} rays changed"
+            );
+            // Any-hit and packet queries agree with single closest-hit ones.
+            let segments: Vec<Ray> = rays
+                .iter()
+                .map(|r| Ray {
+                    t_max: 0.3 * scene.bounds().diagonal(),
+                    ..*r
+                })
+                .collect();
+            for coherent in [false, true] {
+                let mut hits = vec![None; rays.len()];
+                accel.intersect_many_filtered(&rays, &mut hits, coherent, &f);
+                let mut blocked = vec![false; rays.len()];
+                accel.occluded_many_filtered(&segments, &mut blocked, coherent, &f);
+                let mut differ = 0;
+                for (i, ray) in rays.iter().enumerate() {
+                    let single = accel.intersect_filtered(ray, &f);
+                    if single.map(|h| (h.geometry, h.triangle)) != hits[i].map(|h| (h.geometry, h.triangle)) {
+                        differ += 1;
+                    }
+                    let expect = accel.intersect_filtered(&segments[i], &f).is_some();
+                    if accel.occluded_filtered(&segments[i], &f) != expect || blocked[i] != expect {
+                        differ += 1;
+                    }
+                }
+                assert!(
+                    differ <= rays.len() / 1000 + 2,
+                    "{name} {backend} coherent {coherent}: {differ} differ"
+                );
+            }
+        }
+    }
 }
