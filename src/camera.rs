@@ -77,7 +77,7 @@ impl CameraSpec {
     /// Writes the camera as JSON.
     pub fn save(&self, path: &Path) -> Result<()> {
         let text = serde_json::to_string_pretty(self).expect("camera serialises");
-        crate::output::write_atomically(path, text.as_bytes())
+        crate::atomic_write::write_atomically(path, text.as_bytes())
     }
 
     /// Checks the camera can form a view: finite values, eye ≠ target, up not along the view.

@@ -1,9 +1,9 @@
 //! Image files: the film written as PNG (8-bit sRGB, clamped) or OpenEXR (linear, 32-bit float,
 //! unclamped HDR), atomically, and read back for comparisons.
 
+use crate::atomic_write::PendingOutput;
 use crate::error::{Error, Result};
 use crate::film::Film;
-use crate::output::PendingOutput;
 use std::path::Path;
 
 /// Image formats rayme writes, chosen by the output file's extension.

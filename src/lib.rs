@@ -16,6 +16,7 @@
 #![warn(missing_docs)]
 
 pub mod accel;
+pub mod atomic_write;
 #[cfg(feature = "bench")]
 pub mod bench;
 pub mod camera;
@@ -34,7 +35,6 @@ pub mod footprint;
 pub mod image_io;
 pub mod load;
 pub mod math;
-pub mod output;
 #[cfg(feature = "overlay")]
 pub mod overlay;
 pub mod partial;

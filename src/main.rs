@@ -37,9 +37,11 @@ enum Command {
     Compare(cli::compare::CompareArgs),
     /// Render scenes with a sweep of settings (AA, depth, min contribution) and measure time
     /// against error versus a reference render: CSV, Markdown, a plot and the Pareto front.
+    #[command(mut_arg("width", |a| a.default_value("480")), mut_arg("height", |a| a.default_value("270")))]
     BenchQuality(cli::quality::QualityArgs),
     /// Render every scene file (.obj, .gltf, .glb) under a folder into one contact-sheet PNG
     /// labelled with the file names.
+    #[command(mut_arg("width", |a| a.default_value("320")), mut_arg("height", |a| a.default_value("240")))]
     Gallery(cli::gallery::GalleryArgs),
     /// Assemble the partial renders of `rayme render --tiles K/N` into one image, refusing
     /// missing, overlapping or mismatched parts.
@@ -50,8 +52,9 @@ enum Command {
     /// Open an interactive, progressive, ray-traced viewer: drag to orbit (shift or middle
     /// button: pan), wheel to zoom, hold the right button and W A S D Q E to fly; B backend,
     /// [ ] depth, M anti-aliasing, F reflections, T refractions, S save camera, R render to a
-    /// file, H status lines, Esc quit. --script/--frames/--screenshot/--headless drive it
+    /// file, H status lines, Esc quit. --script/--max-frames/--screenshot/--headless drive it
     /// without a person.
+    #[command(mut_arg("height", |a| a.default_value("360")))]
     View(cli::view::ViewArgs),
 }
 

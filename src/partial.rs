@@ -85,7 +85,7 @@ impl PartialFilm {
 
     /// Writes the file atomically (no half-written part is ever left at `path`).
     pub fn write(&self, path: &Path) -> Result<()> {
-        crate::output::write_atomically(path, &self.to_bytes())
+        crate::atomic_write::write_atomically(path, &self.to_bytes())
     }
 
     /// Reads and checks a partial file: the magic line, the header, tiles inside the image,

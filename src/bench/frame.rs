@@ -89,7 +89,7 @@ pub fn run(
         let mut r = Renderer::new(scene, accel_for(v.backend)?)
             .camera(config.camera)
             .resolution(config.width, config.height)
-            .settings(config.settings)
+            .with_settings(config.settings)
             .anti_aliasing(config.aa)
             .aa_threshold(config.aa_threshold)
             .skip(v.skip)

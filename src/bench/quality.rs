@@ -130,13 +130,19 @@ pub struct QualityJob<'a> {
     pub height: u32,
     /// Timing rounds (each setting keeps its fastest time).
     pub reps: usize,
+    /// Worker threads (default: all cores).
+    pub threads: Option<usize>,
 }
 
 impl QualityJob<'_> {
     fn renderer(&self) -> Renderer<'_> {
-        Renderer::new(self.scene, self.accel)
+        let renderer = Renderer::new(self.scene, self.accel)
             .camera(self.camera)
-            .resolution(self.width, self.height)
+            .resolution(self.width, self.height);
+        match self.threads {
+            Some(t) => renderer.threads(t),
+            None => renderer,
+        }
     }
 
     /// The reference render and its time in ms.

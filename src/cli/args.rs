@@ -2,7 +2,7 @@
 
 use clap::Args;
 use glam::Vec3;
-use rayme::accel::Backend;
+use rayme::accel::{Backend, BuildOptions, BuildQuality};
 use rayme::camera::CameraSpec;
 use rayme::error::{Error, Result};
 use rayme::files::AssetRoots;
@@ -15,6 +15,55 @@ use rayme::render::{AntiAliasing, SkipWork, WhittedSettings};
 use rayme::scene::{Light, LightKind, Scene};
 use rayme::texture::Filter;
 use std::path::{Path, PathBuf};
+
+/// The image and how it is traced: size, backend, threads and build options, the same flags in
+/// every command that renders. Each command sets its own default size (`mut_arg` on its
+/// subcommand in `main.rs`).
+#[derive(Args, Clone, Debug)]
+pub struct ImageArgs {
+    /// Image width in pixels.
+    #[arg(long, default_value_t = 640)]
+    pub width: u32,
+    /// Image height in pixels.
+    #[arg(long, default_value_t = 480)]
+    pub height: u32,
+    /// Intersection backend: embree or bvh (default: embree when built in).
+    #[arg(long)]
+    pub backend: Option<Backend>,
+    /// Worker threads (default: all cores); the image does not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// BVH build quality: low, medium or high (slower build, faster tracing).
+    #[arg(long, default_value_t = BuildQuality::Medium)]
+    pub build_quality: BuildQuality,
+    /// Embree robust mode: watertight triangle tests (no ray slips between triangles sharing an
+    /// edge), about 20-30% slower. The bvh backend is always watertight.
+    #[arg(long)]
+    pub robust: bool,
+}
+
+impl ImageArgs {
+    /// Refuses values no render can use, naming the flag.
+    pub fn check(&self) -> Result<()> {
+        if self.threads == Some(0) {
+            return Err(Error::Invalid("--threads must be at least 1".into()));
+        }
+        Ok(())
+    }
+
+    /// The backend asked for, else the best this build has.
+    pub fn backend(&self) -> Backend {
+        self.backend.unwrap_or_else(Backend::default_available)
+    }
+
+    /// The acceleration structure's build options.
+    pub fn build_options(&self) -> BuildOptions {
+        BuildOptions {
+            quality: self.build_quality,
+            robust: self.robust,
+        }
+    }
+}
 
 #[derive(Args)]
 pub struct CameraArgs {

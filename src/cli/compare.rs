@@ -2,10 +2,10 @@
 
 use super::print_stdout;
 use clap::Args;
+use rayme::atomic_write::PendingOutput;
 use rayme::compare::compare_with_map;
 use rayme::error::Result;
 use rayme::image_io::{load_film, write_film, ImageFormat};
-use rayme::output::PendingOutput;
 use std::path::PathBuf;
 
 /// `rayme compare` arguments.

@@ -1,12 +1,12 @@
 //! `rayme gallery`: every scene file under a folder rendered into one labelled contact sheet.
 
-use super::args::{load_lit_scene, whitted_settings, ShadingArgs};
+use super::args::{load_lit_scene, whitted_settings, ImageArgs, ShadingArgs};
 use clap::Args;
 use rayme::accel::{Accel, Backend};
+use rayme::atomic_write::PendingOutput;
 use rayme::contact_sheet::{ContactSheet, Tile};
 use rayme::error::{Error, Result};
 use rayme::image_io::write_rgb8_png;
-use rayme::output::PendingOutput;
 use rayme::text::TextPainter;
 use rayme::Renderer;
 use std::path::{Path, PathBuf};
@@ -20,18 +20,12 @@ pub struct GalleryArgs {
     /// The contact sheet (.png).
     #[arg(short, long, default_value = "gallery.png")]
     pub output: PathBuf,
-    /// Width of each image.
-    #[arg(long, default_value_t = 320)]
-    pub tile_width: u32,
-    /// Height of each image.
-    #[arg(long, default_value_t = 240)]
-    pub tile_height: u32,
+    /// Each image's size, backend, threads and build options.
+    #[command(flatten)]
+    pub image: ImageArgs,
     /// Images per row (default: about as many as rows).
     #[arg(long)]
     pub columns: Option<u32>,
-    /// Intersection backend: embree or bvh (default: embree when built in).
-    #[arg(long)]
-    pub backend: Option<Backend>,
     #[command(flatten)]
     pub shading: ShadingArgs,
 }
@@ -66,14 +60,17 @@ fn render_tile(path: &Path, args: &GalleryArgs, backend: Backend) -> Result<raym
     let scene = load_lit_scene(path, &args.shading, true)?;
     args.shading
         .files
-        .check_footprint(&scene, backend, args.tile_width, args.tile_height)?;
-    let accel = Accel::build(&scene, backend)?;
-    Renderer::new(&scene, &accel)
-        .resolution(args.tile_width, args.tile_height)
+        .check_footprint(&scene, backend, args.image.width, args.image.height)?;
+    let accel = Accel::build_with(&scene, backend, args.image.build_options())?;
+    let mut renderer = Renderer::new(&scene, &accel)
+        .resolution(args.image.width, args.image.height)
         .camera(scene.default_camera())
-        .settings(whitted_settings(&args.shading))
-        .anti_aliasing(args.shading.anti_aliasing_or(rayme::render::AntiAliasing::Adaptive))
-        .render()
+        .with_settings(whitted_settings(&args.shading))
+        .anti_aliasing(args.shading.anti_aliasing_or(rayme::render::AntiAliasing::Adaptive));
+    if let Some(t) = args.image.threads {
+        renderer = renderer.threads(t);
+    }
+    renderer.render()
 }
 
 /// Renders every scene under `args.dirs` and writes the sheet. A scene that fails is a red
@@ -86,12 +83,11 @@ pub fn gallery(args: GalleryArgs) -> Result<()> {
             args.output.display()
         )));
     }
-    if args.tile_width == 0 || args.tile_height == 0 || args.columns == Some(0) {
-        return Err(Error::Invalid(
-            "--tile-width, --tile-height and --columns must be at least 1".into(),
-        ));
+    args.image.check()?;
+    if args.columns == Some(0) {
+        return Err(Error::Invalid("--columns must be at least 1".into()));
     }
-    let backend = args.backend.unwrap_or_else(Backend::default_available);
+    let backend = args.image.backend();
     if !backend.is_available() {
         return Err(Error::Invalid(format!("backend {backend} is not in this build")));
     }
@@ -130,8 +126,8 @@ pub fn gallery(args: GalleryArgs) -> Result<()> {
     }
     let sheet = ContactSheet {
         columns: args.columns.unwrap_or_else(|| ContactSheet::columns_for(tiles.len())),
-        tile_width: args.tile_width,
-        tile_height: args.tile_height,
+        tile_width: args.image.width,
+        tile_height: args.image.height,
     }
     .compose(&tiles, painter.as_ref());
     write_rgb8_png(&sheet.rgb, sheet.width, sheet.height, pending)?;

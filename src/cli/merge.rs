@@ -1,8 +1,8 @@
 //! `rayme merge`: assemble the shares of a split render.
 
 use clap::Args;
+use rayme::atomic_write::PendingOutput;
 use rayme::error::Result;
-use rayme::output::PendingOutput;
 use rayme::partial::{merge as merge_parts, PartialFilm};
 use std::path::PathBuf;
 

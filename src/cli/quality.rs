@@ -1,14 +1,14 @@
 //! `rayme bench-quality`: time against error for a sweep of settings, per scene.
 
-use super::args::{load_lit_scene, ShadingArgs};
+use super::args::{load_lit_scene, ImageArgs, ShadingArgs};
 use super::bench::apply_view;
 use super::print_stdout;
 use clap::Args;
 use glam::Vec3;
-use rayme::accel::{Accel, Backend};
+use rayme::accel::Accel;
+use rayme::atomic_write::PendingOutput;
 use rayme::bench::{plot, quality};
 use rayme::error::{Error, Result};
-use rayme::output::PendingOutput;
 use std::path::{Path, PathBuf};
 
 /// `rayme bench-quality` arguments.
@@ -20,18 +20,11 @@ pub struct QualityArgs {
     /// Directory for quality.csv, quality.md, quality.png and the reference images.
     #[arg(long, value_name = "DIR", default_value = "target/bench-quality")]
     pub out_dir: PathBuf,
-    /// Image width.
-    #[arg(long, default_value_t = 480)]
-    pub width: u32,
-    /// Image height.
-    #[arg(long, default_value_t = 270)]
-    pub height: u32,
+    #[command(flatten)]
+    pub image: ImageArgs,
     /// Timing rounds, each rendering every setting once; each setting keeps its fastest time.
     #[arg(long, default_value_t = 3)]
     pub reps: usize,
-    /// Intersection backend (default: embree when built in).
-    #[arg(long)]
-    pub backend: Option<Backend>,
     /// Sweep only the anti-aliasing settings (none, 4, 8, 16, adaptive at every threshold), not
     /// depth and contribution.
     #[arg(long)]
@@ -54,7 +47,8 @@ fn write(dir: &Path, name: &str, bytes: &[u8]) -> Result<PathBuf> {
 /// Runs the sweep on every scene and writes the table and the plot.
 pub fn bench_quality(args: QualityArgs) -> Result<()> {
     std::fs::create_dir_all(&args.out_dir).map_err(|e| Error::io(&args.out_dir, e))?;
-    let backend = args.backend.unwrap_or_else(Backend::default_available);
+    args.image.check()?;
+    let backend = args.image.backend();
     let mut settings = quality::standard_sweep();
     if args.aa_only {
         settings.retain(quality::QualitySetting::is_aa_sweep);
@@ -68,17 +62,18 @@ pub fn bench_quality(args: QualityArgs) -> Result<()> {
         let mut scene = load_lit_scene(&scene_path, &args.shading, true)?;
         args.shading
             .files
-            .check_footprint(&scene, backend, args.width, args.height)?;
+            .check_footprint(&scene, backend, args.image.width, args.image.height)?;
         let default_camera = scene.default_camera();
         let camera = apply_view(view.as_deref(), &mut scene, default_camera)?;
-        let accel = Accel::build(&scene, backend)?;
+        let accel = Accel::build_with(&scene, backend, args.image.build_options())?;
         let job = quality::QualityJob {
             name: scene_name(&scene_path),
             scene: &scene,
             accel: &accel,
             camera,
-            width: args.width,
-            height: args.height,
+            width: args.image.width,
+            height: args.image.height,
+            threads: args.image.threads,
             reps: args.reps,
         };
         eprintln!("rayme: {}: reference render...", job.name);

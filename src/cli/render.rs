@@ -1,15 +1,15 @@
 //! `rayme render`.
 
 use super::args::{
-    apply_camera_overrides, load_camera_list, load_lit_scene, whitted_settings, CameraArgs, ShadingArgs,
+    apply_camera_overrides, load_camera_list, load_lit_scene, whitted_settings, CameraArgs, ImageArgs, ShadingArgs,
 };
 use super::print_stdout;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use rayme::accel::{Accel, Backend, BuildOptions, BuildQuality};
+use rayme::accel::{Accel, Backend};
+use rayme::atomic_write::PendingOutput;
 use rayme::camera::CameraSpec;
 use rayme::error::{Error, Result};
-use rayme::output::PendingOutput;
 use rayme::partial::PartialFilm;
 use rayme::profile::{PhaseTimes, RunProfile, RunSetup};
 use rayme::render::progressive::Progress;
@@ -35,25 +35,8 @@ pub struct RenderArgs {
     /// per job-array task.
     #[arg(long, value_name = "K/N")]
     pub frames: Option<TileShare>,
-    /// Image width in pixels.
-    #[arg(long, default_value_t = 640)]
-    pub width: u32,
-    /// Image height in pixels.
-    #[arg(long, default_value_t = 480)]
-    pub height: u32,
-    /// Intersection backend: embree or bvh (default: embree when built in).
-    #[arg(long)]
-    pub backend: Option<Backend>,
-    /// Worker threads (default: all cores); the image does not depend on it.
-    #[arg(long)]
-    pub threads: Option<usize>,
-    /// BVH build quality: low, medium or high (slower build, faster tracing).
-    #[arg(long, default_value_t = BuildQuality::Medium)]
-    pub build_quality: BuildQuality,
-    /// Embree robust mode: watertight triangle tests (no ray slips between triangles sharing an
-    /// edge), about 20-30% slower. The bvh backend is always watertight.
-    #[arg(long)]
-    pub robust: bool,
+    #[command(flatten)]
+    pub image: ImageArgs,
     #[command(flatten)]
     pub camera: CameraArgs,
     /// Write the camera used to this JSON file (reusable with --camera).
@@ -103,9 +86,7 @@ fn check_options(args: &RenderArgs) -> Result<Backend> {
         }
         (Some(_), true) => {}
     }
-    if args.threads == Some(0) {
-        return Err(Error::Invalid("--threads must be at least 1".into()));
-    }
+    args.image.check()?;
     if args.shading.max_depth > rayme::render::MAX_DEPTH {
         return Err(Error::Invalid(format!(
             "--max-depth {} is above the limit of {}",
@@ -113,7 +94,7 @@ fn check_options(args: &RenderArgs) -> Result<Backend> {
             rayme::render::MAX_DEPTH
         )));
     }
-    let backend = args.backend.unwrap_or_else(Backend::default_available);
+    let backend = args.image.backend();
     if !backend.is_available() {
         return Err(Error::Invalid(format!(
             "backend {backend} is not in this build; run scripts/install-embree and rebuild, or use --backend bvh"
@@ -189,18 +170,15 @@ pub fn render(args: RenderArgs) -> Result<()> {
     let scene = load_lit_scene(&args.scene, &args.shading, args.quiet)?;
     args.shading
         .files
-        .check_footprint(&scene, backend, args.width, args.height)?;
+        .check_footprint(&scene, backend, args.image.width, args.image.height)?;
     let load_s = start.elapsed().as_secs_f64();
-    let options = BuildOptions {
-        quality: args.build_quality,
-        robust: args.robust,
-    };
+    let options = args.image.build_options();
     let start = Instant::now();
     let accel = Accel::build_with(&scene, backend, options)?;
     let build_s = start.elapsed().as_secs_f64();
-    let cancel = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let interrupt = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
     if args.progressive.is_some() {
-        let flag = cancel.clone();
+        let flag = interrupt.clone();
         ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::Relaxed))
             .map_err(|e| Error::Invalid(format!("cannot catch Ctrl-C: {e}")))?;
     }
@@ -210,7 +188,7 @@ pub fn render(args: RenderArgs) -> Result<()> {
         accel: &accel,
         backend,
         profile,
-        cancel: &cancel,
+        interrupt: &interrupt,
     };
     let mut runs = Vec::new();
     for ((&index, output), pending) in plan.mine.iter().zip(&outputs).zip(pending) {
@@ -223,8 +201,8 @@ pub fn render(args: RenderArgs) -> Result<()> {
         let setup = RunSetup {
             scene: args.scene.display().to_string(),
             backend: backend.to_string(),
-            width: args.width,
-            height: args.height,
+            width: args.image.width,
+            height: args.image.height,
             threads: done.threads,
             settings: done.settings,
         };
@@ -296,7 +274,7 @@ struct FrameContext<'a> {
     accel: &'a Accel,
     backend: Backend,
     profile: bool,
-    cancel: &'a std::sync::atomic::AtomicBool,
+    interrupt: &'a std::sync::atomic::AtomicBool,
 }
 
 /// The tile progress bar on stderr (hidden under `--quiet`).
@@ -319,20 +297,20 @@ impl<'a> FrameContext<'a> {
     fn renderer(&self, camera: CameraSpec) -> Result<Renderer<'a>> {
         let args = self.args;
         let mut renderer = Renderer::new(self.scene, self.accel)
-            .resolution(args.width, args.height)
+            .resolution(args.image.width, args.image.height)
             .camera(camera)
-            .settings(whitted_settings(&args.shading))
+            .with_settings(whitted_settings(&args.shading))
             .anti_aliasing(args.shading.anti_aliasing_or(rayme::render::AntiAliasing::Adaptive))
             .aa_threshold(args.shading.aa_threshold)
             .profile(self.profile);
-        if let Some(t) = args.threads {
+        if let Some(t) = args.image.threads {
             renderer = renderer.threads(t);
         }
         if let Some(share) = args.tiles {
             renderer = renderer.share(share);
         }
         if args.progressive.is_some() {
-            renderer = renderer.cancel(self.cancel);
+            renderer = renderer.interrupt_flag(self.interrupt);
         }
         renderer.validate()?;
         Ok(renderer)
@@ -379,15 +357,12 @@ impl<'a> FrameContext<'a> {
         let start = Instant::now();
         match args.tiles {
             Some(share) => {
-                let settings = renderer.fingerprint(BuildOptions {
-                    quality: args.build_quality,
-                    robust: args.robust,
-                });
+                let settings = renderer.fingerprint(args.image.build_options());
                 pending.commit_bytes(&PartialFilm::from_film(&film, share, &settings).to_bytes())?;
             }
             None => rayme::image_io::write_film(&film, pending)?,
         }
-        if let Progress::Cancelled(done) = progress {
+        if let Progress::Interrupted(done) = progress {
             return Err(Error::Interrupted(format!(
                 "wrote the best image so far to {} ({done} of {PROGRESSIVE_PASSES} final passes)",
                 output.display()
@@ -401,12 +376,12 @@ impl<'a> FrameContext<'a> {
             eprintln!(
                 "rayme: wrote {} ({}x{}, {})",
                 output.display(),
-                args.width,
-                args.height,
+                args.image.width,
+                args.image.height,
                 self.backend
             );
         }
-        let s = renderer.settings_ref();
+        let s = renderer.settings();
         let settings = format!(
             "aa {}, max depth {}, min contribution {}, {}",
             args.shading.anti_aliasing_or(rayme::render::AntiAliasing::Adaptive),

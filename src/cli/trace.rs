@@ -1,9 +1,9 @@
 //! `rayme trace-pixel`: the ray tree of chosen pixels, as text, JSON, or drawn over the image.
 
-use super::args::{load_lit_scene, resolve_camera, whitted_settings, CameraArgs, ShadingArgs};
+use super::args::{load_lit_scene, resolve_camera, whitted_settings, CameraArgs, ImageArgs, ShadingArgs};
 use super::print_stdout;
 use clap::Args;
-use rayme::accel::{Accel, Backend};
+use rayme::accel::Accel;
 use rayme::error::{Error, Result};
 use rayme::overlay::Canvas;
 use rayme::render::ray_tree::{LightVerdict, TreeRay, TreeRayKind};
@@ -18,15 +18,8 @@ pub struct TraceArgs {
     /// Pixel column and row, then more pairs for more pixels: X Y [X Y]...
     #[arg(required = true, num_args = 2.., value_name = "X Y")]
     pub coords: Vec<u32>,
-    /// Image width in pixels (as for `rayme render`).
-    #[arg(long, default_value_t = 640)]
-    pub width: u32,
-    /// Image height in pixels.
-    #[arg(long, default_value_t = 480)]
-    pub height: u32,
-    /// Intersection backend: embree or bvh (default: embree when built in).
-    #[arg(long)]
-    pub backend: Option<Backend>,
+    #[command(flatten)]
+    pub image: ImageArgs,
     #[command(flatten)]
     pub camera: CameraArgs,
     #[command(flatten)]
@@ -81,22 +74,26 @@ pub fn trace_pixel(args: TraceArgs) -> Result<()> {
     let pending = args
         .overlay
         .as_deref()
-        .map(rayme::output::PendingOutput::create)
+        .map(rayme::atomic_write::PendingOutput::create)
         .transpose()?;
-    let backend = args.backend.unwrap_or_else(Backend::default_available);
+    args.image.check()?;
+    let backend = args.image.backend();
     let scene = load_lit_scene(&args.scene, &args.shading, true)?;
     args.shading
         .files
-        .check_footprint(&scene, backend, args.width, args.height)?;
+        .check_footprint(&scene, backend, args.image.width, args.image.height)?;
     let default_camera = scene.default_camera();
     let camera = resolve_camera(&args.camera, default_camera)?;
-    let accel = Accel::build(&scene, backend)?;
-    let renderer = Renderer::new(&scene, &accel)
-        .resolution(args.width, args.height)
+    let accel = Accel::build_with(&scene, backend, args.image.build_options())?;
+    let mut renderer = Renderer::new(&scene, &accel)
+        .resolution(args.image.width, args.image.height)
         .camera(camera)
-        .settings(whitted_settings(&args.shading))
+        .with_settings(whitted_settings(&args.shading))
         .anti_aliasing(args.shading.anti_aliasing_or(rayme::render::AntiAliasing::None))
         .aa_threshold(args.shading.aa_threshold);
+    if let Some(t) = args.image.threads {
+        renderer = renderer.threads(t);
+    }
     let mut trees = Vec::new();
     for pair in args.coords.chunks(2) {
         let tree = renderer.trace_pixel(pair[0], pair[1], sample)?;

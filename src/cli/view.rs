@@ -1,10 +1,9 @@
 //! `rayme view`: the interactive viewer in a window (winit + softbuffer), or headless from a
 //! script. The viewer itself lives in `rayme::viewer`; this is the shell around it.
 
-use super::args::{load_lit_scene, resolve_camera, whitted_settings, CameraArgs, ShadingArgs};
+use super::args::{load_lit_scene, resolve_camera, whitted_settings, CameraArgs, ImageArgs, ShadingArgs};
 use super::print_stdout;
 use clap::Args;
-use rayme::accel::Backend;
 use rayme::error::{Error, Result};
 use rayme::viewer::script::{self, Step};
 use rayme::viewer::{rgb8, Input, Key, ViewSettings, Viewer};
@@ -16,18 +15,8 @@ use std::time::Instant;
 pub struct ViewArgs {
     /// Scene file.
     pub scene: PathBuf,
-    /// Window width in pixels.
-    #[arg(long, default_value_t = 640)]
-    pub width: u32,
-    /// Window height in pixels.
-    #[arg(long, default_value_t = 360)]
-    pub height: u32,
-    /// Intersection backend to start with: embree or bvh (B switches).
-    #[arg(long)]
-    pub backend: Option<Backend>,
-    /// Worker threads (default: all cores).
-    #[arg(long)]
-    pub threads: Option<usize>,
+    #[command(flatten)]
+    pub image: ImageArgs,
     #[command(flatten)]
     pub camera: CameraArgs,
     #[command(flatten)]
@@ -44,13 +33,13 @@ pub struct ViewArgs {
     pub script: Option<PathBuf>,
     /// Stop after this many frames (default with --script: when the script is done and the
     /// image final).
-    #[arg(long)]
-    pub frames: Option<u64>,
+    #[arg(long, value_name = "N")]
+    pub max_frames: Option<u64>,
     /// Write the last frame shown to this PNG when the viewer stops (in a window: read back
     /// from the window).
     #[arg(long, value_name = "FILE")]
     pub screenshot: Option<PathBuf>,
-    /// No window: run the viewer offscreen (needs --script or --frames).
+    /// No window: run the viewer offscreen (needs --script or --max-frames).
     #[arg(long)]
     pub headless: bool,
     /// Print every frame's status line to stdout, and a summary at the end.
@@ -64,38 +53,40 @@ pub fn view(args: ViewArgs) -> Result<()> {
             return Err(Error::parse(path, "screenshots are 8-bit; name it .png"));
         }
     }
-    if args.headless && args.script.is_none() && args.frames.is_none() {
+    if args.headless && args.script.is_none() && args.max_frames.is_none() {
         return Err(Error::Invalid(
-            "--headless needs --script or --frames to know when to stop".into(),
+            "--headless needs --script or --max-frames to know when to stop".into(),
         ));
     }
+    args.image.check()?;
     let steps = args.script.as_deref().map(script::load).transpose()?;
     let scene = load_lit_scene(&args.scene, &args.shading, true)?;
     let default_camera = scene.default_camera();
     let camera = resolve_camera(&args.camera, default_camera)?;
     let settings = ViewSettings {
-        width: args.width,
-        height: args.height,
+        width: args.image.width,
+        height: args.image.height,
         whitted: whitted_settings(&args.shading),
         aa: args.shading.anti_aliasing_or(rayme::render::AntiAliasing::None),
         aa_threshold: args.shading.aa_threshold,
         reflections: true,
         refractions: true,
-        threads: args.threads,
+        threads: args.image.threads,
+        build: args.image.build_options(),
         camera_file: args.save_camera.clone(),
         render_file: args.render_output.clone(),
     };
-    let backend = args.backend.unwrap_or_else(Backend::default_available);
+    let backend = args.image.backend();
     args.shading
         .files
-        .check_footprint(&scene, backend, args.width, args.height)?;
+        .check_footprint(&scene, backend, args.image.width, args.image.height)?;
     let viewer = Viewer::new(&scene, backend, &camera, settings)?;
     let driver = Driver {
         steps: steps.unwrap_or_default(),
         next: 0,
         waiting: 0,
         frames: 0,
-        limit: args.frames,
+        limit: args.max_frames,
         scripted: args.script.is_some(),
         report: args.report,
         log: FrameLog::default(),
@@ -235,7 +226,7 @@ impl FrameLog {
 }
 
 fn write_screenshot(path: &std::path::Path, pixels: &[u32], width: u32, height: u32) -> Result<()> {
-    let pending = rayme::output::PendingOutput::create(path)?;
+    let pending = rayme::atomic_write::PendingOutput::create(path)?;
     rayme::image_io::write_rgb8_png(&rgb8(pixels), width, height, pending)
 }
 

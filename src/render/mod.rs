@@ -78,7 +78,7 @@ pub struct Renderer<'a> {
     progress: Option<&'a (dyn Fn(usize, usize) + Sync)>,
     profile: bool,
     share: Option<TileShare>,
-    cancel: Option<&'a AtomicBool>,
+    interrupt: Option<&'a AtomicBool>,
     pool: Option<&'a rayon::ThreadPool>,
 }
 
@@ -98,7 +98,7 @@ impl<'a> Renderer<'a> {
             progress: None,
             profile: false,
             share: None,
-            cancel: None,
+            interrupt: None,
             pool: None,
         }
     }
@@ -123,7 +123,7 @@ impl<'a> Renderer<'a> {
     }
 
     /// All integrator parameters at once.
-    pub fn settings(mut self, settings: WhittedSettings) -> Self {
+    pub fn with_settings(mut self, settings: WhittedSettings) -> Self {
         self.settings = settings;
         self
     }
@@ -197,14 +197,14 @@ impl<'a> Renderer<'a> {
 
     /// Stop early once `flag` is set: tiles not yet started are skipped (their pixels are left
     /// as they were), so a render answers Ctrl-C within one tile.
-    pub fn cancel(mut self, flag: &'a AtomicBool) -> Self {
-        self.cancel = Some(flag);
+    pub fn interrupt_flag(mut self, flag: &'a AtomicBool) -> Self {
+        self.interrupt = Some(flag);
         self
     }
 
-    /// Whether the cancel flag is set.
-    pub fn is_cancelled(&self) -> bool {
-        self.cancel.is_some_and(|c| c.load(Ordering::Relaxed))
+    /// Whether the interrupt flag is set.
+    pub fn is_interrupted(&self) -> bool {
+        self.interrupt.is_some_and(|c| c.load(Ordering::Relaxed))
     }
 
     /// Called with (tiles done, tiles total) as tiles finish.
@@ -214,7 +214,7 @@ impl<'a> Renderer<'a> {
     }
 
     /// The integrator parameters in use.
-    pub fn settings_ref(&self) -> &WhittedSettings {
+    pub fn settings(&self) -> &WhittedSettings {
         &self.settings
     }
 
@@ -442,7 +442,7 @@ impl AccelVisitor for TileJob<'_, '_> {
             .map_init(
                 || (TileScratch::default(), RenderStats::new(r.profile)),
                 |(scratch, stats), (tile, mut rows)| {
-                    if r.is_cancelled() {
+                    if r.is_interrupted() {
                         return RenderStats::new(r.profile);
                     }
                     context.render_tile(&tile, &mut rows, scratch, stats);

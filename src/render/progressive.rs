@@ -12,8 +12,8 @@ use crate::film::Film;
 pub enum Progress {
     /// Every pass ran: the film equals [`Renderer::render`]'s.
     Complete,
-    /// Cancelled after this many of the final passes (the rest of the film holds the preview).
-    Cancelled(u32),
+    /// Interrupted after this many of the final passes (the rest of the film holds the preview).
+    Interrupted(u32),
 }
 
 impl<'a> Renderer<'a> {
@@ -42,8 +42,8 @@ impl<'a> Renderer<'a> {
     }
 
     /// Renders every pass of [`Renderer::render_pass`] in turn, calling `on_pass(film, shares
-    /// done, passes)` after the preview (0 done) and after each share. A set cancel flag
-    /// ([`Renderer::cancel`]) stops it within a tile.
+    /// done, passes)` after the preview (0 done) and after each share. A set interrupt flag
+    /// ([`Renderer::interrupt_flag`]) stops it within a tile.
     pub fn render_progressive(
         &self,
         passes: u32,
@@ -55,8 +55,8 @@ impl<'a> Renderer<'a> {
         let mut stats = RenderStats::new(self.profile);
         for pass in 0..=passes {
             stats.merge(&self.render_pass(&mut film, pass, passes)?);
-            if self.is_cancelled() {
-                return Ok((film, stats, Progress::Cancelled(pass.saturating_sub(1))));
+            if self.is_interrupted() {
+                return Ok((film, stats, Progress::Interrupted(pass.saturating_sub(1))));
             }
             on_pass(&film, pass, passes)?;
         }

@@ -9,7 +9,7 @@ pub mod controls;
 pub mod hud;
 pub mod script;
 
-use crate::accel::{Accel, Backend};
+use crate::accel::{Accel, Backend, BuildOptions};
 use crate::camera::CameraSpec;
 use crate::error::{Error, Result};
 use crate::film::Film;
@@ -123,6 +123,8 @@ pub struct ViewSettings {
     pub refractions: bool,
     /// Worker threads (all cores when `None`).
     pub threads: Option<usize>,
+    /// How the acceleration structures are built.
+    pub build: BuildOptions,
     /// Where `S` saves the camera.
     pub camera_file: PathBuf,
     /// Where `R` writes the full render.
@@ -166,7 +168,7 @@ impl<'s> Viewer<'s> {
     /// A viewer of `scene` from `camera`, tracing with `backend`.
     pub fn new(scene: &'s Scene, backend: Backend, camera: &CameraSpec, settings: ViewSettings) -> Result<Viewer<'s>> {
         camera.validate().map_err(Error::Invalid)?;
-        let accel = Accel::build(scene, backend)?;
+        let accel = Accel::build_with(scene, backend, settings.build)?;
         // The film is allocated once the size is known to be sane.
         let film = Film::new(0, 0);
         let pool = Renderer::new(scene, &accel)
@@ -237,7 +239,7 @@ impl<'s> Viewer<'s> {
         let mut r = Renderer::new(self.scene, accel)
             .resolution(s.width, s.height)
             .camera(self.orbit.spec())
-            .settings(whitted)
+            .with_settings(whitted)
             .anti_aliasing(s.aa)
             .aa_threshold(s.aa_threshold)
             .pool(&self.pool);
@@ -299,7 +301,8 @@ impl<'s> Viewer<'s> {
                     }
                 };
                 if !self.accels.iter().any(|(b, _)| *b == next) {
-                    self.accels.push((next, Accel::build(self.scene, next)?));
+                    self.accels
+                        .push((next, Accel::build_with(self.scene, next, self.settings.build)?));
                 }
                 self.backend = next;
                 self.message = format!("backend {next}");

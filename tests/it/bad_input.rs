@@ -3,7 +3,6 @@
 use crate::common;
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 /// Runs `rayme render SCENE -o OUT` and checks the failure contract; returns stderr.
 fn render_fails(scene: &Path, extra: &[&str]) -> String {
@@ -14,7 +13,7 @@ fn render_fails(scene: &Path, extra: &[&str]) -> String {
     } else {
         &["--width", "32", "--height", "24"]
     };
-    let result = Command::new(common::rayme_bin())
+    let result = common::rayme_command()
         .arg("render")
         .arg(scene)
         .arg("-o")
@@ -102,7 +101,7 @@ fn malformed_obj_and_mtl() {
     // A missing material library is a warning (the default material is used), an error under
     // --strict.
     let out = dir.path().join("nomtl.png");
-    let run = std::process::Command::new(common::rayme_bin())
+    let run = common::rayme_command()
         .args(["render", "-q", "--width", "8", "--height", "8", "-o"])
         .arg(&out)
         .arg(&p)
@@ -294,7 +293,7 @@ fn unwritable_or_unknown_output_fails_before_rendering() {
         ("/nonexistent-dir/out.png", "/nonexistent-dir/out.png"),
         ("out.bmp", "unsupported image format"),
     ] {
-        let r = Command::new(common::rayme_bin())
+        let r = common::rayme_command()
             .args(["render"])
             .arg(&scene)
             .args(["-o", out, "-q"])
@@ -337,7 +336,7 @@ fn unusable_textures_are_warnings_with_a_fallback_colour() {
     }
     // The CLI renders it, says why on stderr, and exits 0.
     let out = dir.path().join("out.png");
-    let r = Command::new(common::rayme_bin())
+    let r = common::rayme_command()
         .arg("render")
         .arg(&obj)
         .arg("-o")

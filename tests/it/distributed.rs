@@ -4,10 +4,10 @@
 use crate::common;
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 fn rayme(args: &[&str]) -> Output {
-    Command::new(common::rayme_bin()).args(args).output().unwrap()
+    common::rayme_command().args(args).output().unwrap()
 }
 
 fn s(p: &Path) -> &str {

@@ -28,7 +28,7 @@ fn render(scene: &Scene) -> Vec<Vec3> {
     let accel = Accel::build(scene, Backend::default_available()).unwrap();
     let film = Renderer::new(scene, &accel)
         .resolution(160, 100)
-        .settings(WhittedSettings::default())
+        .with_settings(WhittedSettings::default())
         .anti_aliasing(AntiAliasing::None)
         .render()
         .unwrap();

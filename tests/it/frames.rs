@@ -4,10 +4,10 @@
 use crate::common;
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
 fn render(scene: &Path, camera: &str, output: &Path, extra: &[&str]) -> Output {
-    Command::new(common::rayme_bin())
+    common::rayme_command()
         .arg("render")
         .arg(scene)
         .args(["--camera", camera, "--width", "96", "--height", "64", "-q", "-o"])
@@ -109,11 +109,6 @@ fn bad_camera_lists_are_refused_with_the_file_named() {
     let out = render(&scene, list.to_str().unwrap(), &out_png, &["--frames", "5/7"]);
     assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("no frame"));
     // Commands that take one camera say so.
-    let out = Command::new(common::rayme_bin())
-        .arg("trace-pixel")
-        .arg(&scene)
-        .args(["1", "1", "--camera", list.to_str().unwrap()])
-        .output()
-        .unwrap();
+    let out = common::rayme(&[&"trace-pixel", &scene, &"1", &"1", &"--camera", &list]);
     assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("holds 2 cameras"));
 }

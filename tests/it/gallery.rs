@@ -2,8 +2,6 @@
 //! fails is a red tile, and the sheet is still written.
 use crate::common;
 
-use std::process::Command;
-
 const QUAD: &str = "v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nf 1 2 3\nf 1 3 4\n";
 
 #[test]
@@ -14,17 +12,8 @@ fn every_scene_gets_a_tile_and_failures_are_red() {
     common::write(&dir.path().join("sub"), "b-broken.gltf", "{ not json");
     common::write(dir.path(), "notes.txt", "not a scene");
     let out = dir.path().join("sheet.png");
-    let r = Command::new(common::rayme_bin())
-        .args([
-            "gallery",
-            "--tile-width",
-            "64",
-            "--tile-height",
-            "48",
-            "--columns",
-            "2",
-            "-o",
-        ])
+    let r = common::rayme_command()
+        .args(["gallery", "--width", "64", "--height", "48", "--columns", "2", "-o"])
         .arg(&out)
         .arg(dir.path())
         .output()
@@ -50,7 +39,7 @@ fn every_scene_gets_a_tile_and_failures_are_red() {
 fn a_folder_without_scenes_is_an_error_and_writes_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("sheet.png");
-    let r = Command::new(common::rayme_bin())
+    let r = common::rayme_command()
         .args(["gallery", "-o"])
         .arg(&out)
         .arg(dir.path())

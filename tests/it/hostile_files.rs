@@ -14,7 +14,7 @@ const HANG: Duration = Duration::from_secs(30);
 
 /// Runs rayme with `args` (and `envs`), requires the failure contract, returns stderr.
 fn fails(args: &[OsString], envs: &[(&str, &Path)]) -> String {
-    let mut cmd = Command::new(common::rayme_bin());
+    let mut cmd = common::rayme_command();
     cmd.args(args)
         .env_remove("RAYME_ASSET_ROOT")
         .stdin(Stdio::null())
@@ -57,7 +57,7 @@ fn scene_commands(scene: &Path, out: &Path) -> Vec<Vec<OsString>> {
     vec![
         with_size(os(&[&"render", &scene, &"-o", &png, &"-q"])),
         os(&[&"info", &scene]),
-        with_size(os(&[&"view", &scene, &"--headless", &"--frames", &"1"])),
+        with_size(os(&[&"view", &scene, &"--headless", &"--max-frames", &"1"])),
         with_size(os(&[&"trace-pixel", &scene, &"1", &"1"])),
         with_size(os(&[&"bench", &scene, &"--reps", &"1", &"--inner", &"1"])),
         with_size(os(&[&"bench-frame", &scene, &"--reps", &"1"])),
@@ -234,7 +234,7 @@ fn camera_settings_view_and_part_files_that_are_devices() {
                 &"view",
                 &cornell,
                 &"--headless",
-                &"--frames",
+                &"--max-frames",
                 &"1",
                 &"--camera",
                 &"/dev/zero",
@@ -305,7 +305,7 @@ fn asset_root_refuses_escapes_from_flag_environment_and_settings() {
     // The root allows what lies inside it.
     let out = tempfile::tempdir().unwrap();
     let png = out.path().join("o.png");
-    let ok = Command::new(common::rayme_bin())
+    let ok = common::rayme_command()
         .args(tiny_render(&inside, &png))
         .args(["--asset-root", root_arg])
         .output()

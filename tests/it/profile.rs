@@ -10,7 +10,6 @@ use rayme::camera::PinholeCamera;
 use rayme::render::{AntiAliasing, RenderStats, SkipWork, WhittedIntegrator, WhittedSettings};
 use rayme::scene::{Light, Material};
 use rayme::{Film, Renderer, Scene};
-use std::process::Command;
 
 fn committed(name: &str) -> Scene {
     let path = common::scene_path(name);
@@ -254,7 +253,7 @@ fn profiling_changes_no_pixel_and_splits_time_consistently() {
 fn stats_json_and_compare_from_the_cli() {
     let dir = tempfile::tempdir().unwrap();
     let scene = common::scene_path("cornell-box.gltf");
-    let run = |args: &[&str]| Command::new(common::rayme_bin()).args(args).output().unwrap();
+    let run = |args: &[&str]| common::rayme_command().args(args).output().unwrap();
     let img = |n: &str| dir.path().join(n).to_string_lossy().into_owned();
     let json = img("stats.json");
     let out = run(&[
@@ -352,7 +351,7 @@ fn stats_json_and_compare_from_the_cli() {
 fn bench_quality_and_bench_frame_write_their_reports() {
     let dir = tempfile::tempdir().unwrap();
     let scene = common::scene_path("cornell-box.gltf");
-    let out = Command::new(common::rayme_bin())
+    let out = common::rayme_command()
         .args([
             "bench-quality",
             scene.to_str().unwrap(),
@@ -381,7 +380,7 @@ fn bench_quality_and_bench_frame_write_their_reports() {
     assert!(dir.path().join("quality.png").exists() && dir.path().join("reference-cornell-box.png").exists());
 
     let json = dir.path().join("frame.json");
-    let out = Command::new(common::rayme_bin())
+    let out = common::rayme_command()
         .args([
             "bench-frame",
             scene.to_str().unwrap(),
@@ -411,10 +410,7 @@ fn bench_quality_and_bench_frame_write_their_reports() {
         "the profiled variant is timed"
     );
     assert_eq!(v[0]["stats"]["timings"]["tiles_ns"], 0);
-    let out = Command::new(common::rayme_bin())
-        .args(["bench-frame", scene.to_str().unwrap(), "--variants", "fast"])
-        .output()
-        .unwrap();
+    let out = common::rayme(&[&"bench-frame", &scene, &"--variants", &"fast"]);
     assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("unknown variant"));
 }
 

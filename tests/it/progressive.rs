@@ -44,10 +44,10 @@ fn passes_land_final_tiles_over_the_preview_and_end_at_the_one_pass_image() {
     assert_eq!(progress, Progress::Complete);
     assert_eq!(film, final_film, "bit for bit");
 
-    // Cancelled after the first share: the rest keeps the preview.
+    // Interrupted after the first share: the rest keeps the preview.
     let flag = AtomicBool::new(false);
-    let cancelling = renderer.clone().cancel(&flag);
-    let (film, _, progress) = cancelling
+    let interrupted = renderer.clone().interrupt_flag(&flag);
+    let (film, _, progress) = interrupted
         .render_progressive(3, |_, done, _| {
             if done == 1 {
                 flag.store(true, Ordering::Relaxed);
@@ -55,7 +55,7 @@ fn passes_land_final_tiles_over_the_preview_and_end_at_the_one_pass_image() {
             Ok(())
         })
         .unwrap();
-    assert_eq!(progress, Progress::Cancelled(1));
+    assert_eq!(progress, Progress::Interrupted(1));
     let share0 = TileShare { index: 0, count: 3 };
     for (i, t) in grid.iter().enumerate() {
         let expected = if share0.holds(i) { &final_film } else { &preview };
@@ -69,7 +69,7 @@ fn cli_progressive_matches_one_pass_and_ctrl_c_keeps_the_best_image() {
     let scene = common::scene_path("cornell-box.gltf");
     let (one, progressive) = (dir.path().join("one.png"), dir.path().join("progressive.png"));
     let run = |extra: &[&str], out: &std::path::Path| {
-        Command::new(common::rayme_bin())
+        common::rayme_command()
             .arg("render")
             .arg(&scene)
             .args(["--width", "160", "--height", "120", "--aa", "adaptive", "-o"])
@@ -91,7 +91,7 @@ fn cli_progressive_matches_one_pass_and_ctrl_c_keeps_the_best_image() {
 
     // A long render, interrupted once its preview is on disk.
     let slow = dir.path().join("slow.png");
-    let child = Command::new(common::rayme_bin())
+    let child = common::rayme_command()
         .arg("render")
         .arg(&scene)
         .args([

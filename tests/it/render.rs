@@ -6,7 +6,6 @@ use rayme::accel::{Accel, Backend};
 use rayme::camera::{CameraSpec, PinholeCamera};
 use rayme::scene::{Instance, Material, Mesh, Primitive, Scene};
 use rayme::{Film, Renderer};
-use std::process::Command;
 
 /// A 20×20 quad at z = 0 facing +z, diffuse `kd`.
 /// No ambient light, no specular: only the headlight's diffuse term remains.
@@ -125,9 +124,12 @@ fn cli_render_info_and_camera_round_trip() {
     let out1 = dir.path().join("a.png");
     let cam = dir.path().join("cam.json");
     let run = |args: &[&std::ffi::OsStr]| {
-        let r = Command::new(common::rayme_bin()).args(args).output().unwrap();
-        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-        String::from_utf8_lossy(&r.stdout).into_owned()
+        common::rayme_ok(
+            &args
+                .iter()
+                .map(|a| a as &dyn AsRef<std::ffi::OsStr>)
+                .collect::<Vec<_>>(),
+        )
     };
     // An explicit camera from flags, saved.
     run(&[

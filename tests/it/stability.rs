@@ -44,7 +44,7 @@ fn render(
     Renderer::new(scene, &accel)
         .resolution(size.0, size.1)
         .camera(camera)
-        .settings(settings)
+        .with_settings(settings)
         .render_with_stats()
         .unwrap()
 }

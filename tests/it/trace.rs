@@ -10,7 +10,6 @@ use rayme::camera::CameraSpec;
 use rayme::render::ray_tree::{LightVerdict, TreeRay, TreeRayKind};
 use rayme::scene::{Light, LightKind, Material};
 use rayme::Renderer;
-use std::process::Command;
 
 /// Every node's radiance is its surface colour plus its children's radiance times their
 /// weights; contributions are the product of the weights on the way down times the radiance;
@@ -183,12 +182,19 @@ fn every_light_verdict_is_explained() {
 fn cli_prints_json_and_draws_the_overlay() {
     let dir = tempfile::tempdir().unwrap();
     let scene = common::scene_path("mirror-table.gltf");
-    let out = Command::new(common::rayme_bin())
-        .args(["trace-pixel"])
-        .arg(&scene)
-        .args(["250", "80", "10", "20", "--width", "480", "--height", "270", "--json"])
-        .output()
-        .unwrap();
+    let out = common::rayme(&[
+        &"trace-pixel",
+        &scene,
+        &"250",
+        &"80",
+        &"10",
+        &"20",
+        &"--width",
+        &"480",
+        &"--height",
+        &"270",
+        &"--json",
+    ]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let trees: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(trees.as_array().unwrap().len(), 2);
@@ -198,21 +204,31 @@ fn cli_prints_json_and_draws_the_overlay() {
 
     let plain = dir.path().join("plain.png");
     let overlay = dir.path().join("overlay.png");
-    let status = Command::new(common::rayme_bin())
-        .arg("render")
-        .arg(&scene)
-        .args(["--width", "480", "--height", "270", "--aa", "none", "-q", "-o"])
-        .arg(&plain)
-        .status()
-        .unwrap();
-    assert!(status.success());
-    let out = Command::new(common::rayme_bin())
-        .arg("trace-pixel")
-        .arg(&scene)
-        .args(["250", "80", "--width", "480", "--height", "270", "--overlay"])
-        .arg(&overlay)
-        .output()
-        .unwrap();
+    common::rayme_ok(&[
+        &"render",
+        &scene,
+        &"--width",
+        &"480",
+        &"--height",
+        &"270",
+        &"--aa",
+        &"none",
+        &"-q",
+        &"-o",
+        &plain,
+    ]);
+    let out = common::rayme(&[
+        &"trace-pixel",
+        &scene,
+        &"250",
+        &"80",
+        &"--width",
+        &"480",
+        &"--height",
+        &"270",
+        &"--overlay",
+        &overlay,
+    ]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(String::from_utf8_lossy(&out.stdout).contains("reflected ray, depth 1"));
     let (a, b) = (
@@ -225,7 +241,7 @@ fn cli_prints_json_and_draws_the_overlay() {
     assert_eq!(b.get_pixel(250, 80 + 3).0, [255, 255, 255], "the pixel's cross");
 
     for bad in [vec!["240"], vec!["480", "0"], vec!["1", "2", "3"]] {
-        let out = Command::new(common::rayme_bin())
+        let out = common::rayme_command()
             .arg("trace-pixel")
             .arg(&scene)
             .args(&bad)

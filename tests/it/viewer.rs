@@ -21,6 +21,7 @@ fn settings(dir: &Path) -> ViewSettings {
         reflections: true,
         refractions: true,
         threads: None,
+        build: rayme::accel::BuildOptions::default(),
         camera_file: dir.join("camera.json"),
         render_file: dir.join("render.png"),
     }
@@ -59,7 +60,7 @@ fn the_viewer_refines_to_the_render_and_keys_change_what_they_say() {
         Renderer::new(&scene, &accel)
             .resolution(120, 80)
             .camera(viewer.camera())
-            .settings(w)
+            .with_settings(w)
             .anti_aliasing(aa)
             .render()
             .unwrap()
@@ -129,7 +130,7 @@ fn the_viewer_refines_to_the_render_and_keys_change_what_they_say() {
 }
 
 fn view(args: &[&str], display: bool) -> Output {
-    let mut c = Command::new(common::rayme_bin());
+    let mut c = common::rayme_command();
     c.arg("view").args(args);
     if !display {
         c.env_remove("DISPLAY").env_remove("WAYLAND_DISPLAY");
@@ -163,7 +164,7 @@ fn scripted_headless_runs_save_the_camera_render_uses() {
     assert!(report.contains("fps") && report.contains("previews"), "{report}");
     // The camera S saved renders, with `rayme render`, exactly what the viewer showed.
     let rendered = d.join("rendered.png");
-    let out = Command::new(common::rayme_bin())
+    let out = common::rayme_command()
         .arg("render")
         .arg(&scene)
         .args(["--width", "640", "--height", "360", "--aa", "none", "-q", "--camera"])
@@ -197,7 +198,7 @@ fn scripted_headless_runs_save_the_camera_render_uses() {
         &[
             scene.to_str().unwrap(),
             "--headless",
-            "--frames",
+            "--max-frames",
             "2",
             "--width",
             "100000",
@@ -208,7 +209,7 @@ fn scripted_headless_runs_save_the_camera_render_uses() {
     );
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.code() == Some(1) && err.contains("too large"), "{err}");
-    let out = view(&[scene.to_str().unwrap(), "--frames", "3"], false);
+    let out = view(&[scene.to_str().unwrap(), "--max-frames", "3"], false);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
         !out.status.success() && err.contains("--headless") && !err.contains("panick"),

@@ -22,7 +22,7 @@ fn render(
     Renderer::new(scene, &accel)
         .resolution(w, h)
         .camera(camera)
-        .settings(settings)
+        .with_settings(settings)
         .anti_aliasing(aa)
         .render_with_stats()
         .unwrap()

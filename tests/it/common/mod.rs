@@ -79,6 +79,32 @@ pub fn rayme_bin() -> PathBuf {
     PathBuf::from(env!("CARGO_BIN_EXE_rayme"))
 }
 
+/// The command line every CLI test runs: the `rayme` binary, with no asset root inherited from
+/// the environment and stdin closed; callers add arguments (and environment, or spawn it).
+pub fn rayme_command() -> std::process::Command {
+    let mut command = std::process::Command::new(rayme_bin());
+    command
+        .env_remove("RAYME_ASSET_ROOT")
+        .stdin(std::process::Stdio::null());
+    command
+}
+
+/// Runs `rayme` with `args` and returns what it did.
+pub fn rayme(args: &[&dyn AsRef<std::ffi::OsStr>]) -> std::process::Output {
+    rayme_command().args(args.iter().map(|a| a.as_ref())).output().unwrap()
+}
+
+/// [`rayme`], which must succeed (its stderr is the failure message); returns its stdout.
+pub fn rayme_ok(args: &[&dyn AsRef<std::ffi::OsStr>]) -> String {
+    let out = rayme(args);
+    assert!(
+        out.status.success(),
+        "rayme failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
 /// A minimal glTF document (one mesh, one node) over `positions` and optional `indices`,
 /// with its buffer written to `dir/<name>.bin`; returned as JSON so tests can break it.
 pub fn gltf_doc(dir: &Path, name: &str, positions: &[[f32; 3]], indices: Option<&[u32]>) -> serde_json::Value {
@@ -269,7 +295,7 @@ pub fn render_exact(
     rayme::Renderer::new(scene, accel)
         .resolution(width, height)
         .camera(camera)
-        .settings(settings)
+        .with_settings(settings)
         .anti_aliasing(rayme::render::AntiAliasing::None)
         .render_with_stats()
         .unwrap()

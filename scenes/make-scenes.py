@@ -10,7 +10,7 @@
   still-life.obj      OBJ + MTL: a quad floor (polygon faces), a shiny (Ns 900) cube, a glass
                       (d 0.3, Ni 1.5) icosphere and a matte pyramid; no lights, no normals.
 
-Run: python3 scripts/make-scenes.py   (from the repository root)
+Run: python3 scenes/make-scenes.py
 """
 import base64
 import json
@@ -19,7 +19,7 @@ import os
 import struct
 import zlib
 
-OUT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scenes")
+OUT = os.path.dirname(os.path.abspath(__file__))
 
 
 # ---------------------------------------------------------------- geometry
@@ -83,7 +83,7 @@ class Gltf:
     def __init__(self):
         self.bin = bytearray()
         self.doc = {
-            "asset": {"version": "2.0", "generator": "rayme scripts/make-scenes.py"},
+            "asset": {"version": "2.0", "generator": "rayme scenes/make-scenes.py"},
             "extensionsUsed": [],
             "scene": 0,
             "scenes": [{"nodes": []}],
