@@ -171,6 +171,10 @@ pub struct ShadingArgs {
     /// Secondary rays whose weight is below this are not traced.
     #[arg(long, default_value_t = WhittedSettings::default().min_contribution)]
     pub min_contribution: f32,
+    /// Shadow rays per light with a size (a "radius" or "angular_diameter_deg") and shading
+    /// point: more for smoother penumbrae.
+    #[arg(long, value_name = "N", default_value_t = WhittedSettings::default().light_samples)]
+    pub light_samples: u32,
     /// Anti-aliasing: none, 4, 8, 16 or adaptive (default: adaptive for render and gallery; none
     /// for view, trace-pixel and the benchmarks).
     #[arg(long)]
@@ -352,6 +356,7 @@ pub fn whitted_settings(s: &ShadingArgs) -> WhittedSettings {
         secondary_falloff: s.secondary_falloff,
         texture_filter: s.texture_filter,
         background: s.background.unwrap_or(defaults.background),
+        light_samples: s.light_samples,
         skip: s.no_skip.unwrap_or(SkipWork::ALL),
     };
     if s.reference {

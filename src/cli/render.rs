@@ -87,6 +87,10 @@ fn check_options(args: &RenderArgs) -> Result<Backend> {
         (Some(_), true) => {}
     }
     args.image.check()?;
+    let max_samples = rayme::render::light_samples::MAX_LIGHT_SAMPLES;
+    if !(1..=max_samples).contains(&args.shading.light_samples) {
+        return Err(Error::Invalid(format!("--light-samples must be in 1..={max_samples}")));
+    }
     if args.shading.max_depth > rayme::render::MAX_DEPTH {
         return Err(Error::Invalid(format!(
             "--max-depth {} is above the limit of {}",

@@ -189,11 +189,18 @@ fn write_ray(out: &mut String, ray: &TreeRay, level: usize) {
                 h.material_name
             );
             for l in &ray.lights {
-                let verdict = match &l.verdict {
-                    LightVerdict::Culled(why) => format!("culled before any shadow ray: {why}"),
-                    LightVerdict::Occluded => "occluded: its shadow ray is blocked".into(),
-                    LightVerdict::Dimmed(v) => format!("dimmed to {v:.4} by transparent occluders"),
-                    LightVerdict::Used => "used: its shadow ray is clear".into(),
+                let sampled = l.shadow_ray.as_ref().filter(|s| s.samples > 1);
+                let verdict = match (&l.verdict, sampled) {
+                    (LightVerdict::Culled(why), _) => format!("culled before any shadow ray: {why}"),
+                    (_, Some(s)) => format!(
+                        "{} shadow samples over its size, {:.4} of it visible ({:.4} occluded)",
+                        s.samples,
+                        s.visibility,
+                        1.0 - s.visibility
+                    ),
+                    (LightVerdict::Occluded, None) => "occluded: its shadow ray is blocked".into(),
+                    (LightVerdict::Dimmed(v), None) => format!("dimmed to {v:.4} by transparent occluders"),
+                    (LightVerdict::Used, None) => "used: its shadow ray is clear".into(),
                 };
                 let shadow = l.shadow_ray.as_ref().map_or(String::new(), |s| {
                     format!(" (shadow ray from {} to t {:.4})", v3(s.origin), s.t_max)

@@ -13,7 +13,9 @@
 //! ```
 //!
 //! Per light: `color` sets diffuse and specular unless they are given; `ambient` defaults to
-//! black, `attenuation` (constant, linear, quadratic) to [1, 0, 0], `range` to none. Lights are
+//! black, `attenuation` (constant, linear, quadratic) to [1, 0, 0], `range` to none; `radius`
+//! (point and spot) and `angular_diameter_deg` (directional) give the light a size and soft
+//! shadows. Lights are
 //! added to the scene's own; the camera is used when the scene file has none. `rayme render` reads `SCENE.rayme.json` next to the scene when it
 //! exists, or the file given with `--settings`.
 
@@ -50,6 +52,11 @@ pub struct LightSpec {
     pub exponent: Option<f32>,
     /// Distance beyond which the light has no effect.
     pub range: Option<f32>,
+    /// Radius of a point or spot light's sphere (soft shadows; default 0, a point).
+    pub radius: Option<f32>,
+    /// Angular diameter in degrees of a directional light's disc (soft shadows; the sun's is
+    /// 0.53; default 0, parallel light).
+    pub angular_diameter_deg: Option<f32>,
     /// A name for messages.
     pub name: Option<String>,
 }
@@ -116,11 +123,27 @@ impl LightSpec {
             specular: self.specular.unwrap_or(color),
             attenuation: self.attenuation.unwrap_or([1.0, 0.0, 0.0]),
             range: self.range,
+            radius: self.radius.unwrap_or(0.0),
+            angular_diameter_deg: self.angular_diameter_deg.unwrap_or(0.0),
         };
+        let directional = matches!(light.kind, LightKind::Directional { .. });
+        if directional && self.radius.is_some() {
+            return Err(
+                "\"radius\" is for point and spot lights; a directional light takes \"angular_diameter_deg\"".into(),
+            );
+        }
+        if !directional && self.angular_diameter_deg.is_some() {
+            return Err(
+                "\"angular_diameter_deg\" is for directional lights; point and spot lights take \"radius\"".into(),
+            );
+        }
         validate_light(&light)?;
         Ok(light)
     }
 }
+
+/// A directional light's disc stays within a hemisphere.
+const MAX_ANGULAR_DIAMETER_DEG: f32 = 180.0;
 
 /// Checks a light's values are finite and physically meaningful.
 pub fn validate_light(light: &Light) -> std::result::Result<(), String> {
@@ -143,6 +166,20 @@ pub fn validate_light(light: &Light) -> std::result::Result<(), String> {
     }
     if light.range.is_some_and(|r| !(r > 0.0 && r.is_finite())) {
         return Err("range must be positive".into());
+    }
+    validate_light_size(light)
+}
+
+/// Checks a light's `radius` and `angular_diameter_deg`.
+pub fn validate_light_size(light: &Light) -> std::result::Result<(), String> {
+    if !(light.radius >= 0.0 && light.radius.is_finite()) {
+        return Err(format!("radius {} must be finite and not negative", light.radius));
+    }
+    if !(0.0..MAX_ANGULAR_DIAMETER_DEG).contains(&light.angular_diameter_deg) {
+        return Err(format!(
+            "angular_diameter_deg {} must be at least 0 and below {MAX_ANGULAR_DIAMETER_DEG}",
+            light.angular_diameter_deg
+        ));
     }
     Ok(())
 }

@@ -4,11 +4,12 @@
 
 use super::interaction::HitPoint;
 use super::interaction::{surface_extras, surface_interaction, uv_derivatives, SurfaceExtras, SurfaceInteraction};
+use super::light_samples::LightCone;
 use super::lighting::{arrive_with, direction_to, phong_terms, Illumination, LocalLight, Unreachable, FAINT_LIGHT};
 use super::media::Media;
 use super::shading_material::ShadingMaterial;
 use super::shadow_batch::{LightRequest, ShadowScratch};
-use super::spawn::{offset_origin, spawn_ray, spawn_ray_to, SHADOW_EPSILON};
+use super::spawn::{offset_origin, SHADOW_EPSILON};
 use super::stats::RenderStats;
 use super::surface_material::{
     bumped_normal, mapped_normal, mapped_phong_material, pbr_material, phong_material, MaterialContext, PbrHit,
@@ -201,8 +202,7 @@ impl WhittedIntegrator<'_> {
             let Some(arrival) = self.request(index, hp, &mut local.primary, stats) else {
                 continue;
             };
-            let position = self.lights[index].position();
-            let visibility = self.shadow(accel, &hp.si, arrival.to_light, position, stats);
+            let visibility = self.visibility(accel, index, hp, &arrival, stats);
             self.add_light((index, arrival), hp, visibility, &mut local, stats);
         }
         local
@@ -227,23 +227,52 @@ impl WhittedIntegrator<'_> {
             specular: Vec3::ZERO,
         }));
         for index in 0..self.lights.len() {
-            let position = self.lights[index].position();
+            let light = &self.lights[index];
+            let position = light.position();
             scratch.requests.clear();
             scratch.shadow_rays.clear();
             for (k, (hp, out)) in points.iter().zip(local.iter_mut()).enumerate() {
-                if let Some(arrival) = self.request(index, hp, &mut out.primary, stats) {
-                    let ray = shadow_ray(&hp.si, arrival.to_light, position);
-                    if self.walk.needs_walk(&ray) {
-                        let visibility = self.walk_shadow(accel, ray, arrival.to_light, position, stats);
-                        self.add_light((index, arrival), hp, visibility, out, stats);
-                        continue;
+                let Some(arrival) = self.request(index, hp, &mut out.primary, stats) else {
+                    continue;
+                };
+                let mut request = LightRequest {
+                    point: k as u32,
+                    arrival,
+                    rays: 1,
+                    samples: 1,
+                    walked: Vec3::ZERO,
+                };
+                match LightCone::new(light, index, hp.si.p, arrival.to_light) {
+                    None => {
+                        let ray = hp.si.shadow_ray(arrival.to_light, position);
+                        if self.walk.needs_walk(&ray) {
+                            let visibility = self.walk_shadow(accel, ray, arrival.to_light, position, stats);
+                            self.add_light((index, arrival), hp, visibility, out, stats);
+                            continue;
+                        }
+                        scratch.shadow_rays.push(ray);
                     }
-                    scratch.requests.push(LightRequest {
-                        point: k as u32,
-                        arrival,
-                    });
-                    scratch.shadow_rays.push(ray);
+                    Some(cone) => {
+                        // A light with a size: its samples join the batch, but for those that
+                        // walk.
+                        request.samples = self.settings.light_samples;
+                        request.rays = 0;
+                        stats.light_samples += u64::from(request.samples);
+                        for j in 0..request.samples {
+                            let Some(sample) = cone.sample(&hp.si, j) else {
+                                continue;
+                            };
+                            if self.walk.needs_walk(&sample.ray) {
+                                request.walked +=
+                                    self.walk_shadow(accel, sample.ray, sample.to_light, sample.target, stats);
+                            } else {
+                                scratch.shadow_rays.push(sample.ray);
+                                request.rays += 1;
+                            }
+                        }
+                    }
                 }
+                scratch.requests.push(request);
             }
             let n = scratch.shadow_rays.len();
             scratch.blocked.clear();
@@ -252,11 +281,12 @@ impl WhittedIntegrator<'_> {
             stats.shadow_rays_any_hit += n as u64;
             let (rays, blocked) = (&scratch.shadow_rays, &mut scratch.blocked);
             self.blocked_many(accel, rays, blocked, coherent, stats);
-            for (req, &blocked) in scratch.requests.iter().zip(&scratch.blocked) {
+            let mut answers = scratch.blocked.iter();
+            for req in &scratch.requests {
+                let reached = answers.by_ref().take(req.rays as usize).filter(|&&b| !b).count();
+                let visibility = (req.walked + Vec3::splat(reached as f32)) / req.samples as f32;
                 let k = req.point as usize;
-                let visibility = if blocked { Vec3::ZERO } else { Vec3::ONE };
-                let hp = &points[k];
-                self.add_light((index, req.arrival), hp, visibility, &mut local[k], stats);
+                self.add_light((index, req.arrival), &points[k], visibility, &mut local[k], stats);
             }
         }
     }
@@ -279,7 +309,19 @@ impl WhittedIntegrator<'_> {
         position: Option<Vec3>,
         stats: &mut RenderStats,
     ) -> Vec3 {
-        let ray = shadow_ray(si, l, position);
+        self.shadow_along(accel, si.shadow_ray(l, position), l, position, stats)
+    }
+
+    /// [`WhittedIntegrator::shadow`] along the shadow ray `ray` (direction `l`, ending at
+    /// `position` or at infinity).
+    fn shadow_along<A: Accelerator>(
+        &self,
+        accel: &A,
+        ray: Ray,
+        l: Vec3,
+        position: Option<Vec3>,
+        stats: &mut RenderStats,
+    ) -> Vec3 {
         if !self.walk.needs_walk(&ray) {
             stats.shadow_rays += 1;
             stats.shadow_rays_any_hit += 1;
@@ -290,6 +332,32 @@ impl WhittedIntegrator<'_> {
             };
         }
         self.walk_shadow(accel, ray, l, position, stats)
+    }
+
+    /// Fraction of light `index`, arriving as `arrival`, that reaches `hp`: the shadow ray's
+    /// answer for a point or parallel light; for a light with a size, the mean over the
+    /// settings' `light_samples` shadow rays spread over the cone it is seen in.
+    pub(super) fn visibility<A: Accelerator>(
+        &self,
+        accel: &A,
+        index: usize,
+        hp: &HitPoint,
+        arrival: &Illumination,
+        stats: &mut RenderStats,
+    ) -> Vec3 {
+        let light = &self.lights[index];
+        let Some(cone) = LightCone::new(light, index, hp.si.p, arrival.to_light) else {
+            return self.shadow(accel, &hp.si, arrival.to_light, light.position(), stats);
+        };
+        let n = self.settings.light_samples;
+        stats.light_samples += u64::from(n);
+        let mut sum = Vec3::ZERO;
+        for j in 0..n {
+            if let Some(sample) = cone.sample(&hp.si, j) {
+                sum += self.shadow_along(accel, sample.ray, sample.to_light, sample.target, stats);
+            }
+        }
+        sum / n as f32
     }
 
     /// [`WhittedIntegrator::shadow`] along `ray` by walking it: hit by hit, through the
@@ -360,14 +428,5 @@ impl WhittedIntegrator<'_> {
             ray = Ray::segment(origin, l, t_max);
         }
         Vec3::ZERO
-    }
-}
-
-/// The shadow ray from `si` towards a light at `position` (stopping short of it), or along `l`
-/// for a directional light.
-pub(super) fn shadow_ray(si: &SurfaceInteraction, l: Vec3, position: Option<Vec3>) -> Ray {
-    match position {
-        Some(p) => spawn_ray_to(si.p, si.p_error, si.ng, p).0,
-        None => spawn_ray(si.p, si.p_error, si.ng, l),
     }
 }

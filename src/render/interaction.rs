@@ -3,7 +3,7 @@
 //! barycentrics (backend-independent).
 
 use super::shading_material::ShadingMaterial;
-use super::spawn::gamma;
+use super::spawn::{gamma, spawn_ray, spawn_ray_to};
 use crate::accel::{GeometryTable, Hit};
 use crate::math::Ray;
 use crate::scene::{Primitive, Scene};
@@ -42,6 +42,17 @@ pub struct SurfaceInteraction {
 #[inline]
 fn transform_with_error(m: &Mat4, abs_m: &Mat4, p: Vec3) -> (Vec3, Vec3) {
     (m.transform_point3(p), gamma(3) * abs_m.transform_point3(p.abs()))
+}
+
+impl SurfaceInteraction {
+    /// The shadow ray from this point towards a light at `position` (stopping short of it), or
+    /// along `to_light` for a directional light.
+    pub(crate) fn shadow_ray(&self, to_light: Vec3, position: Option<Vec3>) -> Ray {
+        match position {
+            Some(p) => spawn_ray_to(self.p, self.p_error, self.ng, p).0,
+            None => spawn_ray(self.p, self.p_error, self.ng, to_light),
+        }
+    }
 }
 
 /// What reconstructing surface points needs besides the scene, computed once per scene: the

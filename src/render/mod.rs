@@ -4,6 +4,7 @@
 mod adaptive;
 mod direct;
 mod interaction;
+pub mod light_samples;
 mod lighting;
 mod media;
 pub mod optics;
@@ -277,6 +278,13 @@ impl<'a> Renderer<'a> {
             return Err(Error::Invalid("the thread count must be at least 1".into()));
         }
         let s = &self.settings;
+        if !(1..=light_samples::MAX_LIGHT_SAMPLES).contains(&s.light_samples) {
+            return Err(Error::Invalid(format!(
+                "light samples {} must be in 1..={}",
+                s.light_samples,
+                light_samples::MAX_LIGHT_SAMPLES
+            )));
+        }
         let finite_nonneg = |v: f32| v.is_finite() && v >= 0.0;
         if !finite_nonneg(s.min_contribution)
             || !finite_nonneg(s.reflection_scale)

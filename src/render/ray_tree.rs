@@ -4,7 +4,6 @@
 //! integrator's own steps (hit reconstruction, light requests, shadow tests, surface and
 //! secondary rays), in the same order, so its radiance is the renderer's, bit for bit.
 
-use super::direct::shadow_ray;
 use super::lighting::LocalLight;
 use super::stats::{RayKind, RenderStats};
 use super::whitted::{PathState, WhittedIntegrator};
@@ -76,8 +75,12 @@ pub struct TreeShadowRay {
     pub direction: [f32; 3],
     /// Where it stops (short of a point light; infinite for a directional one).
     pub t_max: f32,
-    /// Fraction of the light that arrives (0 occluded, 1 clear).
+    /// Fraction of the light that arrives (0 occluded, 1 clear); for a light with a size, the
+    /// mean over its samples (the occluded fraction is 1 − this).
     pub visibility: f32,
+    /// Shadow samples taken: 1, or a light with a size's samples (this ray is the one to its
+    /// centre).
+    pub samples: u32,
 }
 
 /// One light's record at a hit.
@@ -221,8 +224,10 @@ impl WhittedIntegrator<'_> {
             match self.request(index, &hp, &mut local.primary, stats) {
                 None => record.verdict = LightVerdict::Culled(cull_reason(before.1, culled_counts(stats))),
                 Some(arrival) => {
-                    let shadow = shadow_ray(si, arrival.to_light, light.position());
-                    let visibility = self.shadow(accel, si, arrival.to_light, light.position(), stats);
+                    let shadow = si.shadow_ray(arrival.to_light, light.position());
+                    let samples_before = stats.light_samples;
+                    let visibility = self.visibility(accel, index, &hp, &arrival, stats);
+                    let samples = (stats.light_samples - samples_before).max(1) as u32;
                     self.add_light((index, arrival), &hp, visibility, &mut local, stats);
                     // Coloured transmittance (a tinted volume) is reported by its mean.
                     let visibility_mean = visibility.element_sum() / 3.0;
@@ -238,6 +243,7 @@ impl WhittedIntegrator<'_> {
                         direction: shadow.direction.to_array(),
                         t_max: shadow.t_max,
                         visibility: visibility_mean,
+                        samples,
                     });
                 }
             }

@@ -49,6 +49,8 @@ pub struct WhittedSettings {
     pub texture_filter: Filter,
     /// Radiance of rays that hit nothing.
     pub background: Vec3,
+    /// Shadow rays per light with a size (a sphere light, a sun's disc) and shading point.
+    pub light_samples: u32,
     /// Which unneeded work to skip (all by default).
     pub skip: SkipWork,
 }
@@ -64,6 +66,7 @@ impl Default for WhittedSettings {
             secondary_falloff: 0.0,
             texture_filter: Filter::Trilinear,
             background: Vec3::new(0.05, 0.05, 0.08),
+            light_samples: super::light_samples::DEFAULT_LIGHT_SAMPLES,
             skip: SkipWork::ALL,
         }
     }

@@ -45,6 +45,12 @@ pub struct Light {
     pub attenuation: [f32; 3],
     /// Distance beyond which the light has no effect (glTF `range`), if any.
     pub range: Option<f32>,
+    /// Radius of a point or spot light's sphere, in world units: 0 is a point (hard shadows);
+    /// above 0 the light keeps its intensity and casts soft shadows.
+    pub radius: f32,
+    /// Angular diameter in degrees of the disc a directional light is seen as (the sun's is
+    /// 0.53): 0 is parallel light (hard shadows).
+    pub angular_diameter_deg: f32,
 }
 
 impl Light {
@@ -58,6 +64,17 @@ impl Light {
             specular: color,
             attenuation: [1.0, 0.0, 0.0],
             range: None,
+            radius: 0.0,
+            angular_diameter_deg: 0.0,
+        }
+    }
+
+    /// True for a light with a size (a sphere, or a directional light's disc): its shadows are
+    /// soft, sampled over the solid angle it covers.
+    pub fn has_size(&self) -> bool {
+        match self.kind {
+            LightKind::Directional { .. } => self.angular_diameter_deg > 0.0,
+            LightKind::Point { .. } | LightKind::Spot { .. } => self.radius > 0.0,
         }
     }
 

@@ -202,6 +202,11 @@ pub(super) fn extras_bool(extras: &gltf::json::Extras, key: &str) -> Option<bool
     extras_value(extras, key)?.as_bool()
 }
 
+/// A number in `extras` (kept as written, to be checked by the caller).
+pub(super) fn extras_number(extras: &gltf::json::Extras, key: &str) -> Option<f32> {
+    extras_value(extras, key)?.as_f64().map(|v| v as f32)
+}
+
 fn extras_color(extras: &gltf::json::Extras, key: &str) -> Option<Vec3> {
     match extras_value(extras, key)? {
         serde_json::Value::Number(n) => n.as_f64().map(|v| Vec3::splat(v as f32)),

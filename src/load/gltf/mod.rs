@@ -217,7 +217,10 @@ fn visit_node(path: &Path, node: &gltf::Node, parent: Mat4, stack: &mut Vec<usiz
         }
     }
     if let Some(light) = node.light() {
-        scene.lights.push(convert_light(&light, &world, &name));
+        let light = convert_light(&light, &world, &name);
+        super::settings::validate_light_size(&light)
+            .map_err(|why| Error::parse(path, format!("light of node {}: {why}", node.index())))?;
+        scene.lights.push(light);
     }
     stack.push(node.index());
     for child in node.children() {
@@ -623,6 +626,8 @@ fn written_by_blender(document: &gltf::Document) -> bool {
 
 /// KHR_lights_punctual → OpenGL light: diffuse = specular = colour × intensity, no ambient;
 /// point and spot lights fall off with the inverse square (quadratic = 1) as glTF defines;
+/// the light's `extras` may give a point or spot light a `radius` and a directional light an
+/// `angular_diameter_deg`;
 /// spot cutoff = outer cone angle, exponent chosen so the OpenGL factor cos^e is ½ halfway
 /// between the inner and outer cone angles.
 fn convert_light(light: &gltf::khr_lights_punctual::Light, world: &Mat4, node_name: &str) -> Light {
@@ -660,5 +665,13 @@ fn convert_light(light: &gltf::khr_lights_punctual::Light, world: &Mat4, node_na
         specular: color,
         attenuation,
         range: light.range().filter(|r| *r > 0.0),
+        radius: match light.kind() {
+            Kind::Directional => 0.0,
+            _ => material::extras_number(light.extras(), "radius").unwrap_or(0.0),
+        },
+        angular_diameter_deg: match light.kind() {
+            Kind::Directional => material::extras_number(light.extras(), "angular_diameter_deg").unwrap_or(0.0),
+            _ => 0.0,
+        },
     }
 }

@@ -1,0 +1,170 @@
+//! Lights with a size: where their shadow rays go. A sphere light (a point or spot light with a
+//! radius) or a directional light's disc is seen from a shading point within a cone of
+//! directions; its shadow rays are spread uniformly over that cone's solid angle, stratified by
+//! an Owen-scrambled Sobol sequence (`sobol_burley`) seeded by the point and the light, so the
+//! fraction that reaches the light is the share of it the point sees: soft shadows.
+//!
+//! Shading keeps the light's centre direction and intensity, so an unoccluded sphere light
+//! lights a surface exactly as the point light of the same intensity does: its power is the
+//! same. Samples below the surface's geometric horizon count as blocked.
+
+use super::interaction::SurfaceInteraction;
+use crate::math::{hash32, orthonormal_basis, Ray};
+use crate::scene::{Light, LightKind};
+use glam::Vec3;
+
+/// The shadow samples per light with a size when the settings say nothing.
+pub const DEFAULT_LIGHT_SAMPLES: u32 = 16;
+
+/// Most shadow samples per light and point (the Sobol sequence's length is 2^16).
+pub const MAX_LIGHT_SAMPLES: u32 = 4096;
+
+/// The cone of directions in which a light with a size is seen from a point.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct LightCone {
+    /// Unit direction to the light's centre.
+    axis: Vec3,
+    /// Its tangent frame.
+    tangent: Vec3,
+    bitangent: Vec3,
+    /// Cosine of the cone's half-angle.
+    cos_max: f32,
+    /// A sphere's centre and radius (shadow rays end on its surface); `None` for a directional
+    /// light, whose shadow rays go to infinity.
+    sphere: Option<(Vec3, f32)>,
+    /// Scrambles the sample sequence per point and light.
+    seed: u32,
+}
+
+/// One shadow sample towards a light with a size.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct LightSample {
+    /// The shadow ray.
+    pub(super) ray: Ray,
+    /// Its direction.
+    pub(super) to_light: Vec3,
+    /// Where it ends on a sphere light (`None`: at infinity).
+    pub(super) target: Option<Vec3>,
+}
+
+impl LightCone {
+    /// The cone of `light` (the `index`-th in use) seen from `p`, whose centre lies in direction
+    /// `to_light`; `None` when the light has no size, or `p` is inside its sphere (lit from
+    /// every side, it is shadowed as by a point light at the centre).
+    pub(super) fn new(light: &Light, index: usize, p: Vec3, to_light: Vec3) -> Option<LightCone> {
+        if !light.has_size() {
+            return None;
+        }
+        let (cos_max, sphere) = match light.kind {
+            LightKind::Directional { .. } => ((0.5 * light.angular_diameter_deg).to_radians().cos(), None),
+            LightKind::Point { position } | LightKind::Spot { position, .. } => {
+                let distance = (position - p).length();
+                if distance <= light.radius {
+                    return None;
+                }
+                let sin_max = light.radius / distance;
+                (
+                    (1.0 - sin_max * sin_max).max(0.0).sqrt(),
+                    Some((position, light.radius)),
+                )
+            }
+        };
+        let (tangent, bitangent) = orthonormal_basis(to_light);
+        let bits = |v: f32| v.to_bits();
+        let seed = hash32(bits(p.x) ^ hash32(bits(p.y) ^ hash32(bits(p.z) ^ hash32(index as u32))));
+        Some(LightCone {
+            axis: to_light,
+            tangent,
+            bitangent,
+            cos_max,
+            sphere,
+            seed,
+        })
+    }
+
+    /// The direction of sample `j`, uniform in solid angle over the cone.
+    pub(super) fn direction(&self, j: u32) -> Vec3 {
+        let u1 = sobol_burley::sample(j, 0, self.seed);
+        let u2 = sobol_burley::sample(j, 1, self.seed);
+        let cos_theta = 1.0 - u1 * (1.0 - self.cos_max);
+        let sin_theta = (1.0 - cos_theta * cos_theta).max(0.0).sqrt();
+        let phi = std::f32::consts::TAU * u2;
+        (self.tangent * (sin_theta * phi.cos()) + self.bitangent * (sin_theta * phi.sin()) + self.axis * cos_theta)
+            .normalize()
+    }
+
+    /// Sample `j`'s shadow ray from `si`, or `None` when it points below the surface.
+    pub(super) fn sample(&self, si: &SurfaceInteraction, j: u32) -> Option<LightSample> {
+        let to_light = self.direction(j);
+        if to_light.dot(si.ng) <= 0.0 {
+            return None;
+        }
+        let target = self.sphere.map(|(centre, radius)| {
+            // The nearer intersection with the sphere (the ray is inside the cone, so it meets it;
+            // rounding at the rim is clamped to the tangent point).
+            let oc = centre - si.p;
+            let b = to_light.dot(oc);
+            let discriminant = (b * b - (oc.length_squared() - radius * radius)).max(0.0);
+            si.p + to_light * (b - discriminant.sqrt())
+        });
+        Some(LightSample {
+            ray: si.shadow_ray(to_light, target),
+            to_light,
+            target,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cone(light: &Light, p: Vec3) -> LightCone {
+        let to_light = (light.position().unwrap() - p).normalize();
+        LightCone::new(light, 0, p, to_light).unwrap()
+    }
+
+    #[test]
+    fn samples_cover_the_sphere_uniformly_in_solid_angle() {
+        let light = Light {
+            radius: 1.0,
+            ..Light::point(Vec3::new(0.0, 4.0, 0.0), Vec3::ONE)
+        };
+        let c = cone(&light, Vec3::ZERO);
+        let sin_max = 0.25f32;
+        // Every direction meets the sphere; the mean cosine to the axis is that of a uniform
+        // cone, (1 + cos_max) / 2.
+        let n = 1024;
+        let mut mean_cos = 0.0;
+        for j in 0..n {
+            let d = c.direction(j);
+            let closest = d * d.dot(Vec3::new(0.0, 4.0, 0.0));
+            assert!(
+                (closest - Vec3::new(0.0, 4.0, 0.0)).length() <= 1.0 + 1e-4,
+                "sample {j} misses"
+            );
+            mean_cos += d.y / n as f32;
+        }
+        let cos_max = (1.0 - sin_max * sin_max).sqrt();
+        assert!((mean_cos - 0.5 * (1.0 + cos_max)).abs() < 1e-4, "{mean_cos}");
+        // Inside the sphere there is no cone; without a radius, no cone either.
+        assert!(LightCone::new(&light, 0, Vec3::new(0.0, 3.5, 0.0), Vec3::Y).is_none());
+        let point = Light::point(Vec3::Y, Vec3::ONE);
+        assert!(LightCone::new(&point, 0, Vec3::ZERO, Vec3::Y).is_none());
+    }
+
+    #[test]
+    fn a_suns_samples_stay_within_its_angular_radius() {
+        let sun = Light {
+            kind: LightKind::Directional { direction: -Vec3::Y },
+            angular_diameter_deg: 10.0,
+            ..Light::point(Vec3::ZERO, Vec3::ONE)
+        };
+        let c = LightCone::new(&sun, 3, Vec3::ZERO, Vec3::Y).unwrap();
+        let cos_max = 5f32.to_radians().cos();
+        let cosines: Vec<f32> = (0..256).map(|j| c.direction(j).y).collect();
+        assert!(cosines.iter().all(|&y| y >= cos_max - 1e-6));
+        // The cone is filled out to its rim.
+        assert!(cosines.iter().any(|&y| y < cos_max + 0.01 * (1.0 - cos_max)));
+    }
+}
