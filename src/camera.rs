@@ -31,6 +31,10 @@ fn default_vfov() -> f32 {
 }
 
 impl CameraSpec {
+    /// The keys a camera is written with (settings files refuse others; camera files ignore
+    /// them, as the shared view files carry a `light`).
+    pub const KEYS: [&'static str; 4] = ["eye", "target", "up", "vfov_deg"];
+
     /// Reads a camera file.
     pub fn load(path: &Path) -> Result<CameraSpec> {
         let text = crate::files::read_text(path, crate::files::FileRole::Camera)?;
@@ -251,6 +255,16 @@ impl PinholeCamera {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn keys_are_the_fields_a_camera_is_written_with() {
+        let written = serde_json::to_value(CameraSpec::framing(&Bounds3::EMPTY)).unwrap();
+        let mut fields: Vec<&str> = written.as_object().unwrap().keys().map(String::as_str).collect();
+        let mut keys = CameraSpec::KEYS.to_vec();
+        fields.sort();
+        keys.sort();
+        assert_eq!(fields, keys);
+    }
 
     #[test]
     fn batched_rays_are_bit_identical_to_single_rays() {

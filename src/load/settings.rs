@@ -70,11 +70,31 @@ pub struct Settings {
     /// Lights to add.
     #[serde(default)]
     pub lights: Vec<LightSpec>,
-    /// A camera for scenes whose file has none (OBJ).
+    /// A camera for scenes whose file has none (OBJ); unknown keys are errors.
+    #[serde(default, deserialize_with = "strict_camera")]
     pub camera: Option<crate::camera::CameraSpec>,
     /// A folder the scene's referenced files must lie in (relative to the settings file's
     /// folder); it narrows any root set elsewhere, never widens it.
     pub asset_root: Option<PathBuf>,
+}
+
+/// A settings file's camera, refusing keys a camera does not have (a typo would otherwise be
+/// ignored silently).
+fn strict_camera<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<Option<crate::camera::CameraSpec>, D::Error> {
+    use serde::de::Error as _;
+    let value = serde_json::Value::deserialize(d)?;
+    if let Some(map) = value.as_object() {
+        let keys = crate::camera::CameraSpec::KEYS;
+        if let Some(unknown) = map.keys().find(|k| !keys.contains(&k.as_str())) {
+            return Err(D::Error::custom(format!(
+                "unknown camera key {unknown:?}; expected {}",
+                keys.join(", ")
+            )));
+        }
+    }
+    serde_json::from_value(value).map(Some).map_err(D::Error::custom)
 }
 
 impl LightSpec {

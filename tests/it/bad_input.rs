@@ -361,3 +361,24 @@ fn library_errors_name_the_file() {
     assert!(matches!(err, rayme::Error::Parse { .. }), "{err:?}");
     assert!(err.to_string().contains("x.obj"), "{err}");
 }
+
+#[test]
+fn a_settings_files_camera_refuses_unknown_keys() {
+    let dir = tempfile::tempdir().unwrap();
+    let obj = common::write(dir.path(), "t.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    let camera = |extra: &str| {
+        common::write(
+            dir.path(),
+            "t.rayme.json",
+            format!(r#"{{"camera": {{"eye": [0, 0, 3], "target": [0, 0, 0]{extra}}}}}"#),
+        );
+        rayme::load_scene_lit(&obj, None, Default::default())
+    };
+    let scene = camera(r#", "vfov_deg": 30"#).unwrap().scene;
+    assert_eq!(scene.cameras.first().map(|c| c.vfov_deg), Some(30.0));
+    let err = camera(r#", "fov": 30"#).err().unwrap().to_string();
+    assert!(
+        err.contains("t.rayme.json") && err.contains("unknown camera key \"fov\"") && err.contains("vfov_deg"),
+        "{err}"
+    );
+}
