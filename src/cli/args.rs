@@ -171,8 +171,8 @@ pub struct ShadingArgs {
     /// Secondary rays whose weight is below this are not traced.
     #[arg(long, default_value_t = WhittedSettings::default().min_contribution)]
     pub min_contribution: f32,
-    /// Shadow rays per light with a size (a "radius" or "angular_diameter_deg") and shading
-    /// point: more for smoother penumbrae.
+    /// Shadow rays per light with a size (a "radius" or "angular_diameter_deg"), and sky rays,
+    /// per shading point: more for smoother penumbrae and ambient occlusion.
     #[arg(long, value_name = "N", default_value_t = WhittedSettings::default().light_samples)]
     pub light_samples: u32,
     /// Anti-aliasing: none, 4, 8, 16 or adaptive (default: adaptive for render and gallery; none
@@ -203,6 +203,10 @@ pub struct ShadingArgs {
     /// Global ambient light "r,g,b" (OpenGL default 0.2,0.2,0.2).
     #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
     pub ambient: Option<Vec3>,
+    /// A uniform sky of radiance "r,g,b" in every direction, occluded by the scene (traced with
+    /// --light-samples rays per shading point); rays that miss see it unless --background.
+    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
+    pub sky: Option<Vec3>,
     /// Scene-settings JSON with lights (default: SCENE.rayme.json next to the scene, if any).
     #[arg(long, value_name = "FILE")]
     pub settings: Option<PathBuf>,
@@ -341,12 +345,21 @@ pub fn load_lit_scene(path: &Path, shading: &ShadingArgs, quiet: bool) -> Result
         }
         scene.ambient = a;
     }
+    if let Some(sky) = shading.sky {
+        if sky.min_element() < 0.0 {
+            return Err(Error::Invalid("--sky must not be negative".into()));
+        }
+        scene.sky = sky;
+    }
     shading.files.report_warnings(&scene)?;
     Ok(scene)
 }
 
-pub fn whitted_settings(s: &ShadingArgs) -> WhittedSettings {
+/// The integrator settings the flags ask for, for `scene`: rays that miss see `--background`,
+/// else the scene's sky when it has one, else the default background.
+pub fn whitted_settings(s: &ShadingArgs, scene: &Scene) -> WhittedSettings {
     let defaults = WhittedSettings::default();
+    let sky = (scene.sky != Vec3::ZERO).then_some(scene.sky);
     let settings = WhittedSettings {
         max_depth: s.max_depth,
         min_contribution: s.min_contribution,
@@ -355,7 +368,7 @@ pub fn whitted_settings(s: &ShadingArgs) -> WhittedSettings {
         refraction_scale: s.refraction_scale,
         secondary_falloff: s.secondary_falloff,
         texture_filter: s.texture_filter,
-        background: s.background.unwrap_or(defaults.background),
+        background: s.background.or(sky).unwrap_or(defaults.background),
         light_samples: s.light_samples,
         skip: s.no_skip.unwrap_or(SkipWork::ALL),
     };

@@ -88,7 +88,7 @@ pub fn trace_pixel(args: TraceArgs) -> Result<()> {
     let mut renderer = Renderer::new(&scene, &accel)
         .resolution(args.image.width, args.image.height)
         .camera(camera)
-        .with_settings(whitted_settings(&args.shading))
+        .with_settings(whitted_settings(&args.shading, &scene))
         .anti_aliasing(args.shading.anti_aliasing_or(rayme::render::AntiAliasing::None))
         .aa_threshold(args.shading.aa_threshold);
     if let Some(t) = args.image.threads {
@@ -213,6 +213,9 @@ fn write_ray(out: &mut String, ray: &TreeRay, level: usize) {
                     l.kind,
                     v3(l.added)
                 );
+            }
+            if let Some(v) = ray.sky_visible {
+                outln!(out, "{pad}  sky: {v:.4} of it visible (cosine-weighted)");
             }
             outln!(out, "{pad}  surface colour {}", v3(ray.surface));
             if let Some(f) = ray.fresnel {

@@ -2,7 +2,7 @@
 //! lights for any scene. JSON:
 //!
 //! ```json
-//! { "ambient": [0.2, 0.2, 0.2],
+//! { "ambient": [0.2, 0.2, 0.2], "sky": [0.3, 0.4, 0.5],
 //!   "lights": [
 //!     {"type": "point", "position": [0, 5, 0], "color": [1, 1, 1], "attenuation": [1, 0, 0.01]},
 //!     {"type": "spot", "position": [2, 4, 2], "direction": [-1, -2, -1], "cutoff_deg": 30, "exponent": 8},
@@ -67,6 +67,8 @@ pub struct LightSpec {
 pub struct Settings {
     /// Global ambient light (OpenGL `GL_LIGHT_MODEL_AMBIENT`).
     pub ambient: Option<Vec3>,
+    /// A uniform sky's radiance (traced: occluded by the scene).
+    pub sky: Option<Vec3>,
     /// Lights to add.
     #[serde(default)]
     pub lights: Vec<LightSpec>,
@@ -220,6 +222,9 @@ impl Settings {
         {
             return Err(Error::parse(path, "ambient must be finite and not negative"));
         }
+        if settings.sky.is_some_and(|a| !a.is_finite() || a.min_element() < 0.0) {
+            return Err(Error::parse(path, "sky must be finite and not negative"));
+        }
         if let Some(c) = &settings.camera {
             c.validate().map_err(|m| Error::parse(path, format!("camera: {m}")))?;
         }
@@ -243,6 +248,9 @@ impl Settings {
     pub fn apply(&self, scene: &mut Scene) {
         if let Some(a) = self.ambient {
             scene.ambient = a;
+        }
+        if let Some(sky) = self.sky {
+            scene.sky = sky;
         }
         if let (Some(c), true) = (self.camera, scene.cameras.is_empty()) {
             scene.cameras.push(c);

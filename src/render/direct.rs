@@ -9,6 +9,7 @@ use super::lighting::{arrive_with, direction_to, phong_terms, Illumination, Loca
 use super::media::Media;
 use super::shading_material::ShadingMaterial;
 use super::shadow_batch::{LightRequest, ShadowScratch};
+use super::sky::{sky_ray, sky_reflectance};
 use super::spawn::{offset_origin, SHADOW_EPSILON};
 use super::stats::RenderStats;
 use super::surface_material::{
@@ -205,7 +206,81 @@ impl WhittedIntegrator<'_> {
             let visibility = self.visibility(accel, index, hp, &arrival, stats);
             self.add_light((index, arrival), hp, visibility, &mut local, stats);
         }
+        if self.scene.sky != Vec3::ZERO {
+            local.primary += self.sky_light(hp, self.sky_visible(accel, hp, stats));
+        }
         local
+    }
+
+    /// The cosine-weighted share of the sky that reaches `hp` (its rays one at a time).
+    pub(super) fn sky_visible<A: Accelerator>(&self, accel: &A, hp: &HitPoint, stats: &mut RenderStats) -> Vec3 {
+        let n = self.settings.light_samples;
+        stats.sky_rays += u64::from(n);
+        let visible: Vec3 = (0..n)
+            .map(|j| {
+                let ray = sky_ray(&hp.si, j);
+                let d = ray.direction;
+                self.shadow_along(accel, ray, d, None, stats)
+            })
+            .sum();
+        visible / n as f32
+    }
+
+    /// The sky's light at `hp` when the share `visible` of it (cosine-weighted) reaches it.
+    pub(super) fn sky_light(&self, hp: &HitPoint, visible: Vec3) -> Vec3 {
+        self.scene.sky * sky_reflectance(&hp.mat) * visible
+    }
+
+    /// The sky's light for every hit of a batch, added to `local`: its rays traced together,
+    /// but for those that walk.
+    fn sky_light_batch<A: Accelerator>(
+        &self,
+        accel: &A,
+        points: &[HitPoint],
+        local: &mut [LocalLight],
+        scratch: &mut ShadowScratch,
+        stats: &mut RenderStats,
+    ) {
+        let n = self.settings.light_samples;
+        scratch.shadow_rays.clear();
+        scratch.requests.clear();
+        for (k, hp) in points.iter().enumerate() {
+            let mut request = LightRequest {
+                point: k as u32,
+                arrival: Illumination {
+                    falloff: 1.0,
+                    to_light: hp.si.ng,
+                },
+                rays: 0,
+                samples: n,
+                walked: Vec3::ZERO,
+            };
+            for j in 0..n {
+                let ray = sky_ray(&hp.si, j);
+                if self.walk.needs_walk(&ray) {
+                    let d = ray.direction;
+                    request.walked += self.walk_shadow(accel, ray, d, None, stats);
+                } else {
+                    scratch.shadow_rays.push(ray);
+                    request.rays += 1;
+                }
+            }
+            scratch.requests.push(request);
+        }
+        stats.sky_rays += u64::from(n) * points.len() as u64;
+        let rays = scratch.shadow_rays.len();
+        scratch.blocked.clear();
+        scratch.blocked.resize(rays, false);
+        stats.shadow_rays += rays as u64;
+        stats.shadow_rays_any_hit += rays as u64;
+        self.blocked_many(accel, &scratch.shadow_rays, &mut scratch.blocked, false, stats);
+        let mut answers = scratch.blocked.iter();
+        for req in &scratch.requests {
+            let reached = answers.by_ref().take(req.rays as usize).filter(|&&b| !b).count();
+            let visible = (req.walked + Vec3::splat(reached as f32)) / req.samples as f32;
+            let k = req.point as usize;
+            local[k].primary += self.sky_light(&points[k], visible);
+        }
     }
 
     /// [`WhittedIntegrator::local_light`] for every hit in `points`, into `local`. Each light's
@@ -288,6 +363,9 @@ impl WhittedIntegrator<'_> {
                 let k = req.point as usize;
                 self.add_light((index, req.arrival), &points[k], visibility, &mut local[k], stats);
             }
+        }
+        if self.scene.sky != Vec3::ZERO {
+            self.sky_light_batch(accel, points, local, scratch, stats);
         }
     }
 

@@ -261,6 +261,7 @@ mod tests {
         let view = Vec3::new(0.0, 1.0, -1.0).normalize(); // mirror direction: N·H = 1
         let mat = |diffuse: Vec3, lobe: SpecularLobe| ShadingMaterial {
             ambient: Vec3::ZERO,
+            occlusion: 1.0,
             diffuse,
             specular: Vec3::ONE,
             shininess: 20.0,

@@ -15,6 +15,7 @@ pub mod sampling;
 mod shading_material;
 mod shadow_batch;
 mod skip;
+mod sky;
 pub mod spawn;
 mod stats;
 mod surface_material;

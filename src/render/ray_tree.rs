@@ -131,6 +131,8 @@ pub struct TreeRay {
     pub surface: [f32; 3],
     /// Fresnel weights when the surface transmits.
     pub fresnel: Option<TreeFresnel>,
+    /// Under a sky: the cosine-weighted share of it the hit sees.
+    pub sky_visible: Option<f32>,
     /// Radiance along the ray (its own colour plus its children's).
     pub radiance: [f32; 3],
     /// What it adds to the camera sample: radiance times every weight (and distance falloff)
@@ -183,6 +185,7 @@ impl WhittedIntegrator<'_> {
             lights: Vec::new(),
             surface: [0.0; 3],
             fresnel: None,
+            sky_visible: None,
             radiance: self.settings.background.to_array(),
             contribution: self.settings.background.to_array(),
             children: Vec::new(),
@@ -249,6 +252,11 @@ impl WhittedIntegrator<'_> {
             }
             record.added = (local.total() - before.0).to_array();
             node.lights.push(record);
+        }
+        if self.scene.sky != Vec3::ZERO {
+            let visible = self.sky_visible(accel, &hp, stats);
+            local.primary += self.sky_light(&hp, visible);
+            node.sky_visible = Some(visible.element_sum() / 3.0);
         }
         let response = self.surface(ray, &hp, local, path, stats);
         let color = response.color;

@@ -19,6 +19,9 @@ pub enum SpecularLobe {
 pub struct ShadingMaterial {
     /// Reflectance for ambient light (after ambient occlusion).
     pub ambient: Vec3,
+    /// The occlusion texture's factor (1 without one): it scales the ambient reflectance
+    /// (already applied) and the light of the sky.
+    pub occlusion: f32,
     /// Diffuse reflectance.
     pub diffuse: Vec3,
     /// Specular reflectance of the highlight lobe.

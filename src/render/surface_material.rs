@@ -94,6 +94,7 @@ pub fn phong_material(m: &Material, color: Vec4, mirror: Vec3) -> ShadingMateria
     }
     ShadingMaterial {
         ambient,
+        occlusion: 1.0,
         diffuse,
         specular: m.specular,
         shininess: m.shininess,
@@ -139,6 +140,7 @@ pub fn pbr_material(
     if pbr.unlit {
         return ShadingMaterial {
             ambient: Vec3::ZERO,
+            occlusion: 1.0,
             diffuse: Vec3::ZERO,
             specular: Vec3::ZERO,
             shininess: 0.0,
@@ -166,10 +168,8 @@ pub fn pbr_material(
         }
     }
     let phong = pbr.phong(base.truncate(), metallic, roughness, m.index_of_refraction());
-    let mut ambient = phong.ambient;
-    if let Some(texel) = lookup(&pbr.occlusion_texture) {
-        ambient *= 1.0 + pbr.occlusion_strength * (texel.x - 1.0);
-    }
+    let occlusion = lookup(&pbr.occlusion_texture).map_or(1.0, |texel| 1.0 + pbr.occlusion_strength * (texel.x - 1.0));
+    let mut ambient = phong.ambient * occlusion;
     let mut mirror = m.reflective_color.unwrap_or_else(|| phong.mirror_at(cos_theta));
     let (mut diffuse, mut specular) = (phong.diffuse, phong.specular);
     if pbr.clearcoat > 0.0 {
@@ -191,6 +191,7 @@ pub fn pbr_material(
     }
     ShadingMaterial {
         ambient,
+        occlusion,
         diffuse,
         specular,
         shininess: phong.shininess,

@@ -49,7 +49,8 @@ pub struct WhittedSettings {
     pub texture_filter: Filter,
     /// Radiance of rays that hit nothing.
     pub background: Vec3,
-    /// Shadow rays per light with a size (a sphere light, a sun's disc) and shading point.
+    /// Shadow rays per light with a size (a sphere light, a sun's disc), and rays towards the
+    /// sky, per shading point.
     pub light_samples: u32,
     /// Which unneeded work to skip (all by default).
     pub skip: SkipWork,
@@ -211,9 +212,10 @@ pub struct WhittedIntegrator<'a> {
 
 impl<'a> WhittedIntegrator<'a> {
     /// Prepares `scene` for rendering; `eye` places the headlight used when the scene has no
-    /// light, and `pixel_spread` is the angle one pixel subtends.
+    /// light and no sky, and `pixel_spread` is the angle one pixel subtends.
     pub fn new(scene: &'a Scene, settings: WhittedSettings, eye: Vec3, pixel_spread: f32) -> Self {
-        let lights = if scene.lights.is_empty() {
+        // A scene without lights gets a headlight, unless a sky lights it.
+        let lights = if scene.lights.is_empty() && scene.sky == Vec3::ZERO {
             vec![Light {
                 name: "headlight".into(),
                 ..Light::point(eye, Vec3::ONE)

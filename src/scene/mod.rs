@@ -142,6 +142,8 @@ pub struct Scene {
     pub lights: Vec<Light>,
     /// OpenGL's global ambient light (`GL_LIGHT_MODEL_AMBIENT`, default 0.2 grey).
     pub ambient: Vec3,
+    /// Radiance of a uniform sky in every direction, occluded by the scene (zero: no sky).
+    pub sky: Vec3,
     /// Cameras from the file, in world space.
     pub cameras: Vec<CameraSpec>,
     /// What the loader read and skipped.
@@ -163,6 +165,7 @@ impl Default for Scene {
             textures: Vec::new(),
             lights: Vec::new(),
             ambient: DEFAULT_AMBIENT,
+            sky: Vec3::ZERO,
             cameras: Vec::new(),
             stats: LoadStats::default(),
             warnings: Vec::new(),

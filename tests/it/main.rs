@@ -19,6 +19,7 @@ mod obj_maps;
 mod profile;
 mod progressive;
 mod render;
+mod sky;
 mod soft_shadows;
 mod stability;
 mod trace;

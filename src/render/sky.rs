@@ -1,0 +1,35 @@
+//! A uniform sky: the same radiance from every direction the scene does not hide, traced. A
+//! Lambert surface of reflectance ρ under a sky of radiance L sends back ρ·L times the
+//! cosine-weighted share of the sky it sees, so ambient occlusion falls out of it. That share is
+//! estimated by cosine-distributed rays about the geometric normal (the settings'
+//! `light_samples` of them), stratified by an Owen-scrambled Sobol sequence seeded by the point.
+
+use super::interaction::SurfaceInteraction;
+use super::shading_material::{ShadingMaterial, SpecularLobe};
+use crate::math::{cosine_direction, hash32, Ray};
+use glam::Vec3;
+
+/// Sample `j` of the sky rays from `si`: a cosine-distributed direction about its geometric
+/// normal, to infinity.
+pub(super) fn sky_ray(si: &SurfaceInteraction, j: u32) -> Ray {
+    let bits = |v: f32| v.to_bits();
+    let seed = hash32(bits(si.p.x) ^ hash32(bits(si.p.y) ^ hash32(bits(si.p.z) ^ SKY_SEED)));
+    let u1 = sobol_burley::sample(j, 0, seed);
+    let u2 = sobol_burley::sample(j, 1, seed);
+    si.shadow_ray(cosine_direction(si.ng, u1, u2), None)
+}
+
+/// Decorrelates the sky's sequence from the lights' (which are seeded by their index).
+const SKY_SEED: u32 = 0x5ca1_ab1e;
+
+/// How much of a sky's light the material at a hit sends back: its diffuse reflectance, and for
+/// an energy-normalised lobe (whose directional albedo is about 1) its specular one, times the
+/// occlusion texture's factor. OpenGL's unnormalised lobe reflects little of a uniform sky and
+/// is left out.
+pub(super) fn sky_reflectance(mat: &ShadingMaterial) -> Vec3 {
+    let lobe = match mat.lobe {
+        SpecularLobe::Normalized => mat.specular,
+        SpecularLobe::OpenGl => Vec3::ZERO,
+    };
+    (mat.diffuse + lobe) * mat.occlusion
+}

@@ -1,0 +1,149 @@
+//! A uniform sky against closed forms: an open floor sees all of it, a floor beside a wall the
+//! share a wall of height h at distance x leaves, ½·(1 + x/√(x² + h²)) (one minus the view
+//! factor of an infinitely long strip, ½·(sin 90° − sin atan(x/h))).
+use crate::common::{self, build};
+
+use glam::Vec3;
+use rayme::render::{AntiAliasing, RenderStats, WhittedSettings};
+use rayme::scene::{Material, Scene};
+use rayme::{Accel, Backend, CameraSpec, Renderer};
+
+/// Sky rays per shading point in these tests.
+const SAMPLES: u32 = 1024;
+
+const SKY: Vec3 = Vec3::new(0.25, 0.5, 1.0);
+
+/// A floor (diffuse 0.8, no ambient) under the sky, with no light, and a wall of height 1 at
+/// x = 0 along z when `wall`.
+fn scene(wall: bool) -> Scene {
+    let floor = Material {
+        ambient: Vec3::ZERO,
+        ..Material::default()
+    };
+    let mut prims = vec![build::floor(0.0, 60.0, 0)];
+    if wall {
+        prims.push(build::quad(
+            [
+                Vec3::new(0.0, 0.0, 50.0),
+                Vec3::new(0.0, 0.0, -50.0),
+                Vec3::new(0.0, 1.0, -50.0),
+                Vec3::new(0.0, 1.0, 50.0),
+            ],
+            1,
+        ));
+    }
+    let mut s = build::scene(prims, vec![floor, build::black()], vec![]);
+    s.sky = SKY;
+    s
+}
+
+/// The floor's colour at x from `x0` to `x0` + 2 (`pixels` across, seen straight down).
+fn row(scene: &Scene, x0: f32, pixels: u32, backend: Backend) -> (Vec<Vec3>, RenderStats) {
+    let accel = Accel::build(scene, backend).unwrap();
+    let centre = Vec3::new(x0 + 1.0, 0.0, 0.0);
+    let camera = CameraSpec {
+        eye: centre + 10.0 * Vec3::Y,
+        target: centre,
+        up: -Vec3::Z,
+        vfov_deg: 2.0 * (1.0 / pixels as f32 / 10.0).atan().to_degrees(),
+    };
+    let (film, stats) = Renderer::new(scene, &accel)
+        .resolution(pixels, 1)
+        .camera(camera)
+        .with_settings(WhittedSettings {
+            background: Vec3::ZERO,
+            light_samples: SAMPLES,
+            ..WhittedSettings::default()
+        })
+        .anti_aliasing(AntiAliasing::None)
+        .render_with_stats()
+        .unwrap();
+    ((0..pixels).map(|i| film.get(i, 0)).collect(), stats)
+}
+
+#[test]
+fn an_open_floor_under_a_sky_is_its_albedo_times_the_sky() {
+    for backend in Backend::available() {
+        let (pixels, stats) = row(&scene(false), -1.0, 9, backend);
+        assert_eq!(stats.sky_rays, 9 * u64::from(SAMPLES));
+        for p in pixels {
+            // No headlight: the sky alone lights the floor.
+            assert!((p - 0.8 * SKY).abs().max_element() < 1e-6, "{backend}: {p}");
+        }
+    }
+}
+
+#[test]
+fn a_wall_occludes_the_sky_as_its_view_factor_says() {
+    let pixels = 21;
+    for backend in Backend::available() {
+        let (row, _) = row(&scene(true), 0.05, pixels, backend);
+        let mut worst = 0.0f32;
+        for (i, p) in row.iter().enumerate() {
+            let x = 0.05 + (i as f32 + 0.5) * 2.0 / pixels as f32;
+            let expected = 0.5 * (1.0 + x / (x * x + 1.0).sqrt());
+            let measured = p.z / (0.8 * SKY.z);
+            // Three standard deviations of SAMPLES independent samples, plus the wall's finite
+            // length (50 units either side: the strip's missing ends hide under 0.005).
+            let tolerance = 3.0 * (expected * (1.0 - expected) / SAMPLES as f32).sqrt() + 0.005;
+            worst = worst.max((measured - expected).abs());
+            assert!(
+                (measured - expected).abs() <= tolerance,
+                "{backend} x {x:.3}: sky seen {measured:.4}, closed form {expected:.4} (± {tolerance:.4})"
+            );
+            assert!((p.x / p.z - SKY.x / SKY.z).abs() < 1e-5, "the sky's colour is kept");
+        }
+        println!("wall AO {backend}: largest error {worst:.4}");
+    }
+}
+
+#[test]
+fn the_cli_reads_a_sky_and_rays_that_miss_see_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let obj = common::write(dir.path(), "t.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    // A camera looking away from the triangle: every ray misses.
+    let camera = common::write(
+        dir.path(),
+        "cam.json",
+        r#"{"eye": [0, 0, 1], "target": [0, 0, 5], "up": [0, 1, 0], "vfov_deg": 30}"#,
+    );
+    let exr = dir.path().join("sky.exr");
+    let common_args: [&dyn AsRef<std::ffi::OsStr>; 8] =
+        [&"render", &obj, &"-o", &exr, &"--camera", &camera, &"--width", &"8"];
+    common::rayme_ok(
+        &[
+            common_args.as_slice(),
+            &[&"--height", &"6", &"-q", &"--sky", &"0.25,0.5,1"],
+        ]
+        .concat(),
+    );
+    let film = rayme::image_io::load_film(&exr).unwrap();
+    assert!((film.get(3, 3) - SKY).abs().max_element() < 1e-6, "{}", film.get(3, 3));
+    // --background wins over the sky.
+    common::rayme_ok(
+        &[
+            common_args.as_slice(),
+            &[
+                &"--height",
+                &"6",
+                &"-q",
+                &"--sky",
+                &"0.25,0.5,1",
+                &"--background",
+                &"0,0,0",
+            ],
+        ]
+        .concat(),
+    );
+    assert_eq!(rayme::image_io::load_film(&exr).unwrap().get(3, 3), Vec3::ZERO);
+    // Settings files carry one too; a negative sky is an error naming the file.
+    common::write(dir.path(), "t.rayme.json", r#"{"sky": [0.1, 0.2, 0.3]}"#);
+    let lit = rayme::load_scene_lit(&obj, None, Default::default()).unwrap();
+    assert_eq!(lit.scene.sky, Vec3::new(0.1, 0.2, 0.3));
+    common::write(dir.path(), "t.rayme.json", r#"{"sky": [0.1, -0.2, 0.3]}"#);
+    let err = rayme::load_scene_lit(&obj, None, Default::default())
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(err.contains("t.rayme.json") && err.contains("sky"), "{err}");
+}
