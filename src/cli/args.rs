@@ -207,6 +207,10 @@ pub struct ShadingArgs {
     /// --light-samples rays per shading point); rays that miss see it unless --background.
     #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
     pub sky: Option<Vec3>,
+    /// Scale the ambient term by the share of each hit's hemisphere that no surface hides within
+    /// DISTANCE (world units; --light-samples rays per hit): a cheap shaded preview.
+    #[arg(long, value_name = "DISTANCE")]
+    pub ambient_occlusion: Option<f32>,
     /// Scene-settings JSON with lights (default: SCENE.rayme.json next to the scene, if any).
     #[arg(long, value_name = "FILE")]
     pub settings: Option<PathBuf>,
@@ -370,6 +374,7 @@ pub fn whitted_settings(s: &ShadingArgs, scene: &Scene) -> WhittedSettings {
         texture_filter: s.texture_filter,
         background: s.background.or(sky).unwrap_or(defaults.background),
         light_samples: s.light_samples,
+        ambient_occlusion: s.ambient_occlusion,
         skip: s.no_skip.unwrap_or(SkipWork::ALL),
     };
     if s.reference {

@@ -87,6 +87,13 @@ fn check_options(args: &RenderArgs) -> Result<Backend> {
         (Some(_), true) => {}
     }
     args.image.check()?;
+    if args
+        .shading
+        .ambient_occlusion
+        .is_some_and(|d| !(d > 0.0 && d.is_finite()))
+    {
+        return Err(Error::Invalid("--ambient-occlusion must be a positive distance".into()));
+    }
     let max_samples = rayme::render::light_samples::MAX_LIGHT_SAMPLES;
     if !(1..=max_samples).contains(&args.shading.light_samples) {
         return Err(Error::Invalid(format!("--light-samples must be in 1..={max_samples}")));

@@ -27,15 +27,25 @@ const MAX_SHADOW_HITS: u32 = 64;
 impl WhittedIntegrator<'_> {
     /// Reconstructs `hit` of a ray on `path` for shading: the surface point, then its material
     /// (textures filtered by the ray cone's width at the hit) and shading normal.
-    pub(super) fn hit_point(&self, ray: &Ray, hit: &Hit, path: &PathState, stats: &mut RenderStats) -> HitPoint {
+    pub(super) fn hit_point<A: Accelerator>(
+        &self,
+        accel: &A,
+        ray: &Ray,
+        hit: &Hit,
+        path: &PathState,
+        stats: &mut RenderStats,
+    ) -> HitPoint {
         let mut si = surface_interaction(self.scene, &self.geometry, ray, hit);
         let v = -ray.direction;
         let info = &self.materials[si.material as usize];
-        let mat = if !info.per_texel && !si.has_extras {
+        let mut mat = if !info.per_texel && !si.has_extras {
             info.phong
         } else {
             self.textured_material(hit, &mut si, v, path, stats)
         };
+        if let Some(distance) = self.settings.ambient_occlusion {
+            mat.ambient *= self.ambient_visible(accel, &si, distance, stats);
+        }
         // The shading normal must face the viewer; fall back to the geometric one if not.
         let n = if si.ns.dot(v) > 0.0 { si.ns } else { si.ng };
         HitPoint {
@@ -224,6 +234,31 @@ impl WhittedIntegrator<'_> {
             })
             .sum();
         visible / n as f32
+    }
+
+    /// The share of `si`'s hemisphere (cosine-weighted) that no surface hides within
+    /// `distance`: what ambient occlusion scales the ambient reflectance by.
+    fn ambient_visible<A: Accelerator>(
+        &self,
+        accel: &A,
+        si: &SurfaceInteraction,
+        distance: f32,
+        stats: &mut RenderStats,
+    ) -> f32 {
+        let n = self.settings.light_samples;
+        stats.ambient_occlusion_rays += u64::from(n);
+        stats.shadow_rays += u64::from(n);
+        stats.shadow_rays_any_hit += u64::from(n);
+        let reached = (0..n)
+            .filter(|&j| {
+                let ray = Ray {
+                    t_max: distance,
+                    ..sky_ray(si, j)
+                };
+                !self.blocked(accel, &ray, stats)
+            })
+            .count();
+        reached as f32 / n as f32
     }
 
     /// The sky's light at `hp` when the share `visible` of it (cosine-weighted) reaches it.

@@ -279,6 +279,9 @@ impl<'a> Renderer<'a> {
             return Err(Error::Invalid("the thread count must be at least 1".into()));
         }
         let s = &self.settings;
+        if s.ambient_occlusion.is_some_and(|d| !(d > 0.0 && d.is_finite())) {
+            return Err(Error::Invalid("the ambient-occlusion distance must be positive".into()));
+        }
         if !(1..=light_samples::MAX_LIGHT_SAMPLES).contains(&s.light_samples) {
             return Err(Error::Invalid(format!(
                 "light samples {} must be in 1..={}",

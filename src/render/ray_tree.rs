@@ -193,7 +193,7 @@ impl WhittedIntegrator<'_> {
         let Some(hit) = self.closest_hit(accel, ray, RayKind::Secondary, stats) else {
             return node;
         };
-        let hp = self.hit_point(ray, &hit, path, stats);
+        let hp = self.hit_point(accel, ray, &hit, path, stats);
         let si = &hp.si;
         let instance = &self.scene.instances[si.instance as usize];
         node.hit = Some(TreeHit {

@@ -111,6 +111,8 @@ pub struct RenderStats {
     pub light_samples: u64,
     /// Rays towards a uniform sky (each one shadow ray to infinity).
     pub sky_rays: u64,
+    /// Ambient-occlusion rays (any-hit rays of the occlusion distance).
+    pub ambient_occlusion_rays: u64,
     /// Alpha-mask tests (hits on MASK materials, by every kind of ray).
     pub alpha_tests: u64,
     /// Back faces of single-sided materials that camera and secondary rays went through
@@ -186,6 +188,7 @@ impl RenderStats {
             normal_map_lookups,
             light_samples,
             sky_rays,
+            ambient_occlusion_rays,
             alpha_tests,
             back_faces_culled,
             pass_through_rays,
@@ -219,7 +222,7 @@ impl RenderStats {
              lights skipped before a shadow ray: {} (range {}, cone {}, faint {}, behind {})\n\
              secondary rays cut: {} by depth, {} by contribution; hits needing none: {}; opaque hits (no refraction work): {}\n\
              texture lookups: {} ({} untextured hits skipped), normal-map lookups: {}; specular terms skipped (black specular): {}\n\
-             shadow samples towards lights with a size: {}, sky rays: {}; alpha tests: {}, back faces culled: {} (both during traversal), rays continued through blended surfaces: {}\n\
+             shadow samples towards lights with a size: {}, sky rays: {}, ambient-occlusion rays: {}; alpha tests: {}, back faces culled: {} (both during traversal), rays continued through blended surfaces: {}\n\
              adaptive AA: {} pixels refined, {} samples not taken; non-finite samples: {}\n",
             self.primary_rays,
             self.shadow_rays,
@@ -242,6 +245,7 @@ impl RenderStats {
             self.specular_skipped,
             self.light_samples,
             self.sky_rays,
+            self.ambient_occlusion_rays,
             self.alpha_tests,
             self.back_faces_culled,
             self.pass_through_rays,

@@ -49,9 +49,13 @@ pub struct WhittedSettings {
     pub texture_filter: Filter,
     /// Radiance of rays that hit nothing.
     pub background: Vec3,
-    /// Shadow rays per light with a size (a sphere light, a sun's disc), and rays towards the
-    /// sky, per shading point.
+    /// Shadow rays per light with a size (a sphere light, a sun's disc), rays towards the
+    /// sky, and ambient-occlusion rays, per shading point.
     pub light_samples: u32,
+    /// Ambient occlusion (OSPRay SciVis's): the ambient reflectance is scaled by the
+    /// cosine-weighted share of the hemisphere that no surface hides within this distance.
+    /// `None`: OpenGL's unoccluded ambient term.
+    pub ambient_occlusion: Option<f32>,
     /// Which unneeded work to skip (all by default).
     pub skip: SkipWork,
 }
@@ -68,6 +72,7 @@ impl Default for WhittedSettings {
             texture_filter: Filter::Trilinear,
             background: Vec3::new(0.05, 0.05, 0.08),
             light_samples: super::light_samples::DEFAULT_LIGHT_SAMPLES,
+            ambient_occlusion: None,
             skip: SkipWork::ALL,
         }
     }
@@ -320,7 +325,7 @@ impl<'a> WhittedIntegrator<'a> {
         s.index.clear();
         for (i, (ray, hit)) in rays.iter().zip(hits).enumerate() {
             if let Some(hit) = hit {
-                s.points.push(self.hit_point(ray, hit, &path, stats));
+                s.points.push(self.hit_point(accel, ray, hit, &path, stats));
                 s.index.push(i as u32);
             }
         }
@@ -345,7 +350,8 @@ impl<'a> WhittedIntegrator<'a> {
         s.child_points.clear();
         for ((ray, hit), (_, child)) in s.child_rays.iter().zip(&s.child_hits).zip(&s.children) {
             if let Some(hit) = hit {
-                s.child_points.push(self.hit_point(ray, hit, &child.state, stats));
+                s.child_points
+                    .push(self.hit_point(accel, ray, hit, &child.state, stats));
             }
         }
         self.local_light_batch(accel, &s.child_points, true, &mut s.child_local, &mut s.shadow, stats);
@@ -398,7 +404,7 @@ impl<'a> WhittedIntegrator<'a> {
         let Some(hit) = hit else {
             return self.settings.background;
         };
-        let hp = self.hit_point(ray, &hit, path, stats);
+        let hp = self.hit_point(accel, ray, &hit, path, stats);
         let local = self.local_light(accel, &hp, stats);
         self.finish(accel, ray, &hp, local, path, stats)
     }

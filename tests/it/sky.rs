@@ -147,3 +147,59 @@ fn the_cli_reads_a_sky_and_rays_that_miss_see_it() {
         .to_string();
     assert!(err.contains("t.rayme.json") && err.contains("sky"), "{err}");
 }
+
+#[test]
+fn ambient_occlusion_scales_the_ambient_term_within_its_distance() {
+    // Only ambient light: global ambient 0.5 on a floor of ambient reflectance 0.4 and no
+    // diffuse or specular (the headlight adds nothing), beside the wall of height 1.
+    let mut s = scene(true);
+    s.sky = Vec3::ZERO;
+    s.ambient = Vec3::splat(0.5);
+    s.materials[0] = Material {
+        ambient: Vec3::splat(0.4),
+        diffuse: Vec3::ZERO,
+        specular: Vec3::ZERO,
+        ..Material::default()
+    };
+    let pixels = 21;
+    let render = |distance: f32, backend: Backend| {
+        let accel = Accel::build(&s, backend).unwrap();
+        let centre = Vec3::new(1.05, 0.0, 0.0);
+        let camera = CameraSpec {
+            eye: centre + 10.0 * Vec3::Y,
+            target: centre,
+            up: -Vec3::Z,
+            vfov_deg: 2.0 * (1.0 / pixels as f32 / 10.0).atan().to_degrees(),
+        };
+        let (film, stats) = Renderer::new(&s, &accel)
+            .resolution(pixels, 1)
+            .camera(camera)
+            .with_settings(WhittedSettings {
+                background: Vec3::ZERO,
+                light_samples: SAMPLES,
+                ambient_occlusion: Some(distance),
+                ..WhittedSettings::default()
+            })
+            .anti_aliasing(AntiAliasing::None)
+            .render_with_stats()
+            .unwrap();
+        assert_eq!(stats.ambient_occlusion_rays, u64::from(pixels * SAMPLES));
+        (0..pixels).map(|i| film.get(i, 0).x / 0.2).collect::<Vec<f32>>()
+    };
+    for backend in Backend::available() {
+        // Far enough to reach all of the wall: the view factor, as under the sky.
+        for (i, measured) in render(1000.0, backend).into_iter().enumerate() {
+            let x = 0.05 + (i as f32 + 0.5) * 2.0 / pixels as f32;
+            let expected = 0.5 * (1.0 + x / (x * x + 1.0).sqrt());
+            let tolerance = 3.0 * (expected * (1.0 - expected) / SAMPLES as f32).sqrt() + 0.005;
+            assert!(
+                (measured - expected).abs() <= tolerance,
+                "{backend} x {x:.3}: {measured:.4} vs {expected:.4}"
+            );
+        }
+        // Shorter than the distance to the wall: nothing occludes, the ambient term is whole.
+        for (i, measured) in render(0.04, backend).into_iter().enumerate() {
+            assert_eq!(measured, 1.0, "{backend} pixel {i}");
+        }
+    }
+}
