@@ -1,12 +1,13 @@
 //! Cameras: the JSON description users save and reuse, and the pinhole camera built from it.
 
 use crate::error::{Error, Result};
-use crate::math::{Bounds3, Ray};
+use crate::math::{hash32, unit_float, Bounds3, Ray};
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-/// A camera as stored in a camera file: `{"eye":[..],"target":[..],"up":[..],"vfov_deg":..}`.
+/// A camera as stored in a camera file: `{"eye":[..],"target":[..],"up":[..],"vfov_deg":..}`,
+/// with `"aperture_radius"` and `"focus_distance"` for depth of field.
 /// Other keys (the shared view files carry a `light`) are ignored.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CameraSpec {
@@ -20,6 +21,18 @@ pub struct CameraSpec {
     /// Vertical field of view in degrees.
     #[serde(default = "default_vfov")]
     pub vfov_deg: f32,
+    /// Radius of a thin lens, in world units: 0 (the default) is a pinhole, everything sharp;
+    /// above 0, only the focal plane is.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub aperture_radius: f32,
+    /// Depth of the focal plane along the view axis (as in Mitsuba and pbrt, not a sphere
+    /// around the eye); default: the target's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub focus_distance: Option<f32>,
+}
+
+fn is_zero(v: &f32) -> bool {
+    *v == 0.0
 }
 
 fn default_up() -> Vec3 {
@@ -33,7 +46,7 @@ fn default_vfov() -> f32 {
 impl CameraSpec {
     /// The keys a camera is written with (settings files refuse others; camera files ignore
     /// them, as the shared view files carry a `light`).
-    pub const KEYS: [&'static str; 4] = ["eye", "target", "up", "vfov_deg"];
+    pub const KEYS: [&'static str; 6] = ["eye", "target", "up", "vfov_deg", "aperture_radius", "focus_distance"];
 
     /// Reads a camera file.
     pub fn load(path: &Path) -> Result<CameraSpec> {
@@ -97,6 +110,15 @@ impl CameraSpec {
         if forward.normalize().cross(self.up).length_squared() < 1e-12 {
             return Err("camera up vector is parallel to the view direction (or zero)".into());
         }
+        if !(self.aperture_radius >= 0.0 && self.aperture_radius.is_finite()) {
+            return Err(format!(
+                "aperture radius {} must be finite and not negative",
+                self.aperture_radius
+            ));
+        }
+        if self.focus_distance.is_some_and(|d| !(d > 0.0 && d.is_finite())) {
+            return Err("focus distance must be positive".into());
+        }
         if !(self.vfov_deg > 0.0 && self.vfov_deg < 180.0) {
             return Err(format!(
                 "vertical field of view {} is not in (0, 180) degrees",
@@ -115,6 +137,8 @@ impl CameraSpec {
                 target: Vec3::ZERO,
                 up: Vec3::Y,
                 vfov_deg,
+                aperture_radius: 0.0,
+                focus_distance: None,
             };
         }
         let center = bounds.center();
@@ -126,13 +150,36 @@ impl CameraSpec {
             target: center,
             up: Vec3::Y,
             vfov_deg,
+            aperture_radius: 0.0,
+            focus_distance: None,
         }
     }
 }
 
-/// A pinhole camera for a given image size. Pixel (x, y) covers [x, x+1) × [y, y+1), y down.
+/// Decorrelates the lens samples from other sequences seeded by pixel.
+const LENS_SEED: u32 = 0x1e45_0f0c;
+
+/// A point of the unit disc from two numbers in [0, 1), area-preserving (Shirley and Chiu's
+/// concentric map, so strata of the square stay compact on the disc).
+fn concentric_disk([u, v]: [f32; 2]) -> [f32; 2] {
+    let (a, b) = (2.0 * u - 1.0, 2.0 * v - 1.0);
+    if a == 0.0 && b == 0.0 {
+        return [0.0, 0.0];
+    }
+    let quarter = std::f32::consts::FRAC_PI_4;
+    let (r, theta) = if a.abs() > b.abs() {
+        (a, quarter * (b / a))
+    } else {
+        (b, 2.0 * quarter - quarter * (a / b))
+    };
+    [r * theta.cos(), r * theta.sin()]
+}
+
+/// A perspective camera for a given image size: a pinhole, or with an aperture a thin lens
+/// (pbrt's model: a ray through a lens point towards where the pinhole ray meets the focal
+/// plane). Pixel (x, y) covers [x, x+1) × [y, y+1), y down.
 #[derive(Clone, Copy, Debug)]
-pub struct PinholeCamera {
+pub struct PerspectiveCamera {
     eye: Vec3,
     forward: Vec3,
     /// Right axis scaled by tan(fov/2)·aspect.
@@ -141,27 +188,61 @@ pub struct PinholeCamera {
     up: Vec3,
     width: f32,
     height: f32,
+    lens: Option<ThinLens>,
 }
 
-impl PinholeCamera {
+/// A thin lens: its radius and its focal plane's depth along the view axis.
+#[derive(Clone, Copy, Debug)]
+struct ThinLens {
+    radius: f32,
+    focus_distance: f32,
+}
+
+impl PerspectiveCamera {
     /// Builds the camera for a `width` × `height` image.
-    pub fn new(spec: &CameraSpec, width: u32, height: u32) -> PinholeCamera {
+    pub fn new(spec: &CameraSpec, width: u32, height: u32) -> PerspectiveCamera {
         let forward = (spec.target - spec.eye).normalize();
         let right = forward.cross(spec.up).normalize();
         let up = right.cross(forward);
         let tan_half = (0.5 * spec.vfov_deg.to_radians()).tan();
         let aspect = width as f32 / height as f32;
-        PinholeCamera {
+        let lens = (spec.aperture_radius > 0.0).then(|| ThinLens {
+            radius: spec.aperture_radius,
+            focus_distance: spec
+                .focus_distance
+                .unwrap_or_else(|| (spec.target - spec.eye).dot(forward)),
+        });
+        PerspectiveCamera {
             eye: spec.eye,
             forward,
             right: right * (tan_half * aspect),
             up: up * tan_half,
             width: width as f32,
             height: height as f32,
+            lens,
         }
     }
 
-    /// The unit-direction ray through image position (`px`, `py`) in pixels.
+    /// `pinhole`, the ray through the lens centre, moved to the lens point that `sample` (two
+    /// numbers in [0, 1)) picks, aimed at the same point of the focal plane.
+    #[inline]
+    fn through_lens(&self, pinhole: Ray, sample: [f32; 2]) -> Ray {
+        let Some(lens) = self.lens else {
+            return pinhole;
+        };
+        let [dx, dy] = concentric_disk(sample);
+        let focus = pinhole.origin + pinhole.direction * (lens.focus_distance / pinhole.direction.dot(self.forward));
+        let origin = self.eye + lens.radius * (dx * self.right.normalize() + dy * self.up.normalize());
+        Ray::new(origin, (focus - origin).normalize())
+    }
+
+    /// Whether rays pass through a lens of some size (their origins spread over it).
+    pub fn has_lens(&self) -> bool {
+        self.lens.is_some()
+    }
+
+    /// The unit-direction ray through image position (`px`, `py`) in pixels (through the lens
+    /// centre).
     #[inline]
     pub fn ray(&self, px: f32, py: f32) -> Ray {
         let u = 2.0 * px / self.width - 1.0;
@@ -175,24 +256,45 @@ impl PinholeCamera {
     }
 
     /// The rays through `offsets` within each pixel of `pixels`, pixel-major, appended to `out`.
-    /// Bit-identical to [`PinholeCamera::ray`] for each, but computed a block at a time in
+    /// Bit-identical to [`PerspectiveCamera::ray`] for each, but computed a block at a time in
     /// plain arrays so the compiler vectorises the square roots and divisions.
+    /// With a lens, the k-th offset of a pixel takes the k-th point of an Owen-scrambled Sobol
+    /// sequence seeded by the pixel, so a pixel's samples spread evenly over the lens.
     pub fn rays_into(&self, pixels: &[(u32, u32)], offsets: &[[f32; 2]], out: &mut Vec<Ray>) {
         out.reserve(pixels.len() * offsets.len());
+        let first = out.len();
         let positions = pixels
             .iter()
             .flat_map(|&(x, y)| offsets.iter().map(move |o| [x as f32 + o[0], y as f32 + o[1]]));
         self.rays_through(positions, out);
+        if self.lens.is_some() {
+            let samples = pixels.iter().flat_map(|&(x, y)| {
+                let seed = hash32(x ^ hash32(y ^ LENS_SEED));
+                (0..offsets.len() as u32)
+                    .map(move |k| [sobol_burley::sample(k, 0, seed), sobol_burley::sample(k, 1, seed)])
+            });
+            for (ray, sample) in out[first..].iter_mut().zip(samples) {
+                *ray = self.through_lens(*ray, sample);
+            }
+        }
     }
 
     /// The rays through the image positions `positions` (in pixels), appended to `out`;
-    /// bit-identical to [`PinholeCamera::ray`] for each.
+    /// bit-identical to [`PerspectiveCamera::ray`] for each.
+    /// With a lens, each position's lens point comes from a hash of the position.
     pub fn rays_at(&self, positions: &[[f32; 2]], out: &mut Vec<Ray>) {
         out.reserve(positions.len());
+        let first = out.len();
         self.rays_through(positions.iter().copied(), out);
+        if self.lens.is_some() {
+            for (ray, [x, y]) in out[first..].iter_mut().zip(positions) {
+                let h = hash32(x.to_bits() ^ hash32(y.to_bits() ^ LENS_SEED));
+                *ray = self.through_lens(*ray, [unit_float(h), unit_float(hash32(h))]);
+            }
+        }
     }
 
-    /// The rays through `positions`, gathered into blocks for [`PinholeCamera::block_rays`].
+    /// The rays through `positions`, gathered into blocks for [`PerspectiveCamera::block_rays`].
     fn rays_through(&self, positions: impl Iterator<Item = [f32; 2]>, out: &mut Vec<Ray>) {
         const BLOCK: usize = 64;
         let (mut px, mut py) = ([0f32; BLOCK], [0f32; BLOCK]);
@@ -258,7 +360,12 @@ mod tests {
 
     #[test]
     fn keys_are_the_fields_a_camera_is_written_with() {
-        let written = serde_json::to_value(CameraSpec::framing(&Bounds3::EMPTY)).unwrap();
+        let lens = CameraSpec {
+            aperture_radius: 0.1,
+            focus_distance: Some(3.0),
+            ..CameraSpec::framing(&Bounds3::EMPTY)
+        };
+        let written = serde_json::to_value(lens).unwrap();
         let mut fields: Vec<&str> = written.as_object().unwrap().keys().map(String::as_str).collect();
         let mut keys = CameraSpec::KEYS.to_vec();
         fields.sort();
@@ -273,8 +380,10 @@ mod tests {
             target: Vec3::new(-0.3, 0.1, 0.2),
             up: Vec3::Y,
             vfov_deg: 47.0,
+            aperture_radius: 0.0,
+            focus_distance: None,
         };
-        let cam = PinholeCamera::new(&spec, 37, 23);
+        let cam = PerspectiveCamera::new(&spec, 37, 23);
         let pixels: Vec<(u32, u32)> = (0..23).flat_map(|y| (0..37).map(move |x| (x, y))).collect();
         let offsets = [[0.5, 0.5], [0.125, 0.875], [0.9, 0.1]];
         let mut rays = Vec::new();
@@ -314,12 +423,14 @@ mod tests {
             target: Vec3::new(-2.0, 0.5, -4.0),
             up: Vec3::Y,
             vfov_deg: 50.0,
+            aperture_radius: 0.0,
+            focus_distance: None,
         }
     }
 
     #[test]
     fn centre_ray_points_at_target_and_corner_ray_matches_fov() {
-        let cam = PinholeCamera::new(&spec(), 200, 100);
+        let cam = PerspectiveCamera::new(&spec(), 200, 100);
         let s = spec();
         let centre = cam.ray(100.0, 50.0);
         assert!((centre.direction - (s.target - s.eye).normalize()).length() < 1e-6);
@@ -331,7 +442,7 @@ mod tests {
 
     #[test]
     fn project_inverts_ray() {
-        let cam = PinholeCamera::new(&spec(), 320, 180);
+        let cam = PerspectiveCamera::new(&spec(), 320, 180);
         for &(x, y) in &[(0.5, 0.5), (100.25, 33.0), (319.0, 179.5)] {
             let p = cam.ray(x, y).at(7.5);
             let (px, py) = cam.project(p).unwrap();
@@ -345,7 +456,7 @@ mod tests {
             min: Vec3::new(-3.0, 0.0, -1.0),
             max: Vec3::new(5.0, 2.0, 9.0),
         };
-        let cam = PinholeCamera::new(&CameraSpec::framing(&b), 100, 100);
+        let cam = PerspectiveCamera::new(&CameraSpec::framing(&b), 100, 100);
         for i in 0..8 {
             let c = Vec3::new(
                 if i & 1 == 0 { b.min.x } else { b.max.x },

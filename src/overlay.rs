@@ -2,7 +2,7 @@
 //! projected through the camera and drawn as a line, coloured by kind, so the paths of a
 //! pixel's rays can be followed in the picture.
 
-use crate::camera::PinholeCamera;
+use crate::camera::PerspectiveCamera;
 use crate::render::ray_tree::{LightVerdict, TreeRay, TreeRayKind};
 use glam::Vec3;
 
@@ -66,7 +66,7 @@ impl Canvas<'_> {
     }
 
     /// The 3-D segment `a`–`b` seen through `camera`, clipped to the part in front of it.
-    pub fn segment(&mut self, camera: &PinholeCamera, a: Vec3, b: Vec3, color: [u8; 3]) {
+    pub fn segment(&mut self, camera: &PerspectiveCamera, a: Vec3, b: Vec3, color: [u8; 3]) {
         let near = 1e-4 * (a - camera.eye()).length().max((b - camera.eye()).length()).max(1e-3);
         let depth = |p: Vec3| (p - camera.eye()).dot(camera.forward());
         let (da, db) = (depth(a), depth(b));
@@ -89,7 +89,7 @@ impl Canvas<'_> {
 
     /// Every ray of `tree` and its shadow rays; rays that leave the scene and shadow rays to
     /// directional lights are drawn `far` long.
-    pub fn ray_tree(&mut self, camera: &PinholeCamera, tree: &TreeRay, far: f32) {
+    pub fn ray_tree(&mut self, camera: &PerspectiveCamera, tree: &TreeRay, far: f32) {
         let origin = Vec3::from_array(tree.origin);
         let dir = Vec3::from_array(tree.direction);
         let end = tree

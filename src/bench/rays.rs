@@ -8,7 +8,7 @@
 //! once, untimed; the timed loop is ray set-up plus the backend call.
 
 use crate::accel::{Accel, AccelVisitor, Accelerator, Backend, BuildOptions, Hit};
-use crate::camera::{CameraSpec, PinholeCamera};
+use crate::camera::{CameraSpec, PerspectiveCamera};
 use crate::error::{Error, Result};
 use crate::math::{cosine_direction, hash32, unit_float, Ray};
 use crate::render::{surface_interaction, ShadingGeometry};
@@ -43,7 +43,7 @@ impl RaySets {
         width: u32,
         height: u32,
     ) -> RaySets {
-        let cam = PinholeCamera::new(camera, width, height);
+        let cam = PerspectiveCamera::new(camera, width, height);
         let primary: Vec<Ray> = (0..height)
             .flat_map(|y| (0..width).map(move |x| (x, y)))
             .map(|(x, y)| cam.ray(x as f32 + 0.5, y as f32 + 0.5))

@@ -83,6 +83,13 @@ pub struct CameraArgs {
     /// Vertical field of view in degrees.
     #[arg(long, value_name = "DEG")]
     pub vfov: Option<f32>,
+    /// Thin-lens radius in world units (depth of field; 0 is a pinhole). Blur needs several
+    /// samples per pixel: --aa 16, adaptive or reference.
+    #[arg(long, value_name = "R")]
+    pub aperture: Option<f32>,
+    /// Depth of the focal plane along the view axis (default: the target's).
+    #[arg(long, value_name = "D")]
+    pub focus_distance: Option<f32>,
 }
 
 /// What a command may read: the asset root, the memory ceiling, and whether warnings fail.
@@ -301,6 +308,8 @@ pub fn apply_camera_overrides(args: &CameraArgs, mut cam: CameraSpec) -> Result<
     cam.target = args.target.unwrap_or(cam.target);
     cam.up = args.up.unwrap_or(cam.up);
     cam.vfov_deg = args.vfov.unwrap_or(cam.vfov_deg);
+    cam.aperture_radius = args.aperture.unwrap_or(cam.aperture_radius);
+    cam.focus_distance = args.focus_distance.or(cam.focus_distance);
     cam.validate().map_err(Error::Invalid)?;
     Ok(cam)
 }

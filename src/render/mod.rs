@@ -40,7 +40,7 @@ pub(crate) use tiles::{TileContext, TileScratch};
 pub use whitted::{apply_texture, WhittedIntegrator, WhittedSettings, SHADOW_REFERENCE_THICKNESS};
 
 use crate::accel::{Accel, AccelVisitor, Accelerator};
-use crate::camera::{CameraSpec, PinholeCamera};
+use crate::camera::{CameraSpec, PerspectiveCamera};
 use crate::error::{Error, Result};
 use crate::film::Film;
 use crate::scene::Scene;
@@ -371,9 +371,9 @@ impl<'a> Renderer<'a> {
 
 impl Renderer<'_> {
     /// The camera and the integrator a render uses.
-    fn camera_and_integrator(&self) -> (PinholeCamera, WhittedIntegrator<'_>) {
+    fn camera_and_integrator(&self) -> (PerspectiveCamera, WhittedIntegrator<'_>) {
         let spec = self.resolved_camera();
-        let camera = PinholeCamera::new(&spec, self.width, self.height);
+        let camera = PerspectiveCamera::new(&spec, self.width, self.height);
         let pixel_spread = 2.0 * (0.5 * spec.vfov_deg.to_radians()).tan() / self.height as f32;
         let integrator = WhittedIntegrator::new(self.scene, self.settings, spec.eye, pixel_spread);
         (camera, integrator)
@@ -406,8 +406,8 @@ impl Renderer<'_> {
     }
 
     /// The camera of the render at its resolution (to project points into its image).
-    pub fn pinhole_camera(&self) -> PinholeCamera {
-        PinholeCamera::new(&self.resolved_camera(), self.width, self.height)
+    pub fn pinhole_camera(&self) -> PerspectiveCamera {
+        PerspectiveCamera::new(&self.resolved_camera(), self.width, self.height)
     }
 }
 
@@ -427,7 +427,7 @@ impl AccelVisitor for TraceJob<'_> {
 struct TileJob<'r, 'a> {
     renderer: &'r Renderer<'a>,
     film: &'r mut Film,
-    camera: PinholeCamera,
+    camera: PerspectiveCamera,
     integrator: &'r WhittedIntegrator<'r>,
 }
 

@@ -7,7 +7,7 @@ use super::stats::{RayKind, RenderStats};
 use super::whitted::BatchScratch;
 use super::whitted::WhittedIntegrator;
 use crate::accel::{Accelerator, Hit};
-use crate::camera::PinholeCamera;
+use crate::camera::PerspectiveCamera;
 use crate::error::{Error, Result};
 use crate::film::Film;
 use crate::math::Ray;
@@ -104,7 +104,7 @@ pub(crate) struct TileScratch {
 /// What every tile of one render shares.
 pub(crate) struct TileContext<'r, A> {
     /// The camera.
-    pub camera: &'r PinholeCamera,
+    pub camera: &'r PerspectiveCamera,
     /// The backend.
     pub accel: &'r A,
     /// The integrator.

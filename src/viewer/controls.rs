@@ -58,6 +58,8 @@ impl OrbitCamera {
             target: self.target,
             up: self.up,
             vfov_deg: self.vfov_deg,
+            aperture_radius: 0.0,
+            focus_distance: None,
         }
     }
 
@@ -124,6 +126,8 @@ mod tests {
             target: Vec3::new(-7.425, 15.16, -1.04),
             up: Vec3::Y,
             vfov_deg: 50.0,
+            aperture_radius: 0.0,
+            focus_distance: None,
         }
     }
 

@@ -68,6 +68,8 @@ fn render_down(scene: &Scene, x: f32, width: f32, pixels: u32, backend: Backend)
         target: Vec3::new(x, 0.0, 0.0),
         up: -Vec3::Z,
         vfov_deg: 2.0 * (height / 2.0 / 10.0).atan().to_degrees(),
+        aperture_radius: 0.0,
+        focus_distance: None,
     };
     let (film, stats) = common::render_exact(scene, &accel, camera, (pixels, 1));
     ((0..pixels).map(|i| film.get(i, 0)).collect(), stats)

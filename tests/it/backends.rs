@@ -3,7 +3,7 @@ use crate::common;
 
 use glam::Vec3;
 use rayme::accel::{Accel, Accelerator, Backend, BuildOptions, GeometryTable, Hit, HitFilter};
-use rayme::camera::{CameraSpec, PinholeCamera};
+use rayme::camera::{CameraSpec, PerspectiveCamera};
 use rayme::math::{cosine_direction, hash32, unit_float, Ray};
 use rayme::scene::AlphaMode;
 use rayme::{load_scene, Scene};
@@ -116,7 +116,7 @@ fn compare_through(scene: &Scene, a: &Accel, b: &Accel, rays: &[Ray], filter: Op
 }
 
 fn camera_rays(spec: &CameraSpec, w: u32, h: u32) -> Vec<Ray> {
-    let cam = PinholeCamera::new(spec, w, h);
+    let cam = PerspectiveCamera::new(spec, w, h);
     (0..h)
         .flat_map(|y| (0..w).map(move |x| cam.ray(x as f32 + 0.5, y as f32 + 0.5)))
         .collect()

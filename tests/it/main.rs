@@ -7,6 +7,7 @@ mod alpha_and_sides;
 mod backends;
 mod bad_input;
 mod compressed_gltf;
+mod depth_of_field;
 mod distributed;
 mod exporter_files;
 mod frames;

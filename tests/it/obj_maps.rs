@@ -78,6 +78,8 @@ fn map_kd_is_upright_and_its_options_move_it() {
             target: Vec3::ZERO,
             up: Vec3::Y,
             vfov_deg: 2.0 * (0.5f32 / 4.0).atan().to_degrees(),
+            aperture_radius: 0.0,
+            focus_distance: None,
         };
         let (film, _) = common::render_exact(&scene, &accel, camera, (1, 4));
         let bottom = Vec3::ONE - top - Vec3::Y;

@@ -6,7 +6,7 @@ use crate::common;
 
 use glam::Vec3;
 use rayme::accel::{Accel, Backend};
-use rayme::camera::PinholeCamera;
+use rayme::camera::PerspectiveCamera;
 use rayme::render::{AntiAliasing, RenderStats, SkipWork, WhittedIntegrator, WhittedSettings};
 use rayme::scene::{Light, Material};
 use rayme::{Film, Renderer, Scene};
@@ -205,7 +205,7 @@ fn batched_matches_per_ray(scene: &rayme::Scene) {
         let (film, render_stats) = renderer.render_with_stats().unwrap();
         assert!(render_stats.reflection_rays > 0);
         let spec = renderer.resolved_camera();
-        let camera = PinholeCamera::new(&spec, w, h);
+        let camera = PerspectiveCamera::new(&spec, w, h);
         let spread = 2.0 * (0.5 * spec.vfov_deg.to_radians()).tan() / h as f32;
         let integrator = WhittedIntegrator::new(scene, WhittedSettings::default(), spec.eye, spread);
         let mut stats = RenderStats::default();

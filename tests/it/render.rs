@@ -3,7 +3,7 @@ use crate::common;
 
 use glam::Vec3;
 use rayme::accel::{Accel, Backend};
-use rayme::camera::{CameraSpec, PinholeCamera};
+use rayme::camera::{CameraSpec, PerspectiveCamera};
 use rayme::scene::{Instance, Material, Mesh, Primitive, Scene};
 use rayme::{Film, Renderer};
 
@@ -47,6 +47,8 @@ fn headlight_at_the_eye_follows_the_cosine_law_per_pixel() {
         target: Vec3::new(-0.5, 0.0, 0.0),
         up: Vec3::Y,
         vfov_deg: 60.0,
+        aperture_radius: 0.0,
+        focus_distance: None,
     };
     for backend in Backend::available() {
         let accel = Accel::build(&scene, backend).unwrap();
@@ -55,7 +57,7 @@ fn headlight_at_the_eye_follows_the_cosine_law_per_pixel() {
             .camera(camera)
             .render()
             .unwrap();
-        let cam = PinholeCamera::new(&camera, 64, 48);
+        let cam = PerspectiveCamera::new(&camera, 64, 48);
         let mut max_err = 0.0f32;
         for y in 0..48 {
             for x in 0..64 {

@@ -46,6 +46,8 @@ fn row(scene: &Scene, x0: f32, pixels: u32, backend: Backend) -> (Vec<Vec3>, Ren
         target: centre,
         up: -Vec3::Z,
         vfov_deg: 2.0 * (1.0 / pixels as f32 / 10.0).atan().to_degrees(),
+        aperture_radius: 0.0,
+        focus_distance: None,
     };
     let (film, stats) = Renderer::new(scene, &accel)
         .resolution(pixels, 1)
@@ -170,6 +172,8 @@ fn ambient_occlusion_scales_the_ambient_term_within_its_distance() {
             target: centre,
             up: -Vec3::Z,
             vfov_deg: 2.0 * (1.0 / pixels as f32 / 10.0).atan().to_degrees(),
+            aperture_radius: 0.0,
+            focus_distance: None,
         };
         let (film, stats) = Renderer::new(&s, &accel)
             .resolution(pixels, 1)

@@ -63,6 +63,8 @@ fn row(scene: &Scene, pixels: u32, backend: Backend) -> (Vec<Vec3>, RenderStats)
         target: Vec3::ZERO,
         up: -Vec3::Z,
         vfov_deg: 2.0 * (1.0 / pixels as f32 / 10.0).atan().to_degrees(),
+        aperture_radius: 0.0,
+        focus_distance: None,
     };
     let renderer = Renderer::new(scene, &accel)
         .resolution(pixels, 1)
@@ -173,6 +175,8 @@ fn trace_pixel_reports_a_sized_lights_samples_and_visible_share() {
         target: Vec3::ZERO,
         up: -Vec3::Z,
         vfov_deg: 2.0 * (1.0f32 / 41.0 / 10.0).atan().to_degrees(),
+        aperture_radius: 0.0,
+        focus_distance: None,
     };
     let renderer = Renderer::new(&s, &accel)
         .resolution(41, 1)

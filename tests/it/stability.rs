@@ -126,6 +126,8 @@ fn floor_scene(light_elevation_deg: f32) -> (Scene, CameraSpec, f32) {
         target: Vec3::new(0.0, 0.0, 0.0),
         up: Vec3::Y,
         vfov_deg: 50.0,
+        aperture_radius: 0.0,
+        focus_distance: None,
     };
     (scene, camera, 0.01 + 0.9 * cos)
 }
@@ -201,6 +203,8 @@ fn no_light_leaks_through_closed_seams() {
                 target: Vec3::splat(1.0),
                 up: Vec3::Y,
                 vfov_deg: 80.0,
+                aperture_radius: 0.0,
+                focus_distance: None,
             };
             let (s, cam) = transform_scene(&scene, &camera, m);
             for (name, backend, options) in configurations() {
@@ -342,6 +346,8 @@ fn tiny_huge_and_coplanar_triangles_render_cleanly() {
         target: Vec3::ZERO,
         up: Vec3::Y,
         vfov_deg: 60.0,
+        aperture_radius: 0.0,
+        focus_distance: None,
     };
     for (name, backend, options) in configurations() {
         let (film, stats) = render(&scene, camera, (64, 64), backend, options, WhittedSettings::default());
@@ -397,6 +403,8 @@ fn glass_that_traps_rays_terminates_without_nan() {
             target: Vec3::ZERO,
             up: Vec3::Y,
             vfov_deg: vfov,
+            aperture_radius: 0.0,
+            focus_distance: None,
         };
         for (name, backend, options) in configurations() {
             // Deep recursion; the default contribution cut keeps the Fresnel tree finite while
@@ -475,6 +483,8 @@ fn shadow_rays_starting_on_edges_and_vertices_do_not_hit_their_surface() {
             target: Vec3::ZERO,
             up: Vec3::Z,
             vfov_deg: 40.0,
+            aperture_radius: 0.0,
+            focus_distance: None,
         };
         let (s, _) = transform_scene(&scene, &camera, m);
         let geometry = rayme::render::ShadingGeometry::new(&s);

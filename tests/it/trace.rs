@@ -144,6 +144,8 @@ fn every_light_verdict_is_explained() {
         target: Vec3::new(0.0, 0.0, 0.0),
         up: Vec3::Z,
         vfov_deg: 10.0,
+        aperture_radius: 0.0,
+        focus_distance: None,
     };
     let renderer = Renderer::new(&scene, &accel).resolution(9, 9).camera(camera);
     let tree = renderer.trace_pixel(4, 4, [0.5, 0.5]).unwrap();

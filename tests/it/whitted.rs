@@ -4,7 +4,7 @@
 use crate::common::build;
 use glam::{Vec2, Vec3, Vec4};
 use rayme::accel::{Accel, Backend};
-use rayme::camera::{CameraSpec, PinholeCamera};
+use rayme::camera::{CameraSpec, PerspectiveCamera};
 use rayme::render::optics::FresnelModel;
 use rayme::render::{AntiAliasing, RenderStats, WhittedSettings};
 use rayme::scene::{Light, LightKind, Material, Scene, TextureMode};
@@ -122,9 +122,11 @@ fn lit_plane_matches_the_opengl_formula_per_pixel() {
         target: Vec3::new(0.0, 0.3, 0.0),
         up: Vec3::Y,
         vfov_deg: 60.0,
+        aperture_radius: 0.0,
+        focus_distance: None,
     };
     let (w, h) = (80, 60);
-    let cam = PinholeCamera::new(&camera, w, h);
+    let cam = PerspectiveCamera::new(&camera, w, h);
     for (name, lights) in configs {
         let wall = build::quad(
             [
@@ -196,6 +198,8 @@ fn slab_scene(slab: Material, thickness: f32) -> (Scene, CameraSpec) {
         target: Vec3::new(2.0, 0.0, 0.0),
         up: Vec3::Z,
         vfov_deg: 20.0,
+        aperture_radius: 0.0,
+        focus_distance: None,
     };
     (scene, camera)
 }
@@ -293,6 +297,8 @@ fn mirror_reflects_with_its_reflectance() {
         target: Vec3::new(0.2, 0.1, 0.0),
         up: Vec3::Y,
         vfov_deg: 30.0,
+        aperture_radius: 0.0,
+        focus_distance: None,
     };
     let (film, stats) = render(&scene, camera, (20, 20), black_background(), AntiAliasing::None);
     let expected = e * Vec3::new(0.6, 0.5, 0.4);
@@ -340,6 +346,8 @@ fn glass_pane_transmits_by_fresnel() {
         target: Vec3::ZERO,
         up: Vec3::Y,
         vfov_deg: 1.0,
+        aperture_radius: 0.0,
+        focus_distance: None,
     };
     let (r, t) = (0.04f32, 0.96f32);
     for model in [FresnelModel::Schlick, FresnelModel::Exact] {
@@ -399,6 +407,8 @@ fn recursion_stops_at_depth_and_contribution() {
         target: Vec3::new(0.0, 0.0, 0.0),
         up: Vec3::Y,
         vfov_deg: 10.0,
+        aperture_radius: 0.0,
+        focus_distance: None,
     };
     let pixels = 16u64;
     let depth3 = WhittedSettings {
@@ -435,6 +445,8 @@ fn unreachable_lights_are_skipped_before_any_shadow_ray() {
         target: Vec3::ZERO,
         up: Vec3::Z,
         vfov_deg: 40.0,
+        aperture_radius: 0.0,
+        focus_distance: None,
     };
     let far = Light {
         range: Some(5.0),
@@ -482,6 +494,8 @@ fn texture_modes_on_a_textured_quad() {
         target: Vec3::ZERO,
         up: Vec3::Y,
         vfov_deg: 40.0,
+        aperture_radius: 0.0,
+        focus_distance: None,
     };
     let quad = build::quad(
         [
@@ -560,6 +574,8 @@ fn adaptive_aa_refines_edges_not_flat_regions() {
         target: Vec3::ZERO,
         up: Vec3::Z,
         vfov_deg: 30.0,
+        aperture_radius: 0.0,
+        focus_distance: None,
     };
     let (_, stats) = render(&flat, camera, (32, 32), black_background(), AntiAliasing::Adaptive);
     assert_eq!(stats.pixels_refined, 0, "a flat region needs no extra samples");
@@ -620,6 +636,8 @@ fn exr_keeps_linear_hdr_values() {
         target: Vec3::ZERO,
         up: Vec3::Z,
         vfov_deg: 30.0,
+        aperture_radius: 0.0,
+        focus_distance: None,
     };
     let (film, _) = render(&scene, camera, (8, 6), black_background(), AntiAliasing::None);
     let dir = tempfile::tempdir().unwrap();
@@ -644,6 +662,8 @@ fn secondary_falloff_dims_reflections_with_distance() {
         target: Vec3::ZERO,
         up: Vec3::Y,
         vfov_deg: 1.0,
+        aperture_radius: 0.0,
+        focus_distance: None,
     };
     let (off, _) = render(&scene, camera, (3, 3), black_background(), AntiAliasing::None);
     assert!(
@@ -688,6 +708,8 @@ fn trilinear_filtering_averages_distant_texture_detail() {
         target: Vec3::ZERO,
         up: Vec3::Z,
         vfov_deg: 3.0,
+        aperture_radius: 0.0,
+        focus_distance: None,
     };
     let centre = |filter: Filter| {
         let (film, _) = render(
@@ -712,6 +734,8 @@ fn trilinear_filtering_averages_distant_texture_detail() {
         target: Vec3::ZERO,
         up: Vec3::Z,
         vfov_deg: 20.0,
+        aperture_radius: 0.0,
+        focus_distance: None,
     };
     let (film, _) = render(&scene, near_cam, (8, 8), black_background(), AntiAliasing::None);
     let spread = film.pixels().iter().map(|p| p.x).fold(0.0f32, f32::max)

@@ -210,6 +210,8 @@ fn visit_node(path: &Path, node: &gltf::Node, parent: Mat4, stack: &mut Vec<usiz
                 target: eye + forward,
                 up,
                 vfov_deg: p.yfov().to_degrees(),
+                aperture_radius: 0.0,
+                focus_distance: None,
             };
             if spec.validate().is_ok() {
                 scene.cameras.push(spec);

@@ -312,6 +312,8 @@ pub fn render_row_head_on(scene: &rayme::Scene, width: u32) -> (Vec<glam::Vec3>,
         target: Vec3::ZERO,
         up: Vec3::Y,
         vfov_deg: 0.5,
+        aperture_radius: 0.0,
+        focus_distance: None,
     };
     let (film, stats) = render_exact(scene, &accel, camera, (width, 1));
     ((0..width).map(|x| film.get(x, 0)).collect(), stats)
