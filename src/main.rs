@@ -51,8 +51,8 @@ enum Command {
     TracePixel(cli::trace::TraceArgs),
     /// Open an interactive, progressive, ray-traced viewer: drag to orbit (shift or middle
     /// button: pan), wheel to zoom, hold the right button and W A S D Q E to fly; B backend,
-    /// [ ] depth, M anti-aliasing, F reflections, T refractions, S save camera, R render to a
-    /// file, H status lines, Esc quit. --script/--max-frames/--screenshot/--headless drive it
+    /// [ ] depth, M anti-aliasing, F reflections, T refractions, L depth of field, Ctrl+click
+    /// focus there, S save camera, R render to a file, H status lines, Esc quit. --script/--max-frames/--screenshot/--headless drive it
     /// without a person.
     #[command(mut_arg("height", |a| a.default_value("360")))]
     View(cli::view::ViewArgs),

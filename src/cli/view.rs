@@ -270,6 +270,7 @@ struct Pointer {
     middle: bool,
     right: bool,
     shift: bool,
+    control: bool,
     at: Option<(f64, f64)>,
     /// Fly keys held with the right button: right, up, forward (−1, 0, 1 each).
     fly: [i8; 3],
@@ -348,6 +349,10 @@ impl App<'_> {
             K::Named(NamedKey::Escape) => "escape".into(),
             K::Named(NamedKey::Shift) => {
                 self.pointer.shift = pressed;
+                return None;
+            }
+            K::Named(NamedKey::Control) => {
+                self.pointer.control = pressed;
                 return None;
             }
             _ => return None,
@@ -437,7 +442,13 @@ impl winit::application::ApplicationHandler for App<'_> {
                                 let (w, h) = (self.viewer.settings.width, self.viewer.settings.height);
                                 let (px, py) = (x as u32, y as u32);
                                 if px < w && py < h {
-                                    if let Err(e) = self.viewer.apply(Input::Trace(px, py)) {
+                                    // A click traces the pixel's rays; with Ctrl it focuses there.
+                                    let input = if self.pointer.control {
+                                        Input::Focus(px, py)
+                                    } else {
+                                        Input::Trace(px, py)
+                                    };
+                                    if let Err(e) = self.viewer.apply(input) {
                                         self.fail(event_loop, e);
                                     }
                                     if let Some(w) = &self.window {

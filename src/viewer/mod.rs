@@ -45,12 +45,14 @@ pub enum Key {
     RenderFull,
     /// Status lines on or off.
     ToggleHud,
+    /// Depth of field on or off (the camera's lens, else one of 1% of the focus distance).
+    ToggleDepthOfField,
     /// Leave.
     Quit,
 }
 
 impl Key {
-    /// The key for a name as scripts and the window use it: b m f t [ ] s r h q.
+    /// The key for a name as scripts and the window use it: b m f t [ ] s r h l q.
     pub fn from_name(name: &str) -> Option<Key> {
         Some(match name {
             "b" => Key::Backend,
@@ -62,6 +64,7 @@ impl Key {
             "s" => Key::SaveCamera,
             "r" => Key::RenderFull,
             "h" => Key::ToggleHud,
+            "l" => Key::ToggleDepthOfField,
             "escape" | "q" => Key::Quit,
             _ => return None,
         })
@@ -102,6 +105,8 @@ pub enum Input {
     Resize(u32, u32),
     /// Trace the ray tree of this pixel and draw it over the image (until the view changes).
     Trace(u32, u32),
+    /// Focus on the surface this pixel sees (the depth of field's focal plane goes through it).
+    Focus(u32, u32),
 }
 
 /// What the viewer renders with.
@@ -160,8 +165,21 @@ pub struct Viewer<'s> {
     quit: bool,
     /// The traced pixel and its ray tree, drawn over the image.
     traced: Option<(u32, u32, TreeRay)>,
+    /// The lens when depth of field is on, and the one `L` turns on.
+    lens: Lens,
     /// Worker threads kept from frame to frame.
     pool: rayon::ThreadPool,
+}
+
+/// The viewer's depth of field.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Lens {
+    /// Whether the camera has its lens (else it is a pinhole).
+    pub on: bool,
+    /// Lens radius when on; `None`: 1% of the focus distance.
+    pub aperture_radius: Option<f32>,
+    /// Depth of the focal plane; `None`: the target's.
+    pub focus_distance: Option<f32>,
 }
 
 impl<'s> Viewer<'s> {
@@ -188,6 +206,11 @@ impl<'s> Viewer<'s> {
             hud: Hud::load(),
             quit: false,
             traced: None,
+            lens: Lens {
+                on: camera.aperture_radius > 0.0,
+                aperture_radius: (camera.aperture_radius > 0.0).then_some(camera.aperture_radius),
+                focus_distance: camera.focus_distance,
+            },
             pool,
         };
         viewer.renderer().validate()?;
@@ -195,9 +218,26 @@ impl<'s> Viewer<'s> {
         Ok(viewer)
     }
 
-    /// The camera now.
+    /// The depth of field.
+    pub fn lens(&self) -> Lens {
+        self.lens
+    }
+
+    /// The camera now, with its lens when depth of field is on.
     pub fn camera(&self) -> CameraSpec {
-        self.orbit.spec()
+        let spec = self.orbit.spec();
+        if !self.lens.on {
+            return spec;
+        }
+        let focus = self
+            .lens
+            .focus_distance
+            .unwrap_or_else(|| spec.eye.distance(spec.target));
+        CameraSpec {
+            aperture_radius: self.lens.aperture_radius.unwrap_or(0.01 * focus),
+            focus_distance: Some(focus),
+            ..spec
+        }
     }
 
     /// The backend now.
@@ -238,7 +278,7 @@ impl<'s> Viewer<'s> {
         }
         let mut r = Renderer::new(self.scene, accel)
             .resolution(s.width, s.height)
-            .camera(self.orbit.spec())
+            .camera(self.camera())
             .with_settings(whitted)
             .anti_aliasing(s.aa)
             .aa_threshold(s.aa_threshold)
@@ -278,6 +318,26 @@ impl<'s> Viewer<'s> {
                 );
                 self.traced = Some((x, y, tree));
                 return Ok(());
+            }
+            Input::Focus(x, y) => {
+                // Through the lens centre: the surface the pixel shows sharp.
+                let tree = self
+                    .renderer()
+                    .camera(self.orbit.spec())
+                    .trace_pixel(x, y, [0.5, 0.5])?;
+                let Some(hit) = &tree.hit else {
+                    self.message = format!("pixel ({x}, {y}) sees nothing to focus on");
+                    return Ok(());
+                };
+                let spec = self.orbit.spec();
+                let forward = (spec.target - spec.eye).normalize();
+                let depth = (glam::Vec3::from_array(hit.point) - spec.eye).dot(forward);
+                if !(depth > 0.0) {
+                    return Ok(());
+                }
+                self.lens.focus_distance = Some(depth);
+                self.lens.on = true;
+                self.message = format!("focus at depth {depth:.3} (pixel ({x}, {y}))");
             }
         }
         if changed {
@@ -354,6 +414,10 @@ impl<'s> Viewer<'s> {
                 self.hud_on = !self.hud_on;
                 return Ok(false);
             }
+            Key::ToggleDepthOfField => {
+                self.lens.on = !self.lens.on;
+                self.message = format!("depth of field {}", on_off(self.lens.on));
+            }
             Key::Quit => {
                 self.quit = true;
                 return Ok(false);
@@ -409,11 +473,12 @@ impl<'s> Viewer<'s> {
         let mut lines = vec![
             format!("{fps:.1} fps  {mrays:.1} Mrays/s  {state}  {}x{}", s.width, s.height),
             format!(
-                "{}  depth {}  aa {aa}  reflections {}  refractions {}",
+                "{}  depth {}  aa {aa}  reflections {}  refractions {}  depth of field {}",
                 self.backend,
                 s.whitted.max_depth,
                 on_off(s.reflections),
-                on_off(s.refractions)
+                on_off(s.refractions),
+                on_off(self.lens.on)
             ),
         ];
         if !self.message.is_empty() {

@@ -90,6 +90,13 @@ pub fn parse(text: &str) -> std::result::Result<Vec<Step>, String> {
                 }
                 Step::Input(Input::Trace(v[0] as u32, v[1] as u32))
             }
+            "focus" => {
+                let v = numbers(2)?;
+                if v.iter().any(|&c| c < 0.0 || c.fract() != 0.0) {
+                    return Err(at("focus takes pixel coordinates (whole numbers, 0 or more)".into()));
+                }
+                Step::Input(Input::Focus(v[0] as u32, v[1] as u32))
+            }
             "key" => match args.as_slice() {
                 [name] => Step::Input(Input::Key(
                     Key::from_name(name).ok_or_else(|| at(format!("unknown key {name:?}")))?,
@@ -108,7 +115,7 @@ pub fn parse(text: &str) -> std::result::Result<Vec<Step>, String> {
             },
             other => {
                 return Err(at(format!(
-                    "unknown command {other:?}; expected orbit, pan, zoom, fly, click, key or wait"
+                    "unknown command {other:?}; expected orbit, pan, zoom, fly, click, focus, key or wait"
                 )))
             }
         };

@@ -264,3 +264,53 @@ fn a_real_window_under_xvfb_shows_the_viewer_frame() {
         "the window (read back from the X server) shows the viewer's frame"
     );
 }
+
+#[test]
+fn l_toggles_depth_of_field_and_a_focus_click_puts_the_focal_plane_on_the_surface() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = rayme::load_scene(&common::scene_path("still-life.obj")).unwrap();
+    let camera = CameraSpec::framing(&scene.bounds());
+    let mut viewer = Viewer::new(&scene, Backend::default_available(), &camera, settings(dir.path())).unwrap();
+    assert!(!viewer.lens().on && viewer.camera().aperture_radius == 0.0);
+    settle(&mut viewer);
+    let sharp = viewer.film().clone();
+    // Focus on what the middle pixel shows: the focal plane's depth is that surface's depth
+    // along the view, as trace-pixel finds it.
+    viewer.apply(Input::Focus(60, 40)).unwrap();
+    let accel = Accel::build(&scene, viewer.backend()).unwrap();
+    let tree = Renderer::new(&scene, &accel)
+        .resolution(120, 80)
+        .camera(camera)
+        .trace_pixel(60, 40, [0.5, 0.5])
+        .unwrap();
+    let point = glam::Vec3::from_array(tree.hit.as_ref().expect("the middle pixel sees the still life").point);
+    let depth = (point - camera.eye).dot((camera.target - camera.eye).normalize());
+    let lens = viewer.lens();
+    assert!(
+        lens.on && (lens.focus_distance.unwrap() - depth).abs() < 1e-4 * depth,
+        "{lens:?} vs {depth}"
+    );
+    let focused = viewer.camera();
+    assert_eq!(focused.focus_distance, Some(depth));
+    assert!((focused.aperture_radius - 0.01 * depth).abs() < 1e-6);
+    assert!(viewer.status_lines()[1].contains("depth of field on"));
+    // The image is the render through that lens, and it differs from the pinhole's.
+    settle(&mut viewer);
+    let through_lens = Renderer::new(&scene, &accel)
+        .resolution(120, 80)
+        .camera(focused)
+        .anti_aliasing(AntiAliasing::None)
+        .render()
+        .unwrap();
+    assert_eq!(viewer.film(), &through_lens);
+    assert_ne!(viewer.film(), &sharp);
+    // L turns it off again: back to the pinhole image.
+    viewer.apply(Input::Key(Key::from_name("l").unwrap())).unwrap();
+    assert!(!viewer.lens().on && viewer.camera().aperture_radius == 0.0);
+    settle(&mut viewer);
+    assert_eq!(viewer.film(), &sharp);
+    // Scripts say it as "focus X Y".
+    let script = common::write(dir.path(), "s.txt", "focus 60 40\nkey l\n");
+    let steps = rayme::viewer::script::load(&script).unwrap();
+    assert_eq!(steps.len(), 2);
+}
