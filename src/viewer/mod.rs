@@ -332,7 +332,7 @@ impl<'s> Viewer<'s> {
                 let spec = self.orbit.spec();
                 let forward = (spec.target - spec.eye).normalize();
                 let depth = (glam::Vec3::from_array(hit.point) - spec.eye).dot(forward);
-                if !(depth > 0.0) {
+                if depth.is_nan() || depth <= 0.0 {
                     return Ok(());
                 }
                 self.lens.focus_distance = Some(depth);
