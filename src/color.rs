@@ -1,5 +1,12 @@
-//! sRGB, the colour encoding of 8-bit images and of colour textures: the transfer function
-//! (IEC 61966-2-1) both ways, for films written to PNG and textures read from files.
+//! Colour: luminance, and sRGB, the colour encoding of 8-bit images and of colour textures: the
+//! transfer function (IEC 61966-2-1) both ways, for films written to PNG and textures read from
+//! files.
+
+/// Rec. 709 luminance of linear red, green and blue.
+#[inline]
+pub fn luminance(c: glam::Vec3) -> f32 {
+    c.dot(glam::Vec3::new(0.2126, 0.7152, 0.0722))
+}
 
 /// The sRGB transfer function (IEC 61966-2-1) of a linear value, clamped, to 8 bits.
 ///

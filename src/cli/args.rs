@@ -214,6 +214,14 @@ pub struct ShadingArgs {
     /// --light-samples rays per shading point); rays that miss see it unless --background.
     #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
     pub sky: Option<Vec3>,
+    /// An environment map lighting the scene (equirectangular, +Y up; .exr or .hdr radiance, or
+    /// an sRGB image): importance-sampled with --light-samples rays per hit; rays that miss see
+    /// it unless --background.
+    #[arg(long, value_name = "FILE")]
+    pub environment: Option<PathBuf>,
+    /// Turn the environment map about +Y, counter-clockwise seen from above (degrees).
+    #[arg(long, value_name = "DEG", default_value_t = 0.0, allow_hyphen_values = true)]
+    pub environment_rotate: f32,
     /// Scale the ambient term by the share of each hit's hemisphere that no surface hides within
     /// DISTANCE (world units; --light-samples rays per hit): a cheap shaded preview.
     #[arg(long, value_name = "DISTANCE")]
@@ -358,6 +366,12 @@ pub fn load_lit_scene(path: &Path, shading: &ShadingArgs, quiet: bool) -> Result
         }
         scene.ambient = a;
     }
+    if let Some(path) = &shading.environment {
+        scene.environment = Some(rayme::load::environment::load_environment(
+            path,
+            shading.environment_rotate,
+        )?);
+    }
     if let Some(sky) = shading.sky {
         if sky.min_element() < 0.0 {
             return Err(Error::Invalid("--sky must not be negative".into()));
@@ -382,6 +396,7 @@ pub fn whitted_settings(s: &ShadingArgs, scene: &Scene) -> WhittedSettings {
         secondary_falloff: s.secondary_falloff,
         texture_filter: s.texture_filter,
         background: s.background.or(sky).unwrap_or(defaults.background),
+        environment_visible: s.background.is_none(),
         light_samples: s.light_samples,
         ambient_occlusion: s.ambient_occlusion,
         skip: s.no_skip.unwrap_or(SkipWork::ALL),

@@ -1,5 +1,6 @@
 //! Loaders: files in, [`Scene`] out. The format is chosen by extension.
 
+pub mod environment;
 mod gltf;
 mod mtl;
 mod mtl_map;

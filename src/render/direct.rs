@@ -9,7 +9,7 @@ use super::lighting::{arrive_with, direction_to, phong_terms, Illumination, Loca
 use super::media::Media;
 use super::shading_material::ShadingMaterial;
 use super::shadow_batch::{LightRequest, ShadowScratch};
-use super::sky::{sky_ray, sky_reflectance};
+use super::sky::{environment_seed, sky_ray, sky_reflectance};
 use super::spawn::{offset_origin, SHADOW_EPSILON};
 use super::stats::RenderStats;
 use super::surface_material::{
@@ -219,7 +219,34 @@ impl WhittedIntegrator<'_> {
         if self.scene.sky != Vec3::ZERO {
             local.primary += self.sky_light(hp, self.sky_visible(accel, hp, stats));
         }
+        if self.environment.is_some() {
+            local.primary += self.environment_light(accel, hp, stats);
+        }
         local
+    }
+
+    /// The light of the scene's environment map at `hp`: its reflectance (as for the sky) ×
+    /// (1/N) Σ L(ω)·V(ω)·cos θ / (π·pdf(ω)) over `light_samples` directions drawn by the map's
+    /// importance; zero without a map.
+    pub(super) fn environment_light<A: Accelerator>(&self, accel: &A, hp: &HitPoint, stats: &mut RenderStats) -> Vec3 {
+        let (Some(map), Some(sampler)) = (&self.scene.environment, &self.environment) else {
+            return Vec3::ZERO;
+        };
+        let n = self.settings.light_samples;
+        stats.environment_rays += u64::from(n);
+        let seed = environment_seed(&hp.si);
+        let mut sum = Vec3::ZERO;
+        for j in 0..n {
+            let sample = sampler.sample(map, sobol_burley::sample(j, 0, seed), sobol_burley::sample(j, 1, seed));
+            let cos = sample.direction.dot(hp.si.ng);
+            if cos <= 0.0 || sample.pdf <= 0.0 || sample.radiance == Vec3::ZERO {
+                continue;
+            }
+            let ray = hp.si.shadow_ray(sample.direction, None);
+            let visible = self.shadow_along(accel, ray, sample.direction, None, stats);
+            sum += sample.radiance * visible * (cos / (std::f32::consts::PI * sample.pdf));
+        }
+        sky_reflectance(&hp.mat) * sum / n as f32
     }
 
     /// The cosine-weighted share of the sky that reaches `hp` (its rays one at a time).
@@ -401,6 +428,11 @@ impl WhittedIntegrator<'_> {
         }
         if self.scene.sky != Vec3::ZERO {
             self.sky_light_batch(accel, points, local, scratch, stats);
+        }
+        if self.environment.is_some() {
+            for (hp, out) in points.iter().zip(local.iter_mut()) {
+                out.primary += self.environment_light(accel, hp, stats);
+            }
         }
     }
 

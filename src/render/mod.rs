@@ -3,6 +3,7 @@
 
 mod adaptive;
 mod direct;
+mod environment;
 mod interaction;
 pub mod light_samples;
 mod lighting;

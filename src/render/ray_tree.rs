@@ -186,8 +186,8 @@ impl WhittedIntegrator<'_> {
             surface: [0.0; 3],
             fresnel: None,
             sky_visible: None,
-            radiance: self.settings.background.to_array(),
-            contribution: self.settings.background.to_array(),
+            radiance: self.miss(ray).to_array(),
+            contribution: self.miss(ray).to_array(),
             children: Vec::new(),
         };
         let Some(hit) = self.closest_hit(accel, ray, RayKind::Secondary, stats) else {

@@ -111,6 +111,8 @@ pub struct RenderStats {
     pub light_samples: u64,
     /// Rays towards a uniform sky (each one shadow ray to infinity).
     pub sky_rays: u64,
+    /// Environment-map samples (each one shadow ray to infinity, unless below the surface).
+    pub environment_rays: u64,
     /// Ambient-occlusion rays (any-hit rays of the occlusion distance).
     pub ambient_occlusion_rays: u64,
     /// Alpha-mask tests (hits on MASK materials, by every kind of ray).
@@ -188,6 +190,7 @@ impl RenderStats {
             normal_map_lookups,
             light_samples,
             sky_rays,
+            environment_rays,
             ambient_occlusion_rays,
             alpha_tests,
             back_faces_culled,
@@ -222,7 +225,7 @@ impl RenderStats {
              lights skipped before a shadow ray: {} (range {}, cone {}, faint {}, behind {})\n\
              secondary rays cut: {} by depth, {} by contribution; hits needing none: {}; opaque hits (no refraction work): {}\n\
              texture lookups: {} ({} untextured hits skipped), normal-map lookups: {}; specular terms skipped (black specular): {}\n\
-             shadow samples towards lights with a size: {}, sky rays: {}, ambient-occlusion rays: {}; alpha tests: {}, back faces culled: {} (both during traversal), rays continued through blended surfaces: {}\n\
+             shadow samples towards lights with a size: {}, sky rays: {}, environment samples: {}, ambient-occlusion rays: {}; alpha tests: {}, back faces culled: {} (both during traversal), rays continued through blended surfaces: {}\n\
              adaptive AA: {} pixels refined, {} samples not taken; non-finite samples: {}\n",
             self.primary_rays,
             self.shadow_rays,
@@ -245,6 +248,7 @@ impl RenderStats {
             self.specular_skipped,
             self.light_samples,
             self.sky_rays,
+            self.environment_rays,
             self.ambient_occlusion_rays,
             self.alpha_tests,
             self.back_faces_culled,

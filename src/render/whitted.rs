@@ -6,6 +6,7 @@
 //! refracted ray weighted by Fresnel (R + T = 1). Recursion ends at the maximum depth or when a
 //! ray's weight falls below the minimum contribution.
 
+use super::environment::EnvironmentSampler;
 use super::interaction::HitPoint;
 use super::interaction::{ShadingGeometry, SurfaceInteraction};
 use super::lighting::{LightConstants, LocalLight};
@@ -47,8 +48,11 @@ pub struct WhittedSettings {
     pub secondary_falloff: f32,
     /// Texture filtering.
     pub texture_filter: Filter,
-    /// Radiance of rays that hit nothing.
+    /// Radiance of rays that hit nothing (unless the scene's environment map is seen).
     pub background: Vec3,
+    /// Whether rays that miss see the scene's environment map, when it has one, rather than the
+    /// background.
+    pub environment_visible: bool,
     /// Shadow rays per light with a size (a sphere light, a sun's disc), rays towards the
     /// sky, and ambient-occlusion rays, per shading point.
     pub light_samples: u32,
@@ -71,6 +75,7 @@ impl Default for WhittedSettings {
             secondary_falloff: 0.0,
             texture_filter: Filter::Trilinear,
             background: Vec3::new(0.05, 0.05, 0.08),
+            environment_visible: true,
             light_samples: super::light_samples::DEFAULT_LIGHT_SAMPLES,
             ambient_occlusion: None,
             skip: SkipWork::ALL,
@@ -206,6 +211,8 @@ pub struct WhittedIntegrator<'a> {
     pub(super) any_pass_through: bool,
     /// True when some material has an alpha mask, which shadow rays go through too.
     pub(super) any_cut_out: bool,
+    /// The scene's environment map's sampling distribution, when it has one.
+    pub(super) environment: Option<EnvironmentSampler>,
     /// Where shadow rays must walk through surfaces (around transparent or non-casting ones,
     /// or everywhere when the skip is off).
     pub(super) walk: WalkRegions,
@@ -219,8 +226,8 @@ impl<'a> WhittedIntegrator<'a> {
     /// Prepares `scene` for rendering; `eye` places the headlight used when the scene has no
     /// light and no sky, and `pixel_spread` is the angle one pixel subtends.
     pub fn new(scene: &'a Scene, settings: WhittedSettings, eye: Vec3, pixel_spread: f32) -> Self {
-        // A scene without lights gets a headlight, unless a sky lights it.
-        let lights = if scene.lights.is_empty() && scene.sky == Vec3::ZERO {
+        // A scene without lights gets a headlight, unless a sky or an environment lights it.
+        let lights = if scene.lights.is_empty() && scene.sky == Vec3::ZERO && scene.environment.is_none() {
             vec![Light {
                 name: "headlight".into(),
                 ..Light::point(eye, Vec3::ONE)
@@ -282,6 +289,7 @@ impl<'a> WhittedIntegrator<'a> {
             materials,
             any_pass_through,
             any_cut_out,
+            environment: scene.environment.as_ref().map(EnvironmentSampler::new),
             walk,
             pixel_spread,
             white: Texture::new("white", 1, 1, vec![Vec4::ONE]),
@@ -318,7 +326,7 @@ impl<'a> WhittedIntegrator<'a> {
         stats: &mut RenderStats,
     ) {
         out.clear();
-        out.resize(rays.len(), self.settings.background);
+        out.extend(rays.iter().map(|r| self.miss(r)));
         let path = self.camera_path();
         let s = scratch;
         s.points.clear();
@@ -371,9 +379,18 @@ impl<'a> WhittedIntegrator<'a> {
                     );
                     (l, hit.t)
                 }
-                None => (self.settings.background, f32::INFINITY),
+                None => (self.miss(&child.ray), f32::INFINITY),
             };
             out[*i as usize] += child.weight * l * self.along(&child.state, t);
+        }
+    }
+
+    /// The radiance of `ray` when it hits nothing: the environment map it looks into, else the
+    /// background.
+    pub(super) fn miss(&self, ray: &Ray) -> Vec3 {
+        match &self.scene.environment {
+            Some(map) if self.settings.environment_visible => map.radiance(ray.direction),
+            _ => self.settings.background,
         }
     }
 
@@ -402,7 +419,7 @@ impl<'a> WhittedIntegrator<'a> {
         stats: &mut RenderStats,
     ) -> Vec3 {
         let Some(hit) = hit else {
-            return self.settings.background;
+            return self.miss(ray);
         };
         let hp = self.hit_point(accel, ray, &hit, path, stats);
         let local = self.local_light(accel, &hp, stats);

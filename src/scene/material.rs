@@ -110,7 +110,7 @@ impl Channel {
             Channel::Green => texel.y,
             Channel::Blue => texel.z,
             Channel::Alpha => texel.w,
-            Channel::Luminance => texel.truncate().dot(Vec3::new(0.2126, 0.7152, 0.0722)),
+            Channel::Luminance => crate::color::luminance(texel.truncate()),
         }
     }
 }

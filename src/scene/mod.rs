@@ -1,9 +1,11 @@
 //! The scene model every loader produces and every later stage reads: meshes in object space,
 //! instances placing them in the world, materials, lights and cameras.
 
+mod environment;
 mod light;
 mod material;
 
+pub use environment::EnvironmentMap;
 pub use light::{Light, LightKind};
 pub use material::{
     reflectivity_from_shininess, AlphaMode, BumpMap, Channel, Material, NormalMap, PbrMaterial, PhongMaps,
@@ -144,6 +146,8 @@ pub struct Scene {
     pub ambient: Vec3,
     /// Radiance of a uniform sky in every direction, occluded by the scene (zero: no sky).
     pub sky: Vec3,
+    /// An environment map lighting the scene from every direction, occluded by it.
+    pub environment: Option<EnvironmentMap>,
     /// Cameras from the file, in world space.
     pub cameras: Vec<CameraSpec>,
     /// What the loader read and skipped.
@@ -166,6 +170,7 @@ impl Default for Scene {
             lights: Vec::new(),
             ambient: DEFAULT_AMBIENT,
             sky: Vec3::ZERO,
+            environment: None,
             cameras: Vec::new(),
             stats: LoadStats::default(),
             warnings: Vec::new(),

@@ -9,6 +9,7 @@ mod bad_input;
 mod compressed_gltf;
 mod depth_of_field;
 mod distributed;
+mod environment;
 mod exporter_files;
 mod frames;
 mod gallery;
