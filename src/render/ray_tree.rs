@@ -4,6 +4,7 @@
 //! integrator's own steps (hit reconstruction, light requests, shadow tests, surface and
 //! secondary rays), in the same order, so its radiance is the renderer's, bit for bit.
 
+use super::interaction::HitPoint;
 use super::lighting::LocalLight;
 use super::stats::{RayKind, RenderStats};
 use super::whitted::{PathState, WhittedIntegrator};
@@ -214,43 +215,7 @@ impl WhittedIntegrator<'_> {
             specular: Vec3::ZERO,
         };
         for index in 0..self.lights.len() {
-            let light = &self.lights[index];
-            let before = (local.total(), culled_counts(stats));
-            let mut record = TreeLight {
-                index,
-                name: light.name.clone(),
-                kind: light_kind(&light.kind),
-                verdict: LightVerdict::Used,
-                shadow_ray: None,
-                added: [0.0; 3],
-            };
-            match self.request(index, &hp, &mut local.primary, stats) {
-                None => record.verdict = LightVerdict::Culled(cull_reason(before.1, culled_counts(stats))),
-                Some(arrival) => {
-                    let shadow = si.shadow_ray(arrival.to_light, light.position());
-                    let samples_before = stats.light_samples;
-                    let visibility = self.visibility(accel, index, &hp, &arrival, stats);
-                    let samples = (stats.light_samples - samples_before).max(1) as u32;
-                    self.add_light((index, arrival), &hp, visibility, &mut local, stats);
-                    // Coloured transmittance (a tinted volume) is reported by its mean.
-                    let visibility_mean = visibility.element_sum() / 3.0;
-                    record.verdict = if visibility.max_element() <= 0.0 {
-                        LightVerdict::Occluded
-                    } else if visibility.min_element() < 1.0 {
-                        LightVerdict::Dimmed(visibility_mean)
-                    } else {
-                        LightVerdict::Used
-                    };
-                    record.shadow_ray = Some(TreeShadowRay {
-                        origin: shadow.origin.to_array(),
-                        direction: shadow.direction.to_array(),
-                        t_max: shadow.t_max,
-                        visibility: visibility_mean,
-                        samples,
-                    });
-                }
-            }
-            record.added = (local.total() - before.0).to_array();
+            let record = self.tree_light(accel, index, &hp, &mut local, stats);
             node.lights.push(record);
         }
         if self.scene.sky != Vec3::ZERO {
@@ -258,6 +223,7 @@ impl WhittedIntegrator<'_> {
             local.primary += self.sky_light(&hp, visible);
             node.sky_visible = Some(visible.element_sum() / 3.0);
         }
+        local.primary += self.environment_light(accel, &hp, stats);
         let response = self.surface(ray, &hp, local, path, stats);
         let color = response.color;
         node.surface = color.to_array();
@@ -283,6 +249,56 @@ impl WhittedIntegrator<'_> {
         node.radiance = radiance.to_array();
         node.contribution = radiance.to_array();
         node
+    }
+
+    /// Light `index` at `hp`, as `local_light` adds it to `local`: what became of it and what it
+    /// added.
+    fn tree_light<A: Accelerator>(
+        &self,
+        accel: &A,
+        index: usize,
+        hp: &HitPoint,
+        local: &mut LocalLight,
+        stats: &mut RenderStats,
+    ) -> TreeLight {
+        let light = &self.lights[index];
+        let before = (local.total(), culled_counts(stats));
+        let mut record = TreeLight {
+            index,
+            name: light.name.clone(),
+            kind: light_kind(&light.kind),
+            verdict: LightVerdict::Used,
+            shadow_ray: None,
+            added: [0.0; 3],
+        };
+        match self.request(index, hp, &mut local.primary, stats) {
+            None => record.verdict = LightVerdict::Culled(cull_reason(before.1, culled_counts(stats))),
+            Some(arrival) => {
+                let shadow = hp.si.shadow_ray(arrival.to_light, light.position());
+                let samples_before = stats.light_samples;
+                let visibility = self.visibility(accel, index, hp, &arrival, stats);
+                let samples = (stats.light_samples - samples_before).max(1) as u32;
+                self.add_light((index, arrival), hp, visibility, local, stats);
+                // Coloured transmittance (a tinted volume) is reported by its mean.
+                let visibility_mean = visibility.element_sum() / 3.0;
+                record.verdict = if visibility.max_element() <= 0.0 {
+                    LightVerdict::Occluded
+                } else if visibility.min_element() < 1.0 {
+                    LightVerdict::Dimmed(visibility_mean)
+                } else {
+                    LightVerdict::Used
+                };
+                record.shadow_ray = Some(TreeShadowRay {
+                    origin: shadow.origin.to_array(),
+                    direction: shadow.direction.to_array(),
+                    t_max: shadow.t_max,
+                    visibility: visibility_mean,
+                    samples,
+                });
+            }
+        }
+        record.added = (local.total() - before.0).to_array();
+        record
     }
 }
 

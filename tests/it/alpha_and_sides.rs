@@ -5,8 +5,7 @@ use crate::common;
 
 use crate::common::build;
 use glam::{Vec3, Vec4};
-use rayme::accel::{Accel, Backend};
-use rayme::camera::CameraSpec;
+use rayme::accel::Backend;
 use rayme::render::RenderStats;
 use rayme::scene::{AlphaMode, Material, PbrMaterial, Primitive, Scene, TextureRef, UvTransform};
 use rayme::texture::Texture;
@@ -61,18 +60,7 @@ fn floor_material() -> Material {
 /// Looks straight down at (`x`, 0, 0) from height 10, seeing `width` world units across in
 /// `pixels` × 1 pixels (image right = +x).
 fn render_down(scene: &Scene, x: f32, width: f32, pixels: u32, backend: Backend) -> (Vec<Vec3>, RenderStats) {
-    let accel = Accel::build(scene, backend).unwrap();
-    let height = width / pixels as f32;
-    let camera = CameraSpec {
-        eye: Vec3::new(x, 10.0, 0.0),
-        target: Vec3::new(x, 0.0, 0.0),
-        up: -Vec3::Z,
-        vfov_deg: 2.0 * (height / 2.0 / 10.0).atan().to_degrees(),
-        aperture_radius: 0.0,
-        focus_distance: None,
-    };
-    let (film, stats) = common::render_exact(scene, &accel, camera, (pixels, 1));
-    ((0..pixels).map(|i| film.get(i, 0)).collect(), stats)
+    common::render_down(scene, common::exact_settings(), (x, width), pixels, backend)
 }
 
 fn close(a: Vec3, b: Vec3) -> bool {

@@ -47,7 +47,7 @@ fn look(scene: &Scene, side: f32, away: bool, backend: Backend) -> Film {
     let accel = Accel::build(scene, backend).unwrap();
     let eye = Vec3::new(5.0 * side, 0.0, 0.0);
     let target = if away { eye * 2.0 } else { Vec3::ZERO };
-    Renderer::new(scene, &accel)
+    let renderer = Renderer::new(scene, &accel)
         .resolution(3, 3)
         .camera(CameraSpec {
             eye,
@@ -62,9 +62,12 @@ fn look(scene: &Scene, side: f32, away: bool, backend: Backend) -> Film {
             light_samples: SAMPLES,
             ..WhittedSettings::default()
         })
-        .anti_aliasing(AntiAliasing::None)
-        .render()
-        .unwrap()
+        .anti_aliasing(AntiAliasing::None);
+    let film = renderer.render().unwrap();
+    // trace-pixel's single-ray path agrees with the render's batches.
+    let tree = renderer.trace_pixel(1, 1, [0.5, 0.5]).unwrap();
+    assert!((Vec3::from_array(tree.radiance) - film.get(1, 1)).abs().max_element() < 1e-6);
+    film
 }
 
 fn pixels(film: &Film) -> Vec<Vec3> {

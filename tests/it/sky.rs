@@ -4,9 +4,9 @@
 use crate::common::{self, build};
 
 use glam::Vec3;
-use rayme::render::{AntiAliasing, RenderStats, WhittedSettings};
+use rayme::render::{RenderStats, WhittedSettings};
 use rayme::scene::{Material, Scene};
-use rayme::{Accel, Backend, CameraSpec, Renderer};
+use rayme::Backend;
 
 /// Sky rays per shading point in these tests.
 const SAMPLES: u32 = 1024;
@@ -39,28 +39,17 @@ fn scene(wall: bool) -> Scene {
 
 /// The floor's colour at x from `x0` to `x0` + 2 (`pixels` across, seen straight down).
 fn row(scene: &Scene, x0: f32, pixels: u32, backend: Backend) -> (Vec<Vec3>, RenderStats) {
-    let accel = Accel::build(scene, backend).unwrap();
-    let centre = Vec3::new(x0 + 1.0, 0.0, 0.0);
-    let camera = CameraSpec {
-        eye: centre + 10.0 * Vec3::Y,
-        target: centre,
-        up: -Vec3::Z,
-        vfov_deg: 2.0 * (1.0 / pixels as f32 / 10.0).atan().to_degrees(),
-        aperture_radius: 0.0,
-        focus_distance: None,
-    };
-    let (film, stats) = Renderer::new(scene, &accel)
-        .resolution(pixels, 1)
-        .camera(camera)
-        .with_settings(WhittedSettings {
-            background: Vec3::ZERO,
-            light_samples: SAMPLES,
-            ..WhittedSettings::default()
-        })
-        .anti_aliasing(AntiAliasing::None)
-        .render_with_stats()
-        .unwrap();
-    ((0..pixels).map(|i| film.get(i, 0)).collect(), stats)
+    common::render_down(scene, sky_settings(None), (x0 + 1.0, 2.0), pixels, backend)
+}
+
+/// Black background, [`SAMPLES`] rays per hit, and `ambient_occlusion`.
+fn sky_settings(ambient_occlusion: Option<f32>) -> WhittedSettings {
+    WhittedSettings {
+        background: Vec3::ZERO,
+        light_samples: SAMPLES,
+        ambient_occlusion,
+        ..WhittedSettings::default()
+    }
 }
 
 #[test]
@@ -165,30 +154,9 @@ fn ambient_occlusion_scales_the_ambient_term_within_its_distance() {
     };
     let pixels = 21;
     let render = |distance: f32, backend: Backend| {
-        let accel = Accel::build(&s, backend).unwrap();
-        let centre = Vec3::new(1.05, 0.0, 0.0);
-        let camera = CameraSpec {
-            eye: centre + 10.0 * Vec3::Y,
-            target: centre,
-            up: -Vec3::Z,
-            vfov_deg: 2.0 * (1.0 / pixels as f32 / 10.0).atan().to_degrees(),
-            aperture_radius: 0.0,
-            focus_distance: None,
-        };
-        let (film, stats) = Renderer::new(&s, &accel)
-            .resolution(pixels, 1)
-            .camera(camera)
-            .with_settings(WhittedSettings {
-                background: Vec3::ZERO,
-                light_samples: SAMPLES,
-                ambient_occlusion: Some(distance),
-                ..WhittedSettings::default()
-            })
-            .anti_aliasing(AntiAliasing::None)
-            .render_with_stats()
-            .unwrap();
+        let (row, stats) = common::render_down(&s, sky_settings(Some(distance)), (1.05, 2.0), pixels, backend);
         assert_eq!(stats.ambient_occlusion_rays, u64::from(pixels * SAMPLES));
-        (0..pixels).map(|i| film.get(i, 0).x / 0.2).collect::<Vec<f32>>()
+        row.iter().map(|p| p.x / 0.2).collect::<Vec<f32>>()
     };
     for backend in Backend::available() {
         // Far enough to reach all of the wall: the view factor, as under the sky.

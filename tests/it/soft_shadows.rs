@@ -5,7 +5,7 @@
 use crate::common::{self, build};
 
 use glam::Vec3;
-use rayme::render::{AntiAliasing, RenderStats, WhittedSettings};
+use rayme::render::{RenderStats, WhittedSettings};
 use rayme::scene::{Light, LightKind, Material, Scene};
 use rayme::{Accel, Backend, CameraSpec, Renderer};
 
@@ -56,27 +56,12 @@ fn scene(light: Light, occluded: bool) -> Scene {
 /// The floor's colour at x = −1 … 1 (`pixels` across, seen straight down) with [`SAMPLES`]
 /// light samples.
 fn row(scene: &Scene, pixels: u32, backend: Backend) -> (Vec<Vec3>, RenderStats) {
-    let accel = Accel::build(scene, backend).unwrap();
-    // The row spans 2 units across, so the (vertical) field spans 2 / pixels.
-    let camera = CameraSpec {
-        eye: Vec3::new(0.0, 10.0, 0.0),
-        target: Vec3::ZERO,
-        up: -Vec3::Z,
-        vfov_deg: 2.0 * (1.0 / pixels as f32 / 10.0).atan().to_degrees(),
-        aperture_radius: 0.0,
-        focus_distance: None,
+    let settings = WhittedSettings {
+        background: Vec3::ZERO,
+        light_samples: SAMPLES,
+        ..WhittedSettings::default()
     };
-    let renderer = Renderer::new(scene, &accel)
-        .resolution(pixels, 1)
-        .camera(camera)
-        .with_settings(WhittedSettings {
-            background: Vec3::ZERO,
-            light_samples: SAMPLES,
-            ..WhittedSettings::default()
-        })
-        .anti_aliasing(AntiAliasing::None);
-    let (film, stats) = renderer.render_with_stats().unwrap();
-    ((0..pixels).map(|i| film.get(i, 0)).collect(), stats)
+    common::render_down(scene, settings, (0.0, 2.0), pixels, backend)
 }
 
 /// The floor x of pixel `i` of [`row`].

@@ -287,11 +287,7 @@ pub fn render_exact(
     camera: rayme::CameraSpec,
     (width, height): (u32, u32),
 ) -> (rayme::Film, rayme::render::RenderStats) {
-    let settings = rayme::render::WhittedSettings {
-        background: glam::Vec3::ZERO,
-        texture_filter: rayme::texture::Filter::Nearest,
-        ..rayme::render::WhittedSettings::default()
-    };
+    let settings = exact_settings();
     rayme::Renderer::new(scene, accel)
         .resolution(width, height)
         .camera(camera)
@@ -299,6 +295,46 @@ pub fn render_exact(
         .anti_aliasing(rayme::render::AntiAliasing::None)
         .render_with_stats()
         .unwrap()
+}
+
+/// `scene` seen straight down from height 10 at (`x`, 0, 0), `width` world units across in
+/// `pixels` × 1 pixels (image right = +x), without AA, with `settings`: each pixel's linear
+/// colour and the statistics.
+pub fn render_down(
+    scene: &rayme::Scene,
+    settings: rayme::render::WhittedSettings,
+    (x, width): (f32, f32),
+    pixels: u32,
+    backend: rayme::Backend,
+) -> (Vec<glam::Vec3>, rayme::render::RenderStats) {
+    use glam::Vec3;
+    let accel = rayme::Accel::build(scene, backend).unwrap();
+    // The row spans `width` across, so the (vertical) field spans width / pixels.
+    let camera = rayme::CameraSpec {
+        eye: Vec3::new(x, 10.0, 0.0),
+        target: Vec3::new(x, 0.0, 0.0),
+        up: -Vec3::Z,
+        vfov_deg: 2.0 * (width / pixels as f32 / 2.0 / 10.0).atan().to_degrees(),
+        aperture_radius: 0.0,
+        focus_distance: None,
+    };
+    let (film, stats) = rayme::Renderer::new(scene, &accel)
+        .resolution(pixels, 1)
+        .camera(camera)
+        .with_settings(settings)
+        .anti_aliasing(rayme::render::AntiAliasing::None)
+        .render_with_stats()
+        .unwrap();
+    ((0..pixels).map(|i| film.get(i, 0)).collect(), stats)
+}
+
+/// The settings of [`render_exact`]: black background, nearest texture filtering.
+pub fn exact_settings() -> rayme::render::WhittedSettings {
+    rayme::render::WhittedSettings {
+        background: glam::Vec3::ZERO,
+        texture_filter: rayme::texture::Filter::Nearest,
+        ..rayme::render::WhittedSettings::default()
+    }
 }
 
 /// [`render_exact`] of `scene` seen head-on along −Z from z = 20 through a narrow field (0.5°:
