@@ -291,7 +291,8 @@ fn l_toggles_depth_of_field_and_a_focus_click_puts_the_focal_plane_on_the_surfac
         "{lens:?} vs {depth}"
     );
     let focused = viewer.camera();
-    assert_eq!(focused.focus_distance, Some(depth));
+    // (The viewer's eye comes back from its orbit's angles, so the depths agree to rounding.)
+    assert!((focused.focus_distance.unwrap() - depth).abs() < 1e-4 * depth);
     assert!((focused.aperture_radius - 0.01 * depth).abs() < 1e-6);
     assert!(viewer.status_lines()[1].contains("depth of field on"));
     // The image is the render through that lens, and it differs from the pinhole's.
