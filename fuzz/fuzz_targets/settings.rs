@@ -13,8 +13,12 @@ fuzz_target!(|data: &[u8]| {
     let path = dir.path().join("f.json");
     std::fs::write(&path, data).expect("write");
     if let Ok(cam) = rayme::camera::CameraSpec::load(&path) {
-        let c = rayme::camera::PinholeCamera::new(&cam, 16, 9);
+        let c = rayme::camera::PerspectiveCamera::new(&cam, 16, 9);
         assert!(c.ray(8.0, 4.5).direction.is_finite());
+        // Through the lens too, when the file gives one.
+        let mut rays = Vec::new();
+        c.rays_at(&[[8.0, 4.5], [0.0, 0.0]], &mut rays);
+        assert!(rays.iter().all(|r| r.direction.is_finite() && r.origin.is_finite()));
     }
     if let Ok(settings) = rayme::load::settings::Settings::load(&path) {
         let mut scene = rayme::Scene::default();
