@@ -382,11 +382,10 @@ pub fn load_lit_scene(path: &Path, shading: &ShadingArgs, quiet: bool) -> Result
     Ok(scene)
 }
 
-/// The integrator settings the flags ask for, for `scene`: rays that miss see `--background`,
-/// else the scene's sky when it has one, else the default background.
-pub fn whitted_settings(s: &ShadingArgs, scene: &Scene) -> WhittedSettings {
+/// The integrator settings the flags ask for: `--background`, when given, is what rays that
+/// miss see, rather than the scene's environment map or sky.
+pub fn whitted_settings(s: &ShadingArgs) -> WhittedSettings {
     let defaults = WhittedSettings::default();
-    let sky = (scene.sky != Vec3::ZERO).then_some(scene.sky);
     let settings = WhittedSettings {
         max_depth: s.max_depth,
         min_contribution: s.min_contribution,
@@ -395,7 +394,7 @@ pub fn whitted_settings(s: &ShadingArgs, scene: &Scene) -> WhittedSettings {
         refraction_scale: s.refraction_scale,
         secondary_falloff: s.secondary_falloff,
         texture_filter: s.texture_filter,
-        background: s.background.or(sky).unwrap_or(defaults.background),
+        background: s.background.unwrap_or(defaults.background),
         environment_visible: s.background.is_none(),
         light_samples: s.light_samples,
         ambient_occlusion: s.ambient_occlusion,

@@ -226,7 +226,7 @@ pub fn bench_frame(args: BenchFrameArgs) -> Result<()> {
         camera,
         width: args.target.width,
         height: args.target.height,
-        settings: whitted_settings(&args.shading, &scene),
+        settings: whitted_settings(&args.shading),
         aa: args.shading.anti_aliasing_or(rayme::render::AntiAliasing::None),
         aa_threshold: args.shading.aa_threshold,
         threads: args.threads,

@@ -65,7 +65,7 @@ fn render_tile(path: &Path, args: &GalleryArgs, backend: Backend) -> Result<raym
     let mut renderer = Renderer::new(&scene, &accel)
         .resolution(args.image.width, args.image.height)
         .camera(scene.default_camera())
-        .with_settings(whitted_settings(&args.shading, &scene))
+        .with_settings(whitted_settings(&args.shading))
         .anti_aliasing(args.shading.anti_aliasing_or(rayme::render::AntiAliasing::Adaptive));
     if let Some(t) = args.image.threads {
         renderer = renderer.threads(t);

@@ -310,7 +310,7 @@ impl<'a> FrameContext<'a> {
         let mut renderer = Renderer::new(self.scene, self.accel)
             .resolution(args.image.width, args.image.height)
             .camera(camera)
-            .with_settings(whitted_settings(&args.shading, self.scene))
+            .with_settings(whitted_settings(&args.shading))
             .anti_aliasing(args.shading.anti_aliasing_or(rayme::render::AntiAliasing::Adaptive))
             .aa_threshold(args.shading.aa_threshold)
             .profile(self.profile);

@@ -88,7 +88,7 @@ pub fn trace_pixel(args: TraceArgs) -> Result<()> {
     let mut renderer = Renderer::new(&scene, &accel)
         .resolution(args.image.width, args.image.height)
         .camera(camera)
-        .with_settings(whitted_settings(&args.shading, &scene))
+        .with_settings(whitted_settings(&args.shading))
         .anti_aliasing(args.shading.anti_aliasing_or(rayme::render::AntiAliasing::None))
         .aa_threshold(args.shading.aa_threshold);
     if let Some(t) = args.image.threads {

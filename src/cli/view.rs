@@ -66,7 +66,7 @@ pub fn view(args: ViewArgs) -> Result<()> {
     let settings = ViewSettings {
         width: args.image.width,
         height: args.image.height,
-        whitted: whitted_settings(&args.shading, &scene),
+        whitted: whitted_settings(&args.shading),
         aa: args.shading.anti_aliasing_or(rayme::render::AntiAliasing::None),
         aa_threshold: args.shading.aa_threshold,
         reflections: true,

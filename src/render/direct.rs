@@ -8,7 +8,7 @@ use super::light_samples::LightCone;
 use super::lighting::{arrive_with, direction_to, phong_terms, Illumination, LocalLight, Unreachable, FAINT_LIGHT};
 use super::media::Media;
 use super::shading_material::ShadingMaterial;
-use super::shadow_batch::{LightRequest, ShadowScratch};
+use super::shadow_batch::{LightRequest, ShadowSample, ShadowSamples, ShadowScratch};
 use super::sky::{environment_seed, sky_ray, sky_reflectance};
 use super::spawn::{offset_origin, SHADOW_EPSILON};
 use super::stats::RenderStats;
@@ -243,7 +243,7 @@ impl WhittedIntegrator<'_> {
                 continue;
             }
             let ray = hp.si.shadow_ray(sample.direction, None);
-            let visible = self.shadow_along(accel, ray, sample.direction, None, stats);
+            let visible = self.shadow_along(accel, ShadowSample::to_infinity(ray), stats);
             sum += sample.radiance * visible * (cos / (std::f32::consts::PI * sample.pdf));
         }
         sky_reflectance(&hp.mat) * sum / n as f32
@@ -254,11 +254,7 @@ impl WhittedIntegrator<'_> {
         let n = self.settings.light_samples;
         stats.sky_rays += u64::from(n);
         let visible: Vec3 = (0..n)
-            .map(|j| {
-                let ray = sky_ray(&hp.si, j);
-                let d = ray.direction;
-                self.shadow_along(accel, ray, d, None, stats)
-            })
+            .map(|j| self.shadow_along(accel, ShadowSample::to_infinity(sky_ray(&hp.si, j)), stats))
             .sum();
         visible / n as f32
     }
@@ -305,29 +301,14 @@ impl WhittedIntegrator<'_> {
     ) {
         let n = self.settings.light_samples;
         scratch.shadow_rays.clear();
-        scratch.requests.clear();
-        for (k, hp) in points.iter().enumerate() {
-            let mut request = LightRequest {
-                point: k as u32,
-                arrival: Illumination {
-                    falloff: 1.0,
-                    to_light: hp.si.ng,
-                },
-                rays: 0,
-                samples: n,
-                walked: Vec3::ZERO,
-            };
+        scratch.sky.clear();
+        for hp in points {
+            let mut samples = ShadowSamples::new(n);
             for j in 0..n {
-                let ray = sky_ray(&hp.si, j);
-                if self.walk.needs_walk(&ray) {
-                    let d = ray.direction;
-                    request.walked += self.walk_shadow(accel, ray, d, None, stats);
-                } else {
-                    scratch.shadow_rays.push(ray);
-                    request.rays += 1;
-                }
+                let sample = ShadowSample::to_infinity(sky_ray(&hp.si, j));
+                self.queue_sample(accel, sample, &mut samples, &mut scratch.shadow_rays, stats);
             }
-            scratch.requests.push(request);
+            scratch.sky.push(samples);
         }
         stats.sky_rays += u64::from(n) * points.len() as u64;
         let rays = scratch.shadow_rays.len();
@@ -337,11 +318,26 @@ impl WhittedIntegrator<'_> {
         stats.shadow_rays_any_hit += rays as u64;
         self.blocked_many(accel, &scratch.shadow_rays, &mut scratch.blocked, false, stats);
         let mut answers = scratch.blocked.iter();
-        for req in &scratch.requests {
-            let reached = answers.by_ref().take(req.rays as usize).filter(|&&b| !b).count();
-            let visible = (req.walked + Vec3::splat(reached as f32)) / req.samples as f32;
-            let k = req.point as usize;
-            local[k].primary += self.sky_light(&points[k], visible);
+        for ((hp, out), samples) in points.iter().zip(local.iter_mut()).zip(&scratch.sky) {
+            out.primary += self.sky_light(hp, samples.visibility(&mut answers));
+        }
+    }
+
+    /// Adds one shadow sample to a batch: walked at once when it may meet a surface that dims
+    /// light, else queued in `rays`; counted in `samples`.
+    fn queue_sample<A: Accelerator>(
+        &self,
+        accel: &A,
+        sample: ShadowSample,
+        samples: &mut ShadowSamples,
+        rays: &mut Vec<Ray>,
+        stats: &mut RenderStats,
+    ) {
+        if self.walk.needs_walk(&sample.ray) {
+            samples.walked(self.walk_shadow(accel, sample.ray, sample.to_light, sample.target, stats));
+        } else {
+            rays.push(sample.ray);
+            samples.queued();
         }
     }
 
@@ -372,44 +368,32 @@ impl WhittedIntegrator<'_> {
                 let Some(arrival) = self.request(index, hp, &mut out.primary, stats) else {
                     continue;
                 };
-                let mut request = LightRequest {
-                    point: k as u32,
-                    arrival,
-                    rays: 1,
-                    samples: 1,
-                    walked: Vec3::ZERO,
-                };
-                match LightCone::new(light, index, hp.si.p, arrival.to_light) {
+                let request = match LightCone::new(light, index, hp.si.p, arrival.to_light) {
                     None => {
-                        let ray = hp.si.shadow_ray(arrival.to_light, position);
-                        if self.walk.needs_walk(&ray) {
-                            let visibility = self.walk_shadow(accel, ray, arrival.to_light, position, stats);
-                            self.add_light((index, arrival), hp, visibility, out, stats);
-                            continue;
-                        }
-                        scratch.shadow_rays.push(ray);
+                        let mut samples = ShadowSamples::new(1);
+                        let sample = ShadowSample {
+                            ray: hp.si.shadow_ray(arrival.to_light, position),
+                            to_light: arrival.to_light,
+                            target: position,
+                        };
+                        self.queue_sample(accel, sample, &mut samples, &mut scratch.shadow_rays, stats);
+                        samples
                     }
                     Some(cone) => {
-                        // A light with a size: its samples join the batch, but for those that
-                        // walk.
-                        request.samples = self.settings.light_samples;
-                        request.rays = 0;
-                        stats.light_samples += u64::from(request.samples);
-                        for j in 0..request.samples {
-                            let Some(sample) = cone.sample(&hp.si, j) else {
-                                continue;
-                            };
-                            if self.walk.needs_walk(&sample.ray) {
-                                request.walked +=
-                                    self.walk_shadow(accel, sample.ray, sample.to_light, sample.target, stats);
-                            } else {
-                                scratch.shadow_rays.push(sample.ray);
-                                request.rays += 1;
-                            }
+                        let n = self.settings.light_samples;
+                        stats.light_samples += u64::from(n);
+                        let mut samples = ShadowSamples::new(n);
+                        for sample in (0..n).filter_map(|j| cone.sample(&hp.si, j)) {
+                            self.queue_sample(accel, sample, &mut samples, &mut scratch.shadow_rays, stats);
                         }
+                        samples
                     }
-                }
-                scratch.requests.push(request);
+                };
+                scratch.requests.push(LightRequest {
+                    point: k as u32,
+                    arrival,
+                    samples: request,
+                });
             }
             let n = scratch.shadow_rays.len();
             scratch.blocked.clear();
@@ -420,8 +404,7 @@ impl WhittedIntegrator<'_> {
             self.blocked_many(accel, rays, blocked, coherent, stats);
             let mut answers = scratch.blocked.iter();
             for req in &scratch.requests {
-                let reached = answers.by_ref().take(req.rays as usize).filter(|&&b| !b).count();
-                let visibility = (req.walked + Vec3::splat(reached as f32)) / req.samples as f32;
+                let visibility = req.samples.visibility(&mut answers);
                 let k = req.point as usize;
                 self.add_light((index, req.arrival), &points[k], visibility, &mut local[k], stats);
             }
@@ -454,19 +437,21 @@ impl WhittedIntegrator<'_> {
         position: Option<Vec3>,
         stats: &mut RenderStats,
     ) -> Vec3 {
-        self.shadow_along(accel, si.shadow_ray(l, position), l, position, stats)
+        let sample = ShadowSample {
+            ray: si.shadow_ray(l, position),
+            to_light: l,
+            target: position,
+        };
+        self.shadow_along(accel, sample, stats)
     }
 
-    /// [`WhittedIntegrator::shadow`] along the shadow ray `ray` (direction `l`, ending at
-    /// `position` or at infinity).
-    fn shadow_along<A: Accelerator>(
-        &self,
-        accel: &A,
-        ray: Ray,
-        l: Vec3,
-        position: Option<Vec3>,
-        stats: &mut RenderStats,
-    ) -> Vec3 {
+    /// [`WhittedIntegrator::shadow`] along one shadow sample.
+    fn shadow_along<A: Accelerator>(&self, accel: &A, sample: ShadowSample, stats: &mut RenderStats) -> Vec3 {
+        let ShadowSample {
+            ray,
+            to_light: l,
+            target: position,
+        } = sample;
         if !self.walk.needs_walk(&ray) {
             stats.shadow_rays += 1;
             stats.shadow_rays_any_hit += 1;
@@ -499,7 +484,7 @@ impl WhittedIntegrator<'_> {
         let mut sum = Vec3::ZERO;
         for j in 0..n {
             if let Some(sample) = cone.sample(&hp.si, j) {
-                sum += self.shadow_along(accel, sample.ray, sample.to_light, sample.target, stats);
+                sum += self.shadow_along(accel, sample, stats);
             }
         }
         sum / n as f32

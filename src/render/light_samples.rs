@@ -9,7 +9,8 @@
 //! same. Samples below the surface's geometric horizon count as blocked.
 
 use super::interaction::SurfaceInteraction;
-use crate::math::{hash32, orthonormal_basis, Ray};
+use super::shadow_batch::ShadowSample;
+use crate::math::{hash32, orthonormal_basis};
 use crate::scene::{Light, LightKind};
 use glam::Vec3;
 
@@ -18,6 +19,13 @@ pub const DEFAULT_LIGHT_SAMPLES: u32 = 16;
 
 /// Most shadow samples per light and point (the Sobol sequence's length is 2^16).
 pub const MAX_LIGHT_SAMPLES: u32 = 4096;
+
+/// The seed of a point's sample sequence in `stream` (a light's index, the sky...): samples
+/// depend on what is sampled, never on threads or tiles.
+pub(super) fn point_seed(p: Vec3, stream: u32) -> u32 {
+    let bits = |v: f32| v.to_bits();
+    hash32(bits(p.x) ^ hash32(bits(p.y) ^ hash32(bits(p.z) ^ stream)))
+}
 
 /// The cone of directions in which a light with a size is seen from a point.
 #[derive(Clone, Copy, Debug)]
@@ -34,17 +42,6 @@ pub(super) struct LightCone {
     sphere: Option<(Vec3, f32)>,
     /// Scrambles the sample sequence per point and light.
     seed: u32,
-}
-
-/// One shadow sample towards a light with a size.
-#[derive(Clone, Copy, Debug)]
-pub(super) struct LightSample {
-    /// The shadow ray.
-    pub(super) ray: Ray,
-    /// Its direction.
-    pub(super) to_light: Vec3,
-    /// Where it ends on a sphere light (`None`: at infinity).
-    pub(super) target: Option<Vec3>,
 }
 
 impl LightCone {
@@ -70,8 +67,7 @@ impl LightCone {
             }
         };
         let (tangent, bitangent) = orthonormal_basis(to_light);
-        let bits = |v: f32| v.to_bits();
-        let seed = hash32(bits(p.x) ^ hash32(bits(p.y) ^ hash32(bits(p.z) ^ hash32(index as u32))));
+        let seed = point_seed(p, hash32(index as u32));
         Some(LightCone {
             axis: to_light,
             tangent,
@@ -94,7 +90,7 @@ impl LightCone {
     }
 
     /// Sample `j`'s shadow ray from `si`, or `None` when it points below the surface.
-    pub(super) fn sample(&self, si: &SurfaceInteraction, j: u32) -> Option<LightSample> {
+    pub(super) fn sample(&self, si: &SurfaceInteraction, j: u32) -> Option<ShadowSample> {
         let to_light = self.direction(j);
         if to_light.dot(si.ng) <= 0.0 {
             return None;
@@ -107,7 +103,7 @@ impl LightCone {
             let discriminant = (b * b - (oc.length_squared() - radius * radius)).max(0.0);
             si.p + to_light * (b - discriminant.sqrt())
         });
-        Some(LightSample {
+        Some(ShadowSample {
             ray: si.shadow_ray(to_light, target),
             to_light,
             target,

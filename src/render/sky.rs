@@ -1,23 +1,18 @@
-//! A uniform sky (and the seeds of the environment map's samples): the same radiance from every direction the scene does not hide, traced. A
+//! A uniform sky: the same radiance from every direction the scene does not hide, traced. A
 //! Lambert surface of reflectance ρ under a sky of radiance L sends back ρ·L times the
 //! cosine-weighted share of the sky it sees, so ambient occlusion falls out of it. That share is
 //! estimated by cosine-distributed rays about the geometric normal (the settings'
 //! `light_samples` of them), stratified by an Owen-scrambled Sobol sequence seeded by the point.
 
 use super::interaction::SurfaceInteraction;
+use super::light_samples::point_seed;
 use super::shading_material::{ShadingMaterial, SpecularLobe};
-use crate::math::{cosine_direction, hash32, Ray};
+use crate::math::{cosine_direction, Ray};
 use glam::Vec3;
-
-/// A sequence seed for the point `si` and the stream `stream`.
-fn point_seed(si: &SurfaceInteraction, stream: u32) -> u32 {
-    let bits = |v: f32| v.to_bits();
-    hash32(bits(si.p.x) ^ hash32(bits(si.p.y) ^ hash32(bits(si.p.z) ^ stream)))
-}
 
 /// The seed of the environment map's samples at `si`.
 pub(super) fn environment_seed(si: &SurfaceInteraction) -> u32 {
-    point_seed(si, ENVIRONMENT_SEED)
+    point_seed(si.p, ENVIRONMENT_SEED)
 }
 
 /// Decorrelates the environment's sequence from the sky's and the lights'.
@@ -26,7 +21,7 @@ const ENVIRONMENT_SEED: u32 = 0x0e4f_1a9d;
 /// Sample `j` of the sky rays from `si`: a cosine-distributed direction about its geometric
 /// normal, to infinity.
 pub(super) fn sky_ray(si: &SurfaceInteraction, j: u32) -> Ray {
-    let seed = point_seed(si, SKY_SEED);
+    let seed = point_seed(si.p, SKY_SEED);
     let u1 = sobol_burley::sample(j, 0, seed);
     let u2 = sobol_burley::sample(j, 1, seed);
     si.shadow_ray(cosine_direction(si.ng, u1, u2), None)

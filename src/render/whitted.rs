@@ -50,8 +50,8 @@ pub struct WhittedSettings {
     pub texture_filter: Filter,
     /// Radiance of rays that hit nothing (unless the scene's environment map is seen).
     pub background: Vec3,
-    /// Whether rays that miss see the scene's environment map, when it has one, rather than the
-    /// background.
+    /// Whether rays that miss see what surrounds the scene (its environment map, else its
+    /// sky), when it has one, rather than the background.
     pub environment_visible: bool,
     /// Shadow rays per light with a size (a sphere light, a sun's disc), rays towards the
     /// sky, and ambient-occlusion rays, per shading point.
@@ -326,7 +326,11 @@ impl<'a> WhittedIntegrator<'a> {
         stats: &mut RenderStats,
     ) {
         out.clear();
-        out.extend(rays.iter().map(|r| self.miss(r)));
+        // Misses see what surrounds the scene; hits are shaded below.
+        out.extend(rays.iter().zip(hits).map(|(r, h)| match h {
+            None => self.miss(r),
+            Some(_) => Vec3::ZERO,
+        }));
         let path = self.camera_path();
         let s = scratch;
         s.points.clear();
@@ -386,11 +390,15 @@ impl<'a> WhittedIntegrator<'a> {
     }
 
     /// The radiance of `ray` when it hits nothing: the environment map it looks into, else the
-    /// background.
+    /// sky, else (or when they are not to be seen) the background.
     pub(super) fn miss(&self, ray: &Ray) -> Vec3 {
+        if !self.settings.environment_visible {
+            return self.settings.background;
+        }
         match &self.scene.environment {
-            Some(map) if self.settings.environment_visible => map.radiance(ray.direction),
-            _ => self.settings.background,
+            Some(map) => map.radiance(ray.direction),
+            None if self.scene.sky != Vec3::ZERO => self.scene.sky,
+            None => self.settings.background,
         }
     }
 
