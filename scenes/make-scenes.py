@@ -2,7 +2,8 @@
 """Writes rayme's small test scenes under scenes/ (standard library only; output is committed).
 
   cornell-box.gltf    Cornell-style room: coloured walls, two boxes sharing one mesh (instancing),
-                      a point light (KHR_lights_punctual), a camera. Buffers embedded as a data URI.
+                      lit by an emissive ceiling panel (an area light), a camera. Buffers embedded as
+                      a data URI.
   cornell-box.glb     The same scene as binary glTF.
   mirror-table.gltf   The classic ray-tracing test room: a table (legs instanced) with a glass and a
                       chrome sphere in front of a mirror, checkerboard floor texture, point + spot +
@@ -117,7 +118,7 @@ class Gltf:
         return len(self.doc["accessors"]) - 1
 
     def material(self, name, color, metallic=0.0, roughness=0.8, emissive=None, extras=None, ior=None,
-                 transmission=None, texture=None):
+                 transmission=None, texture=None, emissive_strength=None):
         m = {"name": name, "pbrMetallicRoughness": {
             "baseColorFactor": list(color) + [1.0], "metallicFactor": metallic, "roughnessFactor": roughness}}
         if emissive:
@@ -127,6 +128,8 @@ class Gltf:
         ext = {}
         if ior is not None:
             ext["KHR_materials_ior"] = {"ior": ior}
+        if emissive_strength is not None:
+            ext["KHR_materials_emissive_strength"] = {"emissiveStrength": emissive_strength}
         if transmission is not None:
             ext["KHR_materials_transmission"] = {"transmissionFactor": transmission}
         if ext:
@@ -244,7 +247,8 @@ def cornell():
     white = g.material("white", (0.73, 0.73, 0.73))
     red = g.material("red", (0.65, 0.05, 0.05))
     green = g.material("green", (0.12, 0.45, 0.15))
-    lamp = g.material("lamp", (0.9, 0.9, 0.9), emissive=(1.0, 0.95, 0.85), extras={"castShadow": False})
+    # The lamp panel is the room's only light (an area light: soft shadows).
+    lamp = g.material("lamp", (0.9, 0.9, 0.9), emissive=(1.0, 0.95, 0.85), emissive_strength=40.0)
     h, s = 5.5, 2.75
     room = g.mesh("room", [
         (quad([(-s, 0, s), (s, 0, s), (s, 0, -s), (-s, 0, -s)], (0, 1, 0)), white),     # floor
@@ -260,8 +264,6 @@ def cornell():
     g.node("lamp-panel", mesh=panel)
     g.node("tall-box", mesh=cube, translation=[-0.9, 1.65, -0.8], rotation=yrot(18), scale=[1.6, 3.3, 1.6])
     g.node("short-box", mesh=cube, translation=[0.95, 0.825, 0.7], rotation=yrot(-17), scale=[1.6, 1.65, 1.6])
-    light = g.light(type="point", name="ceiling", color=[1.0, 0.95, 0.85], intensity=12.0)
-    g.node("light", translation=[0.0, h - 0.7, 0.0], extensions={"KHR_lights_punctual": {"light": light}})
     cam = g.camera(39.3, 4 / 3)
     eye, target = (0.0, 2.75, 10.5), (0.0, 2.75, 0.0)
     g.node("camera", camera=cam, translation=list(eye), rotation=look_at_quaternion(eye, target))

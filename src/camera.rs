@@ -270,8 +270,10 @@ impl PerspectiveCamera {
         if self.lens.is_some() {
             let samples = pixels.iter().flat_map(|&(x, y)| {
                 let seed = hash32(x ^ hash32(y ^ LENS_SEED));
-                (0..offsets.len() as u32)
-                    .map(move |k| [sobol_burley::sample(k, 0, seed), sobol_burley::sample(k, 1, seed)])
+                (0..offsets.len() as u32).map(move |k| {
+                    let [u1, u2, ..] = sobol_burley::sample_4d(k, 0, seed);
+                    [u1, u2]
+                })
             });
             for (ray, sample) in out[first..].iter_mut().zip(samples) {
                 *ray = self.through_lens(*ray, sample);

@@ -214,6 +214,17 @@ fn write_ray(out: &mut String, ray: &TreeRay, level: usize) {
                     v3(l.added)
                 );
             }
+            if let Some(e) = &ray.emitters {
+                outln!(
+                    out,
+                    "{pad}  emissive surfaces ({} triangles): {} samples, {} shadow rays, {:.1}% occluded, added {}",
+                    e.triangles,
+                    e.samples,
+                    e.shadow_rays,
+                    100.0 * e.occluded,
+                    v3(e.added)
+                );
+            }
             if let Some(v) = ray.sky_visible {
                 outln!(out, "{pad}  sky: {v:.4} of it visible (cosine-weighted)");
             }

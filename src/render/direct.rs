@@ -4,7 +4,7 @@
 
 use super::interaction::HitPoint;
 use super::interaction::{surface_extras, surface_interaction, uv_derivatives, SurfaceExtras, SurfaceInteraction};
-use super::light_samples::LightCone;
+use super::light_samples::{sobol4, LightCone};
 use super::lighting::{arrive_with, direction_to, phong_terms, Illumination, LocalLight, Unreachable, FAINT_LIGHT};
 use super::media::Media;
 use super::shading_material::ShadingMaterial;
@@ -44,7 +44,7 @@ impl WhittedIntegrator<'_> {
             self.textured_material(hit, &mut si, v, path, stats)
         };
         if let Some(distance) = self.settings.ambient_occlusion {
-            mat.ambient *= self.ambient_visible(accel, &si, distance, stats);
+            mat.ambient *= self.ambient_visible(accel, (&si, path.seed), distance, stats);
         }
         // The shading normal must face the viewer; fall back to the geometric one if not.
         let n = if si.ns.dot(v) > 0.0 { si.ns } else { si.ng };
@@ -54,13 +54,14 @@ impl WhittedIntegrator<'_> {
             n,
             v,
             mat,
+            seed: path.seed,
         }
     }
 
     /// The material at a hit whose material or mesh varies over the surface (textures, vertex
     /// colours, a normal map, which replaces `si.ns`).
     #[inline(never)]
-    fn textured_material(
+    pub(super) fn textured_material(
         &self,
         hit: &Hit,
         si: &mut SurfaceInteraction,
@@ -222,6 +223,11 @@ impl WhittedIntegrator<'_> {
         if self.environment.is_some() {
             local.primary += self.environment_light(accel, hp, stats);
         }
+        if self.area_lights.is_some() {
+            let emitted = self.emitted_light(accel, hp, stats).local;
+            local.primary += emitted.primary;
+            local.specular += emitted.specular;
+        }
         local
     }
 
@@ -234,10 +240,11 @@ impl WhittedIntegrator<'_> {
         };
         let n = self.settings.light_samples;
         stats.environment_rays += u64::from(n);
-        let seed = environment_seed(&hp.si);
+        let seed = environment_seed(hp.seed);
         let mut sum = Vec3::ZERO;
         for j in 0..n {
-            let sample = sampler.sample(map, sobol_burley::sample(j, 0, seed), sobol_burley::sample(j, 1, seed));
+            let [u1, u2, ..] = sobol4(j, seed);
+            let sample = sampler.sample(map, u1, u2);
             let cos = sample.direction.dot(hp.si.ng);
             if cos <= 0.0 || sample.pdf <= 0.0 || sample.radiance == Vec3::ZERO {
                 continue;
@@ -254,7 +261,7 @@ impl WhittedIntegrator<'_> {
         let n = self.settings.light_samples;
         stats.sky_rays += u64::from(n);
         let visible: Vec3 = (0..n)
-            .map(|j| self.shadow_along(accel, ShadowSample::to_infinity(sky_ray(&hp.si, j)), stats))
+            .map(|j| self.shadow_along(accel, ShadowSample::to_infinity(sky_ray(&hp.si, hp.seed, j)), stats))
             .sum();
         visible / n as f32
     }
@@ -264,7 +271,7 @@ impl WhittedIntegrator<'_> {
     fn ambient_visible<A: Accelerator>(
         &self,
         accel: &A,
-        si: &SurfaceInteraction,
+        (si, seed): (&SurfaceInteraction, u32),
         distance: f32,
         stats: &mut RenderStats,
     ) -> f32 {
@@ -276,7 +283,7 @@ impl WhittedIntegrator<'_> {
             .filter(|&j| {
                 let ray = Ray {
                     t_max: distance,
-                    ..sky_ray(si, j)
+                    ..sky_ray(si, seed, j)
                 };
                 !self.blocked(accel, &ray, stats)
             })
@@ -305,7 +312,7 @@ impl WhittedIntegrator<'_> {
         for hp in points {
             let mut samples = ShadowSamples::new(n);
             for j in 0..n {
-                let sample = ShadowSample::to_infinity(sky_ray(&hp.si, j));
+                let sample = ShadowSample::to_infinity(sky_ray(&hp.si, hp.seed, j));
                 self.queue_sample(accel, sample, &mut samples, &mut scratch.shadow_rays, stats);
             }
             scratch.sky.push(samples);
@@ -368,7 +375,7 @@ impl WhittedIntegrator<'_> {
                 let Some(arrival) = self.request(index, hp, &mut out.primary, stats) else {
                     continue;
                 };
-                let request = match LightCone::new(light, index, hp.si.p, arrival.to_light) {
+                let request = match LightCone::new(light, index, (hp.si.p, hp.seed), arrival.to_light) {
                     None => {
                         let mut samples = ShadowSamples::new(1);
                         let sample = ShadowSample {
@@ -417,6 +424,9 @@ impl WhittedIntegrator<'_> {
                 out.primary += self.environment_light(accel, hp, stats);
             }
         }
+        if self.area_lights.is_some() {
+            self.emitted_light_batch(accel, points, local, scratch, stats);
+        }
     }
 
     fn casts_shadow(&self, si: &SurfaceInteraction) -> bool {
@@ -446,7 +456,12 @@ impl WhittedIntegrator<'_> {
     }
 
     /// [`WhittedIntegrator::shadow`] along one shadow sample.
-    fn shadow_along<A: Accelerator>(&self, accel: &A, sample: ShadowSample, stats: &mut RenderStats) -> Vec3 {
+    pub(super) fn shadow_along<A: Accelerator>(
+        &self,
+        accel: &A,
+        sample: ShadowSample,
+        stats: &mut RenderStats,
+    ) -> Vec3 {
         let ShadowSample {
             ray,
             to_light: l,
@@ -476,7 +491,7 @@ impl WhittedIntegrator<'_> {
         stats: &mut RenderStats,
     ) -> Vec3 {
         let light = &self.lights[index];
-        let Some(cone) = LightCone::new(light, index, hp.si.p, arrival.to_light) else {
+        let Some(cone) = LightCone::new(light, index, (hp.si.p, hp.seed), arrival.to_light) else {
             return self.shadow(accel, &hp.si, arrival.to_light, light.position(), stats);
         };
         let n = self.settings.light_samples;
@@ -492,7 +507,7 @@ impl WhittedIntegrator<'_> {
 
     /// [`WhittedIntegrator::shadow`] along `ray` by walking it: hit by hit, through the
     /// surfaces that let light pass.
-    fn walk_shadow<A: Accelerator>(
+    pub(super) fn walk_shadow<A: Accelerator>(
         &self,
         accel: &A,
         mut ray: Ray,

@@ -301,4 +301,6 @@ pub(crate) struct HitPoint {
     pub v: Vec3,
     /// The material at the point.
     pub mat: ShadingMaterial,
+    /// Scrambles its sample sequences (the seed of the path that reached it).
+    pub seed: u32,
 }

@@ -1,7 +1,8 @@
 //! Lights with a size: where their shadow rays go. A sphere light (a point or spot light with a
 //! radius) or a directional light's disc is seen from a shading point within a cone of
 //! directions; its shadow rays are spread uniformly over that cone's solid angle, stratified by
-//! an Owen-scrambled Sobol sequence (`sobol_burley`) seeded by the point and the light, so the
+//! an Owen-scrambled Sobol sequence (`sobol_burley`) seeded by the camera sample (see
+//! [`camera_sample_seed`]) and the light, so the
 //! fraction that reaches the light is the share of it the point sees: soft shadows.
 //!
 //! Shading keeps the light's centre direction and intensity, so an unoccluded sphere light
@@ -20,11 +21,26 @@ pub const DEFAULT_LIGHT_SAMPLES: u32 = 16;
 /// Most shadow samples per light and point (the Sobol sequence's length is 2^16).
 pub const MAX_LIGHT_SAMPLES: u32 = 4096;
 
-/// The seed of a point's sample sequence in `stream` (a light's index, the sky...): samples
-/// depend on what is sampled, never on threads or tiles.
-pub(super) fn point_seed(p: Vec3, stream: u32) -> u32 {
-    let bits = |v: f32| v.to_bits();
-    hash32(bits(p.x) ^ hash32(bits(p.y) ^ hash32(bits(p.z) ^ stream)))
+/// Sample `j` of the Owen-scrambled Sobol sequence scrambled by `seed`, in its first four
+/// dimensions (computed together; each equals `sobol_burley::sample(j, d, seed)`).
+#[inline]
+pub(super) fn sobol4(j: u32, seed: u32) -> [f32; 4] {
+    sobol_burley::sample_4d(j, 0, seed)
+}
+
+/// The seed of the sample sequences of the camera sample at image `position` (pixels, x right
+/// and y down): every sample of a pixel has its own, whatever thread, tile or backend traces it.
+pub fn camera_sample_seed([x, y]: [f32; 2]) -> u32 {
+    hash32(x.to_bits() ^ hash32(y.to_bits() ^ CAMERA_SAMPLE_SEED))
+}
+
+/// Decorrelates the camera samples' seeds from other hashes of image positions (the lens's).
+const CAMERA_SAMPLE_SEED: u32 = 0x51d3_0b7e;
+
+/// The seed of a hit's sample sequence in `stream` (a light's index, the sky...), from the
+/// seed of the path that reached the hit.
+pub(super) fn stream_seed(path_seed: u32, stream: u32) -> u32 {
+    hash32(path_seed ^ hash32(stream))
 }
 
 /// The cone of directions in which a light with a size is seen from a point.
@@ -46,9 +62,10 @@ pub(super) struct LightCone {
 
 impl LightCone {
     /// The cone of `light` (the `index`-th in use) seen from `p`, whose centre lies in direction
-    /// `to_light`; `None` when the light has no size, or `p` is inside its sphere (lit from
-    /// every side, it is shadowed as by a point light at the centre).
-    pub(super) fn new(light: &Light, index: usize, p: Vec3, to_light: Vec3) -> Option<LightCone> {
+    /// `to_light`, sampled in the sequence of the path seed `seed`; `None` when the light has
+    /// no size, or `p` is inside its sphere (lit from every side, it is shadowed as by a point
+    /// light at the centre).
+    pub(super) fn new(light: &Light, index: usize, (p, seed): (Vec3, u32), to_light: Vec3) -> Option<LightCone> {
         if !light.has_size() {
             return None;
         }
@@ -67,7 +84,7 @@ impl LightCone {
             }
         };
         let (tangent, bitangent) = orthonormal_basis(to_light);
-        let seed = point_seed(p, hash32(index as u32));
+        let seed = stream_seed(seed, index as u32);
         Some(LightCone {
             axis: to_light,
             tangent,
@@ -80,8 +97,7 @@ impl LightCone {
 
     /// The direction of sample `j`, uniform in solid angle over the cone.
     pub(super) fn direction(&self, j: u32) -> Vec3 {
-        let u1 = sobol_burley::sample(j, 0, self.seed);
-        let u2 = sobol_burley::sample(j, 1, self.seed);
+        let [u1, u2, ..] = sobol4(j, self.seed);
         let cos_theta = 1.0 - u1 * (1.0 - self.cos_max);
         let sin_theta = (1.0 - cos_theta * cos_theta).max(0.0).sqrt();
         let phi = std::f32::consts::TAU * u2;
@@ -117,7 +133,7 @@ mod tests {
 
     fn cone(light: &Light, p: Vec3) -> LightCone {
         let to_light = (light.position().unwrap() - p).normalize();
-        LightCone::new(light, 0, p, to_light).unwrap()
+        LightCone::new(light, 0, (p, 0), to_light).unwrap()
     }
 
     #[test]
@@ -144,9 +160,9 @@ mod tests {
         let cos_max = (1.0 - sin_max * sin_max).sqrt();
         assert!((mean_cos - 0.5 * (1.0 + cos_max)).abs() < 1e-4, "{mean_cos}");
         // Inside the sphere there is no cone; without a radius, no cone either.
-        assert!(LightCone::new(&light, 0, Vec3::new(0.0, 3.5, 0.0), Vec3::Y).is_none());
+        assert!(LightCone::new(&light, 0, (Vec3::new(0.0, 3.5, 0.0), 0), Vec3::Y).is_none());
         let point = Light::point(Vec3::Y, Vec3::ONE);
-        assert!(LightCone::new(&point, 0, Vec3::ZERO, Vec3::Y).is_none());
+        assert!(LightCone::new(&point, 0, (Vec3::ZERO, 0), Vec3::Y).is_none());
     }
 
     #[test]
@@ -156,7 +172,7 @@ mod tests {
             angular_diameter_deg: 10.0,
             ..Light::point(Vec3::ZERO, Vec3::ONE)
         };
-        let c = LightCone::new(&sun, 3, Vec3::ZERO, Vec3::Y).unwrap();
+        let c = LightCone::new(&sun, 3, (Vec3::ZERO, 0), Vec3::Y).unwrap();
         let cos_max = 5f32.to_radians().cos();
         let cosines: Vec<f32> = (0..256).map(|j| c.direction(j).y).collect();
         assert!(cosines.iter().all(|&y| y >= cos_max - 1e-6));

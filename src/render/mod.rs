@@ -2,6 +2,7 @@
 //! a film.
 
 mod adaptive;
+mod area_lights;
 mod direct;
 mod environment;
 mod interaction;
@@ -402,6 +403,7 @@ impl Renderer<'_> {
         let tree = self.accel.visit(TraceJob {
             integrator: &integrator,
             ray: rays[0],
+            seed: light_samples::camera_sample_seed([x as f32 + offset[0], y as f32 + offset[1]]),
         });
         Ok(tree)
     }
@@ -415,13 +417,15 @@ impl Renderer<'_> {
 struct TraceJob<'r> {
     integrator: &'r WhittedIntegrator<'r>,
     ray: crate::math::Ray,
+    /// The camera sample's seed.
+    seed: u32,
 }
 
 impl AccelVisitor for TraceJob<'_> {
     type Output = TreeRay;
 
     fn visit<A: Accelerator>(self, accel: &A) -> TreeRay {
-        self.integrator.trace_tree(accel, &self.ray)
+        self.integrator.trace_tree(accel, &self.ray, self.seed)
     }
 }
 

@@ -84,6 +84,21 @@ pub struct TreeShadowRay {
     pub samples: u32,
 }
 
+/// The emissive surfaces' samples at a hit (they are one light, sampled by power).
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct TreeEmitters {
+    /// Emitting triangles in the scene.
+    pub triangles: usize,
+    /// Points drawn on them.
+    pub samples: u32,
+    /// Those that face the hit from above its surface, each with a shadow ray.
+    pub shadow_rays: u32,
+    /// The share of those shadow rays' light that surfaces stopped.
+    pub occluded: f32,
+    /// What they added to the hit's colour (before texture).
+    pub added: [f32; 3],
+}
+
 /// One light's record at a hit.
 #[derive(Clone, Debug, Serialize)]
 pub struct TreeLight {
@@ -134,6 +149,8 @@ pub struct TreeRay {
     pub fresnel: Option<TreeFresnel>,
     /// Under a sky: the cosine-weighted share of it the hit sees.
     pub sky_visible: Option<f32>,
+    /// In a scene with emissive surfaces: their samples at the hit.
+    pub emitters: Option<TreeEmitters>,
     /// Radiance along the ray (its own colour plus its children's).
     pub radiance: [f32; 3],
     /// What it adds to the camera sample: radiance times every weight (and distance falloff)
@@ -159,10 +176,11 @@ fn light_kind(kind: &LightKind) -> &'static str {
 }
 
 impl WhittedIntegrator<'_> {
-    /// The ray tree of the camera ray `ray`.
-    pub fn trace_tree<A: Accelerator>(&self, accel: &A, ray: &Ray) -> TreeRay {
+    /// The ray tree of the camera ray `ray`, whose sample sequences `seed` scrambles
+    /// ([`super::light_samples::camera_sample_seed`] of its image position).
+    pub fn trace_tree<A: Accelerator>(&self, accel: &A, ray: &Ray, seed: u32) -> TreeRay {
         let mut stats = RenderStats::new(false);
-        let path = self.camera_path();
+        let path = self.camera_path(seed);
         self.tree_node(accel, ray, TreeRayKind::Primary, &path, Vec3::ONE, &mut stats)
     }
 
@@ -187,6 +205,7 @@ impl WhittedIntegrator<'_> {
             surface: [0.0; 3],
             fresnel: None,
             sky_visible: None,
+            emitters: None,
             radiance: self.miss(ray).to_array(),
             contribution: self.miss(ray).to_array(),
             children: Vec::new(),
@@ -224,6 +243,22 @@ impl WhittedIntegrator<'_> {
             node.sky_visible = Some(visible.element_sum() / 3.0);
         }
         local.primary += self.environment_light(accel, &hp, stats);
+        if let Some(emitters) = &self.area_lights {
+            let emitted = self.emitted_light(accel, &hp, stats);
+            local.primary += emitted.local.primary;
+            local.specular += emitted.local.specular;
+            node.emitters = Some(TreeEmitters {
+                triangles: emitters.len(),
+                samples: emitted.samples,
+                shadow_rays: emitted.shadow_rays,
+                occluded: if emitted.shadow_rays > 0 {
+                    1.0 - emitted.reached / emitted.shadow_rays as f32
+                } else {
+                    0.0
+                },
+                added: emitted.local.total().to_array(),
+            });
+        }
         let response = self.surface(ray, &hp, local, path, stats);
         let color = response.color;
         node.surface = color.to_array();

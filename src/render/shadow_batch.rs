@@ -1,6 +1,7 @@
 //! The buffers of a batch of shadow rays, reused from batch to batch (see
 //! `WhittedIntegrator::local_light_batch`).
 
+use super::area_lights::EmitterRequest;
 use super::lighting::Illumination;
 use crate::math::Ray;
 use glam::Vec3;
@@ -85,6 +86,8 @@ pub(super) struct ShadowScratch {
     pub(super) requests: Vec<LightRequest>,
     /// The sky's samples, hit by hit.
     pub(super) sky: Vec<ShadowSamples>,
+    /// The emitter samples of the batch, hit by hit.
+    pub(super) emitted: Vec<EmitterRequest>,
     pub(super) shadow_rays: Vec<Ray>,
     pub(super) blocked: Vec<bool>,
 }

@@ -2,28 +2,28 @@
 //! Lambert surface of reflectance ρ under a sky of radiance L sends back ρ·L times the
 //! cosine-weighted share of the sky it sees, so ambient occlusion falls out of it. That share is
 //! estimated by cosine-distributed rays about the geometric normal (the settings'
-//! `light_samples` of them), stratified by an Owen-scrambled Sobol sequence seeded by the point.
+//! `light_samples` of them), stratified by an Owen-scrambled Sobol sequence seeded by the camera
+//! sample.
 
 use super::interaction::SurfaceInteraction;
-use super::light_samples::point_seed;
+use super::light_samples::{sobol4, stream_seed};
 use super::shading_material::{ShadingMaterial, SpecularLobe};
 use crate::math::{cosine_direction, Ray};
 use glam::Vec3;
 
-/// The seed of the environment map's samples at `si`.
-pub(super) fn environment_seed(si: &SurfaceInteraction) -> u32 {
-    point_seed(si.p, ENVIRONMENT_SEED)
+/// The seed of the environment map's samples at a hit whose path seed is `seed`.
+pub(super) fn environment_seed(seed: u32) -> u32 {
+    stream_seed(seed, ENVIRONMENT_SEED)
 }
 
 /// Decorrelates the environment's sequence from the sky's and the lights'.
 const ENVIRONMENT_SEED: u32 = 0x0e4f_1a9d;
 
-/// Sample `j` of the sky rays from `si`: a cosine-distributed direction about its geometric
-/// normal, to infinity.
-pub(super) fn sky_ray(si: &SurfaceInteraction, j: u32) -> Ray {
-    let seed = point_seed(si.p, SKY_SEED);
-    let u1 = sobol_burley::sample(j, 0, seed);
-    let u2 = sobol_burley::sample(j, 1, seed);
+/// Sample `j` of the sky rays from `si`, reached by a path of seed `seed`: a
+/// cosine-distributed direction about its geometric normal, to infinity.
+pub(super) fn sky_ray(si: &SurfaceInteraction, seed: u32, j: u32) -> Ray {
+    let seed = stream_seed(seed, SKY_SEED);
+    let [u1, u2, ..] = sobol4(j, seed);
     si.shadow_ray(cosine_direction(si.ng, u1, u2), None)
 }
 

@@ -6,6 +6,7 @@
 //! refracted ray weighted by Fresnel (R + T = 1). Recursion ends at the maximum depth or when a
 //! ray's weight falls below the minimum contribution.
 
+use super::area_lights::AreaLights;
 use super::environment::EnvironmentSampler;
 use super::interaction::HitPoint;
 use super::interaction::{ShadingGeometry, SurfaceInteraction};
@@ -20,7 +21,7 @@ use super::stats::{RayKind, RenderStats};
 use super::surface_material::{cone_lod, phong_material};
 use super::walk_regions::WalkRegions;
 use crate::accel::{Accelerator, Hit};
-use crate::math::Ray;
+use crate::math::{hash32, Ray};
 use crate::scene::{AlphaMode, Light, Material, Scene, TextureMode};
 use crate::texture::{Filter, Texture};
 use glam::{Vec3, Vec4};
@@ -152,6 +153,25 @@ pub(super) struct PathState {
     /// Ray-cone width at the ray's origin and spread angle (texture level of detail).
     cone_width: f32,
     cone_spread: f32,
+    /// Scrambles the sample sequences (lights with a size, emitters, sky, environment, ambient
+    /// occlusion) of this branch's hit: drawn from the camera sample's image position, then
+    /// from the branch taken at each hit, so they never depend on threads, tiles or backends.
+    pub(super) seed: u32,
+}
+
+/// Which way a branch leaves a hit, for its sample sequences' seed.
+#[derive(Clone, Copy, Debug)]
+pub(super) enum Branch {
+    Reflected = 1,
+    Transmitted = 2,
+    Through = 3,
+}
+
+impl PathState {
+    /// This branch's seed once it leaves its hit along `branch`.
+    fn branch_seed(&self, branch: Branch) -> u32 {
+        hash32(self.seed ^ hash32(branch as u32))
+    }
 }
 
 impl PathState {
@@ -211,6 +231,8 @@ pub struct WhittedIntegrator<'a> {
     pub(super) any_pass_through: bool,
     /// True when some material has an alpha mask, which shadow rays go through too.
     pub(super) any_cut_out: bool,
+    /// The scene's emissive triangles, when some emit.
+    pub(super) area_lights: Option<AreaLights>,
     /// The scene's environment map's sampling distribution, when it has one.
     pub(super) environment: Option<EnvironmentSampler>,
     /// Where shadow rays must walk through surfaces (around transparent or non-casting ones,
@@ -226,8 +248,14 @@ impl<'a> WhittedIntegrator<'a> {
     /// Prepares `scene` for rendering; `eye` places the headlight used when the scene has no
     /// light and no sky, and `pixel_spread` is the angle one pixel subtends.
     pub fn new(scene: &'a Scene, settings: WhittedSettings, eye: Vec3, pixel_spread: f32) -> Self {
-        // A scene without lights gets a headlight, unless a sky or an environment lights it.
-        let lights = if scene.lights.is_empty() && scene.sky == Vec3::ZERO && scene.environment.is_none() {
+        let geometry = ShadingGeometry::new(scene);
+        let area_lights = AreaLights::of(scene, geometry.table());
+        // A scene without lights gets a headlight, unless a sky, an environment or an emissive
+        // lamp lights it.
+        let lit = scene.sky != Vec3::ZERO
+            || scene.environment.is_some()
+            || area_lights.as_ref().is_some_and(AreaLights::lights_the_scene);
+        let lights = if scene.lights.is_empty() && !lit {
             vec![Light {
                 name: "headlight".into(),
                 ..Light::point(eye, Vec3::ONE)
@@ -282,7 +310,8 @@ impl<'a> WhittedIntegrator<'a> {
             .any(|m| matches!(m.alpha_mode, AlphaMode::Mask { .. }));
         WhittedIntegrator {
             scene,
-            geometry: ShadingGeometry::new(scene),
+            geometry,
+            area_lights,
             light_constants: lights.iter().map(LightConstants::of).collect(),
             lights,
             settings,
@@ -306,9 +335,17 @@ impl<'a> WhittedIntegrator<'a> {
         &self.lights
     }
 
-    /// Radiance along a camera ray whose closest hit the caller already traced.
-    pub fn radiance<A: Accelerator>(&self, accel: &A, ray: &Ray, hit: Option<Hit>, stats: &mut RenderStats) -> Vec3 {
-        self.shade(accel, ray, hit, &self.camera_path(), stats)
+    /// Radiance along a camera ray whose closest hit the caller already traced; `seed`
+    /// ([`super::light_samples::camera_sample_seed`] of the ray's image position) scrambles its sample sequences.
+    pub fn radiance<A: Accelerator>(
+        &self,
+        accel: &A,
+        ray: &Ray,
+        seed: u32,
+        hit: Option<Hit>,
+        stats: &mut RenderStats,
+    ) -> Vec3 {
+        self.shade(accel, ray, hit, &self.camera_path(seed), stats)
     }
 
     /// Radiance along many camera rays at once (their closest hits already traced), written to
@@ -319,7 +356,7 @@ impl<'a> WhittedIntegrator<'a> {
     pub(crate) fn radiance_batch<A: Accelerator>(
         &self,
         accel: &A,
-        rays: &[Ray],
+        (rays, seeds): (&[Ray], &[u32]),
         hits: &[Option<Hit>],
         out: &mut Vec<Vec3>,
         scratch: &mut BatchScratch,
@@ -331,13 +368,13 @@ impl<'a> WhittedIntegrator<'a> {
             None => self.miss(r),
             Some(_) => Vec3::ZERO,
         }));
-        let path = self.camera_path();
         let s = scratch;
         s.points.clear();
         s.index.clear();
         for (i, (ray, hit)) in rays.iter().zip(hits).enumerate() {
             if let Some(hit) = hit {
-                s.points.push(self.hit_point(accel, ray, hit, &path, stats));
+                s.points
+                    .push(self.hit_point(accel, ray, hit, &self.camera_path(seeds[i]), stats));
                 s.index.push(i as u32);
             }
         }
@@ -346,6 +383,7 @@ impl<'a> WhittedIntegrator<'a> {
         s.children.clear();
         for (k, &i) in s.index.iter().enumerate() {
             let i = i as usize;
+            let path = self.camera_path(seeds[i]);
             let response = self.surface(&rays[i], &s.points[k], s.local[k], &path, stats);
             out[i] = response.color;
             s.children.extend(response.children().map(|c| (i as u32, c)));
@@ -402,8 +440,10 @@ impl<'a> WhittedIntegrator<'a> {
         }
     }
 
-    pub(super) fn camera_path(&self) -> PathState {
+    /// The state of a camera ray whose sample sequences `seed` scrambles.
+    pub(super) fn camera_path(&self, seed: u32) -> PathState {
         PathState {
+            seed,
             depth: 0,
             weight: Vec3::ONE,
             media: Media::default(),
@@ -580,6 +620,7 @@ impl<'a> WhittedIntegrator<'a> {
                         depth: path.depth + 1,
                         weight: path.weight * weight,
                         cone_width,
+                        seed: path.branch_seed(Branch::Through),
                         ..*path
                     },
                 });
@@ -604,12 +645,13 @@ impl<'a> WhittedIntegrator<'a> {
         } else {
             0.0
         };
-        let child = |weight: Vec3, media: Media| PathState {
+        let child = |weight: Vec3, media: Media, branch: Branch| PathState {
             depth: path.depth + 1,
             weight: path.weight * weight,
             media,
             cone_width,
             cone_spread: path.cone_spread,
+            seed: path.branch_seed(branch),
         };
 
         let mut reflect_weight = hp.mat.mirror;
@@ -626,12 +668,12 @@ impl<'a> WhittedIntegrator<'a> {
             if dir.dot(si.ng) <= 0.0 {
                 dir = reflect(ray.direction, si.ng);
             }
-            let state = child(reflect_weight, path.media);
+            let state = child(reflect_weight, path.media, Branch::Reflected);
             out.reflected = self.child_ray(hp, dir, reflect_weight, state, min_contribution, stats);
             stats.reflection_rays += u64::from(out.reflected.is_some());
         }
         if let Some((dir, w, media)) = refraction {
-            let state = child(w, media);
+            let state = child(w, media, Branch::Transmitted);
             if let Some(refracted) = self.child_ray(hp, dir, w, state, min_contribution, stats) {
                 stats.refraction_rays += 1;
                 out.transmitted = Some(refracted);

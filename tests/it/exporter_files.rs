@@ -119,14 +119,17 @@ fn blender_obj_pbr_keys_maps_and_normal_map_are_read() {
         "Blender writes its normal map as map_Bump"
     );
     assert_eq!(material(&scene, "CarPaint").pbr.as_ref().unwrap().clearcoat, 1.0);
-    // The default view sees the model small in the middle, lit by the headlight.
+    // Blender writes its emission shader's colour × strength as `Ke`: the Glow object is a
+    // lamp, the OBJ's only light (the file has no others), so there is no headlight. The
+    // default view sees the model small in the middle, lit by it.
+    assert!(material(&scene, "Glow").emission.max_element() > 1.0);
     let pixels = render(&scene);
     let middle: Vec<Vec3> = (40..60)
         .flat_map(|y| (60..100).map(move |x| (x, y)))
         .map(|(x, y)| pixels[y * 160 + x])
         .collect();
     let level = mean(&middle);
-    assert!(level > 0.1, "not black: mean {level}");
+    assert!(level > 0.05, "not black: mean {level}");
 }
 
 #[test]

@@ -86,11 +86,13 @@ fn committed_scenes_match_their_references() {
 
 #[test]
 fn the_metric_detects_a_real_change() {
-    // Guard against a metric that passes anything: the same scene rendered without its lights
-    // must fail the tolerance.
+    // Guard against a metric that passes anything: the same scene rendered with its lamp
+    // dimmed must fail the tolerance.
     let path = common::scene_path("cornell-box.gltf");
     let mut scene = rayme::load_scene(&path).unwrap();
-    scene.lights[0].diffuse *= 0.7;
+    for m in scene.materials.iter_mut().filter(|m| m.name == "lamp") {
+        m.emission *= 0.7;
+    }
     let accel = Accel::build(&scene, Backend::default_available()).unwrap();
     let film = Renderer::new(&scene, &accel)
         .resolution(WIDTH, HEIGHT)

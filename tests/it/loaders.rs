@@ -120,7 +120,7 @@ fn gltf_and_glb_give_the_same_scene() {
 }
 
 #[test]
-fn gltf_instancing_transforms_camera_and_point_light() {
+fn gltf_instancing_transforms_camera_and_lights() {
     let scene = load_scene(&common::scene_path("cornell-box.gltf")).unwrap();
     let boxes: Vec<_> = scene.instances.iter().filter(|i| i.name.ends_with("-box")).collect();
     assert_eq!(boxes.len(), 2);
@@ -137,17 +137,33 @@ fn gltf_instancing_transforms_camera_and_point_light() {
     assert!(close(cam.eye, Vec3::new(0.0, 2.75, 10.5), 1e-5));
     assert!(close((cam.target - cam.eye).normalize(), -Vec3::Z, 1e-5));
     assert!((cam.vfov_deg - 39.3).abs() < 1e-3);
-    // The point light: colour × intensity, inverse-square falloff.
-    let light = &scene.lights[0];
+    // The lamp: emissiveFactor × KHR_materials_emissive_strength, and no punctual light.
+    assert!(scene.lights.is_empty());
+    let lamp = scene.materials.iter().find(|m| m.name == "lamp").unwrap();
+    assert!(lamp.cast_shadow);
+    assert!(close(lamp.emission, Vec3::new(1.0, 0.95, 0.85) * 40.0, 1e-4));
+    // The mirror table's key light: colour × intensity, inverse-square falloff, its range.
+    let table = load_scene(&common::scene_path("mirror-table.gltf")).unwrap();
+    let light = table.lights.iter().find(|l| l.name == "key").unwrap();
     match light.kind {
-        LightKind::Point { position } => assert!(close(position, Vec3::new(0.0, 4.8, 0.0), 1e-5)),
+        LightKind::Point { position } => assert!(close(position, Vec3::new(2.5, 4.2, 3.0), 1e-5)),
         other => panic!("expected a point light, got {other:?}"),
     }
-    assert!(close(light.diffuse, Vec3::new(1.0, 0.95, 0.85) * 12.0, 1e-4));
+    assert!(close(light.diffuse, Vec3::new(1.0, 0.97, 0.9) * 22.0, 1e-4));
     assert_eq!(light.attenuation, [0.0, 0.0, 1.0]);
-    let lamp = scene.materials.iter().find(|m| m.name == "lamp").unwrap();
-    assert!(!lamp.cast_shadow, "castShadow from material extras");
-    assert!(close(lamp.emission, Vec3::new(1.0, 0.95, 0.85), 1e-6));
+    assert_eq!(light.range, Some(40.0));
+}
+
+#[test]
+fn gltf_cast_shadow_comes_from_material_extras() {
+    let text = std::fs::read_to_string(common::scene_path("cornell-box.gltf")).unwrap();
+    let mut doc: serde_json::Value = serde_json::from_str(&text).unwrap();
+    doc["materials"][3]["extras"] = serde_json::json!({"castShadow": false});
+    let dir = tempfile::tempdir().unwrap();
+    let path = common::write(dir.path(), "cast.gltf", doc.to_string());
+    let scene = load_scene(&path).unwrap();
+    let cast = |name: &str| scene.materials.iter().find(|m| m.name == name).unwrap().cast_shadow;
+    assert!(!cast("lamp") && cast("white"));
 }
 
 #[test]

@@ -4,6 +4,7 @@
 mod common;
 
 mod alpha_and_sides;
+mod area_lights;
 mod backends;
 mod bad_input;
 mod compressed_gltf;

@@ -69,6 +69,8 @@ fn tree_radiance_is_the_rendered_pixel() {
                         .iter()
                         .filter(|l| matches!(l.verdict, LightVerdict::Occluded | LightVerdict::Dimmed(_)))
                         .count();
+                    // The Cornell box's lamp is an emissive panel: its samples' occluded share.
+                    shadowed += n.emitters.iter().filter(|e| e.occluded > 0.0).count();
                     stack.extend(&n.children);
                 }
             }

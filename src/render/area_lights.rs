@@ -1,0 +1,487 @@
+//! Emissive surfaces as area lights. Every triangle whose material emits (glTF emissiveFactor ×
+//! emissiveTexture × KHR_materials_emissive_strength, OBJ `Ke` × `map_Ke`) sends its radiance
+//! from its front side (the side its corners turn counter-clockwise on), or from both sides
+//! when its material is double-sided. All of them form one light distribution: a shading
+//! point draws the settings' `light_samples` points from it, a triangle chosen by its power
+//! (luminance × area × sides) and a point uniform on its area, stratified by an Owen-scrambled
+//! Sobol sequence seeded by the shading point. Each sample that no surface hides adds
+//! f·Le·cos θ·cos θ′ / (d²·pdf), with the BRDF f = (OpenGL's diffuse and highlight terms) / π,
+//! the units in which a Lambert surface under a uniform sky of radiance L sends back albedo × L
+//! (see `sky`), and in which emissive radiance 1 is displayed as white.
+
+use super::interaction::{surface_interaction, HitPoint};
+use super::light_samples::{sobol4, stream_seed};
+use super::lighting::{phong_terms, LocalLight};
+use super::shadow_batch::{ShadowSample, ShadowScratch};
+use super::stats::RenderStats;
+use super::whitted::WhittedIntegrator;
+use crate::accel::{Accelerator, GeometryTable, Hit};
+use crate::color::luminance;
+use crate::math::Ray;
+use crate::scene::{Light, Material, Primitive, Scene, TextureRef};
+use crate::texture::Filter;
+use glam::{Vec2, Vec3};
+
+/// Decorrelates the emitters' sequence from the lights', the sky's and the environment's.
+const EMITTER_SEED: u32 = 0x3e1d_7c55;
+
+/// Share of a textured triangle's power taken from its emission factor alone, whatever its
+/// texture looks like where the estimate probed it: every triangle that may emit keeps a
+/// chance of being sampled, so the estimate stays unbiased.
+const POWER_FLOOR: f32 = 0.1;
+
+/// One emitting triangle, in world space.
+#[derive(Clone, Copy, Debug)]
+struct Emitter {
+    corner: Vec3,
+    edge1: Vec3,
+    edge2: Vec3,
+    /// Unit normal of its front side.
+    normal: Vec3,
+    area: f32,
+    two_sided: bool,
+    /// The material's emission; the radiance itself when `varies` is false.
+    radiance: Vec3,
+    /// True when the radiance varies over the surface (an emissive texture, a clearcoat over
+    /// it) and is evaluated at each sample.
+    varies: bool,
+    /// Where it is in the hit-id scheme, to evaluate the material at a sample.
+    geometry: u32,
+    triangle: u32,
+}
+
+/// The scene's emissive triangles, sampled by power.
+#[derive(Clone, Debug)]
+pub(super) struct AreaLights {
+    emitters: Vec<Emitter>,
+    /// Cumulative sampling probabilities (the last is 1).
+    cdf: Vec<f32>,
+    /// Each emitter's probability of being chosen.
+    probability: Vec<f32>,
+    /// A white light of unit intensity: OpenGL's terms per unit of incident light.
+    unit: Light,
+    /// True when some emitter's radiance is uniform (a lamp, not a decal of an emissive
+    /// texture): the scene is then lit and gets no headlight.
+    lamps: bool,
+}
+
+/// The emitters' light at one hit, and what became of its samples.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct EmittedLight {
+    /// The light (diffuse and highlight parts).
+    pub(super) local: LocalLight,
+    /// Samples drawn.
+    pub(super) samples: u32,
+    /// Those that could light the hit (facing it, above its surface): one shadow ray each.
+    pub(super) shadow_rays: u32,
+    /// The light those shadow rays let through, summed (1 each when unoccluded).
+    pub(super) reached: f32,
+}
+
+/// One emitter sample of a batch, waiting for its shadow ray's answer.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct EmitterRequest {
+    /// Which hit of the batch it lights.
+    point: u32,
+    /// What it adds when nothing hides it.
+    added: LocalLight,
+    /// The light a walked shadow ray let through; `None` for a ray in the batch.
+    walked: Option<Vec3>,
+}
+
+/// One point drawn on the emitters, seen from a shading point.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct EmitterSample {
+    /// The point on the emitter.
+    pub(super) point: Vec3,
+    /// Unit direction from the shading point to it.
+    pub(super) to_light: Vec3,
+    /// cos θ′ / (d²·pdf_area): turns radiance into its share of the estimate.
+    pub(super) weight: f32,
+    /// Which emitter, and the barycentric coordinates of the point on it.
+    emitter: u32,
+    u: f32,
+    v: f32,
+}
+
+impl AreaLights {
+    /// The emissive triangles of `scene`, or `None` when nothing emits.
+    pub(super) fn of(scene: &Scene, table: &GeometryTable) -> Option<AreaLights> {
+        let mut emitters = Vec::new();
+        let mut power = Vec::new();
+        for id in 0..table.len() as u32 {
+            let geo = table.get(id);
+            let inst = &scene.instances[geo.instance as usize];
+            let prim = &scene.meshes[inst.mesh as usize].primitives[geo.primitive as usize];
+            let m = &scene.materials[prim.material as usize];
+            if m.emission.max_element() <= 0.0 || !m.emission.is_finite() {
+                continue;
+            }
+            let texture = emissive_texture(m);
+            let varies = texture.is_some() || m.pbr.as_ref().is_some_and(|p| p.clearcoat > 0.0);
+            for t in 0..prim.triangles.len() as u32 {
+                let [p0, p1, p2] = prim.corners(t).map(|p| inst.object_to_world.transform_point3(p));
+                let n_raw = (p1 - p0).cross(p2 - p0);
+                let area = 0.5 * n_raw.length();
+                if !(area > 0.0 && area.is_finite()) {
+                    continue;
+                }
+                let sides = if m.double_sided { 2.0 } else { 1.0 };
+                let texture_share = texture.map_or(1.0, |r| {
+                    POWER_FLOOR + (1.0 - POWER_FLOOR) * texture_estimate(scene, prim, r, t)
+                });
+                power.push(luminance(m.emission).max(1e-6) * area * sides * texture_share);
+                emitters.push(Emitter {
+                    corner: p0,
+                    edge1: p1 - p0,
+                    edge2: p2 - p0,
+                    normal: n_raw / (2.0 * area),
+                    area,
+                    two_sided: m.double_sided,
+                    radiance: m.emission,
+                    varies,
+                    geometry: id,
+                    triangle: t,
+                });
+            }
+        }
+        let total: f64 = power.iter().map(|&p| f64::from(p)).sum();
+        if emitters.is_empty() || !(total > 0.0 && total.is_finite()) {
+            return None;
+        }
+        let probability: Vec<f32> = power.iter().map(|&p| (f64::from(p) / total) as f32).collect();
+        let mut running = 0.0f64;
+        let mut cdf: Vec<f32> = power
+            .iter()
+            .map(|&p| {
+                running += f64::from(p);
+                (running / total) as f32
+            })
+            .collect();
+        *cdf.last_mut().expect("emitters") = 1.0;
+        let lamps = emitters.iter().any(|e| !e.varies);
+        Some(AreaLights {
+            emitters,
+            cdf,
+            probability,
+            unit: Light::point(Vec3::ZERO, Vec3::ONE),
+            lamps,
+        })
+    }
+
+    /// Number of emitting triangles.
+    pub(crate) fn len(&self) -> usize {
+        self.emitters.len()
+    }
+
+    /// True when some emitter is a lamp of uniform radiance (see the field).
+    pub(super) fn lights_the_scene(&self) -> bool {
+        self.lamps
+    }
+
+    /// The point drawn by `(u0, u1, u2)` (an emitter by power, a point uniform on it), seen from
+    /// `p`; `None` when it shows `p` its back or lies in `p`'s plane.
+    pub(super) fn sample(&self, p: Vec3, [u0, u1, u2]: [f32; 3]) -> Option<EmitterSample> {
+        let index = self.cdf.partition_point(|&c| c <= u0).min(self.emitters.len() - 1);
+        let e = &self.emitters[index];
+        let root = u1.sqrt();
+        let (u, v) = (root * (1.0 - u2), root * u2);
+        let point = e.corner + u * e.edge1 + v * e.edge2;
+        let to = point - p;
+        let d2 = to.length_squared();
+        if !(d2 > 0.0 && d2.is_finite()) {
+            return None;
+        }
+        let to_light = to / d2.sqrt();
+        let facing = -e.normal.dot(to_light);
+        let cos_emitter = if e.two_sided { facing.abs() } else { facing };
+        if cos_emitter <= 0.0 {
+            return None;
+        }
+        let pdf_area = self.probability[index] / e.area;
+        Some(EmitterSample {
+            point,
+            to_light,
+            weight: cos_emitter / (d2 * pdf_area),
+            emitter: index as u32,
+            u,
+            v,
+        })
+    }
+}
+
+/// The texture that multiplies a material's emission, if any.
+fn emissive_texture(m: &Material) -> Option<&TextureRef> {
+    match (&m.pbr, &m.phong_maps) {
+        (Some(pbr), _) => pbr.emissive_texture.as_ref(),
+        (None, Some(maps)) => maps.emission.as_ref(),
+        (None, None) => None,
+    }
+}
+
+/// The luminance of `r`'s texture averaged over four points of triangle `t` (its centroid and
+/// the midpoints between it and each corner), clamped to [0, 1]; 1 when the primitive lacks the
+/// texture's coordinate set.
+fn texture_estimate(scene: &Scene, prim: &Primitive, r: &TextureRef, t: u32) -> f32 {
+    let uvs = if r.tex_coord == 1 { &prim.uvs1 } else { &prim.uvs };
+    let Some(tex) = scene.textures.get(r.texture as usize) else {
+        return 1.0;
+    };
+    if uvs.is_empty() {
+        return 1.0;
+    }
+    let corners: [Vec2; 3] = prim.triangles[t as usize].map(|i| uvs[i as usize]);
+    let centroid = (corners[0] + corners[1] + corners[2]) / 3.0;
+    let probes = [centroid, corners[0], corners[1], corners[2]].map(|c| 0.5 * (c + centroid));
+    let probes = [centroid, probes[1], probes[2], probes[3]];
+    let sum: f32 = probes
+        .iter()
+        .map(|&uv| luminance(tex.sample(r.transform.apply(uv), 0.0, Filter::Bilinear).truncate()))
+        .sum();
+    (sum / 4.0).clamp(0.0, 1.0)
+}
+
+impl WhittedIntegrator<'_> {
+    /// Sample `j` of the emitters at `hp`, in the sequence scrambled by `seed`: its shadow sample, and the light it adds (diffuse
+    /// and highlight parts) when nothing hides it; `None` when it cannot add any.
+    fn emitter_sample(
+        &self,
+        emitters: &AreaLights,
+        hp: &HitPoint,
+        (j, seed): (u32, u32),
+        stats: &mut RenderStats,
+    ) -> Option<(ShadowSample, LocalLight)> {
+        let [u0, u1, u2, _] = sobol4(j, seed);
+        let s = emitters.sample(hp.si.p, [u0, u1, u2])?;
+        if s.to_light.dot(hp.si.ng) <= 0.0 {
+            return None;
+        }
+        let e = &emitters.emitters[s.emitter as usize];
+        let radiance = if e.varies {
+            self.emission_at(hp, e, &s, stats)
+        } else {
+            e.radiance
+        };
+        let terms = phong_terms(
+            hp.n,
+            hp.v,
+            s.to_light,
+            &emitters.unit,
+            &hp.mat,
+            self.settings.skip.black_specular,
+        );
+        let scale = radiance * (s.weight / (std::f32::consts::PI * self.settings.light_samples as f32));
+        if (terms.total() * scale).max_element() <= 0.0 {
+            return None;
+        }
+        let sample = ShadowSample {
+            ray: hp.si.shadow_ray(s.to_light, Some(s.point)),
+            to_light: s.to_light,
+            target: Some(s.point),
+        };
+        let added = LocalLight {
+            primary: terms.primary * scale,
+            specular: terms.specular * scale,
+        };
+        Some((sample, added))
+    }
+
+    /// The radiance emitter `e` sends from sample `s` towards `hp`: its material evaluated
+    /// there as a ray from `hp` would see it.
+    fn emission_at(&self, hp: &HitPoint, e: &Emitter, s: &EmitterSample, stats: &mut RenderStats) -> Vec3 {
+        let distance = (s.point - hp.si.p).length();
+        let ray = Ray::segment(hp.si.p, s.to_light, distance * 2.0);
+        let hit = Hit {
+            t: distance,
+            u: s.u,
+            v: s.v,
+            geometry: e.geometry,
+            triangle: e.triangle,
+        };
+        let mut si = surface_interaction(self.scene, &self.geometry, &ray, &hit);
+        self.textured_material(&hit, &mut si, -s.to_light, &self.camera_path(0), stats)
+            .emission
+    }
+
+    /// The light of the scene's emissive surfaces at `hp` (their shadow rays one at a time).
+    pub(super) fn emitted_light<A: Accelerator>(
+        &self,
+        accel: &A,
+        hp: &HitPoint,
+        stats: &mut RenderStats,
+    ) -> EmittedLight {
+        let mut out = EmittedLight::default();
+        let Some(emitters) = &self.area_lights else {
+            return out;
+        };
+        let n = self.settings.light_samples;
+        stats.light_samples += u64::from(n);
+        out.samples = n;
+        let seed = stream_seed(hp.seed, EMITTER_SEED);
+        for j in 0..n {
+            if let Some((sample, added)) = self.emitter_sample(emitters, hp, (j, seed), stats) {
+                let visible = self.shadow_along(accel, sample, stats);
+                out.local.primary += added.primary * visible;
+                out.local.specular += added.specular * visible;
+                out.shadow_rays += 1;
+                out.reached += visible.element_sum() / 3.0;
+            }
+        }
+        out
+    }
+
+    /// [`WhittedIntegrator::emitted_light`] for every hit of a batch, added to `local`: the
+    /// shadow rays traced together, but for those that walk; each hit's samples are summed in
+    /// the same order as one at a time, so the two agree to the bit.
+    pub(super) fn emitted_light_batch<A: Accelerator>(
+        &self,
+        accel: &A,
+        points: &[HitPoint],
+        local: &mut [LocalLight],
+        scratch: &mut ShadowScratch,
+        stats: &mut RenderStats,
+    ) {
+        let Some(emitters) = &self.area_lights else {
+            return;
+        };
+        let n = self.settings.light_samples;
+        stats.light_samples += u64::from(n) * points.len() as u64;
+        scratch.shadow_rays.clear();
+        scratch.emitted.clear();
+        for (k, hp) in points.iter().enumerate() {
+            let seed = stream_seed(hp.seed, EMITTER_SEED);
+            for j in 0..n {
+                let Some((sample, added)) = self.emitter_sample(emitters, hp, (j, seed), stats) else {
+                    continue;
+                };
+                let walked = if self.walk.needs_walk(&sample.ray) {
+                    Some(self.walk_shadow(accel, sample.ray, sample.to_light, sample.target, stats))
+                } else {
+                    scratch.shadow_rays.push(sample.ray);
+                    None
+                };
+                scratch.emitted.push(EmitterRequest {
+                    point: k as u32,
+                    added,
+                    walked,
+                });
+            }
+        }
+        let rays = scratch.shadow_rays.len();
+        scratch.blocked.clear();
+        scratch.blocked.resize(rays, false);
+        stats.shadow_rays += rays as u64;
+        stats.shadow_rays_any_hit += rays as u64;
+        self.blocked_many(accel, &scratch.shadow_rays, &mut scratch.blocked, false, stats);
+        let mut answers = scratch.blocked.iter();
+        let mut sums = LocalLight::default();
+        for (i, request) in scratch.emitted.iter().enumerate() {
+            let visible = request.walked.unwrap_or_else(|| match answers.next() {
+                Some(true) => Vec3::ZERO,
+                _ => Vec3::ONE,
+            });
+            sums.primary += request.added.primary * visible;
+            sums.specular += request.added.specular * visible;
+            let last = scratch
+                .emitted
+                .get(i + 1)
+                .is_none_or(|next| next.point != request.point);
+            if last {
+                let out = &mut local[request.point as usize];
+                out.primary += sums.primary;
+                out.specular += sums.specular;
+                sums = LocalLight::default();
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{Instance, Mesh};
+    use glam::Mat4;
+
+    /// A scene of one square emitter of side 2 at height 1 facing down, radiance `emission`.
+    fn square(emission: Vec3, double_sided: bool) -> Scene {
+        let mut scene = Scene::default();
+        scene.materials.push(Material {
+            emission,
+            double_sided,
+            ..Material::default()
+        });
+        let prim = Primitive {
+            positions: vec![
+                Vec3::new(-1.0, 1.0, -1.0),
+                Vec3::new(1.0, 1.0, -1.0),
+                Vec3::new(1.0, 1.0, 1.0),
+                Vec3::new(-1.0, 1.0, 1.0),
+            ],
+            triangles: vec![[0, 1, 2], [0, 2, 3]],
+            material: 0,
+            ..Primitive::default()
+        };
+        scene.meshes.push(Mesh {
+            name: "square".into(),
+            primitives: vec![prim],
+        });
+        scene.instances.push(Instance::new("square", 0, Mat4::IDENTITY));
+        scene
+    }
+
+    #[test]
+    fn samples_estimate_the_solid_angle_and_respect_sides() {
+        let scene = square(Vec3::ONE, false);
+        let lights = AreaLights::of(&scene, &GeometryTable::new(&scene)).unwrap();
+        assert_eq!(lights.len(), 2);
+        assert!(lights.lights_the_scene());
+        // E[weight] = ∫ cos θ′ / d² dA, the solid angle of the square seen from below its
+        // centre: 4·atan(a² / (h·√(2a² + h²))) for half-side a at height h, here 2π/3.
+        let n = 1 << 14;
+        let mut sum = 0.0f64;
+        for j in 0..n {
+            let u = [0, 1, 2].map(|d| sobol_burley::sample(j, d, 7));
+            sum += f64::from(lights.sample(Vec3::ZERO, u).map_or(0.0, |s| s.weight));
+        }
+        let solid_angle = 4.0 * (1.0f64 / 3f64.sqrt()).atan();
+        assert!(
+            (sum / f64::from(n) - solid_angle).abs() < 1e-3 * solid_angle,
+            "{}",
+            sum / f64::from(n)
+        );
+        // From above, a one-sided emitter shows its back; a double-sided one emits there too.
+        let above = Vec3::new(0.0, 2.0, 0.0);
+        assert!(lights.sample(above, [0.3, 0.4, 0.5]).is_none());
+        let both = square(Vec3::ONE, true);
+        let lights = AreaLights::of(&both, &GeometryTable::new(&both)).unwrap();
+        assert!(lights.sample(above, [0.3, 0.4, 0.5]).is_some());
+        // Nothing emits: no area lights.
+        let dark = square(Vec3::ZERO, true);
+        assert!(AreaLights::of(&dark, &GeometryTable::new(&dark)).is_none());
+    }
+
+    #[test]
+    fn brighter_triangles_are_chosen_more_often() {
+        let mut scene = square(Vec3::ONE, false);
+        // A second square, four times as bright, beside the first.
+        scene.materials.push(Material {
+            emission: Vec3::splat(4.0),
+            double_sided: false,
+            ..Material::default()
+        });
+        let mut prim = scene.meshes[0].primitives[0].clone();
+        prim.material = 1;
+        scene.meshes[0].primitives.push(prim);
+        let lights = AreaLights::of(&scene, &GeometryTable::new(&scene)).unwrap();
+        let n = 4096;
+        let bright = (0..n)
+            .filter(|&j| {
+                let s = lights
+                    .sample(Vec3::ZERO, [(j as f32 + 0.5) / n as f32, 0.5, 0.5])
+                    .unwrap();
+                lights.emitters[s.emitter as usize].radiance.x > 1.0
+            })
+            .count();
+        assert!((bright as f32 / n as f32 - 0.8).abs() < 1e-3, "{bright}");
+    }
+}

@@ -1,0 +1,234 @@
+//! Emissive surfaces as area lights against closed forms: a Lambert floor under a polygonal
+//! disc light, by Lambert's formula for the irradiance from a polygon of uniform radiance
+//! (E = L/2 · Σ over edges of the angle the edge subtends × the cosine between the floor's normal
+//! and the normal of the plane through the point and the edge); the sides a material emits from;
+//! light drawn by power over many triangles; and no headlight in a scene lit by a lamp.
+use crate::common::{self, build};
+
+use glam::{DVec3, Vec3};
+use rayme::render::{RenderStats, WhittedSettings};
+use rayme::scene::{Material, Primitive, Scene};
+use rayme::Backend;
+
+/// Emitter samples per shading point in these tests.
+const SAMPLES: u32 = 1024;
+
+/// The disc's radiance, its radius and height.
+const RADIANCE: Vec3 = Vec3::new(3.0, 2.0, 1.0);
+const RADIUS: f32 = 1.0;
+const HEIGHT: f32 = 2.0;
+/// Sides of the polygon standing in for the disc (the closed form is the polygon's own).
+const SIDES: usize = 48;
+const ALBEDO: f32 = 0.8;
+
+/// The disc's corners, counter-clockwise seen from below (so its front faces down).
+fn disc_corners() -> Vec<Vec3> {
+    (0..SIDES)
+        .map(|i| {
+            let a = i as f32 * std::f32::consts::TAU / SIDES as f32;
+            Vec3::new(RADIUS * a.cos(), HEIGHT, RADIUS * a.sin())
+        })
+        .collect()
+}
+
+/// The disc as a fan of triangles around its centre, of material 1.
+fn disc() -> Primitive {
+    let mut positions = vec![Vec3::new(0.0, HEIGHT, 0.0)];
+    positions.extend(disc_corners());
+    let triangles = (0..SIDES as u32)
+        .map(|i| [0, 1 + i, 1 + (i + 1) % SIDES as u32])
+        .collect();
+    Primitive {
+        positions,
+        triangles,
+        material: 1,
+        ..Primitive::default()
+    }
+}
+
+/// A Lambert floor (no ambient, no highlight) under the disc, emitting from its front only
+/// unless `double_sided`.
+fn scene(double_sided: bool) -> Scene {
+    let floor = Material {
+        ambient: Vec3::ZERO,
+        diffuse: Vec3::splat(ALBEDO),
+        specular: Vec3::ZERO,
+        ..Material::default()
+    };
+    let lamp = Material {
+        emission: RADIANCE,
+        double_sided,
+        ..build::black()
+    };
+    build::scene(vec![build::floor(0.0, 20.0, 0), disc()], vec![floor, lamp], vec![])
+}
+
+/// Lambert's irradiance at `p` (normal +Y) from a polygon of unit radiance with `corners`.
+fn polygon_irradiance(p: Vec3, corners: &[Vec3]) -> f64 {
+    let r: Vec<DVec3> = corners.iter().map(|c| (*c - p).as_dvec3().normalize()).collect();
+    let mut sum = 0.0;
+    for i in 0..r.len() {
+        let (a, b) = (r[i], r[(i + 1) % r.len()]);
+        let angle = a.dot(b).clamp(-1.0, 1.0).acos();
+        sum += angle * a.cross(b).normalize().dot(DVec3::Y);
+    }
+    0.5 * sum.abs()
+}
+
+/// The range of cos θ·cos θ′/d² (what one uniform sample on the disc weighs, up to the disc's
+/// area) seen from `p`, over a fine grid of the disc: by Popoviciu's inequality half of it
+/// bounds the standard deviation of one sample.
+fn weight_range(p: Vec3) -> (f64, f64) {
+    let mut range = (f64::INFINITY, 0.0f64);
+    for i in 0..=40 {
+        for k in 0..=40 {
+            let (x, z) = (i as f32 / 20.0 - 1.0, k as f32 / 20.0 - 1.0);
+            if x * x + z * z > 1.0 {
+                continue;
+            }
+            let q = Vec3::new(RADIUS * x, HEIGHT, RADIUS * z);
+            let d = (q - p).as_dvec3();
+            let w = (d.y / d.length()).powi(2) / d.length_squared();
+            range = (range.0.min(w), range.1.max(w));
+        }
+    }
+    range
+}
+
+fn settings() -> WhittedSettings {
+    WhittedSettings {
+        background: Vec3::ZERO,
+        light_samples: SAMPLES,
+        ..WhittedSettings::default()
+    }
+}
+
+fn row(scene: &Scene, pixels: u32, backend: Backend) -> (Vec<Vec3>, RenderStats) {
+    common::render_down(scene, settings(), (1.5, 3.0), pixels, backend)
+}
+
+#[test]
+fn a_floor_under_a_disc_light_gets_lamberts_irradiance() {
+    let pixels = 15;
+    let corners = disc_corners();
+    for backend in Backend::available() {
+        let (row, stats) = row(&scene(false), pixels, backend);
+        assert!(
+            stats.light_samples >= u64::from(pixels * SAMPLES),
+            "{}",
+            stats.light_samples
+        );
+        let mut worst = 0.0f64;
+        for (i, p) in row.iter().enumerate() {
+            let x = (i as f32 + 0.5) * 3.0 / pixels as f32;
+            let at = Vec3::new(x, 0.0, 0.0);
+            // Radiance = albedo/π × E; E per unit radiance from the polygon.
+            let expected = f64::from(ALBEDO) / std::f64::consts::PI * polygon_irradiance(at, &corners);
+            let measured = f64::from(p.x / RADIANCE.x);
+            // Three standard deviations of the mean of SAMPLES samples, each at most half the
+            // range of its weight × the disc's area × albedo/π (Sobol stratification does better).
+            let (lo, hi) = weight_range(at);
+            let area = 0.5 * SIDES as f64 * (std::f64::consts::TAU / SIDES as f64).sin() * f64::from(RADIUS).powi(2);
+            let sigma = 0.5 * (hi - lo) * area * f64::from(ALBEDO) / std::f64::consts::PI;
+            let tolerance = 3.0 * sigma / f64::from(SAMPLES).sqrt() + 1e-6;
+            worst = worst.max((measured - expected).abs());
+            assert!(
+                (measured - expected).abs() <= tolerance,
+                "{backend} x {x:.3}: {measured:.5} against Lambert's {expected:.5} (± {tolerance:.5})"
+            );
+            // The light keeps its colour.
+            assert!((p.y / p.x - RADIANCE.y / RADIANCE.x).abs() < 1e-4, "{p}");
+        }
+        println!("disc light {backend}: largest error {worst:.5}");
+    }
+}
+
+#[test]
+fn a_single_sided_emitter_lights_only_its_front() {
+    // Flipped upside down, the lamp faces the sky: the floor stays black, unless the lamp's
+    // material is double-sided.
+    let flip = |double_sided: bool| {
+        let mut s = scene(double_sided);
+        for t in &mut s.meshes[1].primitives[0].triangles {
+            t.swap(1, 2);
+        }
+        s
+    };
+    // Beyond the disc's rim (a double-sided lamp hides the floor under it from the camera).
+    let backend = Backend::default_available();
+    let beside = |scene: &Scene| common::render_down(scene, settings(), (2.25, 1.5), 3, backend).0;
+    let (front, back, both) = (beside(&scene(false)), beside(&flip(false)), beside(&flip(true)));
+    for k in 0..3 {
+        assert!(front[k].x > 0.05, "{}", front[k]);
+        assert_eq!(back[k], Vec3::ZERO, "a back face emits nothing");
+        assert!(
+            (both[k] - front[k]).abs().max_element() < 0.02 * front[k].x,
+            "{} vs {}",
+            both[k],
+            front[k]
+        );
+    }
+}
+
+#[test]
+fn an_occluder_under_the_lamp_casts_a_soft_shadow() {
+    // A square of half-side 0.3 halfway up hides from the origin the square of half-side 0.6
+    // it projects to on the disc: what is left is Lambert's disc minus Lambert's square.
+    let half = 0.3;
+    let mut s = scene(false);
+    s.materials.push(Material {
+        double_sided: false,
+        ..build::black()
+    });
+    s.instances
+        .push(rayme::scene::Instance::new("", 2, glam::Mat4::IDENTITY));
+    // Facing down, so the camera above looks through its back face.
+    let square = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)];
+    s.meshes.push(rayme::scene::Mesh {
+        name: String::new(),
+        primitives: vec![build::quad(square.map(|(x, z)| Vec3::new(half * x, 1.0, half * z)), 2)],
+    });
+    let hidden: Vec<Vec3> = square
+        .iter()
+        .map(|&(x, z)| Vec3::new(2.0 * half * x, HEIGHT, 2.0 * half * z))
+        .collect();
+    let backend = Backend::default_available();
+    let under = |scene: &Scene| common::render_down(scene, settings(), (0.0, 0.001), 1, backend).0[0];
+    let (open, shaded) = (under(&scene(false)), under(&s));
+    let (disc, blocked) = (
+        polygon_irradiance(Vec3::ZERO, &disc_corners()),
+        polygon_irradiance(Vec3::ZERO, &hidden),
+    );
+    let expected = (disc - blocked) / disc;
+    let measured = f64::from(shaded.x / open.x);
+    assert!(
+        (measured - expected).abs() < 0.02,
+        "the shadow leaves {measured:.4} of the light, Lambert {expected:.4}"
+    );
+}
+
+#[test]
+fn a_scene_lit_by_a_lamp_gets_no_headlight() {
+    // The committed Cornell box is lit by its emissive ceiling panel alone.
+    let mut scene = rayme::load_scene(&common::scene_path("cornell-box.gltf")).unwrap();
+    assert!(scene.lights.is_empty());
+    let integrator = |scene: &Scene| {
+        rayme::render::WhittedIntegrator::new(scene, WhittedSettings::default(), Vec3::ZERO, 1e-3)
+            .lights()
+            .len()
+    };
+    assert_eq!(integrator(&scene), 0);
+    let accel = rayme::Accel::build(&scene, Backend::default_available()).unwrap();
+    let (film, stats) = rayme::Renderer::new(&scene, &accel)
+        .resolution(80, 60)
+        .render_with_stats()
+        .unwrap();
+    assert!(stats.light_samples > 0 && stats.shadow_rays > 0);
+    let lamp = film.get(40, 7);
+    assert!(lamp.min_element() > 1.0, "the lamp is seen at its radiance: {lamp}");
+    // Without the emission, the room is unlit and gets its headlight back.
+    for m in &mut scene.materials {
+        m.emission = Vec3::ZERO;
+    }
+    assert_eq!(integrator(&scene), 1);
+}
