@@ -232,3 +232,55 @@ fn a_scene_lit_by_a_lamp_gets_no_headlight() {
     }
     assert_eq!(integrator(&scene), 1);
 }
+
+#[test]
+fn a_textured_emitter_emits_its_texture() {
+    // A square lamp of side 2 at height 1 whose `map_Ke` is black over its half x > 0: by
+    // symmetry the point below its centre gets exactly half the light of the plain lamp. (Its
+    // emission only textured, the scene gets a headlight at the eye above, which the lamp's
+    // back hides from the floor.)
+    use rayme::scene::{PhongMaps, TextureRef, UvTransform};
+    let lamp_square = build::quad(
+        [
+            Vec3::new(-1.0, 1.0, -1.0),
+            Vec3::new(1.0, 1.0, -1.0),
+            Vec3::new(1.0, 1.0, 1.0),
+            Vec3::new(-1.0, 1.0, 1.0),
+        ],
+        1,
+    );
+    let make = |textured: bool| {
+        let mut s = scene(false);
+        s.meshes[1].primitives[0] = lamp_square.clone();
+        if textured {
+            s.textures.push(rayme::texture::Texture::new(
+                "half",
+                2,
+                1,
+                vec![glam::Vec4::ONE, glam::Vec4::new(0.0, 0.0, 0.0, 1.0)],
+            ));
+            s.materials[1].phong_maps = Some(Box::new(PhongMaps {
+                emission: Some(TextureRef {
+                    texture: 0,
+                    tex_coord: 0,
+                    transform: UvTransform::IDENTITY,
+                }),
+                ..PhongMaps::default()
+            }));
+        }
+        s
+    };
+    let settings = WhittedSettings {
+        texture_filter: rayme::texture::Filter::Nearest,
+        ..settings()
+    };
+    let backend = Backend::default_available();
+    let under = |scene: &Scene| common::render_down(scene, settings, (0.0, 0.001), 1, backend).0[0];
+    let (plain, textured) = (under(&make(false)), under(&make(true)));
+    let share = textured.x / plain.x;
+    println!("textured lamp: {share:.4} of the plain one's light ({textured} / {plain})");
+    assert!(
+        (share - 0.5).abs() < 0.03,
+        "the textured lamp gives {share:.4} of the plain one's light"
+    );
+}
