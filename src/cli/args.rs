@@ -184,8 +184,12 @@ pub struct ShadingArgs {
     pub light_samples: u32,
     /// Anti-aliasing: none, 4, 8, 16 or adaptive (default: adaptive for render and gallery; none
     /// for view, trace-pixel and the benchmarks).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "spp")]
     pub aa: Option<AntiAliasing>,
+    /// A fixed count of samples per pixel (1-4096), from each pixel's Owen-scrambled Sobol
+    /// sequence; each sample also draws its own light, sky, lens and emitter samples.
+    #[arg(long, value_name = "N")]
+    pub spp: Option<u32>,
     /// Adaptive AA refines a pixel whose corners and centre differ by more than this (0-1, display values).
     #[arg(long, default_value_t = rayme::render::DEFAULT_AA_THRESHOLD)]
     pub aa_threshold: f32,
@@ -408,11 +412,13 @@ pub fn whitted_settings(s: &ShadingArgs) -> WhittedSettings {
 }
 
 impl ShadingArgs {
-    /// The anti-aliasing in effect: the reference pattern under --reference, else --aa, else
-    /// the command's `default`.
+    /// The anti-aliasing in effect: the reference pattern under --reference, else --spp, else
+    /// --aa, else the command's `default`.
     pub fn anti_aliasing_or(&self, default: AntiAliasing) -> AntiAliasing {
         if self.reference {
             AntiAliasing::Reference
+        } else if let Some(n) = self.spp {
+            AntiAliasing::Samples(n)
         } else {
             self.aa.unwrap_or(default)
         }

@@ -98,6 +98,10 @@ fn check_options(args: &RenderArgs) -> Result<Backend> {
     if !(1..=max_samples).contains(&args.shading.light_samples) {
         return Err(Error::Invalid(format!("--light-samples must be in 1..={max_samples}")));
     }
+    let max_spp = rayme::render::sampling::MAX_SAMPLES_PER_PIXEL;
+    if args.shading.spp.is_some_and(|n| !(1..=max_spp).contains(&n)) {
+        return Err(Error::Invalid(format!("--spp must be in 1..={max_spp}")));
+    }
     if args.shading.max_depth > rayme::render::MAX_DEPTH {
         return Err(Error::Invalid(format!(
             "--max-depth {} is above the limit of {}",

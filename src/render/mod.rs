@@ -280,6 +280,14 @@ impl<'a> Renderer<'a> {
         if self.threads == Some(0) {
             return Err(Error::Invalid("the thread count must be at least 1".into()));
         }
+        if let AntiAliasing::Samples(n) = self.aa {
+            if !(1..=sampling::MAX_SAMPLES_PER_PIXEL).contains(&n) {
+                return Err(Error::Invalid(format!(
+                    "samples per pixel {n} must be in 1..={}",
+                    sampling::MAX_SAMPLES_PER_PIXEL
+                )));
+            }
+        }
         let s = &self.settings;
         if s.ambient_occlusion.is_some_and(|d| !(d > 0.0 && d.is_finite())) {
             return Err(Error::Invalid("the ambient-occlusion distance must be positive".into()));

@@ -23,7 +23,13 @@ pub enum AntiAliasing {
     /// The reference: 256 samples, n-rooks on a 256×256 grid (see `REFERENCE_PATTERN`): the
     /// box-filtered pixel integral to under 8-bit precision even on axis-aligned edges.
     Reference,
+    /// A fixed count (1 ≤ n ≤ [`MAX_SAMPLES_PER_PIXEL`]): the first n points of the pixel's
+    /// Owen-scrambled Sobol sequence ([`AdaptiveSequence`]), in every pixel.
+    Samples(u32),
 }
+
+/// The most samples per pixel `--spp` takes.
+pub const MAX_SAMPLES_PER_PIXEL: u32 = 4096;
 
 impl std::str::FromStr for AntiAliasing {
     type Err = crate::Error;
@@ -51,6 +57,7 @@ impl std::fmt::Display for AntiAliasing {
             AntiAliasing::X16 => "16",
             AntiAliasing::Adaptive => "adaptive",
             AntiAliasing::Reference => "reference",
+            AntiAliasing::Samples(n) => return write!(f, "{n} spp"),
         })
     }
 }
@@ -98,13 +105,13 @@ pub const PATTERN_16: [[f32; 2]; 16] = [
 ];
 
 impl AntiAliasing {
-    /// The samples every pixel gets, the same in every pixel; `None` for adaptive AA, whose
-    /// samples depend on the pixel (its corners and centre, then [`AdaptiveSequence`]).
+    /// The samples every pixel gets, the same in every pixel; `None` for adaptive AA and a
+    /// fixed count, whose samples depend on the pixel ([`AdaptiveSequence`]).
     pub fn uniform_pattern(self) -> Option<&'static [[f32; 2]]> {
         Some(match self {
             AntiAliasing::None => &CENTER,
             AntiAliasing::X4 => &PATTERN_4,
-            AntiAliasing::Adaptive => return None,
+            AntiAliasing::Adaptive | AntiAliasing::Samples(_) => return None,
             AntiAliasing::X8 => &PATTERN_8,
             AntiAliasing::X16 => &PATTERN_16,
             AntiAliasing::Reference => &REFERENCE_PATTERN,
@@ -147,7 +154,8 @@ impl AdaptiveSequence {
         }
     }
 
-    /// Sample `i` (0 ≤ i < [`ADAPTIVE_MAX_SAMPLES`]), within the pixel's unit square.
+    /// Sample `i` (any index: adaptive AA takes fewer than [`ADAPTIVE_MAX_SAMPLES`], a fixed
+    /// count up to [`MAX_SAMPLES_PER_PIXEL`]), within the pixel's unit square.
     #[inline]
     pub fn sample(&self, i: u32) -> [f32; 2] {
         let [sx, sy] = sobol_2d_bits(i);

@@ -3,7 +3,7 @@
 //! anti-aliasing pattern (adaptive AA has its own pass, in `adaptive.rs`).
 
 use super::light_samples::camera_sample_seed;
-use super::sampling::AntiAliasing;
+use super::sampling::{AdaptiveSequence, AntiAliasing};
 use super::stats::{RayKind, RenderStats};
 use super::whitted::BatchScratch;
 use super::whitted::WhittedIntegrator;
@@ -104,6 +104,9 @@ pub(crate) struct TileScratch {
     batch: BatchScratch,
 }
 
+/// Camera samples a fixed-count tile shades at once (whole pixels; at least one pixel).
+const FIXED_BATCH_SAMPLES: usize = 1024;
+
 /// What every tile of one render shares.
 pub(crate) struct TileContext<'r, A> {
     /// The camera.
@@ -174,6 +177,35 @@ impl<A: Accelerator> TileContext<'_, A> {
         }
     }
 
+    /// [`TileContext::render_tile`] with `n` samples per pixel from each pixel's Sobol sequence,
+    /// in batches of about [`FIXED_BATCH_SAMPLES`] samples.
+    fn render_tile_fixed(
+        &self,
+        tile: &Tile,
+        pixels: &[(u32, u32)],
+        n: u32,
+        rows: &mut [&mut [Vec3]],
+        scratch: &mut TileScratch,
+        stats: &mut RenderStats,
+    ) {
+        let per_batch = (FIXED_BATCH_SAMPLES / n as usize).max(1);
+        let mut positions = Vec::with_capacity(per_batch * n as usize);
+        for chunk in pixels.chunks(per_batch) {
+            positions.clear();
+            for &(x, y) in chunk {
+                let sequence = AdaptiveSequence::for_pixel(x, y);
+                positions.extend((0..n).map(|i| {
+                    let [sx, sy] = sequence.sample(i);
+                    [x as f32 + sx, y as f32 + sy]
+                }));
+            }
+            self.shade_positions(&positions, scratch, stats);
+            for (&(x, y), s) in chunk.iter().zip(scratch.values.chunks(n as usize)) {
+                rows[(y - tile.y0) as usize][(x - tile.x0) as usize] = s.iter().sum::<Vec3>() / n as f32;
+            }
+        }
+    }
+
     /// Renders one tile into `rows`: the tile's rows of the film, `rows[y - y0][x - x0]`.
     pub fn render_tile(
         &self,
@@ -194,7 +226,19 @@ impl<A: Accelerator> TileContext<'_, A> {
             }
             return;
         }
-        let first = self.aa.uniform_pattern().expect("adaptive AA returned above");
+        if let AntiAliasing::Samples(n) = self.aa {
+            self.render_tile_fixed(tile, &pixels, n, rows, scratch, stats);
+            scratch.pixels = pixels;
+            if let Some(start) = start {
+                stats.timings.tiles_ns += start.elapsed().as_nanos() as u64;
+                stats.timings.timer_reads += 2;
+            }
+            return;
+        }
+        let first = self
+            .aa
+            .uniform_pattern()
+            .expect("adaptive AA and fixed counts returned above");
         let n = first.len();
         self.shade_samples(&pixels, first, scratch, stats);
         let samples = std::mem::take(&mut scratch.values);

@@ -381,7 +381,7 @@ impl<'s> Viewer<'s> {
                     AntiAliasing::X4 => AntiAliasing::X8,
                     AntiAliasing::X8 => AntiAliasing::X16,
                     AntiAliasing::X16 => AntiAliasing::Adaptive,
-                    AntiAliasing::Adaptive | AntiAliasing::Reference => AntiAliasing::None,
+                    AntiAliasing::Adaptive | AntiAliasing::Reference | AntiAliasing::Samples(_) => AntiAliasing::None,
                 };
                 self.message = format!("anti-aliasing {}", s.aa);
             }

@@ -284,3 +284,84 @@ fn a_textured_emitter_emits_its_texture() {
         "the textured lamp gives {share:.4} of the plain one's light"
     );
 }
+
+#[test]
+fn the_error_of_a_fixed_sample_count_falls_at_least_as_one_over_root_n() {
+    // The Cornell box's soft shadows at 1, 4 and 16 samples per pixel against 256: each
+    // fourfold increase must at least halve the RMS error of the displayed values (clamped to
+    // 1: the lamp's radiance is 40) (1/√N; the stratified sequences do better), and the image
+    // must not depend on the thread count.
+    use rayme::render::AntiAliasing;
+    let scene = rayme::load_scene(&common::scene_path("cornell-box.gltf")).unwrap();
+    let accel = rayme::Accel::build(&scene, Backend::default_available()).unwrap();
+    let render = |n: u32, threads: usize| {
+        rayme::Renderer::new(&scene, &accel)
+            .resolution(48, 36)
+            .anti_aliasing(AntiAliasing::Samples(n))
+            .threads(threads)
+            .render()
+            .unwrap()
+    };
+    let reference = render(256, 2);
+    let rmse = |film: &rayme::Film| {
+        let sum: f64 = film
+            .pixels()
+            .iter()
+            .zip(reference.pixels())
+            .map(|(a, b)| f64::from((a.min(Vec3::ONE) - b.min(Vec3::ONE)).length_squared()) / 3.0)
+            .sum();
+        (sum / film.pixels().len() as f64).sqrt()
+    };
+    let errors: Vec<f64> = [1, 4, 16].iter().map(|&n| rmse(&render(n, 2))).collect();
+    println!("RMSE at 1, 4, 16 spp against 256: {errors:.5?}");
+    assert!(
+        errors[1] <= 0.5 * errors[0] && errors[2] <= 0.5 * errors[1],
+        "{errors:?}"
+    );
+    assert!(render(4, 1) == render(4, 2), "the thread count changed the image");
+}
+
+#[test]
+fn the_cli_takes_a_sample_count_and_refuses_a_bad_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = common::scene_path("cornell-box.gltf");
+    let out = dir.path().join("x.png");
+    let size: [&dyn AsRef<std::ffi::OsStr>; 4] = [&"--width", &"16", &"--height", &"12"];
+    common::rayme_ok(
+        &[
+            [
+                &"render" as &dyn AsRef<std::ffi::OsStr>,
+                &scene,
+                &"-o",
+                &out,
+                &"--spp",
+                &"3",
+            ]
+            .as_slice(),
+            &size,
+        ]
+        .concat(),
+    );
+    assert!(out.exists());
+    for bad in ["0", "4097"] {
+        let o = dir.path().join(format!("bad-{bad}.png"));
+        let run = common::rayme(
+            &[
+                [
+                    &"render" as &dyn AsRef<std::ffi::OsStr>,
+                    &scene,
+                    &"-o",
+                    &o,
+                    &"--spp",
+                    &bad,
+                ]
+                .as_slice(),
+                &size,
+            ]
+            .concat(),
+        );
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert!(!run.status.success() && stderr.contains("--spp"), "{stderr}");
+        assert!(!o.exists(), "no output for a refused count");
+    }
+}
