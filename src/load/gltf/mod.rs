@@ -9,6 +9,7 @@
 
 mod accessor;
 mod draco;
+mod instancing;
 mod material;
 mod meshopt;
 
@@ -91,9 +92,15 @@ pub fn load_gltf_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
         None => document.default_scene().or_else(|| document.scenes().next()),
     };
     if let Some(root) = root {
-        let mut stack = Vec::new();
+        let mut walk = NodeWalk {
+            path,
+            document: &document,
+            buffers: &buffers,
+            budget: &mut budget,
+            stack: Vec::new(),
+        };
         for node in root.nodes() {
-            visit_node(path, &node, Mat4::IDENTITY, &mut stack, &mut scene)?;
+            visit_node(&mut walk, &node, Mat4::IDENTITY, &mut scene)?;
         }
     }
     if written_by_blender(&document) || photometric_by_magnitude(&scene) {
@@ -108,6 +115,7 @@ pub fn load_gltf_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
 /// Extensions rayme reads itself (the gltf crate's validation refuses files that require them).
 const OWN_EXTENSIONS: &[&str] = &[
     meshopt::EXTENSION,
+    instancing::EXTENSION,
     draco::EXTENSION,
     "KHR_mesh_quantization",
     "KHR_materials_clearcoat",
@@ -176,8 +184,19 @@ fn parse(path: &Path, bytes: &[u8]) -> Result<gltf::Gltf> {
     })
 }
 
-fn visit_node(path: &Path, node: &gltf::Node, parent: Mat4, stack: &mut Vec<usize>, scene: &mut Scene) -> Result<()> {
-    if stack.contains(&node.index()) || stack.len() >= MAX_NODE_DEPTH {
+/// What the walk over the node graph reads from and keeps.
+struct NodeWalk<'a> {
+    path: &'a Path,
+    document: &'a gltf::Document,
+    buffers: &'a [gltf::buffer::Data],
+    budget: &'a mut LoadBudget,
+    /// The nodes from the root to the current one (to refuse cycles).
+    stack: Vec<usize>,
+}
+
+fn visit_node(walk: &mut NodeWalk, node: &gltf::Node, parent: Mat4, scene: &mut Scene) -> Result<()> {
+    let path = walk.path;
+    if walk.stack.contains(&node.index()) || walk.stack.len() >= MAX_NODE_DEPTH {
         return Err(Error::parse(
             path,
             format!(
@@ -198,7 +217,20 @@ fn visit_node(path: &Path, node: &gltf::Node, parent: Mat4, stack: &mut Vec<usiz
     if let Some(mesh) = node.mesh() {
         let mut instance = Instance::new(name.clone(), mesh.index() as u32, world);
         instance.cast_shadow = material::extras_bool(node.extras(), "castShadow");
-        scene.instances.push(instance);
+        match instancing::instance_transforms(path, walk.document, node, walk.buffers)? {
+            None => scene.instances.push(instance),
+            Some(locals) => {
+                let bytes = (locals.len() * std::mem::size_of::<Instance>()) as u64;
+                walk.budget.claim("its EXT_mesh_gpu_instancing instances", bytes)?;
+                scene.instances.reserve(locals.len());
+                for local in locals {
+                    scene.instances.push(Instance {
+                        object_to_world: world * local,
+                        ..instance.clone()
+                    });
+                }
+            }
+        }
     }
     if let Some(camera) = node.camera() {
         if let gltf::camera::Projection::Perspective(p) = camera.projection() {
@@ -224,11 +256,11 @@ fn visit_node(path: &Path, node: &gltf::Node, parent: Mat4, stack: &mut Vec<usiz
             .map_err(|why| Error::parse(path, format!("light of node {}: {why}", node.index())))?;
         scene.lights.push(light);
     }
-    stack.push(node.index());
+    walk.stack.push(node.index());
     for child in node.children() {
-        visit_node(path, &child, world, stack, scene)?;
+        visit_node(walk, &child, world, scene)?;
     }
-    stack.pop();
+    walk.stack.pop();
     Ok(())
 }
 
