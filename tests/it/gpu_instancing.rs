@@ -30,7 +30,7 @@ fn instanced(dir: &std::path::Path) -> Value {
         let offset = bin.len();
         let length = bytes.len();
         bin.extend(bytes);
-        while bin.len() % 4 != 0 {
+        while !bin.len().is_multiple_of(4) {
             bin.push(0);
         }
         let views = doc["bufferViews"].as_array_mut().unwrap();
