@@ -178,10 +178,15 @@ pub struct ShadingArgs {
     /// Secondary rays whose weight is below this are not traced.
     #[arg(long, default_value_t = WhittedSettings::default().min_contribution)]
     pub min_contribution: f32,
-    /// Shadow rays per light with a size (a "radius" or "angular_diameter_deg"), and sky rays,
-    /// per shading point: more for smoother penumbrae and ambient occlusion.
+    /// Shadow rays per light with a size (a "radius" or "angular_diameter_deg"), points on the
+    /// emissive surfaces, sky and ambient-occlusion rays, per shading point: more for smoother
+    /// penumbrae and ambient occlusion.
     #[arg(long, value_name = "N", default_value_t = WhittedSettings::default().light_samples)]
     pub light_samples: u32,
+    /// Most rays a glossy reflection or refraction (a finite shininess, a glTF roughness above
+    /// 0) takes at the first glossy surface, by the weight it reflects; 0 keeps perfect mirrors.
+    #[arg(long, value_name = "N", default_value_t = WhittedSettings::default().glossy_samples)]
+    pub glossy_samples: u32,
     /// Anti-aliasing: none, 4, 8, 16 or adaptive (default: adaptive for render and gallery; none
     /// for view, trace-pixel and the benchmarks).
     #[arg(long, conflicts_with = "spp")]
@@ -401,6 +406,7 @@ pub fn whitted_settings(s: &ShadingArgs) -> WhittedSettings {
         background: s.background.unwrap_or(defaults.background),
         environment_visible: s.background.is_none(),
         light_samples: s.light_samples,
+        glossy_samples: s.glossy_samples,
         ambient_occlusion: s.ambient_occlusion,
         skip: s.no_skip.unwrap_or(SkipWork::ALL),
     };

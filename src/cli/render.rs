@@ -98,6 +98,10 @@ fn check_options(args: &RenderArgs) -> Result<Backend> {
     if !(1..=max_samples).contains(&args.shading.light_samples) {
         return Err(Error::Invalid(format!("--light-samples must be in 1..={max_samples}")));
     }
+    let max_glossy = rayme::render::glossy::MAX_GLOSSY_SAMPLES;
+    if args.shading.glossy_samples > max_glossy {
+        return Err(Error::Invalid(format!("--glossy-samples must be in 0..={max_glossy}")));
+    }
     let max_spp = rayme::render::sampling::MAX_SAMPLES_PER_PIXEL;
     if args.shading.spp.is_some_and(|n| !(1..=max_spp).contains(&n)) {
         return Err(Error::Invalid(format!("--spp must be in 1..={max_spp}")));

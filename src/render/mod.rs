@@ -5,6 +5,7 @@ mod adaptive;
 mod area_lights;
 mod direct;
 mod environment;
+pub mod glossy;
 mod interaction;
 pub mod light_samples;
 mod lighting;
@@ -297,6 +298,13 @@ impl<'a> Renderer<'a> {
                 "light samples {} must be in 1..={}",
                 s.light_samples,
                 light_samples::MAX_LIGHT_SAMPLES
+            )));
+        }
+        if s.glossy_samples > glossy::MAX_GLOSSY_SAMPLES {
+            return Err(Error::Invalid(format!(
+                "glossy samples {} must be in 0..={}",
+                s.glossy_samples,
+                glossy::MAX_GLOSSY_SAMPLES
             )));
         }
         let finite_nonneg = |v: f32| v.is_finite() && v >= 0.0;

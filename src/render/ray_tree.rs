@@ -267,12 +267,13 @@ impl WhittedIntegrator<'_> {
             transmittance: 1.0 - r,
         });
         let mut radiance = color;
-        let children = [
-            (TreeRayKind::Reflected, response.reflected),
-            (TreeRayKind::Refracted, response.transmitted),
-        ];
+        // In the order `SurfaceResponse::children` gives them (the render sums them so).
+        let reflected = response.reflected.into_iter().chain(response.glossy_reflected);
+        let refracted = response.transmitted.into_iter().chain(response.glossy_transmitted);
+        let children = reflected
+            .map(|c| (TreeRayKind::Reflected, c))
+            .chain(refracted.map(|c| (TreeRayKind::Refracted, c)));
         for (kind, child) in children {
-            let Some(child) = child else { continue };
             // The falloff depends on the child's hit distance: trace first, then scale.
             let mut sub = self.tree_node(accel, &child.ray, kind, &child.state, child.weight, stats);
             let t = sub.hit.as_ref().map_or(f32::INFINITY, |h| h.t);

@@ -106,9 +106,11 @@ pub struct RenderStats {
     pub texture_lookups_skipped: u64,
     /// Hits whose shading normal came from a normal map.
     pub normal_map_lookups: u64,
-    /// Shadow samples towards lights with a size (each one shadow ray, unless it pointed below
-    /// the surface).
+    /// Shadow samples towards lights with a size and points drawn on emissive surfaces (each
+    /// one shadow ray, unless it pointed below the surface or at an emitter's back).
     pub light_samples: u64,
+    /// Rays of glossy reflections and refractions (also counted as reflected or refracted).
+    pub glossy_rays: u64,
     /// Rays towards a uniform sky (each one shadow ray to infinity).
     pub sky_rays: u64,
     /// Environment-map samples (each one shadow ray to infinity, unless below the surface).
@@ -189,6 +191,7 @@ impl RenderStats {
             texture_lookups_skipped,
             normal_map_lookups,
             light_samples,
+            glossy_rays,
             sky_rays,
             environment_rays,
             ambient_occlusion_rays,
@@ -225,7 +228,7 @@ impl RenderStats {
              lights skipped before a shadow ray: {} (range {}, cone {}, faint {}, behind {})\n\
              secondary rays cut: {} by depth, {} by contribution; hits needing none: {}; opaque hits (no refraction work): {}\n\
              texture lookups: {} ({} untextured hits skipped), normal-map lookups: {}; specular terms skipped (black specular): {}\n\
-             shadow samples towards lights with a size: {}, sky rays: {}, environment samples: {}, ambient-occlusion rays: {}; alpha tests: {}, back faces culled: {} (both during traversal), rays continued through blended surfaces: {}\n\
+             light samples (lights with a size, emissive surfaces): {}, glossy rays: {}, sky rays: {}, environment samples: {}, ambient-occlusion rays: {}; alpha tests: {}, back faces culled: {} (both during traversal), rays continued through blended surfaces: {}\n\
              adaptive AA: {} pixels refined, {} samples not taken; non-finite samples: {}\n",
             self.primary_rays,
             self.shadow_rays,
@@ -247,6 +250,7 @@ impl RenderStats {
             self.normal_map_lookups,
             self.specular_skipped,
             self.light_samples,
+            self.glossy_rays,
             self.sky_rays,
             self.environment_rays,
             self.ambient_occlusion_rays,

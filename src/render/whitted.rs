@@ -8,6 +8,7 @@
 
 use super::area_lights::AreaLights;
 use super::environment::EnvironmentSampler;
+use super::glossy::GlossyLobe;
 use super::interaction::HitPoint;
 use super::interaction::{ShadingGeometry, SurfaceInteraction};
 use super::lighting::{LightConstants, LocalLight};
@@ -54,9 +55,12 @@ pub struct WhittedSettings {
     /// Whether rays that miss see what surrounds the scene (its environment map, else its
     /// sky), when it has one, rather than the background.
     pub environment_visible: bool,
-    /// Shadow rays per light with a size (a sphere light, a sun's disc), rays towards the
-    /// sky, and ambient-occlusion rays, per shading point.
+    /// Shadow rays per light with a size (a sphere light, a sun's disc), points on the
+    /// emissive surfaces, rays towards the sky, and ambient-occlusion rays, per shading point.
     pub light_samples: u32,
+    /// Most glossy rays a blurred reflection or refraction takes at the first glossy surface
+    /// (see `glossy`); 0 makes every surface a perfect mirror.
+    pub glossy_samples: u32,
     /// Ambient occlusion (OSPRay SciVis's): the ambient reflectance is scaled by the
     /// cosine-weighted share of the hemisphere that no surface hides within this distance.
     /// `None`: OpenGL's unoccluded ambient term.
@@ -78,6 +82,7 @@ impl Default for WhittedSettings {
             background: Vec3::new(0.05, 0.05, 0.08),
             environment_visible: true,
             light_samples: super::light_samples::DEFAULT_LIGHT_SAMPLES,
+            glossy_samples: super::glossy::DEFAULT_GLOSSY_SAMPLES,
             ambient_occlusion: None,
             skip: SkipWork::ALL,
         }
@@ -126,6 +131,8 @@ pub(super) struct MaterialInfo {
     pub(super) may_pass: bool,
     /// True for a BLEND material: a hit covers only its alpha.
     pub(super) blend: bool,
+    /// True when its lobe blurs its reflections (see `glossy::blurs`).
+    pub(super) glossy: bool,
 }
 
 /// Reusable buffers for [`WhittedIntegrator::radiance_batch`] (one per worker, so batches
@@ -194,9 +201,19 @@ pub(super) struct ChildRay {
 struct Interface {
     /// Fresnel reflectance.
     reflectance: f32,
-    /// Refracted direction, weight and the media the ray enters; `None` under total internal
-    /// reflection.
-    refraction: Option<(Vec3, Vec3, Media)>,
+    /// The refracted ray; `None` under total internal reflection.
+    refraction: Option<Refraction>,
+}
+
+/// The refracted ray at a dielectric interface.
+#[derive(Clone, Copy, Debug)]
+struct Refraction {
+    direction: Vec3,
+    weight: Vec3,
+    /// The media the ray enters.
+    media: Media,
+    /// The ratio of the indices of refraction, incident over transmitted.
+    eta: f32,
 }
 
 /// What a hit gives back: its own colour and the rays that continue from it.
@@ -207,6 +224,10 @@ pub(super) struct SurfaceResponse {
     pub(super) reflected: Option<ChildRay>,
     /// The refracted ray, or a BLEND surface's straight-through ray, if one is traced.
     pub(super) transmitted: Option<ChildRay>,
+    /// A glossy surface's reflected rays, in place of the mirror ray (see `glossy`).
+    pub(super) glossy_reflected: Vec<ChildRay>,
+    /// A glossy surface's refracted rays, in place of the refracted ray.
+    pub(super) glossy_transmitted: Vec<ChildRay>,
     /// Fresnel reflectance at a transmitting surface.
     pub(super) reflectance: Option<f32>,
 }
@@ -214,7 +235,8 @@ pub(super) struct SurfaceResponse {
 impl SurfaceResponse {
     /// The continuing rays, reflected first.
     pub(super) fn children(self) -> impl Iterator<Item = ChildRay> {
-        [self.reflected, self.transmitted].into_iter().flatten()
+        let reflected = self.reflected.into_iter().chain(self.glossy_reflected);
+        reflected.chain(self.transmitted).chain(self.glossy_transmitted)
     }
 }
 
@@ -293,6 +315,7 @@ impl<'a> WhittedIntegrator<'a> {
                         || m.bump_map.is_some(),
                     may_pass: m.lets_rays_pass(),
                     blend: m.alpha_mode == AlphaMode::Blend,
+                    glossy: super::glossy::blurs(m),
                 }
             })
             .collect();
@@ -544,8 +567,13 @@ impl<'a> WhittedIntegrator<'a> {
                 .filter(|d| d.dot(si.ng) < 0.0)
                 .or_else(|| refract(ray.direction, si.ng, n_i / n_t));
             if let Some(dir) = dir {
-                let w = Vec3::splat(info.transparency * (1.0 - reflectance) * self.settings.refraction_scale);
-                refraction = Some((dir, w, beyond));
+                let weight = Vec3::splat(info.transparency * (1.0 - reflectance) * self.settings.refraction_scale);
+                refraction = Some(Refraction {
+                    direction: dir,
+                    weight,
+                    media: beyond,
+                    eta: n_i / n_t,
+                });
             } else {
                 stats.total_internal_reflections += 1;
             }
@@ -601,6 +629,8 @@ impl<'a> WhittedIntegrator<'a> {
             color: self.textured(hp, local, cone_width, stats),
             reflected: None,
             transmitted: None,
+            glossy_reflected: Vec::new(),
+            glossy_transmitted: Vec::new(),
             reflectance: None,
         };
         if info.blend && hp.mat.coverage < 1.0 {
@@ -663,7 +693,46 @@ impl<'a> WhittedIntegrator<'a> {
             refraction = interface.refraction;
         }
 
-        if reflect_weight.max_element() > 0.0 || !skip.secondary {
+        let reflects = reflect_weight.max_element() > 0.0 || !skip.secondary;
+        let heaviest = reflect_weight
+            .max_element()
+            .max(refraction.map_or(0.0, |r| r.weight.max_element()));
+        let lobe = info
+            .glossy
+            .then(|| GlossyLobe::of(hp, self.settings.glossy_samples, heaviest, path.depth))
+            .flatten();
+        if let Some(lobe) = lobe {
+            stats.glossy_rays += u64::from(lobe.samples);
+            let share = 1.0 / lobe.samples as f32;
+            for k in 0..lobe.samples {
+                let h = lobe.half_vector(k);
+                if reflects {
+                    let dir = reflect(ray.direction, h);
+                    if dir.dot(si.ng) > 0.0 {
+                        let mut state = child(reflect_weight, path.media, Branch::Reflected);
+                        state.seed = lobe.branch_seed(state.seed, k);
+                        let weight = reflect_weight * share;
+                        if let Some(c) = self.child_ray(hp, dir, weight, state, min_contribution, stats) {
+                            stats.reflection_rays += 1;
+                            out.glossy_reflected.push(c);
+                        }
+                    }
+                }
+                if let Some(r) = refraction {
+                    let Some(dir) = refract(ray.direction, h, r.eta).filter(|d| d.dot(si.ng) < 0.0) else {
+                        continue;
+                    };
+                    let mut state = child(r.weight, r.media, Branch::Transmitted);
+                    state.seed = lobe.branch_seed(state.seed, k);
+                    if let Some(c) = self.child_ray(hp, dir, r.weight * share, state, min_contribution, stats) {
+                        stats.refraction_rays += 1;
+                        out.glossy_transmitted.push(c);
+                    }
+                }
+            }
+            return out;
+        }
+        if reflects {
             let mut dir = reflect(ray.direction, n);
             if dir.dot(si.ng) <= 0.0 {
                 dir = reflect(ray.direction, si.ng);
@@ -672,9 +741,9 @@ impl<'a> WhittedIntegrator<'a> {
             out.reflected = self.child_ray(hp, dir, reflect_weight, state, min_contribution, stats);
             stats.reflection_rays += u64::from(out.reflected.is_some());
         }
-        if let Some((dir, w, media)) = refraction {
-            let state = child(w, media, Branch::Transmitted);
-            if let Some(refracted) = self.child_ray(hp, dir, w, state, min_contribution, stats) {
+        if let Some(r) = refraction {
+            let state = child(r.weight, r.media, Branch::Transmitted);
+            if let Some(refracted) = self.child_ray(hp, r.direction, r.weight, state, min_contribution, stats) {
                 stats.refraction_rays += 1;
                 out.transmitted = Some(refracted);
             }

@@ -14,6 +14,7 @@ mod environment;
 mod exporter_files;
 mod frames;
 mod gallery;
+mod glossy;
 mod gpu_instancing;
 mod hostile_files;
 mod images;
