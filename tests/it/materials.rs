@@ -477,3 +477,42 @@ fn khr_materials_volume_gives_beer_absorption_unless_thin_walled() {
         assert!(close(absorption, expected, 1e-5), "thickness {thickness}: {absorption}");
     }
 }
+
+#[test]
+fn rough_transmission_is_blurred_and_keeps_its_light() {
+    // A glass pane under a uniform sky, seen head-on: with roughness 0.5 its reflected and
+    // refracted rays spread over the lobe (several per pixel, counted as glossy); the light it
+    // sends back stays that of the smooth pane (the sky is uniform: blur moves nothing).
+    let dir = tempfile::tempdir().unwrap();
+    let row = |roughness: f32| {
+        let mut doc = quad_doc(
+            json!({"pbrMetallicRoughness": {"metallicFactor": 0.0, "roughnessFactor": roughness},
+                   "extensions": {"KHR_materials_transmission": {"transmissionFactor": 1.0}}}),
+            &[],
+            None,
+            false,
+        );
+        doc["extensionsUsed"] = json!(["KHR_materials_transmission"]);
+        let mut scene = rayme::load_scene(&common::write_gltf(dir.path(), "glass", &doc)).unwrap();
+        scene.sky = Vec3::ONE;
+        common::render_row_head_on(&scene, 4)
+    };
+    let (sharp, sharp_stats) = row(0.0);
+    let (rough, rough_stats) = row(0.5);
+    println!(
+        "sharp {sharp:?} ({} refracted), rough {rough:?} ({} refracted)",
+        sharp_stats.refraction_rays, rough_stats.refraction_rays
+    );
+    assert_eq!(sharp_stats.glossy_rays, 0);
+    assert!(rough_stats.glossy_rays >= 4 * 4, "{}", rough_stats.glossy_rays);
+    assert!(
+        rough_stats.refraction_rays > 4 * sharp_stats.refraction_rays / 2,
+        "{rough_stats:?}"
+    );
+    for (s, r) in sharp.iter().zip(&rough) {
+        assert!(
+            s.x > 0.5 && (*s - *r).abs().max_element() < 0.02 * s.x,
+            "{s} sharp, {r} rough"
+        );
+    }
+}
