@@ -434,9 +434,73 @@ Ns 20
         f.write("\n")
 
 
+def interior():
+    """A room lit as architecture is: sun and sky through a window, a ceiling lamp (an area
+    light), a glossy floor and a mirror; no flat ambient (interior.rayme.json)."""
+    g = Gltf()
+    plaster = g.material("plaster", (0.8, 0.78, 0.74), roughness=0.9)
+    floor = g.material("floor", (0.42, 0.27, 0.15), roughness=0.3)
+    lamp = g.material("lamp", (0.9, 0.9, 0.9), emissive=(1.0, 0.9, 0.75), emissive_strength=30.0)
+    mirror = g.material("mirror", (0.95, 0.95, 0.95), metallic=1.0, roughness=0.0)
+    frame = g.material("frame", (0.15, 0.12, 0.1), roughness=0.5)
+    steel = g.material("steel", (0.75, 0.75, 0.78), metallic=1.0, roughness=0.25)
+    cloth = g.material("cloth", (0.2, 0.35, 0.55), roughness=1.0)
+    x0, x1, y1, z0, z1 = -3.0, 3.0, 3.0, -4.0, 2.0
+    # The window in the left wall: z from -2.8 to -0.8, y from 0.9 to 2.4.
+    wz0, wz1, wy0, wy1 = -2.8, -0.8, 0.9, 2.4
+    left = [
+        quad([(x0, 0, z1), (x0, 0, z0), (x0, wy0, z0), (x0, wy0, z1)], (1, 0, 0)),        # below
+        quad([(x0, wy1, z1), (x0, wy1, z0), (x0, y1, z0), (x0, y1, z1)], (1, 0, 0)),      # above
+        quad([(x0, wy0, z1), (x0, wy0, wz1), (x0, wy1, wz1), (x0, wy1, z1)], (1, 0, 0)),  # front of it
+        quad([(x0, wy0, wz0), (x0, wy0, z0), (x0, wy1, z0), (x0, wy1, wz0)], (1, 0, 0)),  # behind it
+    ]
+    # The window's reveals (the wall's thickness, 0.2).
+    t = 0.2
+    reveals = [
+        quad([(x0 - t, wy0, wz0), (x0, wy0, wz0), (x0, wy0, wz1), (x0 - t, wy0, wz1)], (0, 1, 0)),
+        quad([(x0 - t, wy1, wz1), (x0, wy1, wz1), (x0, wy1, wz0), (x0 - t, wy1, wz0)], (0, -1, 0)),
+        quad([(x0 - t, wy0, wz0), (x0 - t, wy1, wz0), (x0, wy1, wz0), (x0, wy0, wz0)], (0, 0, 1)),
+        quad([(x0, wy0, wz1), (x0, wy1, wz1), (x0 - t, wy1, wz1), (x0 - t, wy0, wz1)], (0, 0, -1)),
+    ]
+    room = g.mesh("room", [(p, plaster) for p in left + reveals] + [
+        (quad([(x0, 0, z1), (x1, 0, z1), (x1, 0, z0), (x0, 0, z0)], (0, 1, 0), uv_scale=4), floor),
+        (quad([(x0, y1, z0), (x1, y1, z0), (x1, y1, z1), (x0, y1, z1)], (0, -1, 0)), plaster),   # ceiling
+        (quad([(x0, 0, z0), (x1, 0, z0), (x1, y1, z0), (x0, y1, z0)], (0, 0, 1)), plaster),      # back
+        (quad([(x1, 0, z1), (x0, 0, z1), (x0, y1, z1), (x1, y1, z1)], (0, 0, -1)), plaster),     # behind the camera
+        (quad([(x1, 0, z0), (x1, 0, z1), (x1, y1, z1), (x1, y1, z0)], (-1, 0, 0)), plaster),     # right
+    ])
+    panel = g.mesh("lamp-panel", [(quad([(-0.5, y1 - 0.01, -1.8), (0.5, y1 - 0.01, -1.8), (0.5, y1 - 0.01, -1.2),
+                                         (-0.5, y1 - 0.01, -1.2)], (0, -1, 0)), lamp)])
+    # On the back wall, right of the ottoman: it shows the window and the lamp.
+    mirror_mesh = g.mesh("mirror", [
+        (quad([(0.9, 0.7, z0 + 0.03), (2.5, 0.7, z0 + 0.03), (2.5, 2.3, z0 + 0.03), (0.9, 2.3, z0 + 0.03)],
+              (0, 0, 1)), mirror),
+        (moved(box(1.7, 1.7, 0.02), (1.7, 1.5, z0 + 0.01)), frame),  # just behind the glass
+    ])
+    cube = g.mesh("box", [(box(), cloth)])
+    ball = g.mesh("steel-ball", [(sphere(0.35), steel)])
+    g.node("room", mesh=room)
+    g.node("lamp-panel", mesh=panel)
+    g.node("mirror", mesh=mirror_mesh)
+    g.node("ottoman", mesh=cube, translation=[-0.6, 0.3, -2.0], rotation=yrot(25), scale=[1.2, 0.6, 0.8])
+    g.node("steel-ball", mesh=ball, translation=[0.6, 0.35, -1.4])
+    sun = g.light(type="directional", name="sun", color=[1.0, 0.93, 0.8], intensity=3.0,
+                  extras={"angular_diameter_deg": 0.53})
+    g.node("sun", rotation=look_at_quaternion((0, 0, 0), (0.75, -0.55, -0.25)),
+           extensions={"KHR_lights_punctual": {"light": sun}})
+    cam = g.camera(55.0, 4 / 3)
+    eye, target = (2.2, 1.6, 1.5), (-0.6, 1.1, -2.4)
+    g.node("camera", camera=cam, translation=list(eye), rotation=look_at_quaternion(eye, target))
+    g.write_gltf("interior.gltf")
+    with open(os.path.join(OUT, "interior.rayme.json"), "w") as f:
+        json.dump({"ambient": [0.0, 0.0, 0.0], "sky": [0.45, 0.55, 0.75]}, f, indent=1)
+        f.write("\n")
+
+
 if __name__ == "__main__":
     os.makedirs(OUT, exist_ok=True)
     cornell()
     mirror_table()
     still_life()
+    interior()
     print("wrote scenes to", os.path.normpath(OUT))

@@ -34,6 +34,33 @@ pub fn camera_sample_seed([x, y]: [f32; 2]) -> u32 {
     hash32(x.to_bits() ^ hash32(y.to_bits() ^ CAMERA_SAMPLE_SEED))
 }
 
+/// Where a batch of camera rays goes through the image, for their seeds (computed only for
+/// the rays that hit something).
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum CameraSamples<'a> {
+    /// Every pixel's samples at the same offsets, pixel-major.
+    Grid {
+        pixels: &'a [(u32, u32)],
+        offsets: &'a [[f32; 2]],
+    },
+    /// One ray per image position.
+    Positions(&'a [[f32; 2]]),
+}
+
+impl CameraSamples<'_> {
+    /// The seed of ray `i` ([`camera_sample_seed`] of its image position).
+    #[inline]
+    pub(crate) fn seed(&self, i: usize) -> u32 {
+        match *self {
+            CameraSamples::Grid { pixels, offsets } => {
+                let ((x, y), o) = (pixels[i / offsets.len()], offsets[i % offsets.len()]);
+                camera_sample_seed([x as f32 + o[0], y as f32 + o[1]])
+            }
+            CameraSamples::Positions(positions) => camera_sample_seed(positions[i]),
+        }
+    }
+}
+
 /// Decorrelates the camera samples' seeds from other hashes of image positions (the lens's).
 const CAMERA_SAMPLE_SEED: u32 = 0x51d3_0b7e;
 

@@ -268,8 +268,7 @@ impl WhittedIntegrator<'_> {
         });
         let mut radiance = color;
         // In the order `SurfaceResponse::children` gives them (the render sums them so).
-        let reflected = response.reflected.into_iter().chain(response.glossy_reflected);
-        let refracted = response.transmitted.into_iter().chain(response.glossy_transmitted);
+        let (reflected, refracted) = response.split();
         let children = reflected
             .map(|c| (TreeRayKind::Reflected, c))
             .chain(refracted.map(|c| (TreeRayKind::Refracted, c)));

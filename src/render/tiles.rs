@@ -2,7 +2,7 @@
 //! blocks so packet backends see coherent rays; each pixel's samples follow the
 //! anti-aliasing pattern (adaptive AA has its own pass, in `adaptive.rs`).
 
-use super::light_samples::camera_sample_seed;
+use super::light_samples::CameraSamples;
 use super::sampling::{AdaptiveSequence, AntiAliasing};
 use super::stats::{RayKind, RenderStats};
 use super::whitted::BatchScratch;
@@ -97,8 +97,6 @@ pub fn tiles(width: u32, height: u32) -> Vec<Tile> {
 pub(crate) struct TileScratch {
     pub(super) pixels: Vec<(u32, u32)>,
     rays: Vec<Ray>,
-    /// The camera samples' seeds, one per ray.
-    seeds: Vec<u32>,
     hits: Vec<Option<Hit>>,
     pub(super) values: Vec<Vec3>,
     batch: BatchScratch,
@@ -133,13 +131,7 @@ impl<A: Accelerator> TileContext<'_, A> {
     ) {
         scratch.rays.clear();
         self.camera.rays_into(pixels, offsets, &mut scratch.rays);
-        scratch.seeds.clear();
-        scratch.seeds.extend(pixels.iter().flat_map(|&(x, y)| {
-            offsets
-                .iter()
-                .map(move |o| camera_sample_seed([x as f32 + o[0], y as f32 + o[1]]))
-        }));
-        self.shade_rays(scratch, stats);
+        self.shade_rays(CameraSamples::Grid { pixels, offsets }, scratch, stats);
     }
 
     /// Traces and shades camera rays through the image `positions` (pixels); leaves the
@@ -147,23 +139,21 @@ impl<A: Accelerator> TileContext<'_, A> {
     pub(super) fn shade_positions(&self, positions: &[[f32; 2]], scratch: &mut TileScratch, stats: &mut RenderStats) {
         scratch.rays.clear();
         self.camera.rays_at(positions, &mut scratch.rays);
-        scratch.seeds.clear();
-        scratch.seeds.extend(positions.iter().map(|&p| camera_sample_seed(p)));
-        self.shade_rays(scratch, stats);
+        self.shade_rays(CameraSamples::Positions(positions), scratch, stats);
     }
 
-    /// Traces and shades the camera rays in `scratch.rays` into `scratch.values`.
-    fn shade_rays(&self, scratch: &mut TileScratch, stats: &mut RenderStats) {
+    /// Traces and shades the camera rays in `scratch.rays`, through the image at `samples`, into
+    /// `scratch.values`.
+    fn shade_rays(&self, samples: CameraSamples, scratch: &mut TileScratch, stats: &mut RenderStats) {
         scratch.hits.clear();
         scratch.hits.resize(scratch.rays.len(), None);
         let (rays, hits) = (&scratch.rays, &mut scratch.hits);
         self.integrator
             .closest_hits(self.accel, rays, hits, RayKind::Primary, stats);
         stats.primary_rays += rays.len() as u64;
-        let (rays, seeds) = (rays.as_slice(), scratch.seeds.as_slice());
         self.integrator.radiance_batch(
             self.accel,
-            (rays, seeds),
+            (rays, &samples),
             hits,
             &mut scratch.values,
             &mut scratch.batch,

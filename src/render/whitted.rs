@@ -11,6 +11,7 @@ use super::environment::EnvironmentSampler;
 use super::glossy::GlossyLobe;
 use super::interaction::HitPoint;
 use super::interaction::{ShadingGeometry, SurfaceInteraction};
+use super::light_samples::CameraSamples;
 use super::lighting::{LightConstants, LocalLight};
 use super::media::Media;
 use super::optics::{fresnel, reflect, refract, FresnelModel};
@@ -224,19 +225,40 @@ pub(super) struct SurfaceResponse {
     pub(super) reflected: Option<ChildRay>,
     /// The refracted ray, or a BLEND surface's straight-through ray, if one is traced.
     pub(super) transmitted: Option<ChildRay>,
-    /// A glossy surface's reflected rays, in place of the mirror ray (see `glossy`).
-    pub(super) glossy_reflected: Vec<ChildRay>,
-    /// A glossy surface's refracted rays, in place of the refracted ray.
-    pub(super) glossy_transmitted: Vec<ChildRay>,
+    /// A glossy surface's rays, in place of the mirror and refracted rays (boxed: the response
+    /// of every other hit stays small enough to move without a copy call).
+    pub(super) glossy: Option<Box<GlossyRays>>,
     /// Fresnel reflectance at a transmitting surface.
     pub(super) reflectance: Option<f32>,
 }
 
+/// A glossy surface's reflected and refracted rays (see `glossy`).
+#[derive(Default)]
+pub(super) struct GlossyRays {
+    pub(super) reflected: Vec<ChildRay>,
+    pub(super) transmitted: Vec<ChildRay>,
+}
+
 impl SurfaceResponse {
+    /// The continuing rays, reflected first: (reflected, refracted).
+    pub(super) fn split(self) -> (impl Iterator<Item = ChildRay>, impl Iterator<Item = ChildRay>) {
+        let GlossyRays { reflected, transmitted } = self.glossy.map(|g| *g).unwrap_or_default();
+        (
+            self.reflected.into_iter().chain(reflected),
+            self.transmitted.into_iter().chain(transmitted),
+        )
+    }
+
+    /// True when some ray continues from the hit.
+    #[inline]
+    pub(super) fn has_children(&self) -> bool {
+        self.reflected.is_some() || self.transmitted.is_some() || self.glossy.is_some()
+    }
+
     /// The continuing rays, reflected first.
     pub(super) fn children(self) -> impl Iterator<Item = ChildRay> {
-        let reflected = self.reflected.into_iter().chain(self.glossy_reflected);
-        reflected.chain(self.transmitted).chain(self.glossy_transmitted)
+        let (reflected, refracted) = self.split();
+        reflected.chain(refracted)
     }
 }
 
@@ -379,7 +401,7 @@ impl<'a> WhittedIntegrator<'a> {
     pub(crate) fn radiance_batch<A: Accelerator>(
         &self,
         accel: &A,
-        (rays, seeds): (&[Ray], &[u32]),
+        (rays, samples): (&[Ray], &CameraSamples),
         hits: &[Option<Hit>],
         out: &mut Vec<Vec3>,
         scratch: &mut BatchScratch,
@@ -397,7 +419,7 @@ impl<'a> WhittedIntegrator<'a> {
         for (i, (ray, hit)) in rays.iter().zip(hits).enumerate() {
             if let Some(hit) = hit {
                 s.points
-                    .push(self.hit_point(accel, ray, hit, &self.camera_path(seeds[i]), stats));
+                    .push(self.hit_point(accel, ray, hit, &self.camera_path(samples.seed(i)), stats));
                 s.index.push(i as u32);
             }
         }
@@ -406,10 +428,12 @@ impl<'a> WhittedIntegrator<'a> {
         s.children.clear();
         for (k, &i) in s.index.iter().enumerate() {
             let i = i as usize;
-            let path = self.camera_path(seeds[i]);
+            let path = self.camera_path(s.points[k].seed);
             let response = self.surface(&rays[i], &s.points[k], s.local[k], &path, stats);
             out[i] = response.color;
-            s.children.extend(response.children().map(|c| (i as u32, c)));
+            if response.has_children() {
+                s.children.extend(response.children().map(|c| (i as u32, c)));
+            }
         }
         if s.children.is_empty() {
             return;
@@ -629,8 +653,7 @@ impl<'a> WhittedIntegrator<'a> {
             color: self.textured(hp, local, cone_width, stats),
             reflected: None,
             transmitted: None,
-            glossy_reflected: Vec::new(),
-            glossy_transmitted: Vec::new(),
+            glossy: None,
             reflectance: None,
         };
         if info.blend && hp.mat.coverage < 1.0 {
@@ -704,6 +727,7 @@ impl<'a> WhittedIntegrator<'a> {
         if let Some(lobe) = lobe {
             stats.glossy_rays += u64::from(lobe.samples);
             let share = 1.0 / lobe.samples as f32;
+            let rays = out.glossy.insert(Box::default());
             for k in 0..lobe.samples {
                 let h = lobe.half_vector(k);
                 if reflects {
@@ -714,7 +738,7 @@ impl<'a> WhittedIntegrator<'a> {
                         let weight = reflect_weight * share;
                         if let Some(c) = self.child_ray(hp, dir, weight, state, min_contribution, stats) {
                             stats.reflection_rays += 1;
-                            out.glossy_reflected.push(c);
+                            rays.reflected.push(c);
                         }
                     }
                 }
@@ -726,7 +750,7 @@ impl<'a> WhittedIntegrator<'a> {
                     state.seed = lobe.branch_seed(state.seed, k);
                     if let Some(c) = self.child_ray(hp, dir, r.weight * share, state, min_contribution, stats) {
                         stats.refraction_rays += 1;
-                        out.glossy_transmitted.push(c);
+                        rays.transmitted.push(c);
                     }
                 }
             }

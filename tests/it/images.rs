@@ -54,7 +54,7 @@ fn compare(a: &[u8], b: &[u8]) -> (f64, f64) {
 #[test]
 fn committed_scenes_match_their_references() {
     let update = std::env::var_os("RAYME_UPDATE_REFERENCES").is_some();
-    for name in ["cornell-box", "mirror-table", "still-life"] {
+    for name in ["cornell-box", "mirror-table", "still-life", "interior"] {
         let file = match name {
             "still-life" => "still-life.obj".to_string(),
             n => format!("{n}.gltf"),
