@@ -7,23 +7,13 @@
 //! Sobol sequence seeded by the shading point. Each sample that no surface hides adds
 //! f·Le·cos θ·cos θ′ / (d²·pdf), with the BRDF f = (OpenGL's diffuse and highlight terms) / π,
 //! the units in which a Lambert surface under a uniform sky of radiance L sends back albedo × L
-//! (see `sky`), and in which emissive radiance 1 is displayed as white.
+//! (see `sky`), and in which emissive radiance 1 is displayed as white; `emitted` adds it.
 
-use super::interaction::{surface_interaction, HitPoint};
-use super::light_samples::{sobol4, stream_seed};
-use super::lighting::{phong_terms, LocalLight};
-use super::shadow_batch::{ShadowSample, ShadowScratch};
-use super::stats::RenderStats;
-use super::whitted::WhittedIntegrator;
-use crate::accel::{Accelerator, GeometryTable, Hit};
+use crate::accel::GeometryTable;
 use crate::color::luminance;
-use crate::math::Ray;
 use crate::scene::{Light, Material, Primitive, Scene, TextureRef};
 use crate::texture::Filter;
 use glam::{Vec2, Vec3};
-
-/// Decorrelates the emitters' sequence from the lights', the sky's and the environment's.
-const EMITTER_SEED: u32 = 0x3e1d_7c55;
 
 /// Share of a textured triangle's power taken from its emission factor alone, whatever its
 /// texture looks like where the estimate probed it: every triangle that may emit keeps a
@@ -32,7 +22,7 @@ const POWER_FLOOR: f32 = 0.1;
 
 /// One emitting triangle, in world space.
 #[derive(Clone, Copy, Debug)]
-struct Emitter {
+pub(super) struct Emitter {
     corner: Vec3,
     edge1: Vec3,
     edge2: Vec3,
@@ -41,13 +31,13 @@ struct Emitter {
     area: f32,
     two_sided: bool,
     /// The material's emission; the radiance itself when `varies` is false.
-    radiance: Vec3,
+    pub(super) radiance: Vec3,
     /// True when the radiance varies over the surface (an emissive texture, a clearcoat over
     /// it) and is evaluated at each sample.
-    varies: bool,
+    pub(super) varies: bool,
     /// Where it is in the hit-id scheme, to evaluate the material at a sample.
-    geometry: u32,
-    triangle: u32,
+    pub(super) geometry: u32,
+    pub(super) triangle: u32,
 }
 
 /// The scene's emissive triangles, sampled by power.
@@ -59,34 +49,10 @@ pub(super) struct AreaLights {
     /// Each emitter's probability of being chosen.
     probability: Vec<f32>,
     /// A white light of unit intensity: OpenGL's terms per unit of incident light.
-    unit: Light,
+    pub(super) unit: Light,
     /// True when some emitter's radiance is uniform (a lamp, not a decal of an emissive
     /// texture): the scene is then lit and gets no headlight.
     lamps: bool,
-}
-
-/// The emitters' light at one hit, and what became of its samples.
-#[derive(Clone, Copy, Debug, Default)]
-pub(super) struct EmittedLight {
-    /// The light (diffuse and highlight parts).
-    pub(super) local: LocalLight,
-    /// Samples drawn.
-    pub(super) samples: u32,
-    /// Those that could light the hit (facing it, above its surface): one shadow ray each.
-    pub(super) shadow_rays: u32,
-    /// The light those shadow rays let through, summed (1 each when unoccluded).
-    pub(super) reached: f32,
-}
-
-/// One emitter sample of a batch, waiting for its shadow ray's answer.
-#[derive(Clone, Copy, Debug)]
-pub(super) struct EmitterRequest {
-    /// Which hit of the batch it lights.
-    point: u32,
-    /// What it adds when nothing hides it.
-    added: LocalLight,
-    /// The light a walked shadow ray let through; `None` for a ray in the batch.
-    walked: Option<Vec3>,
 }
 
 /// One point drawn on the emitters, seen from a shading point.
@@ -99,9 +65,9 @@ pub(super) struct EmitterSample {
     /// cos θ′ / (d²·pdf_area): turns radiance into its share of the estimate.
     pub(super) weight: f32,
     /// Which emitter, and the barycentric coordinates of the point on it.
-    emitter: u32,
-    u: f32,
-    v: f32,
+    pub(super) emitter: u32,
+    pub(super) u: f32,
+    pub(super) v: f32,
 }
 
 impl AreaLights {
@@ -174,6 +140,11 @@ impl AreaLights {
         self.emitters.len()
     }
 
+    /// The emitter a sample was drawn on.
+    pub(super) fn emitter(&self, s: &EmitterSample) -> &Emitter {
+        &self.emitters[s.emitter as usize]
+    }
+
     /// True when some emitter is a lamp of uniform radiance (see the field).
     pub(super) fn lights_the_scene(&self) -> bool {
         self.lamps
@@ -239,161 +210,6 @@ fn texture_estimate(scene: &Scene, prim: &Primitive, r: &TextureRef, t: u32) -> 
         .map(|&uv| luminance(tex.sample(r.transform.apply(uv), 0.0, Filter::Bilinear).truncate()))
         .sum();
     (sum / 4.0).clamp(0.0, 1.0)
-}
-
-impl WhittedIntegrator<'_> {
-    /// Sample `j` of the emitters at `hp`, in the sequence scrambled by `seed`: its shadow sample, and the light it adds (diffuse
-    /// and highlight parts) when nothing hides it; `None` when it cannot add any.
-    fn emitter_sample(
-        &self,
-        emitters: &AreaLights,
-        hp: &HitPoint,
-        (j, seed): (u32, u32),
-        stats: &mut RenderStats,
-    ) -> Option<(ShadowSample, LocalLight)> {
-        let [u0, u1, u2, _] = sobol4(j, seed);
-        let s = emitters.sample(hp.si.p, [u0, u1, u2])?;
-        if s.to_light.dot(hp.si.ng) <= 0.0 {
-            return None;
-        }
-        let e = &emitters.emitters[s.emitter as usize];
-        let radiance = if e.varies {
-            self.emission_at(hp, e, &s, stats)
-        } else {
-            e.radiance
-        };
-        let terms = phong_terms(
-            hp.n,
-            hp.v,
-            s.to_light,
-            &emitters.unit,
-            &hp.mat,
-            self.settings.skip.black_specular,
-        );
-        let scale = radiance * (s.weight / (std::f32::consts::PI * self.settings.light_samples as f32));
-        if (terms.total() * scale).max_element() <= 0.0 {
-            return None;
-        }
-        let sample = ShadowSample {
-            ray: hp.si.shadow_ray(s.to_light, Some(s.point)),
-            to_light: s.to_light,
-            target: Some(s.point),
-        };
-        let added = LocalLight {
-            primary: terms.primary * scale,
-            specular: terms.specular * scale,
-        };
-        Some((sample, added))
-    }
-
-    /// The radiance emitter `e` sends from sample `s` towards `hp`: its material evaluated
-    /// there as a ray from `hp` would see it.
-    fn emission_at(&self, hp: &HitPoint, e: &Emitter, s: &EmitterSample, stats: &mut RenderStats) -> Vec3 {
-        let distance = (s.point - hp.si.p).length();
-        let ray = Ray::segment(hp.si.p, s.to_light, distance * 2.0);
-        let hit = Hit {
-            t: distance,
-            u: s.u,
-            v: s.v,
-            geometry: e.geometry,
-            triangle: e.triangle,
-        };
-        let mut si = surface_interaction(self.scene, &self.geometry, &ray, &hit);
-        self.textured_material(&hit, &mut si, -s.to_light, &self.camera_path(0), stats)
-            .emission
-    }
-
-    /// The light of the scene's emissive surfaces at `hp` (their shadow rays one at a time).
-    pub(super) fn emitted_light<A: Accelerator>(
-        &self,
-        accel: &A,
-        hp: &HitPoint,
-        stats: &mut RenderStats,
-    ) -> EmittedLight {
-        let mut out = EmittedLight::default();
-        let Some(emitters) = &self.area_lights else {
-            return out;
-        };
-        let n = self.settings.light_samples;
-        stats.light_samples += u64::from(n);
-        out.samples = n;
-        let seed = stream_seed(hp.seed, EMITTER_SEED);
-        for j in 0..n {
-            if let Some((sample, added)) = self.emitter_sample(emitters, hp, (j, seed), stats) {
-                let visible = self.shadow_along(accel, sample, stats);
-                out.local.primary += added.primary * visible;
-                out.local.specular += added.specular * visible;
-                out.shadow_rays += 1;
-                out.reached += visible.element_sum() / 3.0;
-            }
-        }
-        out
-    }
-
-    /// [`WhittedIntegrator::emitted_light`] for every hit of a batch, added to `local`: the
-    /// shadow rays traced together, but for those that walk; each hit's samples are summed in
-    /// the same order as one at a time, so the two agree to the bit.
-    pub(super) fn emitted_light_batch<A: Accelerator>(
-        &self,
-        accel: &A,
-        points: &[HitPoint],
-        local: &mut [LocalLight],
-        scratch: &mut ShadowScratch,
-        stats: &mut RenderStats,
-    ) {
-        let Some(emitters) = &self.area_lights else {
-            return;
-        };
-        let n = self.settings.light_samples;
-        stats.light_samples += u64::from(n) * points.len() as u64;
-        scratch.shadow_rays.clear();
-        scratch.emitted.clear();
-        for (k, hp) in points.iter().enumerate() {
-            let seed = stream_seed(hp.seed, EMITTER_SEED);
-            for j in 0..n {
-                let Some((sample, added)) = self.emitter_sample(emitters, hp, (j, seed), stats) else {
-                    continue;
-                };
-                let walked = if self.walk.needs_walk(&sample.ray) {
-                    Some(self.walk_shadow(accel, sample.ray, sample.to_light, sample.target, stats))
-                } else {
-                    scratch.shadow_rays.push(sample.ray);
-                    None
-                };
-                scratch.emitted.push(EmitterRequest {
-                    point: k as u32,
-                    added,
-                    walked,
-                });
-            }
-        }
-        let rays = scratch.shadow_rays.len();
-        scratch.blocked.clear();
-        scratch.blocked.resize(rays, false);
-        stats.shadow_rays += rays as u64;
-        stats.shadow_rays_any_hit += rays as u64;
-        self.blocked_many(accel, &scratch.shadow_rays, &mut scratch.blocked, false, stats);
-        let mut answers = scratch.blocked.iter();
-        let mut sums = LocalLight::default();
-        for (i, request) in scratch.emitted.iter().enumerate() {
-            let visible = request.walked.unwrap_or_else(|| match answers.next() {
-                Some(true) => Vec3::ZERO,
-                _ => Vec3::ONE,
-            });
-            sums.primary += request.added.primary * visible;
-            sums.specular += request.added.specular * visible;
-            let last = scratch
-                .emitted
-                .get(i + 1)
-                .is_none_or(|next| next.point != request.point);
-            if last {
-                let out = &mut local[request.point as usize];
-                out.primary += sums.primary;
-                out.specular += sums.specular;
-                sums = LocalLight::default();
-            }
-        }
-    }
 }
 
 #[cfg(test)]

@@ -318,16 +318,28 @@ impl WhittedIntegrator<'_> {
             scratch.sky.push(samples);
         }
         stats.sky_rays += u64::from(n) * points.len() as u64;
+        self.trace_queued(accel, scratch, false, stats);
+        let mut answers = scratch.blocked.iter();
+        for ((hp, out), samples) in points.iter().zip(local.iter_mut()).zip(&scratch.sky) {
+            out.primary += self.sky_light(hp, samples.visibility(&mut answers));
+        }
+    }
+
+    /// Traces the batch's queued shadow rays (`scratch.shadow_rays`, as a coherent batch when
+    /// `coherent`): whether each is blocked, in order, into `scratch.blocked`.
+    pub(super) fn trace_queued<A: Accelerator>(
+        &self,
+        accel: &A,
+        scratch: &mut ShadowScratch,
+        coherent: bool,
+        stats: &mut RenderStats,
+    ) {
         let rays = scratch.shadow_rays.len();
         scratch.blocked.clear();
         scratch.blocked.resize(rays, false);
         stats.shadow_rays += rays as u64;
         stats.shadow_rays_any_hit += rays as u64;
-        self.blocked_many(accel, &scratch.shadow_rays, &mut scratch.blocked, false, stats);
-        let mut answers = scratch.blocked.iter();
-        for ((hp, out), samples) in points.iter().zip(local.iter_mut()).zip(&scratch.sky) {
-            out.primary += self.sky_light(hp, samples.visibility(&mut answers));
-        }
+        self.blocked_many(accel, &scratch.shadow_rays, &mut scratch.blocked, coherent, stats);
     }
 
     /// Adds one shadow sample to a batch: walked at once when it may meet a surface that dims
@@ -402,13 +414,7 @@ impl WhittedIntegrator<'_> {
                     samples: request,
                 });
             }
-            let n = scratch.shadow_rays.len();
-            scratch.blocked.clear();
-            scratch.blocked.resize(n, false);
-            stats.shadow_rays += n as u64;
-            stats.shadow_rays_any_hit += n as u64;
-            let (rays, blocked) = (&scratch.shadow_rays, &mut scratch.blocked);
-            self.blocked_many(accel, rays, blocked, coherent, stats);
+            self.trace_queued(accel, scratch, coherent, stats);
             let mut answers = scratch.blocked.iter();
             for req in &scratch.requests {
                 let visibility = req.samples.visibility(&mut answers);

@@ -7,10 +7,10 @@
 //! among the samples, so the blur moves light without adding or removing any, but for the
 //! samples a grazing H sends below the surface, which are lost as masking would lose them.
 //!
-//! Which materials blur is [`blurs`]'s rule. Samples are split once, at the first glossy surface a camera ray meets: there, a surface
-//! takes up to the settings' `glossy_samples` rays, in proportion to the weight of what it
-//! reflects (a faint grazing reflection of a rough wall gets one, a glossy metal all of them);
-//! deeper, every glossy surface takes one. The rays are stratified by an Owen-scrambled Sobol
+//! Which materials blur is `blurs`'s rule. Samples are split once, at the first glossy surface
+//! a camera ray meets: there, a surface takes up to the settings' `glossy_samples` rays, in
+//! proportion to the weight of what it reflects (a faint grazing reflection of a rough wall
+//! gets one, a glossy metal all of them); deeper, every glossy surface takes one. The rays are stratified by an Owen-scrambled Sobol
 //! sequence seeded by the branch.
 
 use super::interaction::HitPoint;

@@ -4,6 +4,7 @@
 mod adaptive;
 mod area_lights;
 mod direct;
+mod emitted;
 mod environment;
 pub mod glossy;
 mod interaction;

@@ -1,8 +1,7 @@
 //! The buffers of a batch of shadow rays, reused from batch to batch (see
 //! `WhittedIntegrator::local_light_batch`).
 
-use super::area_lights::EmitterRequest;
-use super::lighting::Illumination;
+use super::lighting::{Illumination, LocalLight};
 use crate::math::Ray;
 use glam::Vec3;
 
@@ -78,6 +77,17 @@ pub(super) struct LightRequest {
     pub(super) arrival: Illumination,
     /// Its shadow samples.
     pub(super) samples: ShadowSamples,
+}
+
+/// One emitter sample of a batch, waiting for its shadow ray's answer.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct EmitterRequest {
+    /// Which hit of the batch it lights.
+    pub(super) point: u32,
+    /// What it adds when nothing hides it.
+    pub(super) added: LocalLight,
+    /// The light a walked shadow ray let through; `None` for a ray in the batch.
+    pub(super) walked: Option<Vec3>,
 }
 
 /// Buffers for one batch of shadow rays.
