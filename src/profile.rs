@@ -1,5 +1,5 @@
 //! Where a whole run's time went: load, acceleration build, render (split into intersection
-//! by ray kind and shading), and the counts of rays and of work skipped. `rayme render
+//! by ray kind and shading, shading into camera rays, background, hits and film writes), and the counts of rays and of work skipped. `rayme render
 //! --stats` prints it; `--stats-json` writes it for scripts and CI.
 
 use crate::render::{RenderStats, Timings};
@@ -53,6 +53,14 @@ pub struct RunProfile {
     pub intersect_secondary_s: f64,
     /// Thread-seconds in tiles outside the backend (lighting, textures, sampling, ray setup).
     pub shade_s: f64,
+    /// Of which: making camera rays.
+    pub camera_rays_s: f64,
+    /// Of which: what camera rays that miss see.
+    pub background_s: f64,
+    /// Of which: shading hits (and sampling decisions).
+    pub shade_hits_s: f64,
+    /// Of which: writing pixels into the film.
+    pub film_s: f64,
     /// Rays traced per wall second of rendering, in millions.
     pub mrays_per_s: f64,
     /// Cost of one clock read (ns), measured on this machine at start-up.
@@ -82,6 +90,10 @@ impl RunProfile {
             intersect_shadow_s: seconds(t.intersect_shadow_ns),
             intersect_secondary_s: seconds(t.intersect_secondary_ns),
             shade_s: seconds(t.shade_ns()),
+            camera_rays_s: seconds(t.camera_rays_ns),
+            background_s: seconds(t.background_ns),
+            shade_hits_s: seconds(t.shade_hits_ns()),
+            film_s: seconds(t.film_ns),
             mrays_per_s: if render_s > 0.0 {
                 stats.total_rays() as f64 / render_s * 1e-6
             } else {
@@ -106,6 +118,7 @@ impl RunProfile {
         format!(
             "time: load {:.3} s, build {:.3} s, render {:.3} s, write {:.3} s ({}x{}, {}, {} threads)\n\
              render thread-time {:.3} s: intersect {:.3} s ({:.1}%: primary {:.3} s, shadow {:.3} s, secondary {:.3} s), shade {:.3} s ({:.1}%)\n\
+             shade split: camera rays {:.3} s, background {:.3} s, hits {:.3} s, film writes {:.3} s\n\
              throughput: {:.2} Mrays/s ({} rays: {:.2} per pixel)\n\
              profiling overhead: {} clock reads x {:.1} ns = {:.4} s thread-time ({:.2}% of the render, estimated)\n\
              {}",
@@ -125,6 +138,10 @@ impl RunProfile {
             self.intersect_secondary_s,
             self.shade_s,
             share(self.shade_s),
+            self.camera_rays_s,
+            self.background_s,
+            self.shade_hits_s,
+            self.film_s,
             self.mrays_per_s,
             s.total_rays(),
             s.total_rays() as f64 / (f64::from(self.setup.width) * f64::from(self.setup.height)).max(1.0),

@@ -30,6 +30,13 @@ pub struct Timings {
     pub intersect_secondary_ns: u64,
     /// Whole tiles (camera rays, intersection, shading, sampling).
     pub tiles_ns: u64,
+    /// Making camera rays (through the lens, when there is one).
+    pub camera_rays_ns: u64,
+    /// What camera rays that hit nothing see (background, sky, environment map).
+    pub background_ns: u64,
+    /// Writing pixels into the film (averaging their samples), for uniform patterns and fixed
+    /// counts; adaptive AA writes as it decides, inside shading.
+    pub film_ns: u64,
     /// Clock reads the profiling made (its cost is [`Timings::overhead_ns`]).
     pub timer_reads: u64,
 }
@@ -43,6 +50,13 @@ impl Timings {
     /// Tile time outside the backend: lighting, textures, sampling, ray setup.
     pub fn shade_ns(&self) -> u64 {
         self.tiles_ns.saturating_sub(self.intersect_ns())
+    }
+
+    /// Shading time spent on hits (and sampling decisions): [`Timings::shade_ns`] without
+    /// camera-ray generation, background and film writes.
+    pub fn shade_hits_ns(&self) -> u64 {
+        self.shade_ns()
+            .saturating_sub(self.camera_rays_ns + self.background_ns + self.film_ns)
     }
 
     /// Estimated thread-time the clock reads themselves cost, given one read's cost.
@@ -167,6 +181,21 @@ impl RenderStats {
         r
     }
 
+    /// The start of a timed stretch of work, when profiling.
+    #[inline]
+    pub fn clock(&self) -> Option<Instant> {
+        self.profiling.then(Instant::now)
+    }
+
+    /// Ends a stretch begun by [`RenderStats::clock`], adding its duration to `slot`.
+    #[inline]
+    pub fn add_time(&mut self, start: Option<Instant>, slot: impl FnOnce(&mut Timings) -> &mut u64) {
+        if let Some(start) = start {
+            *slot(&mut self.timings) += start.elapsed().as_nanos() as u64;
+            self.timings.timer_reads += 2;
+        }
+    }
+
     /// Adds `other`'s counts and times to these.
     pub fn merge(&mut self, other: &RenderStats) {
         macro_rules! add {
@@ -208,6 +237,9 @@ impl RenderStats {
         t.intersect_shadow_ns += o.intersect_shadow_ns;
         t.intersect_secondary_ns += o.intersect_secondary_ns;
         t.tiles_ns += o.tiles_ns;
+        t.camera_rays_ns += o.camera_rays_ns;
+        t.background_ns += o.background_ns;
+        t.film_ns += o.film_ns;
         t.timer_reads += o.timer_reads;
     }
 
@@ -297,10 +329,14 @@ mod tests {
             intersect_shadow_ns: 20,
             intersect_secondary_ns: 5,
             tiles_ns: 100,
+            camera_rays_ns: 5,
+            background_ns: 10,
+            film_ns: 5,
             timer_reads: 8,
         };
         assert_eq!(t.intersect_ns(), 35);
         assert_eq!(t.shade_ns(), 65);
+        assert_eq!(t.shade_hits_ns(), 45);
         assert_eq!(t.overhead_ns(25.0), 200.0);
         assert!(timer_read_cost_ns() > 0.0);
     }

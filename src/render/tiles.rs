@@ -130,7 +130,9 @@ impl<A: Accelerator> TileContext<'_, A> {
         stats: &mut RenderStats,
     ) {
         scratch.rays.clear();
+        let start = stats.clock();
         self.camera.rays_into(pixels, offsets, &mut scratch.rays);
+        stats.add_time(start, |t| &mut t.camera_rays_ns);
         self.shade_rays(CameraSamples::Grid { pixels, offsets }, scratch, stats);
     }
 
@@ -138,7 +140,9 @@ impl<A: Accelerator> TileContext<'_, A> {
     /// values in order in `scratch.values`.
     pub(super) fn shade_positions(&self, positions: &[[f32; 2]], scratch: &mut TileScratch, stats: &mut RenderStats) {
         scratch.rays.clear();
+        let start = stats.clock();
         self.camera.rays_at(positions, &mut scratch.rays);
+        stats.add_time(start, |t| &mut t.camera_rays_ns);
         self.shade_rays(CameraSamples::Positions(positions), scratch, stats);
     }
 
@@ -190,9 +194,11 @@ impl<A: Accelerator> TileContext<'_, A> {
                 }));
             }
             self.shade_positions(&positions, scratch, stats);
+            let start = stats.clock();
             for (&(x, y), s) in chunk.iter().zip(scratch.values.chunks(n as usize)) {
                 rows[(y - tile.y0) as usize][(x - tile.x0) as usize] = s.iter().sum::<Vec3>() / n as f32;
             }
+            stats.add_time(start, |t| &mut t.film_ns);
         }
     }
 
@@ -232,6 +238,7 @@ impl<A: Accelerator> TileContext<'_, A> {
         let n = first.len();
         self.shade_samples(&pixels, first, scratch, stats);
         let samples = std::mem::take(&mut scratch.values);
+        let film_start = stats.clock();
         if n == 1 {
             for (&(x, y), &s) in pixels.iter().zip(&samples) {
                 rows[(y - tile.y0) as usize][(x - tile.x0) as usize] = s;
@@ -241,6 +248,7 @@ impl<A: Accelerator> TileContext<'_, A> {
                 rows[(y - tile.y0) as usize][(x - tile.x0) as usize] = s.iter().sum::<Vec3>() / n as f32;
             }
         }
+        stats.add_time(film_start, |t| &mut t.film_ns);
         scratch.values = samples;
         scratch.pixels = pixels;
         if let Some(start) = start {

@@ -409,10 +409,12 @@ impl<'a> WhittedIntegrator<'a> {
     ) {
         out.clear();
         // Misses see what surrounds the scene; hits are shaded below.
+        let start = stats.clock();
         out.extend(rays.iter().zip(hits).map(|(r, h)| match h {
             None => self.miss(r),
             Some(_) => Vec3::ZERO,
         }));
+        stats.add_time(start, |t| &mut t.background_ns);
         let s = scratch;
         s.points.clear();
         s.index.clear();

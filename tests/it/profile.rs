@@ -286,9 +286,23 @@ fn stats_json_and_compare_from_the_cli() {
         "intersect_primary_s",
         "intersect_shadow_s",
         "shade_s",
+        "camera_rays_s",
+        "background_s",
+        "shade_hits_s",
+        "film_s",
     ] {
         assert!(v[key].as_f64().is_some_and(|x| x >= 0.0), "{key}: {}", v[key]);
     }
+    // The shade split's parts are measured and add up to the shading time.
+    let f = |key: &str| v[key].as_f64().unwrap();
+    assert!(f("camera_rays_s") > 0.0 && f("film_s") > 0.0, "{v}");
+    let parts = f("camera_rays_s") + f("background_s") + f("shade_hits_s") + f("film_s");
+    assert!(
+        (parts - f("shade_s")).abs() <= 1e-6 + 1e-3 * f("shade_s"),
+        "{parts} vs {}",
+        f("shade_s")
+    );
+    assert!(text.contains("shade split: camera rays"), "{text}");
     // A 4x render against the plain one: some error, and a heat map.
     let out = run(&[
         "render",
