@@ -17,11 +17,13 @@ pub enum Progress {
 }
 
 impl<'a> Renderer<'a> {
-    /// The preview: no anti-aliasing, camera rays and their shadow rays only.
+    /// The preview: no anti-aliasing, camera rays and their shadow rays only, one sample per
+    /// light with a size, emitter, sky and ambient occlusion.
     pub fn preview(&self) -> Renderer<'a> {
         let mut preview = self.clone();
         preview.aa = AntiAliasing::None;
         preview.settings.max_depth = 0;
+        preview.settings.light_samples = 1;
         preview.share = None;
         preview
     }
