@@ -254,6 +254,22 @@ fn malformed_gltf() {
     let p = common::root().join("tests/hostile/missing-accessors.gltf");
     expect(&render_fails(&p, &[]), &["missing-accessors.gltf", "malformed glTF"]);
 
+    // Found by fuzzing: an image with neither a uri nor a bufferView (or a bufferView without a
+    // mimeType) made the gltf crate panic; it is a warning, and the render goes on.
+    for image in [serde_json::json!({}), serde_json::json!({"bufferView": 0})] {
+        let mut doc = common::gltf_doc(dir.path(), "img", &common::TRIANGLE, Some(&[0, 1, 2]));
+        doc["images"] = serde_json::json!([image]);
+        doc["textures"] = serde_json::json!([{"source": 0}]);
+        doc["materials"] = serde_json::json!([{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}]);
+        doc["meshes"][0]["primitives"][0]["material"] = serde_json::json!(0);
+        let scene = rayme::load_scene(&common::write_gltf(dir.path(), "img", &doc)).unwrap();
+        assert!(
+            scene.warnings.iter().any(|w| w.contains("image 0 has neither a uri")),
+            "{:?}",
+            scene.warnings
+        );
+    }
+
     // A mesh index that does not exist.
     let mut doc = common::gltf_doc(dir.path(), "f", &common::TRIANGLE, Some(&[0, 1, 2]));
     doc["nodes"][0]["mesh"] = serde_json::json!(5);

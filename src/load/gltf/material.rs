@@ -92,6 +92,17 @@ fn image_bytes(
     })
 }
 
+/// Whether `image` says where its bytes are, as glTF requires: a `uri`, or a `bufferView` with
+/// a `mimeType` (the gltf crate's `Image::source` panics otherwise, and its validator lets
+/// such an image through).
+fn has_source(document: &gltf::Document, image: &gltf::Image) -> bool {
+    document
+        .as_json()
+        .images
+        .get(image.index())
+        .is_some_and(|json| json.uri.is_some() || (json.buffer_view.is_some() && json.mime_type.is_some()))
+}
+
 /// The image a texture shows: EXT_texture_webp's source when it has one (WebP decodes here),
 /// else its core `source`; `None` when only an extension rayme cannot decode gives one.
 fn texture_image<'a>(document: &'a gltf::Document, texture: &gltf::Texture<'a>) -> Option<gltf::Image<'a>> {
@@ -140,6 +151,14 @@ pub(super) fn load_textures(
             ));
             continue;
         };
+        if !has_source(document, &image) {
+            warnings.push(format!(
+                "image {} has neither a uri nor a bufferView with a mimeType; texture {} renders without it",
+                image.index(),
+                texture.index()
+            ));
+            continue;
+        }
         let name = match (image.name(), image.source()) {
             (Some(name), _) => name.to_string(),
             (None, gltf::image::Source::Uri { uri, .. }) if !uri.starts_with("data:") => files::percent_decode(uri),
