@@ -204,7 +204,6 @@ fn texture_estimate(scene: &Scene, prim: &Primitive, r: &TextureRef, t: u32) -> 
     let corners: [Vec2; 3] = prim.triangles[t as usize].map(|i| uvs[i as usize]);
     let centroid = (corners[0] + corners[1] + corners[2]) / 3.0;
     let probes = [centroid, corners[0], corners[1], corners[2]].map(|c| 0.5 * (c + centroid));
-    let probes = [centroid, probes[1], probes[2], probes[3]];
     let sum: f32 = probes
         .iter()
         .map(|&uv| luminance(tex.sample(r.transform.apply(uv), 0.0, Filter::Bilinear).truncate()))

@@ -44,12 +44,6 @@ impl WhittedIntegrator<'_> {
         if s.to_light.dot(hp.si.ng) <= 0.0 {
             return None;
         }
-        let e = emitters.emitter(&s);
-        let radiance = if e.varies {
-            self.emission_at(hp, e, &s, stats)
-        } else {
-            e.radiance
-        };
         let terms = phong_terms(
             hp.n,
             hp.v,
@@ -58,6 +52,16 @@ impl WhittedIntegrator<'_> {
             &hp.mat,
             self.settings.skip.black_specular,
         );
+        if terms.total() == Vec3::ZERO {
+            return None;
+        }
+        // A textured emitter's material is evaluated only for a sample that can add light.
+        let e = emitters.emitter(&s);
+        let radiance = if e.varies {
+            self.emission_at(hp, e, &s, stats)
+        } else {
+            e.radiance
+        };
         let scale = radiance * (s.weight / (std::f32::consts::PI * self.settings.light_samples as f32));
         if (terms.total() * scale).max_element() <= 0.0 {
             return None;

@@ -79,11 +79,6 @@ impl GlossyLobe {
         (self.tangent * (sin_theta * phi.cos()) + self.bitangent * (sin_theta * phi.sin()) + self.normal * cos_theta)
             .normalize()
     }
-
-    /// The seed of sample `k`'s branch.
-    pub(super) fn branch_seed(&self, branch_seed: u32, k: u32) -> u32 {
-        stream_seed(branch_seed, k)
-    }
 }
 
 /// Whether material `m`'s reflections take its lobe's blur: a glTF metallic-roughness

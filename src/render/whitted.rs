@@ -11,7 +11,7 @@ use super::environment::EnvironmentSampler;
 use super::glossy::GlossyLobe;
 use super::interaction::HitPoint;
 use super::interaction::{ShadingGeometry, SurfaceInteraction};
-use super::light_samples::CameraSamples;
+use super::light_samples::{stream_seed, CameraSamples};
 use super::lighting::{LightConstants, LocalLight};
 use super::media::Media;
 use super::optics::{fresnel, reflect, refract, FresnelModel};
@@ -23,7 +23,7 @@ use super::stats::{RayKind, RenderStats};
 use super::surface_material::{cone_lod, phong_material};
 use super::walk_regions::WalkRegions;
 use crate::accel::{Accelerator, Hit};
-use crate::math::{hash32, Ray};
+use crate::math::Ray;
 use crate::scene::{AlphaMode, Light, Material, Scene, TextureMode};
 use crate::texture::{Filter, Texture};
 use glam::{Vec3, Vec4};
@@ -178,7 +178,7 @@ pub(super) enum Branch {
 impl PathState {
     /// This branch's seed once it leaves its hit along `branch`.
     fn branch_seed(&self, branch: Branch) -> u32 {
-        hash32(self.seed ^ hash32(branch as u32))
+        stream_seed(self.seed, branch as u32)
     }
 }
 
@@ -700,13 +700,13 @@ impl<'a> WhittedIntegrator<'a> {
         } else {
             0.0
         };
-        let child = |weight: Vec3, media: Media, branch: Branch| PathState {
+        let child = |weight: Vec3, media: Media, seed: u32| PathState {
             depth: path.depth + 1,
             weight: path.weight * weight,
             media,
             cone_width,
             cone_spread: path.cone_spread,
-            seed: path.branch_seed(branch),
+            seed,
         };
 
         let mut reflect_weight = hp.mat.mirror;
@@ -735,8 +735,8 @@ impl<'a> WhittedIntegrator<'a> {
                 if reflects {
                     let dir = reflect(ray.direction, h);
                     if dir.dot(si.ng) > 0.0 {
-                        let mut state = child(reflect_weight, path.media, Branch::Reflected);
-                        state.seed = lobe.branch_seed(state.seed, k);
+                        let seed = stream_seed(path.branch_seed(Branch::Reflected), k);
+                        let state = child(reflect_weight, path.media, seed);
                         let weight = reflect_weight * share;
                         if let Some(c) = self.child_ray(hp, dir, weight, state, min_contribution, stats) {
                             stats.reflection_rays += 1;
@@ -748,8 +748,8 @@ impl<'a> WhittedIntegrator<'a> {
                     let Some(dir) = refract(ray.direction, h, r.eta).filter(|d| d.dot(si.ng) < 0.0) else {
                         continue;
                     };
-                    let mut state = child(r.weight, r.media, Branch::Transmitted);
-                    state.seed = lobe.branch_seed(state.seed, k);
+                    let seed = stream_seed(path.branch_seed(Branch::Transmitted), k);
+                    let state = child(r.weight, r.media, seed);
                     if let Some(c) = self.child_ray(hp, dir, r.weight * share, state, min_contribution, stats) {
                         stats.refraction_rays += 1;
                         rays.transmitted.push(c);
@@ -763,12 +763,12 @@ impl<'a> WhittedIntegrator<'a> {
             if dir.dot(si.ng) <= 0.0 {
                 dir = reflect(ray.direction, si.ng);
             }
-            let state = child(reflect_weight, path.media, Branch::Reflected);
+            let state = child(reflect_weight, path.media, path.branch_seed(Branch::Reflected));
             out.reflected = self.child_ray(hp, dir, reflect_weight, state, min_contribution, stats);
             stats.reflection_rays += u64::from(out.reflected.is_some());
         }
         if let Some(r) = refraction {
-            let state = child(r.weight, r.media, Branch::Transmitted);
+            let state = child(r.weight, r.media, path.branch_seed(Branch::Transmitted));
             if let Some(refracted) = self.child_ray(hp, r.direction, r.weight, state, min_contribution, stats) {
                 stats.refraction_rays += 1;
                 out.transmitted = Some(refracted);
