@@ -3,98 +3,201 @@
 //! Corners at the same position (welded by exact coordinates, so UV seams do not split the
 //! shading) average the normals of the faces around them whose normal lies within the crease
 //! angle of the corner's own face, each weighted by the face's angle at that corner (Thürmer &
-//! Wüthrich), so the result does not depend on how a polygon was triangulated. Each distinct (vertex, normal) pair becomes a
-//! vertex of the output.
+//! Wüthrich), so the result does not depend on how a polygon was triangulated. Each distinct
+//! (vertex, normal) pair becomes a vertex of the output.
+//!
+//! No hashing: welding sorts the positions' bit patterns (a hostile file cannot make it slow
+//! with colliding keys), the faces around each position are one flat table, and the output
+//! vertices of each input vertex are a short chain.
 
 use crate::scene::Primitive;
 use glam::Vec3;
-use rayon::prelude::*;
-use std::collections::HashMap;
 
 /// Default crease angle in degrees: edges sharper than this stay hard.
 pub const DEFAULT_CREASE_ANGLE_DEG: f32 = 40.0;
 
-/// Gives every primitive without normals generated ones (in parallel over primitives).
-pub fn generate_missing_normals(primitives: &mut [Primitive], crease_angle_deg: f32) {
-    primitives
-        .par_iter_mut()
-        .filter(|p| p.normals.is_empty())
-        .for_each(|p| smooth_normals(p, crease_angle_deg));
+/// End of a chain in [`smooth_normals`]'s vertex lists.
+const NONE: u32 = u32::MAX;
+
+/// One face around a welded position: its unit normal, its angle there, and which of its
+/// corners lie there.
+#[derive(Clone, Copy, Default)]
+struct FaceAtCorner {
+    unit: Vec3,
+    angle: f32,
+    face: u32,
+    /// Bit k set: corner k of the face is at this position.
+    corners: u8,
+}
+
+/// The faces around each welded position, in face order: `faces[start[g]..start[g + 1]]`,
+/// laid out flat so a pass over the positions reads memory in order.
+struct FacesAround {
+    start: Vec<u32>,
+    faces: Vec<FaceAtCorner>,
+}
+
+impl FacesAround {
+    /// `face_unit[f]` and `face_angles[f][k]` are face f's unit normal and its angle at corner k.
+    fn new(
+        triangles: &[[u32; 3]],
+        group: &[u32],
+        groups: usize,
+        face_unit: &[Vec3],
+        face_angles: &[[f32; 3]],
+    ) -> FacesAround {
+        // A face is listed once per position, with its angle at its first corner there.
+        let corners = |tri: &[u32; 3]| {
+            let g = tri.map(|v| group[v as usize]);
+            let mask = |k: usize| (0..3).filter(|&j| g[j] == g[k]).fold(0u8, |m, j| m | 1 << j);
+            [
+                Some((g[0], 0, mask(0))),
+                (g[1] != g[0]).then(|| (g[1], 1, mask(1))),
+                (g[2] != g[0] && g[2] != g[1]).then(|| (g[2], 2, mask(2))),
+            ]
+        };
+        let mut start = vec![0u32; groups + 1];
+        for tri in triangles {
+            for (g, _, _) in corners(tri).into_iter().flatten() {
+                start[g as usize + 1] += 1;
+            }
+        }
+        for g in 0..groups {
+            start[g + 1] += start[g];
+        }
+        let mut fill = start.clone();
+        let mut faces = vec![FaceAtCorner::default(); start[groups] as usize];
+        for (f, tri) in triangles.iter().enumerate() {
+            for (g, k, mask) in corners(tri).into_iter().flatten() {
+                faces[fill[g as usize] as usize] = FaceAtCorner {
+                    unit: face_unit[f],
+                    angle: face_angles[f][k],
+                    face: f as u32,
+                    corners: mask,
+                };
+                fill[g as usize] += 1;
+            }
+        }
+        FacesAround { start, faces }
+    }
+
+    /// Every corner's smooth normal, at `3 f + k` for corner k of face f: the angle-weighted
+    /// sum of the normals around its position within the crease of its face's own normal,
+    /// normalised (the face's own normal when that sum vanishes).
+    fn corner_normals(&self, face_count: usize, cos_crease: f32) -> Vec<Vec3> {
+        let mut normals = vec![Vec3::ZERO; 3 * face_count];
+        for range in self.start.windows(2) {
+            let around = &self.faces[range[0] as usize..range[1] as usize];
+            for corner in around {
+                let own = corner.unit;
+                let mut sum = Vec3::ZERO;
+                for face in around {
+                    // A select, not a branch: which faces count is unpredictable.
+                    let weight = if face.unit.dot(own) >= cos_crease {
+                        face.angle
+                    } else {
+                        0.0
+                    };
+                    sum += face.unit * weight;
+                }
+                let normal = sum.try_normalize().unwrap_or(own);
+                for k in 0..3 {
+                    if corner.corners & 1 << k != 0 {
+                        normals[3 * corner.face as usize + k] = normal;
+                    }
+                }
+            }
+        }
+        normals
+    }
+}
+
+/// Welds vertices by exact position: `group[v]` is the lowest-numbered vertex at `v`'s
+/// position. Numbering by vertex rather than by sorted position keeps the mesh's own locality,
+/// so the tables indexed by it are read and written near where the faces are.
+fn weld(positions: &[Vec3]) -> Vec<u32> {
+    let mut order: Vec<([u32; 3], u32)> = (positions.iter().enumerate())
+        .map(|(v, p)| (p.to_array().map(f32::to_bits), v as u32))
+        .collect();
+    order.sort_unstable();
+    let mut group = vec![0u32; positions.len()];
+    let mut lowest = 0;
+    for (i, &(key, v)) in order.iter().enumerate() {
+        if i == 0 || order[i - 1].0 != key {
+            lowest = v;
+        }
+        group[v as usize] = lowest;
+    }
+    group
 }
 
 /// Replaces the primitive's vertices with ones carrying smooth normals.
 pub fn smooth_normals(prim: &mut Primitive, crease_angle_deg: f32) {
     let cos_crease = crease_angle_deg.clamp(0.0, 180.0).to_radians().cos();
+    let p = |v: u32| prim.positions[v as usize];
     let face_unit: Vec<Vec3> = prim
         .triangles
         .iter()
-        .map(|&[a, b, c]| {
-            let (pa, pb, pc) = (
-                prim.positions[a as usize],
-                prim.positions[b as usize],
-                prim.positions[c as usize],
-            );
-            (pb - pa).cross(pc - pa).normalize_or_zero()
-        })
+        .map(|&[a, b, c]| (p(b) - p(a)).cross(p(c) - p(a)).normalize_or_zero())
         .collect();
-    // The angle of face f at its corner in position group g.
-    let corner_angle = |f: usize, g: u32, group: &[u32]| -> f32 {
-        let tri = prim.triangles[f];
-        let k = tri.iter().position(|&v| group[v as usize] == g).unwrap_or(0);
-        let p = |i: usize| prim.positions[tri[i % 3] as usize];
-        (p(k + 1) - p(k)).angle_between(p(k + 2) - p(k))
-    };
-    // Weld by position: position → faces touching it.
-    let mut weld: HashMap<[u32; 3], u32> = HashMap::with_capacity(prim.positions.len());
-    let group: Vec<u32> = prim
-        .positions
+    // Each face's angle at each of its corners.
+    let face_angles: Vec<[f32; 3]> = prim
+        .triangles
         .iter()
-        .map(|p| {
-            let key = p.to_array().map(f32::to_bits);
-            let next = weld.len() as u32;
-            *weld.entry(key).or_insert(next)
+        .map(|tri| {
+            std::array::from_fn(|k| (p(tri[(k + 1) % 3]) - p(tri[k])).angle_between(p(tri[(k + 2) % 3]) - p(tri[k])))
         })
         .collect();
-    let mut faces_at: Vec<Vec<u32>> = vec![Vec::new(); weld.len()];
-    for (f, tri) in prim.triangles.iter().enumerate() {
-        for &v in tri {
-            let g = &mut faces_at[group[v as usize] as usize];
-            if g.last() != Some(&(f as u32)) {
-                g.push(f as u32);
-            }
-        }
-    }
-    // One normal per corner, then dedupe (vertex, normal) into new vertices.
-    let mut remap: HashMap<(u32, [u32; 3]), u32> = HashMap::with_capacity(prim.positions.len());
-    let mut positions = Vec::with_capacity(prim.positions.len());
-    let mut normals = Vec::with_capacity(prim.positions.len());
-    let mut uvs = Vec::with_capacity(if prim.uvs.is_empty() { 0 } else { prim.positions.len() });
+    let group = weld(&prim.positions);
+    let groups = prim.positions.len();
+    let around = FacesAround::new(&prim.triangles, &group, groups, &face_unit, &face_angles);
+    let corner_normals = around.corner_normals(prim.triangles.len(), cos_crease);
+    // One output vertex per distinct (vertex, normal), numbered in order of first use: those
+    // made from input vertex v are the chain first[v] → next[..] → NONE.
+    let n = prim.positions.len();
+    let mut first = vec![NONE; n];
+    let mut next: Vec<u32> = Vec::with_capacity(n);
+    let mut source: Vec<u32> = Vec::with_capacity(n);
+    let mut normals: Vec<Vec3> = Vec::with_capacity(n);
     let mut triangles = Vec::with_capacity(prim.triangles.len());
     for (f, tri) in prim.triangles.iter().enumerate() {
         let mut out = [0u32; 3];
         for (k, &v) in tri.iter().enumerate() {
-            let own = face_unit[f];
-            let sum: Vec3 = faces_at[group[v as usize] as usize]
-                .iter()
-                .filter(|&&g| face_unit[g as usize].dot(own) >= cos_crease)
-                .map(|&g| face_unit[g as usize] * corner_angle(g as usize, group[v as usize], &group))
-                .sum();
-            let n = sum.try_normalize().unwrap_or(own);
-            let key = (v, n.to_array().map(f32::to_bits));
-            out[k] = *remap.entry(key).or_insert_with(|| {
-                positions.push(prim.positions[v as usize]);
-                normals.push(n);
-                if !prim.uvs.is_empty() {
-                    uvs.push(prim.uvs[v as usize]);
+            let normal = corner_normals[3 * f + k];
+            let bits = normal.to_array().map(f32::to_bits);
+            let mut link = first[v as usize];
+            let mut last = NONE;
+            while link != NONE && normals[link as usize].to_array().map(f32::to_bits) != bits {
+                last = link;
+                link = next[link as usize];
+            }
+            if link == NONE {
+                link = source.len() as u32;
+                source.push(v);
+                normals.push(normal);
+                next.push(NONE);
+                if last == NONE {
+                    first[v as usize] = link;
+                } else {
+                    next[last as usize] = link;
                 }
-                positions.len() as u32 - 1
-            });
+            }
+            out[k] = link;
         }
         triangles.push(out);
     }
-    prim.positions = positions;
+    // Every other per-vertex attribute follows its vertex.
+    fn gather<T: Copy>(values: &mut Vec<T>, source: &[u32]) {
+        if !values.is_empty() {
+            *values = source.iter().map(|&v| values[v as usize]).collect();
+        }
+    }
+    gather(&mut prim.positions, &source);
+    gather(&mut prim.uvs, &source);
+    gather(&mut prim.uvs1, &source);
+    gather(&mut prim.colors, &source);
+    gather(&mut prim.tangents, &source);
     prim.normals = normals;
-    prim.uvs = uvs;
     prim.triangles = triangles;
 }
 
@@ -176,6 +279,24 @@ mod tests {
         for (v, nrm) in p.positions.iter().zip(&p.normals) {
             let radial = Vec3::new(v.x, 0.0, v.z).normalize();
             assert!(nrm.dot(radial).abs() > 0.999, "normal at {v} is {nrm}");
+        }
+    }
+
+    #[test]
+    fn every_attribute_follows_its_vertex() {
+        let mut p = cube();
+        let tag = |v: Vec3| v.x + 2.0 * v.y + 4.0 * v.z;
+        p.colors = p.positions.iter().map(|&v| glam::Vec4::splat(tag(v))).collect();
+        p.uvs = p.positions.iter().map(|&v| glam::Vec2::splat(tag(v))).collect();
+        p.uvs1 = p.uvs.clone();
+        smooth_normals(&mut p, 40.0);
+        assert_eq!(p.positions.len(), 24);
+        assert_eq!(p.colors.len(), 24);
+        assert_eq!(p.uvs1.len(), 24);
+        for (i, &v) in p.positions.iter().enumerate() {
+            assert_eq!(p.colors[i].x, tag(v));
+            assert_eq!(p.uvs[i].x, tag(v));
+            assert_eq!(p.uvs1[i].y, tag(v));
         }
     }
 }

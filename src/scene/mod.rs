@@ -127,6 +127,16 @@ pub struct LoadStats {
     pub skipped_degenerate: usize,
 }
 
+impl LoadStats {
+    /// Adds `other`'s counts to these (the counts of parts loaded apart).
+    pub fn add(&mut self, other: &LoadStats) {
+        self.faces_read += other.faces_read;
+        self.polygons_triangulated += other.polygons_triangulated;
+        self.skipped_short_faces += other.skipped_short_faces;
+        self.skipped_degenerate += other.skipped_degenerate;
+    }
+}
+
 /// A loaded scene.
 #[derive(Clone, Debug)]
 pub struct Scene {

@@ -59,18 +59,34 @@ pub fn load_gltf_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
     let default_material = materials.len() as u32;
     materials.push(Material::default());
 
-    let mut meshes = Vec::with_capacity(document.meshes().len());
-    for mesh in document.meshes() {
-        let mut primitives = Vec::new();
-        for prim in mesh.primitives() {
-            if let Some(p) = convert_primitive(path, &document, &prim, &buffers, default_material, &mut stats)? {
-                primitives.push(p);
-            }
-        }
-        meshes.push(Mesh {
+    // Primitives convert in parallel (each is independent); errors and counts are taken in
+    // file order, so the first bad primitive is the one reported.
+    let primitives: Vec<(usize, gltf::Primitive)> = document
+        .meshes()
+        .flat_map(|mesh| mesh.primitives().map(move |prim| (mesh.index(), prim)))
+        .collect();
+    let converted: Vec<Result<(Option<Primitive>, LoadStats)>> = {
+        use rayon::prelude::*;
+        primitives
+            .par_iter()
+            .map(|(_, prim)| {
+                let mut counts = LoadStats::default();
+                let p = convert_primitive(path, &document, prim, &buffers, default_material, &mut counts)?;
+                Ok((p, counts))
+            })
+            .collect()
+    };
+    let mut meshes: Vec<Mesh> = document
+        .meshes()
+        .map(|mesh| Mesh {
             name: mesh.name().unwrap_or_default().to_string(),
-            primitives,
-        });
+            primitives: Vec::new(),
+        })
+        .collect();
+    for ((mesh, _), result) in primitives.iter().zip(converted) {
+        let (prim, counts) = result?;
+        stats.add(&counts);
+        meshes[*mesh].primitives.extend(prim);
     }
 
     let mut scene = Scene {
