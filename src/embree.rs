@@ -3,8 +3,11 @@
 //! packets, and filter callbacks passed with a query). Every handle is released on drop; Embree's error callback is collected per device
 //! and turned into `Result`s. Nothing outside this module uses `unsafe`.
 
+use glam::Vec3;
 use std::ffi::{c_char, c_void, CStr, CString};
+use std::marker::PhantomData;
 use std::ptr;
+use std::sync::atomic::{AtomicI64, Ordering};
 use std::sync::{Arc, Mutex};
 
 #[allow(
@@ -42,6 +45,28 @@ type Result<T> = std::result::Result<T, EmbreeError>;
 #[derive(Default)]
 struct ErrorSink {
     messages: Mutex<Vec<String>>,
+    /// Bytes Embree holds now and at most, from its memory monitor callback.
+    memory_now: AtomicI64,
+    memory_peak: AtomicI64,
+}
+
+unsafe extern "C" fn memory_callback(user: *mut c_void, bytes: isize, _post: bool) -> bool {
+    if !user.is_null() {
+        // SAFETY: `user` is the device's sink, which outlives the callback's registration.
+        let sink = unsafe { &*(user as *const ErrorSink) };
+        let now = sink.memory_now.fetch_add(bytes as i64, Ordering::Relaxed) + bytes as i64;
+        sink.memory_peak.fetch_max(now, Ordering::Relaxed);
+    }
+    true
+}
+
+/// Memory Embree allocated on a device (its BVHs, copied buffers and build scratch).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct DeviceMemory {
+    /// Bytes held now.
+    pub current: u64,
+    /// Most bytes held at once so far (build scratch included).
+    pub peak: u64,
 }
 
 unsafe extern "C" fn error_callback(user: *mut c_void, code: sys::RTCError, text: *const c_char) {
@@ -99,6 +124,7 @@ impl Drop for DeviceInner {
         // SAFETY: we own one reference to the device; objects created from it hold their own.
         unsafe {
             sys::rtcSetDeviceErrorFunction(self.raw, None, ptr::null_mut());
+            sys::rtcSetDeviceMemoryMonitorFunction(self.raw, None, ptr::null_mut());
             sys::rtcReleaseDevice(self.raw);
         }
     }
@@ -124,7 +150,9 @@ impl Device {
         let sink = Box::new(ErrorSink::default());
         // SAFETY: the sink lives as long as the device wrapper, which unregisters it on drop.
         unsafe {
-            sys::rtcSetDeviceErrorFunction(raw, Some(error_callback), &*sink as *const ErrorSink as *mut c_void);
+            let user = &*sink as *const ErrorSink as *mut c_void;
+            sys::rtcSetDeviceErrorFunction(raw, Some(error_callback), user);
+            sys::rtcSetDeviceMemoryMonitorFunction(raw, Some(memory_callback), user);
         }
         let device = Device {
             inner: Arc::new(DeviceInner { raw, sink }),
@@ -150,6 +178,15 @@ impl Device {
             prop(sys::RTC_DEVICE_PROPERTY_VERSION_MINOR),
             prop(sys::RTC_DEVICE_PROPERTY_VERSION_PATCH),
         )
+    }
+
+    /// What Embree has allocated on this device.
+    pub fn memory(&self) -> DeviceMemory {
+        let sink = &self.inner.sink;
+        DeviceMemory {
+            current: sink.memory_now.load(Ordering::Relaxed).max(0) as u64,
+            peak: sink.memory_peak.load(Ordering::Relaxed).max(0) as u64,
+        }
     }
 
     /// The runtime library's version as "major.minor.patch".
@@ -181,18 +218,31 @@ impl BuildQuality {
 }
 
 /// A scene being filled with geometry; [`SceneBuilder::commit`] turns it into a [`Scene`].
-pub struct SceneBuilder {
+/// Geometry attached with [`SceneBuilder::attach_shared_triangles`] is read where it lies, so
+/// the builder and its scene borrow it for `'s`.
+pub struct SceneBuilder<'s> {
     raw: sys::RTCScene,
     device: Device,
-    children: Vec<Arc<Scene>>,
+    children: Vec<Arc<Scene<'s>>>,
     flags: sys::RTCSceneFlags,
     /// Whether a geometry of this scene or of an instanced child consults query filters.
     filtered: bool,
+    shared: PhantomData<&'s ()>,
 }
 
-impl SceneBuilder {
+/// How a scene is built beyond its BVH quality.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct SceneFlags {
+    /// `RTC_SCENE_FLAG_ROBUST`: watertight triangle tests.
+    pub robust: bool,
+    /// `RTC_SCENE_FLAG_COMPACT`: leaves index the vertex buffers instead of copying the
+    /// triangles' corners: less memory, slower rays.
+    pub compact: bool,
+}
+
+impl<'s> SceneBuilder<'s> {
     /// Creates an empty scene on `device`.
-    pub fn new(device: &Device, quality: BuildQuality, robust: bool) -> Result<SceneBuilder> {
+    pub fn new(device: &Device, quality: BuildQuality, scene_flags: SceneFlags) -> Result<SceneBuilder<'s>> {
         // SAFETY: valid device.
         let raw = unsafe { sys::rtcNewScene(device.inner.raw) };
         if raw.is_null() {
@@ -202,11 +252,13 @@ impl SceneBuilder {
                 .err()
                 .unwrap_or(EmbreeError("rtcNewScene returned null".into())));
         }
-        let flags = if robust {
-            sys::RTC_SCENE_FLAG_ROBUST
-        } else {
-            sys::RTC_SCENE_FLAG_NONE
-        };
+        let mut flags = sys::RTC_SCENE_FLAG_NONE;
+        if scene_flags.robust {
+            flags |= sys::RTC_SCENE_FLAG_ROBUST;
+        }
+        if scene_flags.compact {
+            flags |= sys::RTC_SCENE_FLAG_COMPACT;
+        }
         // SAFETY: valid scene handle.
         unsafe { sys::rtcSetSceneBuildQuality(raw, quality.raw()) };
         let builder = SceneBuilder {
@@ -215,6 +267,7 @@ impl SceneBuilder {
             children: Vec::new(),
             flags,
             filtered: false,
+            shared: PhantomData,
         };
         device.inner.check("rtcNewScene")?;
         Ok(builder)
@@ -225,21 +278,12 @@ impl SceneBuilder {
     /// A `filtered` mesh shows its candidate hits to the filter of a `*_filtered` query; the
     /// others never call back.
     pub fn attach_triangles(&mut self, positions: &[[f32; 3]], triangles: &[[u32; 3]], filtered: bool) -> Result<u32> {
+        check_indices(positions.len(), triangles)?;
         let n_vertices = positions.len();
-        if let Some(bad) = triangles.iter().flatten().find(|&&i| i as usize >= n_vertices) {
-            return Err(EmbreeError(format!(
-                "vertex index {bad} out of range ({n_vertices} vertices)"
-            )));
-        }
-        let inner = &self.device.inner;
-        // SAFETY: valid device; buffers are sized by Embree for exactly the counts we copy below
-        // (the vertex buffer gets one padding float so 16-byte SSE loads stay in bounds).
+        let geom = self.new_triangle_geometry()?;
+        // SAFETY: valid geometry; buffers are sized by Embree for exactly the counts we copy
+        // below (the vertex buffer gets one padding float so 16-byte SSE loads stay in bounds).
         unsafe {
-            let geom = sys::rtcNewGeometry(inner.raw, sys::RTC_GEOMETRY_TYPE_TRIANGLE);
-            if geom.is_null() {
-                inner.check("rtcNewGeometry")?;
-                return Err(EmbreeError("rtcNewGeometry returned null".into()));
-            }
             let vbuf = sys::rtcSetNewGeometryBuffer(
                 geom,
                 sys::RTC_BUFFER_TYPE_VERTEX,
@@ -258,25 +302,95 @@ impl SceneBuilder {
             ) as *mut [u32; 3];
             if vbuf.is_null() || ibuf.is_null() {
                 sys::rtcReleaseGeometry(geom);
-                inner.check("rtcSetNewGeometryBuffer")?;
+                self.device.inner.check("rtcSetNewGeometryBuffer")?;
                 return Err(EmbreeError("geometry buffer allocation failed".into()));
             }
             ptr::copy_nonoverlapping(positions.as_ptr(), vbuf, n_vertices);
             ptr::write(vbuf.add(n_vertices), [0.0; 3]);
             ptr::copy_nonoverlapping(triangles.as_ptr(), ibuf, triangles.len());
+        }
+        self.attach_geometry(geom, filtered)
+    }
+
+    /// Attaches a triangle mesh that Embree reads where it lies (`rtcSetSharedGeometryBuffer`:
+    /// one copy of the data in memory), as [`SceneBuilder::attach_triangles`] otherwise. Embree
+    /// reads every vertex with a 16-byte load, 4 bytes past the last one: when `positions` has
+    /// no spare capacity to cover them, its vertices are copied instead.
+    #[allow(clippy::ptr_arg)] // the capacity is what makes sharing sound
+    pub fn attach_shared_triangles(
+        &mut self,
+        positions: &'s Vec<Vec3>,
+        triangles: &'s [[u32; 3]],
+        filtered: bool,
+    ) -> Result<u32> {
+        if positions.capacity() <= positions.len() {
+            let copy: Vec<[f32; 3]> = positions.iter().map(|p| p.to_array()).collect();
+            return self.attach_triangles(&copy, triangles, filtered);
+        }
+        check_indices(positions.len(), triangles)?;
+        let geom = self.new_triangle_geometry()?;
+        // SAFETY: valid geometry; `Vec3` is three packed f32s (12 bytes, 4-aligned) and
+        // `[u32; 3]` three u32s; the allocation extends past the last vertex (spare capacity),
+        // and `'s` keeps both buffers alive and unchanged for as long as the scene exists.
+        unsafe {
+            sys::rtcSetSharedGeometryBuffer(
+                geom,
+                sys::RTC_BUFFER_TYPE_VERTEX,
+                0,
+                sys::RTC_FORMAT_FLOAT3,
+                positions.as_ptr() as *const c_void,
+                0,
+                std::mem::size_of::<Vec3>(),
+                positions.len(),
+            );
+            sys::rtcSetSharedGeometryBuffer(
+                geom,
+                sys::RTC_BUFFER_TYPE_INDEX,
+                0,
+                sys::RTC_FORMAT_UINT3,
+                triangles.as_ptr() as *const c_void,
+                0,
+                12,
+                triangles.len(),
+            );
+        }
+        if let Err(e) = self.device.inner.check("rtcSetSharedGeometryBuffer") {
+            // SAFETY: we own the one reference to the unattached geometry.
+            unsafe { sys::rtcReleaseGeometry(geom) };
+            return Err(e);
+        }
+        self.attach_geometry(geom, filtered)
+    }
+
+    fn new_triangle_geometry(&self) -> Result<sys::RTCGeometry> {
+        let inner = &self.device.inner;
+        // SAFETY: valid device.
+        let geom = unsafe { sys::rtcNewGeometry(inner.raw, sys::RTC_GEOMETRY_TYPE_TRIANGLE) };
+        if geom.is_null() {
+            inner.check("rtcNewGeometry")?;
+            return Err(EmbreeError("rtcNewGeometry returned null".into()));
+        }
+        Ok(geom)
+    }
+
+    /// Commits `geom` (whose buffers are set), attaches it and returns its id.
+    fn attach_geometry(&mut self, geom: sys::RTCGeometry, filtered: bool) -> Result<u32> {
+        // SAFETY: valid handles; the scene takes its own reference to the geometry.
+        let id = unsafe {
             sys::rtcSetGeometryEnableFilterFunctionFromArguments(geom, filtered);
             sys::rtcCommitGeometry(geom);
             let id = sys::rtcAttachGeometry(self.raw, geom);
             sys::rtcReleaseGeometry(geom);
-            inner.check("attaching triangle geometry")?;
-            self.filtered |= filtered;
-            Ok(id)
-        }
+            id
+        };
+        self.device.inner.check("attaching triangle geometry")?;
+        self.filtered |= filtered;
+        Ok(id)
     }
 
     /// Attaches an instance of a committed scene with an object-to-world transform given as a
     /// column-major 4x4 matrix; returns the instance's geometry id (Embree's `instID`).
-    pub fn attach_instance(&mut self, child: &Arc<Scene>, object_to_world: &[f32; 16]) -> Result<u32> {
+    pub fn attach_instance(&mut self, child: &Arc<Scene<'s>>, object_to_world: &[f32; 16]) -> Result<u32> {
         let inner = &self.device.inner;
         // SAFETY: valid handles; the transform is read during the call; the child scene is kept
         // alive by `self.children` for as long as this scene exists.
@@ -305,7 +419,7 @@ impl SceneBuilder {
     }
 
     /// Builds the BVH and returns the scene ready for ray queries.
-    pub fn commit(self) -> Result<Scene> {
+    pub fn commit(self) -> Result<Scene<'s>> {
         let flags = if self.filtered {
             self.flags | sys::RTC_SCENE_FLAG_FILTER_FUNCTION_IN_ARGUMENTS
         } else {
@@ -325,30 +439,44 @@ impl SceneBuilder {
             filtered: this.filtered,
             _device: device,
             _children: children,
+            _shared: PhantomData,
         })
     }
 }
 
-impl Drop for SceneBuilder {
+/// Refuses triangles that name a vertex past the last one, before Embree sees them.
+fn check_indices(n_vertices: usize, triangles: &[[u32; 3]]) -> Result<()> {
+    match triangles.iter().flatten().find(|&&i| i as usize >= n_vertices) {
+        Some(bad) => Err(EmbreeError(format!(
+            "vertex index {bad} out of range ({n_vertices} vertices)"
+        ))),
+        None => Ok(()),
+    }
+}
+
+impl Drop for SceneBuilder<'_> {
     fn drop(&mut self) {
         // SAFETY: we own one reference to the scene.
         unsafe { sys::rtcReleaseScene(self.raw) };
     }
 }
 
-/// A committed Embree scene: immutable and safe to query from many threads at once.
-pub struct Scene {
+/// A committed Embree scene: immutable and safe to query from many threads at once. It reads
+/// shared geometry borrowed for `'s`.
+pub struct Scene<'s> {
     raw: sys::RTCScene,
     filtered: bool,
     _device: Device,
-    _children: Vec<Arc<Scene>>,
+    _children: Vec<Arc<Scene<'s>>>,
+    _shared: PhantomData<&'s ()>,
 }
 
-// SAFETY: a committed Embree scene may be traversed concurrently (Embree's documented contract).
-unsafe impl Send for Scene {}
-unsafe impl Sync for Scene {}
+// SAFETY: a committed Embree scene may be traversed concurrently (Embree's documented
+// contract); the shared geometry it reads is only ever read.
+unsafe impl Send for Scene<'_> {}
+unsafe impl Sync for Scene<'_> {}
 
-impl Drop for Scene {
+impl Drop for Scene<'_> {
     fn drop(&mut self) {
         // SAFETY: we own one reference to the scene.
         unsafe { sys::rtcReleaseScene(self.raw) };
@@ -360,7 +488,7 @@ impl Drop for Scene {
 #[repr(C, align(64))]
 pub struct ValidMask<const N: usize>(pub [i32; N]);
 
-impl Scene {
+impl Scene<'_> {
     /// Closest hit of one ray; fills `rayhit.ray.tfar` and `rayhit.hit`.
     #[inline]
     pub fn intersect1(&self, rayhit: &mut RTCRayHit) {
@@ -630,8 +758,8 @@ pub fn set_flush_denormals() {
 mod tests {
     use super::*;
 
-    fn quad_scene(device: &Device) -> Scene {
-        let mut b = SceneBuilder::new(device, BuildQuality::Medium, false).unwrap();
+    fn quad_scene(device: &Device) -> Scene<'static> {
+        let mut b = SceneBuilder::new(device, BuildQuality::Medium, SceneFlags::default()).unwrap();
         let positions = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]];
         assert_eq!(
             b.attach_triangles(&positions, &[[0, 1, 2], [0, 2, 3]], true).unwrap(),
@@ -729,7 +857,7 @@ mod tests {
     fn filters_see_every_candidate_and_rejected_ones_are_passed() {
         let device = Device::new("").unwrap();
         // Two quads at z = 0 and z = -1, the near one filtered, the far one not.
-        let mut b = SceneBuilder::new(&device, BuildQuality::Medium, false).unwrap();
+        let mut b = SceneBuilder::new(&device, BuildQuality::Medium, SceneFlags::default()).unwrap();
         let quad = |z: f32| [[0.0, 0.0, z], [1.0, 0.0, z], [1.0, 1.0, z], [0.0, 1.0, z]];
         let corners = [[0, 1, 2], [0, 2, 3]];
         assert_eq!(b.attach_triangles(&quad(0.0), &corners, true).unwrap(), 0);
@@ -800,7 +928,7 @@ mod tests {
     #[test]
     fn embree_errors_become_results() {
         let device = Device::new("").unwrap();
-        let b = SceneBuilder::new(&device, BuildQuality::Medium, false).unwrap();
+        let b = SceneBuilder::new(&device, BuildQuality::Medium, SceneFlags::default()).unwrap();
         // An instance operation on a triangle geometry is invalid: Embree reports it through the
         // error callback, and the next check turns it into an error.
         // SAFETY: valid handles; Embree rejects the call and reports an error.
@@ -813,7 +941,7 @@ mod tests {
         assert!(err.0.starts_with("test: "), "{err}");
         assert!(device.inner.check("again").is_ok(), "errors are reported once");
         // Out-of-range indices are refused before Embree sees them.
-        let mut b = SceneBuilder::new(&device, BuildQuality::Medium, false).unwrap();
+        let mut b = SceneBuilder::new(&device, BuildQuality::Medium, SceneFlags::default()).unwrap();
         assert!(b.attach_triangles(&[[0.0; 3]; 3], &[[0, 1, 3]], false).is_err());
     }
 }

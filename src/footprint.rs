@@ -19,10 +19,69 @@ fn accel_bytes_per_triangle(backend: Backend) -> u64 {
 /// Bytes a rendered pixel takes: the linear film, the tile scratch, and the encoded output.
 const FILM_BYTES_PER_PIXEL: u64 = 32;
 
+/// The memory a scene's meshes take, by kind: what each triangle costs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct MeshMemory {
+    /// Unique triangles (each mesh counted once).
+    pub triangles: u64,
+    /// Vertex positions.
+    pub positions: u64,
+    /// Triangle vertex indices.
+    pub indices: u64,
+    /// Vertex normals (from the file or generated).
+    pub normals: u64,
+    /// Texture coordinates (both sets).
+    pub uvs: u64,
+    /// Vertex colours and tangents.
+    pub other: u64,
+}
+
+impl MeshMemory {
+    /// Measures `scene`'s mesh data.
+    pub fn of(scene: &Scene) -> MeshMemory {
+        let mut m = MeshMemory::default();
+        for p in scene.meshes.iter().flat_map(|m| &m.primitives) {
+            let bytes = |len: usize, item: usize| (len * item) as u64;
+            m.triangles += p.triangles.len() as u64;
+            m.positions += bytes(p.positions.len(), 12);
+            m.indices += bytes(p.triangles.len(), 12);
+            m.normals += bytes(p.normals.len(), 12);
+            m.uvs += bytes(p.uvs.len() + p.uvs1.len(), 8);
+            m.other += bytes(p.colors.len() + p.tangents.len(), 16);
+        }
+        m
+    }
+
+    /// All of it.
+    pub fn total(&self) -> u64 {
+        self.positions + self.indices + self.normals + self.uvs + self.other
+    }
+
+    /// `bytes` per unique triangle.
+    pub fn per_triangle(&self, bytes: u64) -> f64 {
+        bytes as f64 / self.triangles.max(1) as f64
+    }
+
+    /// One line: the total, then each kind in bytes per triangle.
+    pub fn describe(&self) -> String {
+        let b = |x: u64| self.per_triangle(x);
+        format!(
+            "{} ({:.1} B/triangle: positions {:.1}, indices {:.1}, normals {:.1}, uvs {:.1}, colours and tangents {:.1})",
+            format_bytes(self.total()),
+            b(self.total()),
+            b(self.positions),
+            b(self.indices),
+            b(self.normals),
+            b(self.uvs),
+            b(self.other)
+        )
+    }
+}
+
 /// The estimated memory of a render, by part.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Footprint {
-    /// Vertex positions, normals and texture coordinates, and triangle indices.
+    /// Vertex attributes and triangle indices ([`MeshMemory`]).
     pub mesh: u64,
     /// Decoded texture pyramids.
     pub textures: u64,
@@ -35,19 +94,8 @@ pub struct Footprint {
 impl Footprint {
     /// The estimate for rendering `scene` at `width` × `height` on `backend`.
     pub fn of(scene: &Scene, backend: Backend, width: u32, height: u32) -> Footprint {
-        let mesh = scene
-            .meshes
-            .iter()
-            .flat_map(|m| &m.primitives)
-            .map(|p| {
-                let vertex = std::mem::size_of_val(p.positions.as_slice())
-                    + std::mem::size_of_val(p.normals.as_slice())
-                    + std::mem::size_of_val(p.uvs.as_slice());
-                (vertex + std::mem::size_of_val(p.triangles.as_slice())) as u64
-            })
-            .sum();
         Footprint {
-            mesh,
+            mesh: MeshMemory::of(scene).total(),
             textures: scene.textures.iter().map(|t| t.bytes()).sum(),
             accel: scene.unique_triangle_count() as u64 * accel_bytes_per_triangle(backend),
             film: u64::from(width) * u64::from(height) * FILM_BYTES_PER_PIXEL,
@@ -132,6 +180,9 @@ mod tests {
         });
         let f = Footprint::of(&scene, Backend::Bvh, 10, 10);
         assert_eq!(f.mesh, 3 * 12 + 3 * 12 + 12);
+        let m = MeshMemory::of(&scene);
+        assert_eq!((m.positions, m.normals, m.indices, m.uvs, m.other), (36, 36, 12, 0, 0));
+        assert!(m.describe().contains("84.0 B/triangle"), "{}", m.describe());
         assert_eq!(f.film, 100 * FILM_BYTES_PER_PIXEL);
         assert_eq!(f.accel, accel_bytes_per_triangle(Backend::Bvh));
         assert!(f.check(f.total()).is_ok());

@@ -2,6 +2,9 @@
 //! by ray kind and shading, shading into camera rays, background, hits and film writes), and the counts of rays and of work skipped. `rayme render
 //! --stats` prints it; `--stats-json` writes it for scripts and CI.
 
+use crate::accel::AccelMemory;
+use crate::files::format_bytes;
+use crate::footprint::MeshMemory;
 use crate::render::{RenderStats, Timings};
 use serde::Serialize;
 
@@ -71,6 +74,10 @@ pub struct RunProfile {
     pub timer_overhead_fraction: f64,
     /// Counts of rays and of work done and skipped.
     pub stats: RenderStats,
+    /// What the scene's meshes take, by kind.
+    pub mesh_memory: MeshMemory,
+    /// What the acceleration structure holds (Embree's count), if the backend counts.
+    pub accel_memory: Option<AccelMemory>,
 }
 
 fn seconds(ns: u64) -> f64 {
@@ -107,7 +114,25 @@ impl RunProfile {
                 0.0
             },
             stats,
+            mesh_memory: MeshMemory::default(),
+            accel_memory: None,
         }
+    }
+
+    /// The memory line of the report.
+    fn memory_line(&self) -> String {
+        let mesh = &self.mesh_memory;
+        let accel = match self.accel_memory {
+            Some(a) => format!(
+                "{} BVH {} ({:.1} B/triangle; {} at the build's peak)",
+                self.setup.backend,
+                format_bytes(a.current),
+                mesh.per_triangle(a.current),
+                format_bytes(a.peak)
+            ),
+            None => format!("{} BVH not counted", self.setup.backend),
+        };
+        format!("memory: mesh {}, {accel}", mesh.describe())
     }
 
     /// The human-readable report.
@@ -121,6 +146,7 @@ impl RunProfile {
              shade split: camera rays {:.3} s, background {:.3} s, hits {:.3} s, film writes {:.3} s\n\
              throughput: {:.2} Mrays/s ({} rays: {:.2} per pixel)\n\
              profiling overhead: {} clock reads x {:.1} ns = {:.4} s thread-time ({:.2}% of the render, estimated)\n\
+             {}\n\
              {}",
             self.phases.load_s,
             self.phases.build_s,
@@ -149,6 +175,7 @@ impl RunProfile {
             self.timer_read_ns,
             self.timer_overhead_s,
             100.0 * self.timer_overhead_fraction,
+            self.memory_line(),
             s.report()
         )
     }

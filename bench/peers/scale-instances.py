@@ -1,9 +1,11 @@
 #!/usr/bin/env python3
 """Scale test: N copies of the monastery as glTF nodes sharing one mesh (instanced), and the
-same N copies as N distinct meshes (flattened: rayme loads, normals and builds each copy), on
+same N copies as N distinct meshes (distinct: rayme loads, normals and builds each copy), on
 a square grid. Renders each with `rayme render --stats-json` and reports peak memory (max RSS)
 and time. Writes the scenes to target/scale/.
-Usage: bench/peers/scale-instances.py [COUNTS...]   (default: 1 10 100, and 100 flattened)"""
+Usage: bench/peers/scale-instances.py [N | Nd | Ndc ...]
+  N: N instances; Nd: N distinct copies; Ndc: N distinct copies with --compact-bvh
+  (default: 1 10 100 1d 10d 100d 100dc)"""
 import json, os, pathlib, resource, subprocess, sys, struct, time
 import common  # beside this script
 
@@ -35,10 +37,12 @@ def main():
     rayme = ROOT / "target" / "release" / "rayme"
     out = ROOT / "target" / "scale"; out.mkdir(parents=True, exist_ok=True)
     verts, tris = common.read_obj()
-    runs = [(int(c), False) for c in sys.argv[1:]] or [(1, False), (10, False), (100, False), (100, True)]
+    specs = sys.argv[1:] or ["1", "10", "100", "1d", "10d", "100d", "100dc"]
+    runs = [(int(c.rstrip("dc")), "d" in c, c.endswith("c")) for c in specs]
     print("| copies | layout | triangles | load s | build s | render s | peak RSS MiB |\n|---|---|---|---|---|---|---|")
-    for n, flatten in runs:
-        name = f"monastery-{n}{'-flat' if flatten else ''}"
+    for n, flatten, compact in runs:
+        name = f"monastery-{n}{'-distinct' if flatten else ''}"
+        layout = ("distinct" if flatten else "instanced") + (", --compact-bvh" if compact else "")
         scene = out / f"{name}.gltf"
         write_scene(scene, verts, tris, n, flatten)
         stats = out / f"{name}.json"
@@ -46,12 +50,13 @@ def main():
         pid = os.fork()
         if pid == 0:
             os.execv(str(rayme), [str(rayme), "render", str(scene), "-o", str(out / f"{name}.png"), "--width", "1280",
-                                  "--height", "720", "--point-light", "0,2000,0", "--stats-json", str(stats), "-q"])
+                                  "--height", "720", "--point-light", "0,2000,0", "--stats-json", str(stats), "-q"]
+                     + (["--compact-bvh"] if compact else []))
         _, status, usage = os.wait4(pid, 0)
         if status != 0:
-            print(f"| {n} | {'flattened' if flatten else 'instanced'} | render failed ({status}) |"); continue
+            print(f"| {n} | {layout} | render failed ({status}) |"); continue
         s = json.loads(stats.read_text())
-        print(f"| {n} | {'flattened' if flatten else 'instanced'} | {n * len(tris)} | {s['load_s']:.2f} | {s['build_s']:.2f} | "
+        print(f"| {n} | {layout} | {n * len(tris)} | {s['load_s']:.2f} | {s['build_s']:.2f} | "
               f"{s['render_s']:.2f} | {usage.ru_maxrss / 1024:.0f} |")
     return 0
 

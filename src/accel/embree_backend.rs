@@ -1,21 +1,25 @@
-//! The Embree 4 backend. A mesh placed by one instance is transformed to world space and
-//! attached directly to the top-level scene (no instancing overhead per ray); a mesh placed by
-//! several instances is committed once as its own scene and referenced by Embree instances.
+//! The Embree 4 backend. Embree reads the scene's vertex and index buffers where they lie
+//! (shared buffers: one copy in memory). A mesh placed by several instances, or by one with a
+//! transform in a large scene, is committed as its own scene (in parallel with the others) and
+//! referenced by Embree instances; a mesh placed once as it is, or with a transform in a scene
+//! small enough to flatten, is attached directly to the top-level scene (no instancing
+//! overhead per ray).
 
 use super::{Accelerator, BuildOptions, BuildQuality, GeometryTable, Hit, HitFilter};
 use crate::embree::{
-    self, Candidate, Device, RTCHit, RTCRay, RTCRay16, RTCRayHit, RTCRayHit16, SceneBuilder, ValidMask,
-    INVALID_GEOMETRY_ID,
+    self, Candidate, Device, DeviceMemory, RTCHit, RTCRay, RTCRay16, RTCRayHit, RTCRayHit16, SceneBuilder, SceneFlags,
+    ValidMask, INVALID_GEOMETRY_ID,
 };
 use crate::error::{Error, Result};
 use crate::math::{Bounds3, Ray};
 use crate::scene::{Material, Mesh, Scene};
 use glam::Mat4;
+use rayon::prelude::*;
 use std::sync::Arc;
 
 /// An Embree scene over a rayme scene, with the id mapping back to instances and primitives.
-pub struct EmbreeAccel {
-    scene: embree::Scene,
+pub struct EmbreeAccel<'s> {
+    scene: embree::Scene<'s>,
     /// Top-level Embree geometry id → geometry-table id (of primitive 0 for instances).
     top_to_table: Vec<u32>,
     device: Device,
@@ -28,43 +32,56 @@ fn backend_err(e: embree::EmbreeError) -> Error {
     Error::Backend(e.to_string())
 }
 
-/// Attaches `mesh`'s primitives (placed by `transform`, else as they are); those whose material
-/// lets rays pass consult query filters.
-fn attach_mesh(
+/// Whether rays may pass some of `materials[index]`'s surfaces (its geometry consults filters).
+fn lets_rays_pass(materials: &[Material], index: u32) -> bool {
+    materials.get(index as usize).is_some_and(|m| m.lets_rays_pass())
+}
+
+/// Attaches `mesh`'s primitives as they are, sharing their buffers.
+fn attach_shared<'s>(builder: &mut SceneBuilder<'s>, mesh: &'s Mesh, materials: &[Material]) -> Result<Vec<u32>> {
+    mesh.primitives
+        .iter()
+        .map(|prim| {
+            builder
+                .attach_shared_triangles(
+                    &prim.positions,
+                    &prim.triangles,
+                    lets_rays_pass(materials, prim.material),
+                )
+                .map_err(backend_err)
+        })
+        .collect()
+}
+
+/// Attaches `mesh`'s primitives placed by `transform` (copied, transformed).
+fn attach_transformed(
     builder: &mut SceneBuilder,
     mesh: &Mesh,
     materials: &[Material],
-    transform: Option<&Mat4>,
+    transform: &Mat4,
 ) -> Result<Vec<u32>> {
-    let mut ids = Vec::with_capacity(mesh.primitives.len());
-    for prim in &mesh.primitives {
-        let positions: Vec<[f32; 3]> = match transform {
-            Some(m) => prim
+    mesh.primitives
+        .iter()
+        .map(|prim| {
+            let positions: Vec<[f32; 3]> = prim
                 .positions
                 .iter()
-                .map(|&p| m.transform_point3(p).to_array())
-                .collect(),
-            None => prim.positions.iter().map(|p| p.to_array()).collect(),
-        };
-        ids.push(
+                .map(|&p| transform.transform_point3(p).to_array())
+                .collect();
             builder
-                .attach_triangles(
-                    &positions,
-                    &prim.triangles,
-                    materials
-                        .get(prim.material as usize)
-                        .is_some_and(|m| m.lets_rays_pass()),
-                )
-                .map_err(backend_err)?,
-        );
-    }
-    Ok(ids)
+                .attach_triangles(&positions, &prim.triangles, lets_rays_pass(materials, prim.material))
+                .map_err(backend_err)
+        })
+        .collect()
 }
 
-impl EmbreeAccel {
+impl<'s> EmbreeAccel<'s> {
     /// Builds the Embree scene.
-    pub fn build(scene: &Scene, options: BuildOptions) -> Result<EmbreeAccel> {
-        let robust = options.robust;
+    pub fn build(scene: &'s Scene, options: BuildOptions) -> Result<EmbreeAccel<'s>> {
+        let flags = SceneFlags {
+            robust: options.robust,
+            compact: options.compact,
+        };
         let quality = match options.quality {
             BuildQuality::Low => embree::BuildQuality::Low,
             BuildQuality::Medium => embree::BuildQuality::Medium,
@@ -75,17 +92,29 @@ impl EmbreeAccel {
         let device = Device::new("").map_err(backend_err)?;
         let table = GeometryTable::new(scene);
         let counts = scene.instance_counts();
-        // Meshes placed more than once become shared child scenes.
-        let mut shared: Vec<Option<Arc<embree::Scene>>> = vec![None; scene.meshes.len()];
-        for (m, mesh) in scene.meshes.iter().enumerate() {
-            if counts[m] > 1 {
-                let mut child = SceneBuilder::new(&device, quality, robust).map_err(backend_err)?;
-                let ids = attach_mesh(&mut child, mesh, &scene.materials, None)?;
+        let large = scene.unique_triangle_count() >= options.flatten_limit_triangles;
+        let moved = |m: usize| {
+            scene
+                .instances
+                .iter()
+                .any(|i| i.mesh as usize == m && i.object_to_world != Mat4::IDENTITY)
+        };
+        // Meshes that become child scenes, committed in parallel.
+        let shared: Vec<Option<Arc<embree::Scene<'s>>>> = scene
+            .meshes
+            .par_iter()
+            .enumerate()
+            .map(|(m, mesh)| {
+                if !(counts[m] > 1 || (counts[m] == 1 && large && moved(m))) {
+                    return Ok(None);
+                }
+                let mut child = SceneBuilder::new(&device, quality, flags).map_err(backend_err)?;
+                let ids = attach_shared(&mut child, mesh, &scene.materials)?;
                 debug_assert!(ids.iter().enumerate().all(|(i, &id)| id == i as u32));
-                shared[m] = Some(Arc::new(child.commit().map_err(backend_err)?));
-            }
-        }
-        let mut top = SceneBuilder::new(&device, quality, robust).map_err(backend_err)?;
+                Ok(Some(Arc::new(child.commit().map_err(backend_err)?)))
+            })
+            .collect::<Result<_>>()?;
+        let mut top = SceneBuilder::new(&device, quality, flags).map_err(backend_err)?;
         let mut top_to_table = Vec::new();
         for (i, inst) in scene.instances.iter().enumerate() {
             let base = table.instance_base(i as u32);
@@ -97,7 +126,8 @@ impl EmbreeAccel {
                         .map_err(backend_err)?;
                     vec![id]
                 }
-                None => attach_mesh(&mut top, mesh, &scene.materials, Some(&inst.object_to_world))?,
+                None if inst.object_to_world == Mat4::IDENTITY => attach_shared(&mut top, mesh, &scene.materials)?,
+                None => attach_transformed(&mut top, mesh, &scene.materials, &inst.object_to_world)?,
             };
             for (k, id) in ids.into_iter().enumerate() {
                 let id = id as usize;
@@ -114,6 +144,12 @@ impl EmbreeAccel {
             device,
             cull,
         })
+    }
+
+    /// What Embree allocated for this scene: its BVHs and the buffers it copied (transformed
+    /// vertices), now and at the build's peak.
+    pub fn memory(&self) -> DeviceMemory {
+        self.device.memory()
     }
 
     /// The Embree runtime version in use.
@@ -206,7 +242,7 @@ impl EmbreeAccel {
     }
 }
 
-impl Accelerator for EmbreeAccel {
+impl Accelerator for EmbreeAccel<'_> {
     #[inline]
     fn intersect(&self, ray: &Ray) -> Option<Hit> {
         let mut rh = Self::rtc_ray_hit(ray);
@@ -276,7 +312,7 @@ impl Accelerator for EmbreeAccel {
     }
 }
 
-impl EmbreeAccel {
+impl EmbreeAccel<'_> {
     fn intersect_packets(&self, rays: &[Ray], hits: &mut [Option<Hit>], coherent: bool) {
         self.intersect_packets_with(rays, hits, |_, valid, rh| {
             if coherent {

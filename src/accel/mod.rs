@@ -255,7 +255,7 @@ impl fmt::Display for BuildQuality {
 }
 
 /// How to build an acceleration structure.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct BuildOptions {
     /// BVH quality.
     pub quality: BuildQuality,
@@ -263,6 +263,30 @@ pub struct BuildOptions {
     /// between triangles sharing an edge, at roughly 20–30% of tracing speed. The BVH backend is
     /// always watertight.
     pub robust: bool,
+    /// Embree's compact mode (`RTC_SCENE_FLAG_COMPACT`): BVH leaves index the shared vertex
+    /// buffers instead of copying triangles, for scenes too large for memory otherwise. The BVH
+    /// backend ignores it.
+    pub compact: bool,
+    /// Unique triangles from which Embree gives a mesh placed once with a transform its own
+    /// instanced scene (built in parallel, reading the mesh's own vertices) instead of a
+    /// transformed copy in the top level.
+    pub flatten_limit_triangles: usize,
+}
+
+/// The default [`BuildOptions::flatten_limit_triangles`]: at this size building many small
+/// BVHs in parallel and sharing the file's vertices saves more time and memory than the rays'
+/// extra instance transform costs.
+pub const FLATTEN_LIMIT_TRIANGLES: usize = 4_000_000;
+
+impl Default for BuildOptions {
+    fn default() -> Self {
+        BuildOptions {
+            quality: BuildQuality::default(),
+            robust: false,
+            compact: false,
+            flatten_limit_triangles: FLATTEN_LIMIT_TRIANGLES,
+        }
+    }
 }
 
 /// Describes how the Embree library was found at build time (for `rayme info`).
@@ -270,23 +294,37 @@ pub fn embree_origin() -> Option<&'static str> {
     option_env!("RAYME_EMBREE_ORIGIN")
 }
 
-/// A built acceleration structure of either backend.
-pub enum Accel {
-    /// Embree 4.
-    #[cfg(rayme_embree)]
-    Embree(EmbreeAccel),
-    /// obvhs CWBVH.
-    Bvh(BvhAccel),
+/// Bytes an acceleration structure holds.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct AccelMemory {
+    /// Held now.
+    pub current: u64,
+    /// Most held at once, during the build included.
+    pub peak: u64,
 }
 
-impl Accel {
+/// A built acceleration structure of either backend. Embree reads the scene's vertex and index
+/// buffers where they lie, so the structure borrows the scene (`'s`).
+pub enum Accel<'s> {
+    /// Embree 4.
+    #[cfg(rayme_embree)]
+    Embree(EmbreeAccel<'s>),
+    /// obvhs CWBVH.
+    Bvh(BvhAccel),
+    /// Never built: holds the borrow when Embree is not compiled in.
+    #[cfg(not(rayme_embree))]
+    #[doc(hidden)]
+    Unbuilt(std::convert::Infallible, std::marker::PhantomData<&'s Scene>),
+}
+
+impl<'s> Accel<'s> {
     /// Builds `backend`'s structure over `scene` with default options.
-    pub fn build(scene: &Scene, backend: Backend) -> Result<Accel> {
+    pub fn build(scene: &'s Scene, backend: Backend) -> Result<Accel<'s>> {
         Accel::build_with(scene, backend, BuildOptions::default())
     }
 
     /// Builds `backend`'s structure over `scene` with `options`.
-    pub fn build_with(scene: &Scene, backend: Backend, options: BuildOptions) -> Result<Accel> {
+    pub fn build_with(scene: &'s Scene, backend: Backend, options: BuildOptions) -> Result<Accel<'s>> {
         match backend {
             #[cfg(rayme_embree)]
             Backend::Embree => Ok(Accel::Embree(EmbreeAccel::build(scene, options)?)),
@@ -299,12 +337,30 @@ impl Accel {
         }
     }
 
+    /// What the backend itself allocated (Embree's BVHs and copied buffers, as its memory
+    /// monitor counts them); `None` for a backend that does not count.
+    pub fn memory(&self) -> Option<AccelMemory> {
+        match self {
+            #[cfg(rayme_embree)]
+            Accel::Embree(a) => {
+                let m = a.memory();
+                Some(AccelMemory {
+                    current: m.current,
+                    peak: m.peak,
+                })
+            }
+            _ => None,
+        }
+    }
+
     /// Which backend this is.
     pub fn backend(&self) -> Backend {
         match self {
             #[cfg(rayme_embree)]
             Accel::Embree(_) => Backend::Embree,
             Accel::Bvh(_) => Backend::Bvh,
+            #[cfg(not(rayme_embree))]
+            Accel::Unbuilt(never, _) => match *never {},
         }
     }
 }
@@ -317,6 +373,8 @@ macro_rules! with_accel {
             #[cfg(rayme_embree)]
             $crate::accel::Accel::Embree($a) => $body,
             $crate::accel::Accel::Bvh($a) => $body,
+            #[cfg(not(rayme_embree))]
+            $crate::accel::Accel::Unbuilt(never, _) => match *never {},
         }
     };
 }
@@ -331,7 +389,7 @@ pub trait AccelVisitor {
     fn visit<A: Accelerator>(self, accel: &A) -> Self::Output;
 }
 
-impl Accel {
+impl Accel<'_> {
     /// Runs `visitor` on the concrete backend (static dispatch for everything it does).
     pub fn visit<V: AccelVisitor>(&self, visitor: V) -> V::Output {
         with_accel!(self, a => visitor.visit(a))
@@ -339,7 +397,7 @@ impl Accel {
 }
 
 /// Enum dispatch per call: convenient for a few queries; renderers use [`Accel::visit`].
-impl Accelerator for Accel {
+impl Accelerator for Accel<'_> {
     fn intersect(&self, ray: &Ray) -> Option<Hit> {
         with_accel!(self, a => a.intersect(ray))
     }

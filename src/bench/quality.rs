@@ -121,7 +121,7 @@ pub struct QualityJob<'a> {
     /// The scene.
     pub scene: &'a Scene,
     /// Its acceleration structure.
-    pub accel: &'a Accel,
+    pub accel: &'a Accel<'a>,
     /// Camera.
     pub camera: CameraSpec,
     /// Image size.

@@ -40,6 +40,10 @@ pub struct ImageArgs {
     /// edge), about 20-30% slower. The bvh backend is always watertight.
     #[arg(long)]
     pub robust: bool,
+    /// Embree compact BVH: leaves index the vertex buffers instead of copying triangles, for
+    /// scenes that would not fit in memory otherwise; rays are slower. The bvh backend ignores it.
+    #[arg(long)]
+    pub compact_bvh: bool,
 }
 
 impl ImageArgs {
@@ -61,6 +65,8 @@ impl ImageArgs {
         BuildOptions {
             quality: self.build_quality,
             robust: self.robust,
+            compact: self.compact_bvh,
+            ..BuildOptions::default()
         }
     }
 }

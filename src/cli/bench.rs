@@ -133,6 +133,7 @@ pub fn bench(args: BenchArgs) -> Result<()> {
         options: BuildOptions {
             quality: args.build_quality,
             robust: args.robust,
+            ..BuildOptions::default()
         },
         thread_counts: threads,
         reps: args.reps,

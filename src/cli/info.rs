@@ -3,10 +3,10 @@
 use super::args::FileArgs;
 use super::print_stdout;
 use clap::Args;
-use rayme::accel::{embree_origin, Backend};
+use rayme::accel::{embree_origin, Accel, Backend, BuildOptions};
 use rayme::error::Result;
 use rayme::files::format_bytes;
-use rayme::footprint::Footprint;
+use rayme::footprint::{Footprint, MeshMemory};
 use std::path::PathBuf;
 
 #[derive(Args)]
@@ -15,6 +15,13 @@ pub struct InfoArgs {
     pub scene: PathBuf,
     #[command(flatten)]
     pub files: FileArgs,
+    /// Also build the default backend's acceleration structure and report its time and the
+    /// memory it holds (Embree's own count).
+    #[arg(long)]
+    pub build: bool,
+    /// With --build: Embree's compact BVH (see `rayme render --compact-bvh`).
+    #[arg(long, requires = "build")]
+    pub compact_bvh: bool,
 }
 
 pub fn info(args: InfoArgs) -> Result<()> {
@@ -57,6 +64,30 @@ pub fn info(args: InfoArgs) -> Result<()> {
         scene.textures.len(),
         format_bytes(footprint.accel)
     );
+    let mesh_memory = MeshMemory::of(&scene);
+    outln!(out, "mesh data  {}", mesh_memory.describe());
+    if args.build {
+        let options = BuildOptions {
+            compact: args.compact_bvh,
+            ..BuildOptions::default()
+        };
+        let start = std::time::Instant::now();
+        let accel = Accel::build_with(&scene, backend, options)?;
+        let build_s = start.elapsed().as_secs_f64();
+        match accel.memory() {
+            Some(m) => outln!(
+                out,
+                "built      {backend} in {build_s:.2} s: BVH {} ({:.1} B/triangle), {} at the build's peak",
+                format_bytes(m.current),
+                mesh_memory.per_triangle(m.current),
+                format_bytes(m.peak)
+            ),
+            None => outln!(
+                out,
+                "built      {backend} in {build_s:.2} s (its memory is not counted)"
+            ),
+        }
+    }
     outln!(out, "materials  {}", scene.materials.len());
     outln!(out, "lights     {}", scene.lights.len());
     outln!(out, "cameras    {}", scene.cameras.len());

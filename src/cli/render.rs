@@ -232,6 +232,8 @@ pub fn render(args: RenderArgs) -> Result<()> {
             write_s: done.write_s,
         };
         let mut run = RunProfile::new(setup, phases, done.stats, timer_read_ns);
+        run.mesh_memory = rayme::footprint::MeshMemory::of(&scene);
+        run.accel_memory = accel.memory();
         if plan.count > 1 {
             run.setup.settings = format!("frame {index}: {}", run.setup.settings);
         }
@@ -290,7 +292,7 @@ struct FrameOutcome {
 struct FrameContext<'a> {
     args: &'a RenderArgs,
     scene: &'a Scene,
-    accel: &'a Accel,
+    accel: &'a Accel<'a>,
     backend: Backend,
     profile: bool,
     interrupt: &'a std::sync::atomic::AtomicBool,

@@ -189,7 +189,11 @@ pub fn smooth_normals(prim: &mut Primitive, crease_angle_deg: f32) {
     // Every other per-vertex attribute follows its vertex.
     fn gather<T: Copy>(values: &mut Vec<T>, source: &[u32]) {
         if !values.is_empty() {
-            *values = source.iter().map(|&v| values[v as usize]).collect();
+            // One spare element: positions keep it (Primitive::pad_positions) and the rest
+            // cost little.
+            let mut out = Vec::with_capacity(source.len() + 1);
+            out.extend(source.iter().map(|&v| values[v as usize]));
+            *values = out;
         }
     }
     gather(&mut prim.positions, &source);

@@ -125,7 +125,7 @@ impl<'a> PrimitiveBuilder<'a> {
             return None;
         }
         let v = self.vertices;
-        Some(Primitive {
+        let mut prim = Primitive {
             positions: v.positions,
             normals: v.normals,
             uvs: v.uvs,
@@ -134,6 +134,8 @@ impl<'a> PrimitiveBuilder<'a> {
             tangents: v.tangents,
             triangles: self.triangles,
             material,
-        })
+        };
+        prim.pad_positions();
+        Some(prim)
     }
 }

@@ -73,7 +73,7 @@ pub use crate::film::{MAX_IMAGE_PIXELS, MAX_IMAGE_SIDE};
 #[derive(Clone)]
 pub struct Renderer<'a> {
     scene: &'a Scene,
-    accel: &'a Accel,
+    accel: &'a Accel<'a>,
     camera: Option<CameraSpec>,
     width: u32,
     height: u32,
@@ -90,7 +90,7 @@ pub struct Renderer<'a> {
 
 impl<'a> Renderer<'a> {
     /// A renderer for `scene` traced through `accel` (built from the same scene).
-    pub fn new(scene: &'a Scene, accel: &'a Accel) -> Self {
+    pub fn new(scene: &'a Scene, accel: &'a Accel<'a>) -> Self {
         Renderer {
             scene,
             accel,

@@ -20,7 +20,8 @@ use std::path::PathBuf;
 /// Triangles sharing one material and one vertex layout (a glTF primitive, an OBJ group).
 #[derive(Clone, Debug, Default)]
 pub struct Primitive {
-    /// Object-space vertex positions.
+    /// Object-space vertex positions. Loaders leave room for one more (see
+    /// [`Primitive::pad_positions`]) so Embree can read them where they lie.
     pub positions: Vec<Vec3>,
     /// Per-vertex normals (same length as `positions`), or empty when the file has none.
     pub normals: Vec<Vec3>,
@@ -40,6 +41,13 @@ pub struct Primitive {
 }
 
 impl Primitive {
+    /// Makes room for one vertex past the last without adding it: Embree reads every vertex
+    /// with a 16-byte load, 4 bytes past the last one, so it shares a positions buffer only
+    /// when that spare capacity exists (and copies the vertices otherwise).
+    pub fn pad_positions(&mut self) {
+        self.positions.reserve_exact(1);
+    }
+
     /// The object-space corners of triangle `t`.
     #[inline]
     pub fn corners(&self, t: u32) -> [Vec3; 3] {

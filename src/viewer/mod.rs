@@ -150,7 +150,7 @@ pub struct FrameReport {
 /// The viewer.
 pub struct Viewer<'s> {
     scene: &'s Scene,
-    accels: Vec<(Backend, Accel)>,
+    accels: Vec<(Backend, Accel<'s>)>,
     backend: Backend,
     orbit: OrbitCamera,
     /// Current settings.

@@ -226,6 +226,7 @@ fn a_scene_lit_by_a_lamp_gets_no_headlight() {
     assert!(stats.light_samples > 0 && stats.shadow_rays > 0);
     let lamp = film.get(40, 7);
     assert!(lamp.min_element() > 1.0, "the lamp is seen at its radiance: {lamp}");
+    drop(accel);
     // Without the emission, the room is unlit and gets its headlight back.
     for m in &mut scene.materials {
         m.emission = Vec3::ZERO;

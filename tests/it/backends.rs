@@ -337,6 +337,98 @@ fn instanced_and_flattened_meshes_give_the_same_hits() {
     assert!(agreement.ties * 100 < agreement.hits, "{agreement:?}");
 }
 
+#[test]
+fn embree_instanced_layout_and_compact_bvh_give_the_same_hits() {
+    // A large scene gives each transformed mesh its own Embree scene over the mesh's own
+    // (shared) vertices; forced here with a limit of 0 on the flattened Cornell boxes, whose
+    // meshes are all placed once with a transform. The hits must be those of the flattened
+    // layout, and the compact BVH's too, while the compact BVH holds less memory.
+    if !common::embree_or_skip("embree_instanced_layout_and_compact_bvh_give_the_same_hits") {
+        return;
+    }
+    let mut flat = common::flatten_instances(&load_scene(&common::scene_path("cornell-box.gltf")).unwrap());
+    // Each mesh, placed once, moved into place by its instance's transform.
+    assert_eq!(flat.instance_counts().iter().max(), Some(&1));
+    for (i, inst) in flat.instances.iter_mut().enumerate() {
+        let offset = Vec3::new(0.37, -0.21, 0.13) * (i + 1) as f32;
+        for prim in &mut flat.meshes[inst.mesh as usize].primitives {
+            prim.positions.iter_mut().for_each(|p| *p -= offset);
+        }
+        inst.object_to_world = glam::Mat4::from_translation(offset) * inst.object_to_world;
+    }
+    let build = |options: BuildOptions| Accel::build_with(&flat, Backend::Embree, options).unwrap();
+    let flattened = build(BuildOptions::default());
+    let instanced = BuildOptions {
+        flatten_limit_triangles: 0,
+        ..BuildOptions::default()
+    };
+    let compact = BuildOptions {
+        compact: true,
+        ..instanced
+    };
+    let rays = camera_rays(&scene_camera(&flat), 120, 90);
+    let mut memory = Vec::new();
+    for options in [instanced, compact] {
+        let accel = build(options);
+        let agreement = compare(&flat, &flattened, &accel, &rays);
+        // The compact BVH's triangle test (corners fetched through indices) is not the same
+        // arithmetic: rays through shared edges may slip, as in Embree's default mode.
+        let allowed = if options.compact {
+            MAX_DEFAULT_MISMATCH_RATE
+        } else {
+            0.0
+        };
+        assert!(agreement.mismatch_rate() <= allowed, "{options:?}: {agreement:?}");
+        assert!(
+            agreement.hits > 5000 && agreement.ties * 100 < agreement.hits,
+            "{agreement:?}"
+        );
+        memory.push(accel.memory().expect("Embree counts its memory"));
+    }
+    let flat_memory = flattened.memory().unwrap();
+    assert!(
+        flat_memory.current > 0 && flat_memory.peak >= flat_memory.current,
+        "{flat_memory:?}"
+    );
+    assert!(
+        memory.iter().all(|m| m.current > 0 && m.peak >= m.current),
+        "{memory:?}"
+    );
+    // On a mesh large enough to fill Embree's allocation blocks, the compact BVH is smaller.
+    let n = 300u32;
+    let mut grid = rayme::scene::Primitive {
+        positions: (0..=n)
+            .flat_map(|y| (0..=n).map(move |x| Vec3::new(x as f32, y as f32, ((x * 7 + y * 13) % 5) as f32 * 0.1)))
+            .collect(),
+        ..Default::default()
+    };
+    grid.triangles = (0..n)
+        .flat_map(|y| (0..n).map(move |x| y * (n + 1) + x))
+        .flat_map(|i| [[i, i + 1, i + n + 2], [i, i + n + 2, i + n + 1]])
+        .collect();
+    let mut big = Scene::default();
+    big.meshes.push(rayme::scene::Mesh {
+        name: "grid".into(),
+        primitives: vec![grid],
+    });
+    big.instances
+        .push(rayme::scene::Instance::new("grid", 0, glam::Mat4::IDENTITY));
+    big.materials.push(Default::default());
+    let bytes = |compact| {
+        let options = BuildOptions {
+            compact,
+            ..BuildOptions::default()
+        };
+        Accel::build_with(&big, Backend::Embree, options)
+            .unwrap()
+            .memory()
+            .unwrap()
+            .current
+    };
+    let (full, compact) = (bytes(false), bytes(true));
+    assert!(compact < full * 3 / 4, "compact {compact} B, full {full} B");
+}
+
 /// A stand-in for an alpha texture and back-face culling: cuts surfaces out in a checkerboard
 /// and lets rays through the back faces of odd geometry ids.
 struct CheckerCut<'a> {
