@@ -84,15 +84,29 @@ impl FacesAround {
     /// Every corner's smooth normal, at `3 f + k` for corner k of face f: the angle-weighted
     /// sum of the normals around its position within the crease of its face's own normal,
     /// normalised (the face's own normal when that sum vanishes).
-    fn corner_normals(&self, face_count: usize, cos_crease: f32) -> Vec<Vec3> {
+    fn corner_normals(&self, face_count: usize, crease_angle_deg: f32) -> Vec<Vec3> {
+        let cos_crease = crease_angle_deg.to_radians().cos();
+        // Faces all within this angle of one axis are pairwise within the crease, with a margin
+        // no float error in the pairwise test can cross.
+        let cos_half_crease = (0.5 * crease_angle_deg.to_radians() - CONE_MARGIN_RAD).max(0.0).cos();
         let mut normals = vec![Vec3::ZERO; 3 * face_count];
+        let mut write = |corner: &FaceAtCorner, normal: Vec3| {
+            for k in 0..3 {
+                if corner.corners & 1 << k != 0 {
+                    normals[3 * corner.face as usize + k] = normal;
+                }
+            }
+        };
         for range in self.start.windows(2) {
             let around = &self.faces[range[0] as usize..range[1] as usize];
+            if let Some(normal) = smooth_everywhere(around, cos_half_crease) {
+                around.iter().for_each(|corner| write(corner, normal));
+                continue;
+            }
             for corner in around {
                 let own = corner.unit;
                 let mut sum = Vec3::ZERO;
                 for face in around {
-                    // A select, not a branch: which faces count is unpredictable.
                     let weight = if face.unit.dot(own) >= cos_crease {
                         face.angle
                     } else {
@@ -100,16 +114,33 @@ impl FacesAround {
                     };
                     sum += face.unit * weight;
                 }
-                let normal = sum.try_normalize().unwrap_or(own);
-                for k in 0..3 {
-                    if corner.corners & 1 << k != 0 {
-                        normals[3 * corner.face as usize + k] = normal;
-                    }
-                }
+                write(corner, sum.try_normalize().unwrap_or(own));
             }
         }
         normals
     }
+}
+
+/// Slack of the cone test in [`smooth_everywhere`], in radians.
+const CONE_MARGIN_RAD: f32 = 1e-3;
+
+/// When every face around a position lies within the crease of every other (all within half
+/// of it of their mean direction), every corner there sums all of them, in the same order:
+/// that one normal, found with a pass over the faces instead of one per corner. `None` when
+/// some pair may be creased, or the sum vanishes (each corner then falls back to its face's).
+fn smooth_everywhere(around: &[FaceAtCorner], cos_half_crease: f32) -> Option<Vec3> {
+    let axis = around
+        .iter()
+        .fold(Vec3::ZERO, |sum, face| sum + face.unit)
+        .try_normalize()?;
+    if !around.iter().all(|face| face.unit.dot(axis) >= cos_half_crease) {
+        return None;
+    }
+    let mut sum = Vec3::ZERO;
+    for face in around {
+        sum += face.unit * face.angle;
+    }
+    sum.try_normalize()
 }
 
 /// Welds vertices by exact position: `group[v]` is the lowest-numbered vertex at `v`'s
@@ -133,7 +164,7 @@ fn weld(positions: &[Vec3]) -> Vec<u32> {
 
 /// Replaces the primitive's vertices with ones carrying smooth normals.
 pub fn smooth_normals(prim: &mut Primitive, crease_angle_deg: f32) {
-    let cos_crease = crease_angle_deg.clamp(0.0, 180.0).to_radians().cos();
+    let crease_angle_deg = crease_angle_deg.clamp(0.0, 180.0);
     let p = |v: u32| prim.positions[v as usize];
     let face_unit: Vec<Vec3> = prim
         .triangles
@@ -151,7 +182,7 @@ pub fn smooth_normals(prim: &mut Primitive, crease_angle_deg: f32) {
     let group = weld(&prim.positions);
     let groups = prim.positions.len();
     let around = FacesAround::new(&prim.triangles, &group, groups, &face_unit, &face_angles);
-    let corner_normals = around.corner_normals(prim.triangles.len(), cos_crease);
+    let corner_normals = around.corner_normals(prim.triangles.len(), crease_angle_deg);
     // One output vertex per distinct (vertex, normal), numbered in order of first use: those
     // made from input vertex v are the chain first[v] → next[..] → NONE.
     let n = prim.positions.len();

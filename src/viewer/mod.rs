@@ -41,7 +41,8 @@ pub enum Key {
     ToggleRefractions,
     /// Save the camera as JSON (for `rayme render --camera`).
     SaveCamera,
-    /// Render the view at full settings to a file.
+    /// Render the view at full settings to a file, in the background: the window keeps
+    /// answering while the render lands one share per frame.
     RenderFull,
     /// Status lines on or off.
     ToggleHud,
@@ -169,6 +170,20 @@ pub struct Viewer<'s> {
     lens: Lens,
     /// Worker threads kept from frame to frame.
     pool: rayon::ThreadPool,
+    /// The full render `R` asked for, landing in the background.
+    job: Option<RenderJob>,
+}
+
+/// A full render of one view, made in shares between the viewer's frames so the window never
+/// waits for it; written when its last share lands.
+struct RenderJob {
+    /// The view and settings as they were when `R` was pressed.
+    camera: CameraSpec,
+    settings: ViewSettings,
+    backend: Backend,
+    film: Film,
+    /// Shares landed (1..=REFINEMENT_PASSES are the final image's).
+    passes_done: u32,
 }
 
 /// The viewer's depth of field.
@@ -212,6 +227,7 @@ impl<'s> Viewer<'s> {
                 focus_distance: camera.focus_distance,
             },
             pool,
+            job: None,
         };
         viewer.renderer().validate()?;
         viewer.film = Film::new(viewer.settings.width, viewer.settings.height);
@@ -250,9 +266,19 @@ impl<'s> Viewer<'s> {
         self.quit
     }
 
-    /// Whether the image is final (nothing left to refine).
+    /// Whether there is nothing left to do: the image is final and no full render is pending.
     pub fn is_idle(&self) -> bool {
+        self.image_is_final() && self.job.is_none()
+    }
+
+    /// Whether the image shown is final (nothing left to refine).
+    pub fn image_is_final(&self) -> bool {
         self.passes_done == Some(REFINEMENT_PASSES)
+    }
+
+    /// Whether a full render (`R`) is still landing, and how many of its shares have.
+    pub fn pending_render(&self) -> Option<u32> {
+        self.job.as_ref().map(|j| j.passes_done)
     }
 
     /// The last frame's report.
@@ -267,8 +293,12 @@ impl<'s> Viewer<'s> {
 
     /// The renderer for the current view at full settings.
     fn renderer(&self) -> Renderer<'_> {
-        let accel = &self.accels.iter().find(|(b, _)| *b == self.backend).expect("built").1;
-        let s = &self.settings;
+        self.renderer_for(&self.settings, self.camera(), self.backend)
+    }
+
+    /// The renderer for `camera` with `s` on `backend` (built).
+    fn renderer_for(&self, s: &ViewSettings, camera: CameraSpec, backend: Backend) -> Renderer<'_> {
+        let accel = &self.accels.iter().find(|(b, _)| *b == backend).expect("built").1;
         let mut whitted = s.whitted;
         if !s.reflections {
             whitted.reflection_scale = 0.0;
@@ -278,7 +308,7 @@ impl<'s> Viewer<'s> {
         }
         let mut r = Renderer::new(self.scene, accel)
             .resolution(s.width, s.height)
-            .camera(self.camera())
+            .camera(camera)
             .with_settings(whitted)
             .anti_aliasing(s.aa)
             .aa_threshold(s.aa_threshold)
@@ -401,13 +431,19 @@ impl<'s> Viewer<'s> {
             }
             Key::RenderFull => {
                 let path = self.settings.render_file.clone();
-                let film = if self.is_idle() {
-                    self.film.clone()
+                if self.image_is_final() {
+                    crate::image_io::save_film(&self.film, &path)?;
+                    self.message = format!("rendered the view to {}", path.display());
                 } else {
-                    self.renderer().render()?
-                };
-                crate::image_io::save_film(&film, &path)?;
-                self.message = format!("rendered the view to {}", path.display());
+                    self.job = Some(RenderJob {
+                        camera: self.camera(),
+                        settings: self.settings.clone(),
+                        backend: self.backend,
+                        film: Film::new(self.settings.width, self.settings.height),
+                        passes_done: 0,
+                    });
+                    self.message = format!("rendering the view to {} in the background", path.display());
+                }
                 return Ok(false);
             }
             Key::ToggleHud => {
@@ -432,6 +468,8 @@ impl<'s> Viewer<'s> {
         let start = Instant::now();
         let pass = match self.passes_done {
             None => 0,
+            // A pending full render lands a share between the view's own (after its preview).
+            _ if self.job.is_some() => return self.job_step(),
             Some(k) if k < REFINEMENT_PASSES => k + 1,
             Some(_) => return Ok(false),
         };
@@ -448,6 +486,30 @@ impl<'s> Viewer<'s> {
             preview,
         };
         Ok(true)
+    }
+
+    /// Lands the next share of the pending full render, and writes it once complete. Returns
+    /// false: the image shown did not change.
+    fn job_step(&mut self) -> Result<bool> {
+        let Some(mut job) = self.job.take() else {
+            return Ok(false);
+        };
+        let pass = job.passes_done + 1;
+        let result = self.renderer_for(&job.settings, job.camera, job.backend).render_pass(
+            &mut job.film,
+            pass,
+            REFINEMENT_PASSES,
+        );
+        result?;
+        job.passes_done = pass;
+        if pass < REFINEMENT_PASSES {
+            self.job = Some(job);
+            return Ok(false);
+        }
+        let path = &job.settings.render_file;
+        crate::image_io::save_film(&job.film, path)?;
+        self.message = format!("rendered the view to {}", path.display());
+        Ok(false)
     }
 
     /// The status lines: speed and state, settings, the last action.
@@ -483,6 +545,9 @@ impl<'s> Viewer<'s> {
         ];
         if !self.message.is_empty() {
             lines.push(self.message.clone());
+        }
+        if let Some(done) = self.pending_render() {
+            lines.push(format!("background render {done}/{REFINEMENT_PASSES}"));
         }
         lines
     }

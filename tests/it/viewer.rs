@@ -111,6 +111,41 @@ fn the_viewer_refines_to_the_render_and_keys_change_what_they_say() {
     viewer.apply(Input::Key(Key::RenderFull)).unwrap();
     let written = image::open(dir.path().join("render.png")).unwrap().to_rgb8();
     assert_eq!(written.into_raw(), viewer.film().to_srgb8());
+    assert!(viewer.pending_render().is_none(), "a final image is written at once");
+
+    // R on a view still refining renders in the background: the view keeps moving (each
+    // frame still a preview), the render lands between frames and is the view R saw.
+    std::fs::remove_file(dir.path().join("render.png")).unwrap();
+    viewer.apply(Input::Zoom(0.9)).unwrap();
+    let asked = render(&viewer, AntiAliasing::X4, 4, false);
+    viewer.apply(Input::Key(Key::RenderFull)).unwrap();
+    assert_eq!(viewer.pending_render(), Some(0));
+    assert!(!dir.path().join("render.png").exists() && !viewer.is_idle());
+    let mut frames = 0;
+    while viewer.pending_render().is_some() {
+        viewer
+            .apply(Input::Orbit {
+                yaw_deg: 2.0,
+                pitch_deg: 0.0,
+            })
+            .unwrap();
+        assert!(
+            viewer.step().unwrap() && viewer.last_frame().preview,
+            "the view answers"
+        );
+        viewer.step().unwrap();
+        frames += 1;
+        assert!(frames <= REFINEMENT_PASSES, "the render ends");
+    }
+    assert_eq!(frames, REFINEMENT_PASSES);
+    let written = image::open(dir.path().join("render.png")).unwrap().to_rgb8();
+    assert_eq!(
+        written.into_raw(),
+        asked.to_srgb8(),
+        "the background render is the view R saw"
+    );
+    settle(&mut viewer);
+    assert!(viewer.is_idle());
 
     // A click traces the pixel's rays and draws them until the view changes.
     let mut plain = Vec::new();
