@@ -93,26 +93,25 @@ impl<'s> EmbreeAccel<'s> {
         let table = GeometryTable::new(scene);
         let counts = scene.instance_counts();
         let large = scene.unique_triangle_count() >= options.flatten_limit_triangles;
-        let moved = |m: usize| {
-            scene
-                .instances
-                .iter()
-                .any(|i| i.mesh as usize == m && i.object_to_world != Mat4::IDENTITY)
-        };
+        let mut moved = vec![false; scene.meshes.len()];
+        for inst in &scene.instances {
+            moved[inst.mesh as usize] |= inst.object_to_world != Mat4::IDENTITY;
+        }
         // Meshes that become child scenes, committed in parallel.
+        let build_child = |(m, mesh): (usize, &'s Mesh)| -> Result<Option<Arc<embree::Scene<'s>>>> {
+            if !(counts[m] > 1 || (counts[m] == 1 && large && moved[m])) {
+                return Ok(None);
+            }
+            let mut child = SceneBuilder::new(&device, quality, flags).map_err(backend_err)?;
+            let ids = attach_shared(&mut child, mesh, &scene.materials)?;
+            debug_assert!(ids.iter().enumerate().all(|(i, &id)| id == i as u32));
+            Ok(Some(Arc::new(child.commit().map_err(backend_err)?)))
+        };
         let shared: Vec<Option<Arc<embree::Scene<'s>>>> = scene
             .meshes
             .par_iter()
             .enumerate()
-            .map(|(m, mesh)| {
-                if !(counts[m] > 1 || (counts[m] == 1 && large && moved(m))) {
-                    return Ok(None);
-                }
-                let mut child = SceneBuilder::new(&device, quality, flags).map_err(backend_err)?;
-                let ids = attach_shared(&mut child, mesh, &scene.materials)?;
-                debug_assert!(ids.iter().enumerate().all(|(i, &id)| id == i as u32));
-                Ok(Some(Arc::new(child.commit().map_err(backend_err)?)))
-            })
+            .map(build_child)
             .collect::<Result<_>>()?;
         let mut top = SceneBuilder::new(&device, quality, flags).map_err(backend_err)?;
         let mut top_to_table = Vec::new();
