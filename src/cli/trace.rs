@@ -224,6 +224,17 @@ fn write_ray(out: &mut String, ray: &TreeRay, level: usize) {
                     100.0 * e.occluded,
                     v3(e.added)
                 );
+                for surface in &e.surfaces {
+                    outln!(
+                        out,
+                        "{pad}    emitter {:?}: {} samples, {} shadow rays, {:.1}% occluded, added {}",
+                        surface.name,
+                        surface.samples,
+                        surface.shadow_rays,
+                        100.0 * surface.occluded,
+                        v3(surface.added)
+                    );
+                }
             }
             if let Some(v) = ray.sky_visible {
                 outln!(out, "{pad}  sky: {v:.4} of it visible (cosine-weighted)");

@@ -29,7 +29,77 @@ pub(super) struct EmittedLight {
     pub(super) reached: f32,
 }
 
+/// What one emissive primitive's samples did at a hit (the ray tree's per-light record).
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct SurfaceTally {
+    /// Its geometry id.
+    pub(super) geometry: u32,
+    /// Samples drawn on it.
+    pub(super) samples: u32,
+    /// Those with a shadow ray.
+    pub(super) shadow_rays: u32,
+    /// Their light let through, summed.
+    pub(super) reached: f32,
+    /// What they added.
+    pub(super) added: LocalLight,
+}
+
 impl WhittedIntegrator<'_> {
+    /// [`WhittedIntegrator::emitted_light`] with each emissive primitive's share tallied apart,
+    /// in order of first sample (for the ray tree; the samples and the light are the same).
+    pub(super) fn emitted_light_by_surface<A: Accelerator>(
+        &self,
+        accel: &A,
+        hp: &HitPoint,
+        stats: &mut RenderStats,
+    ) -> (EmittedLight, Vec<SurfaceTally>) {
+        let mut out = EmittedLight::default();
+        let mut tallies: Vec<SurfaceTally> = Vec::new();
+        let Some(emitters) = &self.area_lights else {
+            return (out, tallies);
+        };
+        let n = self.settings.light_samples;
+        stats.light_samples += u64::from(n);
+        out.samples = n;
+        let seed = stream_seed(hp.seed, EMITTER_SEED);
+        for j in 0..n {
+            let [u0, u1, u2, _] = sobol4(j, seed);
+            let Some(drawn) = emitters.sample(hp.si.p, [u0, u1, u2]) else {
+                continue;
+            };
+            let geometry = emitters.emitter(&drawn).geometry;
+            let at = match tallies.iter().position(|t| t.geometry == geometry) {
+                Some(at) => at,
+                None => {
+                    tallies.push(SurfaceTally {
+                        geometry,
+                        ..SurfaceTally::default()
+                    });
+                    tallies.len() - 1
+                }
+            };
+            let tally = &mut tallies[at];
+            tally.samples += 1;
+            if let Some((sample, added)) = self.emitter_sample(emitters, hp, (j, seed), stats) {
+                let visible = self.shadow_along(accel, sample, stats);
+                let light = LocalLight {
+                    primary: added.primary * visible,
+                    specular: added.specular * visible,
+                };
+                for total in [&mut out.local, &mut tally.added] {
+                    total.primary += light.primary;
+                    total.specular += light.specular;
+                }
+                let reached = visible.element_sum() / 3.0;
+                out.shadow_rays += 1;
+                out.reached += reached;
+                tally.shadow_rays += 1;
+                tally.reached += reached;
+            }
+        }
+        (out, tallies)
+    }
+
     /// Sample `j` of the emitters at `hp`, in the sequence scrambled by `seed`: its shadow sample, and the light it adds (diffuse
     /// and highlight parts) when nothing hides it; `None` when it cannot add any.
     fn emitter_sample(

@@ -84,8 +84,23 @@ pub struct TreeShadowRay {
     pub samples: u32,
 }
 
+/// One emissive primitive's share of the samples at a hit.
+#[derive(Clone, Debug, Serialize)]
+pub struct TreeEmitterSurface {
+    /// Its mesh and material, as `mesh/material` (either may be unnamed).
+    pub name: String,
+    /// Points drawn on it.
+    pub samples: u32,
+    /// Those with a shadow ray.
+    pub shadow_rays: u32,
+    /// The share of those shadow rays' light that surfaces stopped.
+    pub occluded: f32,
+    /// What they added to the hit's colour (before texture).
+    pub added: [f32; 3],
+}
+
 /// The emissive surfaces' samples at a hit (they are one light, sampled by power).
-#[derive(Clone, Copy, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize)]
 pub struct TreeEmitters {
     /// Emitting triangles in the scene.
     pub triangles: usize,
@@ -97,6 +112,8 @@ pub struct TreeEmitters {
     pub occluded: f32,
     /// What they added to the hit's colour (before texture).
     pub added: [f32; 3],
+    /// Each emissive primitive that drew samples, in order of its first sample.
+    pub surfaces: Vec<TreeEmitterSurface>,
 }
 
 /// One light's record at a hit.
@@ -244,19 +261,27 @@ impl WhittedIntegrator<'_> {
         }
         local.primary += self.environment_light(accel, &hp, stats);
         if let Some(emitters) = &self.area_lights {
-            let emitted = self.emitted_light(accel, &hp, stats);
+            let (emitted, tallies) = self.emitted_light_by_surface(accel, &hp, stats);
             local.primary += emitted.local.primary;
             local.specular += emitted.local.specular;
+            let occluded = |rays: u32, reached: f32| if rays > 0 { 1.0 - reached / rays as f32 } else { 0.0 };
+            let surfaces = tallies
+                .iter()
+                .map(|t| TreeEmitterSurface {
+                    name: self.surface_name(t.geometry),
+                    samples: t.samples,
+                    shadow_rays: t.shadow_rays,
+                    occluded: occluded(t.shadow_rays, t.reached),
+                    added: t.added.total().to_array(),
+                })
+                .collect();
             node.emitters = Some(TreeEmitters {
                 triangles: emitters.len(),
                 samples: emitted.samples,
                 shadow_rays: emitted.shadow_rays,
-                occluded: if emitted.shadow_rays > 0 {
-                    1.0 - emitted.reached / emitted.shadow_rays as f32
-                } else {
-                    0.0
-                },
+                occluded: occluded(emitted.shadow_rays, emitted.reached),
                 added: emitted.local.total().to_array(),
+                surfaces,
             });
         }
         let response = self.surface(ray, &hp, local, path, stats);
@@ -288,6 +313,15 @@ impl WhittedIntegrator<'_> {
 
     /// Light `index` at `hp`, as `local_light` adds it to `local`: what became of it and what it
     /// added.
+    /// An emissive primitive's name for the tree: `mesh/material`.
+    fn surface_name(&self, geometry: u32) -> String {
+        let g = self.geometry.table().get(geometry);
+        let mesh = &self.scene.meshes[self.scene.instances[g.instance as usize].mesh as usize];
+        let material = mesh.primitives[g.primitive as usize].material as usize;
+        let material = self.scene.materials.get(material).map_or("", |m| m.name.as_str());
+        format!("{}/{material}", mesh.name)
+    }
+
     fn tree_light<A: Accelerator>(
         &self,
         accel: &A,

@@ -366,3 +366,71 @@ fn the_cli_takes_a_sample_count_and_refuses_a_bad_one() {
         assert!(!o.exists(), "no output for a refused count");
     }
 }
+
+#[test]
+fn the_ray_tree_keeps_each_emitters_samples_apart() {
+    // The disc lamp, and a small bright square off to the side hidden from the origin by a
+    // black square halfway: at the origin the tree says which lamp each sample went to, the
+    // hidden one fully occluded and the disc not at all.
+    let mut s = scene(false);
+    s.materials[1].name = "lamp".into();
+    s.materials.push(Material {
+        name: "spot".into(),
+        emission: Vec3::splat(50.0),
+        ..build::black()
+    });
+    s.materials.push(Material {
+        name: "blocker".into(),
+        ..build::black()
+    });
+    let square = |cx: f32, y: f32, half: f32| {
+        [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)].map(|(x, z)| Vec3::new(cx + half * x, y, half * z))
+    };
+    for (material, corners) in [(2, square(3.0, HEIGHT, 0.2)), (3, square(1.5, 1.0, 0.3))] {
+        s.instances.push(rayme::scene::Instance::new(
+            "",
+            s.meshes.len() as u32,
+            glam::Mat4::IDENTITY,
+        ));
+        s.meshes.push(rayme::scene::Mesh {
+            name: format!("mesh{material}"),
+            primitives: vec![build::quad(corners, material)],
+        });
+    }
+    let accel = rayme::Accel::build(&s, Backend::default_available()).unwrap();
+    let camera = rayme::CameraSpec {
+        eye: Vec3::new(0.0, 1.5, 0.0),
+        target: Vec3::ZERO,
+        up: Vec3::Z,
+        vfov_deg: 10.0,
+        aperture_radius: 0.0,
+        focus_distance: None,
+    };
+    let tree = rayme::Renderer::new(&s, &accel)
+        .resolution(9, 9)
+        .camera(camera)
+        .with_settings(WhittedSettings {
+            light_samples: 256,
+            ..settings()
+        })
+        .trace_pixel(4, 4, [0.5, 0.5])
+        .unwrap();
+    let e = tree.emitters.as_ref().expect("the floor sees the emitters");
+    assert_eq!(e.surfaces.len(), 2, "{:?}", e.surfaces);
+    let by_name = |suffix: &str| e.surfaces.iter().find(|x| x.name.ends_with(suffix)).unwrap();
+    let (lamp, spot) = (by_name("/lamp"), by_name("/spot"));
+    assert_eq!(lamp.samples + spot.samples, e.samples);
+    assert!(spot.samples > 0 && spot.shadow_rays > 0 && lamp.shadow_rays > 0);
+    assert_eq!(spot.occluded, 1.0, "the black square hides the spot");
+    assert_eq!(lamp.occluded, 0.0, "nothing is between the floor and the disc");
+    assert_eq!(spot.added, [0.0; 3]);
+    for k in 0..3 {
+        assert!((lamp.added[k] - e.added[k]).abs() <= 1e-6 * e.added[k].abs().max(1.0));
+    }
+    let expected_occluded = spot.shadow_rays as f32 / e.shadow_rays as f32;
+    assert!(
+        (e.occluded - expected_occluded).abs() < 1e-5,
+        "{} vs {expected_occluded}",
+        e.occluded
+    );
+}
