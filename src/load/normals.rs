@@ -38,14 +38,10 @@ struct FacesAround {
 }
 
 impl FacesAround {
-    /// `face_unit[f]` and `face_angles[f][k]` are face f's unit normal and its angle at corner k.
-    fn new(
-        triangles: &[[u32; 3]],
-        group: &[u32],
-        groups: usize,
-        face_unit: &[Vec3],
-        face_angles: &[[f32; 3]],
-    ) -> FacesAround {
+    /// `group[v]` numbers vertex v's position (below `group.len()`); `face_unit[f]` and
+    /// `face_angles[f][k]` are face f's unit normal and its angle at corner k.
+    fn new(triangles: &[[u32; 3]], group: &[u32], face_unit: &[Vec3], face_angles: &[[f32; 3]]) -> FacesAround {
+        let groups = group.len();
         // A face is listed once per position, with its angle at its first corner there.
         let corners = |tri: &[u32; 3]| {
             let g = tri.map(|v| group[v as usize]);
@@ -180,8 +176,7 @@ pub fn smooth_normals(prim: &mut Primitive, crease_angle_deg: f32) {
         })
         .collect();
     let group = weld(&prim.positions);
-    let groups = prim.positions.len();
-    let around = FacesAround::new(&prim.triangles, &group, groups, &face_unit, &face_angles);
+    let around = FacesAround::new(&prim.triangles, &group, &face_unit, &face_angles);
     let corner_normals = around.corner_normals(prim.triangles.len(), crease_angle_deg);
     // One output vertex per distinct (vertex, normal), numbered in order of first use: those
     // made from input vertex v are the chain first[v] → next[..] → NONE.

@@ -29,19 +29,23 @@ pub(super) struct EmittedLight {
     pub(super) reached: f32,
 }
 
+impl EmittedLight {
+    /// Counts a sample whose shadow ray let `visible` of its light `added` through.
+    fn arrive(&mut self, added: LocalLight, visible: Vec3) {
+        self.local.primary += added.primary * visible;
+        self.local.specular += added.specular * visible;
+        self.shadow_rays += 1;
+        self.reached += visible.element_sum() / 3.0;
+    }
+}
+
 /// What one emissive primitive's samples did at a hit (the ray tree's per-light record).
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug)]
 pub(super) struct SurfaceTally {
     /// Its geometry id.
     pub(super) geometry: u32,
-    /// Samples drawn on it.
-    pub(super) samples: u32,
-    /// Those with a shadow ray.
-    pub(super) shadow_rays: u32,
-    /// Their light let through, summed.
-    pub(super) reached: f32,
-    /// What they added.
-    pub(super) added: LocalLight,
+    /// Its samples and their light.
+    pub(super) light: EmittedLight,
 }
 
 impl WhittedIntegrator<'_> {
@@ -63,45 +67,37 @@ impl WhittedIntegrator<'_> {
         out.samples = n;
         let seed = stream_seed(hp.seed, EMITTER_SEED);
         for j in 0..n {
-            let [u0, u1, u2, _] = sobol4(j, seed);
-            let Some(drawn) = emitters.sample(hp.si.p, [u0, u1, u2]) else {
+            let Some(drawn) = self.draw_emitter(emitters, hp, (j, seed)) else {
                 continue;
             };
             let geometry = emitters.emitter(&drawn).geometry;
-            let at = match tallies.iter().position(|t| t.geometry == geometry) {
-                Some(at) => at,
-                None => {
-                    tallies.push(SurfaceTally {
-                        geometry,
-                        ..SurfaceTally::default()
-                    });
-                    tallies.len() - 1
-                }
-            };
-            let tally = &mut tallies[at];
+            let at = tallies.iter().position(|t| t.geometry == geometry).unwrap_or_else(|| {
+                tallies.push(SurfaceTally {
+                    geometry,
+                    light: EmittedLight::default(),
+                });
+                tallies.len() - 1
+            });
+            let tally = &mut tallies[at].light;
             tally.samples += 1;
-            if let Some((sample, added)) = self.emitter_sample(emitters, hp, (j, seed), stats) {
+            if let Some((sample, added)) = self.emitter_light(emitters, hp, &drawn, stats) {
                 let visible = self.shadow_along(accel, sample, stats);
-                let light = LocalLight {
-                    primary: added.primary * visible,
-                    specular: added.specular * visible,
-                };
-                for total in [&mut out.local, &mut tally.added] {
-                    total.primary += light.primary;
-                    total.specular += light.specular;
-                }
-                let reached = visible.element_sum() / 3.0;
-                out.shadow_rays += 1;
-                out.reached += reached;
-                tally.shadow_rays += 1;
-                tally.reached += reached;
+                out.arrive(added, visible);
+                tally.arrive(added, visible);
             }
         }
         (out, tallies)
     }
 
-    /// Sample `j` of the emitters at `hp`, in the sequence scrambled by `seed`: its shadow sample, and the light it adds (diffuse
-    /// and highlight parts) when nothing hides it; `None` when it cannot add any.
+    /// Point `j` drawn on the emitters for `hp`, in the sequence scrambled by `seed`.
+    fn draw_emitter(&self, emitters: &AreaLights, hp: &HitPoint, (j, seed): (u32, u32)) -> Option<EmitterSample> {
+        let [u0, u1, u2, _] = sobol4(j, seed);
+        emitters.sample(hp.si.p, [u0, u1, u2])
+    }
+
+    /// Sample `j` of the emitters at `hp`, in the sequence scrambled by `seed`: its shadow
+    /// sample, and the light it adds (diffuse and highlight parts) when nothing hides it; `None`
+    /// when it cannot add any.
     fn emitter_sample(
         &self,
         emitters: &AreaLights,
@@ -109,8 +105,19 @@ impl WhittedIntegrator<'_> {
         (j, seed): (u32, u32),
         stats: &mut RenderStats,
     ) -> Option<(ShadowSample, LocalLight)> {
-        let [u0, u1, u2, _] = sobol4(j, seed);
-        let s = emitters.sample(hp.si.p, [u0, u1, u2])?;
+        let s = self.draw_emitter(emitters, hp, (j, seed))?;
+        self.emitter_light(emitters, hp, &s, stats)
+    }
+
+    /// Point `s` drawn on the emitters: its shadow sample and the light it adds when nothing
+    /// hides it; `None` when it cannot add any.
+    fn emitter_light(
+        &self,
+        emitters: &AreaLights,
+        hp: &HitPoint,
+        s: &EmitterSample,
+        stats: &mut RenderStats,
+    ) -> Option<(ShadowSample, LocalLight)> {
         if s.to_light.dot(hp.si.ng) <= 0.0 {
             return None;
         }
@@ -126,9 +133,9 @@ impl WhittedIntegrator<'_> {
             return None;
         }
         // A textured emitter's material is evaluated only for a sample that can add light.
-        let e = emitters.emitter(&s);
+        let e = emitters.emitter(s);
         let radiance = if e.varies {
-            self.emission_at(hp, e, &s, stats)
+            self.emission_at(hp, e, s, stats)
         } else {
             e.radiance
         };
@@ -183,10 +190,7 @@ impl WhittedIntegrator<'_> {
         for j in 0..n {
             if let Some((sample, added)) = self.emitter_sample(emitters, hp, (j, seed), stats) {
                 let visible = self.shadow_along(accel, sample, stats);
-                out.local.primary += added.primary * visible;
-                out.local.specular += added.specular * visible;
-                out.shadow_rays += 1;
-                out.reached += visible.element_sum() / 3.0;
+                out.arrive(added, visible);
             }
         }
         out

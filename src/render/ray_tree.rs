@@ -269,10 +269,10 @@ impl WhittedIntegrator<'_> {
                 .iter()
                 .map(|t| TreeEmitterSurface {
                     name: self.surface_name(t.geometry),
-                    samples: t.samples,
-                    shadow_rays: t.shadow_rays,
-                    occluded: occluded(t.shadow_rays, t.reached),
-                    added: t.added.total().to_array(),
+                    samples: t.light.samples,
+                    shadow_rays: t.light.shadow_rays,
+                    occluded: occluded(t.light.shadow_rays, t.light.reached),
+                    added: t.light.local.total().to_array(),
                 })
                 .collect();
             node.emitters = Some(TreeEmitters {
@@ -311,8 +311,6 @@ impl WhittedIntegrator<'_> {
         node
     }
 
-    /// Light `index` at `hp`, as `local_light` adds it to `local`: what became of it and what it
-    /// added.
     /// An emissive primitive's name for the tree: `mesh/material`.
     fn surface_name(&self, geometry: u32) -> String {
         let g = self.geometry.table().get(geometry);
@@ -322,6 +320,8 @@ impl WhittedIntegrator<'_> {
         format!("{}/{material}", mesh.name)
     }
 
+    /// Light `index` at `hp`, as `local_light` adds it to `local`: what became of it and what it
+    /// added.
     fn tree_light<A: Accelerator>(
         &self,
         accel: &A,

@@ -468,7 +468,8 @@ impl<'s> Viewer<'s> {
         let start = Instant::now();
         let pass = match self.passes_done {
             None => 0,
-            // A pending full render lands a share between the view's own (after its preview).
+            // A pending full render lands its shares before the view refines further; a moved
+            // view's preview still comes first, so the window keeps answering.
             _ if self.job.is_some() => return self.job_step(),
             Some(k) if k < REFINEMENT_PASSES => k + 1,
             Some(_) => return Ok(false),
