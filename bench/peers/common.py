@@ -40,3 +40,38 @@ def read_obj():
                 for k in range(1, len(idx) - 1):
                     tris.append((idx[0], idx[k], idx[k + 1]))
     return verts, tris
+
+
+def write_ply_with_normals(path):
+    """The monastery as a binary PLY with area-weighted vertex normals (a vertex whose faces are
+    all degenerate gets +Y), so that a peer loads normals instead of computing them. Written once
+    and reused while newer than the OBJ. Returns the path."""
+    import numpy as np
+    path = pathlib.Path(path)
+    if path.is_file() and path.stat().st_mtime > OBJ.stat().st_mtime:
+        return path
+    verts, tris = read_obj()
+    p = np.asarray(verts, dtype=np.float64)
+    t = np.asarray(tris, dtype=np.int64)
+    face = np.cross(p[t[:, 1]] - p[t[:, 0]], p[t[:, 2]] - p[t[:, 0]])
+    n = np.zeros_like(p)
+    for k in range(3):
+        np.add.at(n, t[:, k], face)
+    length = np.linalg.norm(n, axis=1)
+    n[length == 0] = (0.0, 1.0, 0.0)
+    n /= np.maximum(length, 1e-300)[:, None] * (length > 0)[:, None] + (length == 0)[:, None]
+    vertex = np.empty(len(p), dtype=[(c, "<f4") for c in ("x", "y", "z", "nx", "ny", "nz")])
+    for i, c in enumerate("xyz"):
+        vertex[c] = p[:, i]
+        vertex["n" + c] = n[:, i]
+    faces = np.empty(len(t), dtype=[("n", "u1"), ("i", "<i4", (3,))])
+    faces["n"] = 3
+    faces["i"] = t
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "wb") as f:
+        f.write((f"ply\nformat binary_little_endian 1.0\nelement vertex {len(p)}\n"
+                 + "".join(f"property float {c}\n" for c in ("x", "y", "z", "nx", "ny", "nz"))
+                 + f"element face {len(t)}\nproperty list uchar int vertex_indices\nend_header\n").encode())
+        f.write(vertex.tobytes())
+        f.write(faces.tobytes())
+    return path

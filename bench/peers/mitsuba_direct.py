@@ -7,12 +7,16 @@ Installs nothing: needs the `mitsuba` Python package (3.9.1 is pinned by bench/p
 otherwise. A variant is probed first, in a child process, with a point-light scene like the one
 measured: Dr.Jit's LLVM backend aborts the process on intrinsics Debian 12's LLVM 15 cannot
 compile ("Cannot select: fminimum"), which some plugins hit (the Cornell box's area light) and
-the point light and direct integrator do not."""
+the point light and direct integrator do not. So does Mitsuba's own vertex-normal generation for
+an OBJ without normals, so the mesh is given as a PLY with vertex normals (common.py), which also
+keeps the shading work equal to rayme's (interpolated normals)."""
 import statistics
 import sys
 import time
 
 import common
+
+MESH = common.ROOT / "target" / "peers" / "monastery-normals.ply"
 
 
 def look_at(mi, eye, target, up):
@@ -48,7 +52,7 @@ def monastery(mi, width, height):
             "sampler": {"type": "independent", "sample_count": 1},
         },
         "light": {"type": "point", "position": light, "intensity": {"type": "rgb", "value": [1e5, 1e5, 1e5]}},
-        "monastery": {"type": "obj", "filename": str(common.OBJ), "bsdf": {"type": "diffuse"}},
+        "monastery": {"type": "ply", "filename": str(MESH), "bsdf": {"type": "diffuse"}},
     })
 
 
@@ -83,6 +87,7 @@ def main():
     if not common.scene_present():
         print(f"mitsuba: skipped: {common.OBJ} or {common.VIEW} not present")
         return 0
+    common.write_ply_with_normals(MESH)
     results = [(measure(mi, dr, v), v) for v in ("llvm_ad_rgb", "scalar_rgb") if variant_works(v)]
     if not results:
         print("mitsuba: skipped: no usable variant")
