@@ -250,6 +250,45 @@ impl PerspectiveCamera {
         Ray::new(self.eye, (self.forward + self.right * u + self.up * v).normalize())
     }
 
+    /// Whether a ray through the image rectangle [`x0`, `x1`] × [`y0`, `y1`] (pixels) may meet
+    /// `bounds`. Conservative: false only when the box lies wholly outside the pyramid of those
+    /// rays, grown by a pixel on every side (far more than the rounding of ray directions). A
+    /// camera with a lens always answers true (its rays do not share an apex).
+    pub fn region_may_see(&self, [x0, y0, x1, y1]: [f32; 4], bounds: &Bounds3) -> bool {
+        if self.lens.is_some() {
+            return true;
+        }
+        if bounds.is_empty() {
+            return false;
+        }
+        let direction = |px: f32, py: f32| {
+            let u = 2.0 * px / self.width - 1.0;
+            let v = 1.0 - 2.0 * py / self.height;
+            self.forward + self.right * u + self.up * v
+        };
+        let (x0, y0, x1, y1) = (x0 - 1.0, y0 - 1.0, x1 + 1.0, y1 + 1.0);
+        let corners = [
+            direction(x0, y0),
+            direction(x1, y0),
+            direction(x1, y1),
+            direction(x0, y1),
+        ];
+        let centre = direction(0.5 * (x0 + x1), 0.5 * (y0 + y1));
+        let box_corners: [Vec3; 8] = std::array::from_fn(|i| {
+            Vec3::new(
+                if i & 1 == 0 { bounds.min.x } else { bounds.max.x },
+                if i & 2 == 0 { bounds.min.y } else { bounds.max.y },
+                if i & 4 == 0 { bounds.min.z } else { bounds.max.z },
+            ) - self.eye
+        });
+        (0..4).all(|i| {
+            // The side plane through the eye and two neighbouring corner rays, facing inwards.
+            let n = corners[i].cross(corners[(i + 1) % 4]);
+            let n = if n.dot(centre) < 0.0 { -n } else { n };
+            box_corners.iter().any(|&q| n.dot(q) >= 0.0)
+        })
+    }
+
     /// The unit view direction.
     pub fn forward(&self) -> Vec3 {
         self.forward
@@ -359,6 +398,61 @@ impl PerspectiveCamera {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_region_that_cannot_see_a_box_has_no_ray_meeting_it() {
+        let spec = CameraSpec {
+            eye: Vec3::new(0.3, 1.0, 5.0),
+            target: Vec3::new(-0.2, 0.4, 0.0),
+            ..CameraSpec::framing(&Bounds3::EMPTY)
+        };
+        let camera = PerspectiveCamera::new(&spec, 128, 96);
+        let boxes = [
+            Bounds3 {
+                min: Vec3::new(-0.5, 0.0, -0.5),
+                max: Vec3::new(0.5, 0.8, 0.5),
+            },
+            // Behind the eye: no region sees it.
+            Bounds3 {
+                min: Vec3::new(-0.5, 0.5, 6.0),
+                max: Vec3::new(0.5, 1.5, 7.0),
+            },
+        ];
+        let (mut blind, mut seeing) = (0, 0);
+        for bounds in &boxes {
+            for ty in 0..12 {
+                for tx in 0..16 {
+                    let region = [
+                        tx as f32 * 8.0,
+                        ty as f32 * 8.0,
+                        tx as f32 * 8.0 + 8.0,
+                        ty as f32 * 8.0 + 8.0,
+                    ];
+                    let meets = (0..=16).any(|i| {
+                        (0..=16).any(|j| {
+                            let ray = camera.ray(region[0] + i as f32 * 0.5, region[1] + j as f32 * 0.5);
+                            bounds.may_be_hit_by(&ray)
+                        })
+                    });
+                    let may = camera.region_may_see(region, bounds);
+                    assert!(may || !meets, "region {region:?} sees {bounds:?}");
+                    blind += usize::from(!may);
+                    seeing += usize::from(meets);
+                }
+            }
+        }
+        // The test is not vacuous: some regions see the first box, and most cannot.
+        assert!(seeing > 10 && blind > 192, "{seeing} seeing, {blind} blind");
+        let lens = CameraSpec {
+            aperture_radius: 0.1,
+            ..spec
+        };
+        let camera = PerspectiveCamera::new(&lens, 128, 96);
+        assert!(
+            camera.region_may_see([0.0, 0.0, 8.0, 8.0], &boxes[1]),
+            "a lens is not culled"
+        );
+    }
 
     #[test]
     fn keys_are_the_fields_a_camera_is_written_with() {

@@ -1,7 +1,8 @@
 //! The one module that touches Embree 4's C API: a small safe wrapper over the bindgen
 //! bindings (device, scene, triangle geometry, instances, commit, single rays and 4/8/16-wide
-//! packets, and filter callbacks passed with a query). Every handle is released on drop; Embree's error callback is collected per device
-//! and turned into `Result`s. Nothing outside this module uses `unsafe`.
+//! packets, and filter callbacks passed with a query). Every handle is released on drop;
+//! Embree's error callback is collected per device and turned into `Result`s. Nothing outside
+//! this module uses `unsafe`.
 
 use glam::Vec3;
 use std::ffi::{c_char, c_void, CStr, CString};
@@ -22,7 +23,7 @@ mod sys {
     include!(concat!(env!("OUT_DIR"), "/embree_bindings.rs"));
 }
 
-pub use sys::{RTCHit, RTCRay, RTCRay16, RTCRay4, RTCRay8, RTCRayHit, RTCRayHit16, RTCRayHit4, RTCRayHit8};
+pub use sys::{RTCHit, RTCRay, RTCRayHit};
 
 /// Embree's "no geometry" id (`RTC_INVALID_GEOMETRY_ID`, a macro bindgen does not export).
 pub const INVALID_GEOMETRY_ID: u32 = u32::MAX;
@@ -189,6 +190,23 @@ impl Device {
         }
     }
 
+    /// The widest ray packet this device traces natively on this CPU (16 with AVX-512, 8 with
+    /// AVX2, 4 with SSE): wider packets are split by Embree into narrower traversals, which
+    /// costs time and gains nothing.
+    pub fn native_packet_width(&self) -> PacketWidth {
+        let native = |p| {
+            // SAFETY: valid device, read-only property query.
+            unsafe { sys::rtcGetDeviceProperty(self.inner.raw, p) != 0 }
+        };
+        if native(sys::RTC_DEVICE_PROPERTY_NATIVE_RAY16_SUPPORTED) {
+            PacketWidth::Sixteen
+        } else if native(sys::RTC_DEVICE_PROPERTY_NATIVE_RAY8_SUPPORTED) {
+            PacketWidth::Eight
+        } else {
+            PacketWidth::Four
+        }
+    }
+
     /// The runtime library's version as "major.minor.patch".
     pub fn version_string(&self) -> String {
         let (a, b, c) = self.version();
@@ -225,6 +243,9 @@ pub struct SceneBuilder<'s> {
     device: Device,
     children: Vec<Arc<Scene<'s>>>,
     flags: sys::RTCSceneFlags,
+    /// The scene's build quality, also given to each geometry: at `Low` Embree builds a BVH per
+    /// geometry at the geometry's own quality (Medium unless set) under a top-level one.
+    quality: BuildQuality,
     /// Whether a geometry of this scene or of an instanced child consults query filters.
     filtered: bool,
     shared: PhantomData<&'s ()>,
@@ -266,6 +287,7 @@ impl<'s> SceneBuilder<'s> {
             device: device.clone(),
             children: Vec::new(),
             flags,
+            quality,
             filtered: false,
             shared: PhantomData,
         };
@@ -378,6 +400,7 @@ impl<'s> SceneBuilder<'s> {
         // SAFETY: valid handles; the scene takes its own reference to the geometry.
         let id = unsafe {
             sys::rtcSetGeometryEnableFilterFunctionFromArguments(geom, filtered);
+            sys::rtcSetGeometryBuildQuality(geom, self.quality.raw());
             sys::rtcCommitGeometry(geom);
             let id = sys::rtcAttachGeometry(self.raw, geom);
             sys::rtcReleaseGeometry(geom);
@@ -486,7 +509,13 @@ impl Drop for Scene<'_> {
 /// A validity mask for packet queries (-1 = active lane, 0 = inactive), 64-byte aligned as
 /// Embree requires of a 16-wide packet's data (and more than 4- and 8-wide ones need).
 #[repr(C, align(64))]
-pub struct ValidMask<const N: usize>(pub [i32; N]);
+struct ValidMask<const N: usize>([i32; N]);
+
+impl<const N: usize> Default for ValidMask<N> {
+    fn default() -> Self {
+        ValidMask([0; N])
+    }
+}
 
 impl Scene<'_> {
     /// Closest hit of one ray; fills `rayhit.ray.tfar` and `rayhit.hit`.
@@ -502,82 +531,6 @@ impl Scene<'_> {
         // SAFETY: as for intersect1.
         unsafe { sys::rtcOccluded1(self.raw, ray, ptr::null_mut()) };
         ray.tfar == f32::NEG_INFINITY
-    }
-
-    /// Closest hits of a 4-wide packet.
-    #[inline]
-    #[cfg_attr(not(test), allow(dead_code))] // packet API kept complete; tested below
-    pub fn intersect4(&self, valid: &ValidMask<4>, rayhit: &mut RTCRayHit4) {
-        // SAFETY: valid scene; mask and packet are properly aligned structs of the right width.
-        unsafe { sys::rtcIntersect4(valid.0.as_ptr(), self.raw, rayhit, ptr::null_mut()) }
-    }
-
-    /// Closest hits of an 8-wide packet.
-    #[inline]
-    #[cfg_attr(not(test), allow(dead_code))] // packet API kept complete; tested below
-    pub fn intersect8(&self, valid: &ValidMask<8>, rayhit: &mut RTCRayHit8) {
-        // SAFETY: as for intersect4.
-        unsafe { sys::rtcIntersect8(valid.0.as_ptr(), self.raw, rayhit, ptr::null_mut()) }
-    }
-
-    /// Closest hits of a 16-wide packet.
-    #[inline]
-    pub fn intersect16(&self, valid: &ValidMask<16>, rayhit: &mut RTCRayHit16) {
-        // SAFETY: as for intersect4.
-        unsafe { sys::rtcIntersect16(valid.0.as_ptr(), self.raw, rayhit, ptr::null_mut()) }
-    }
-
-    /// [`Scene::intersect16`] for rays known to be coherent (`RTC_RAY_QUERY_FLAG_COHERENT`):
-    /// Embree traverses them as a packet throughout.
-    #[inline]
-    pub fn intersect16_coherent(&self, valid: &ValidMask<16>, rayhit: &mut RTCRayHit16) {
-        let mut args = sys::RTCIntersectArguments {
-            flags: sys::RTC_RAY_QUERY_FLAG_COHERENT,
-            feature_mask: sys::RTC_FEATURE_FLAG_ALL,
-            context: ptr::null_mut(),
-            filter: None,
-            intersect: None,
-        };
-        // SAFETY: as for intersect4; `args` is a fully initialised argument block that outlives
-        // the call (no context, filter or callback).
-        unsafe { sys::rtcIntersect16(valid.0.as_ptr(), self.raw, rayhit, &mut args) }
-    }
-
-    /// Occlusion of a 4-wide packet (blocked lanes get `tfar = -inf`).
-    #[inline]
-    #[cfg_attr(not(test), allow(dead_code))] // packet API kept complete; tested below
-    pub fn occluded4(&self, valid: &ValidMask<4>, ray: &mut RTCRay4) {
-        // SAFETY: as for intersect4.
-        unsafe { sys::rtcOccluded4(valid.0.as_ptr(), self.raw, ray, ptr::null_mut()) }
-    }
-
-    /// Occlusion of an 8-wide packet (blocked lanes get `tfar = -inf`).
-    #[inline]
-    #[cfg_attr(not(test), allow(dead_code))] // packet API kept complete; tested below
-    pub fn occluded8(&self, valid: &ValidMask<8>, ray: &mut RTCRay8) {
-        // SAFETY: as for intersect4.
-        unsafe { sys::rtcOccluded8(valid.0.as_ptr(), self.raw, ray, ptr::null_mut()) }
-    }
-
-    /// Occlusion of a 16-wide packet (blocked lanes get `tfar = -inf`).
-    #[inline]
-    pub fn occluded16(&self, valid: &ValidMask<16>, ray: &mut RTCRay16) {
-        // SAFETY: as for intersect4.
-        unsafe { sys::rtcOccluded16(valid.0.as_ptr(), self.raw, ray, ptr::null_mut()) }
-    }
-
-    /// [`Scene::occluded16`] for rays known to be coherent (`RTC_RAY_QUERY_FLAG_COHERENT`).
-    #[inline]
-    pub fn occluded16_coherent(&self, valid: &ValidMask<16>, ray: &mut RTCRay16) {
-        let mut args = sys::RTCOccludedArguments {
-            flags: sys::RTC_RAY_QUERY_FLAG_COHERENT,
-            feature_mask: sys::RTC_FEATURE_FLAG_ALL,
-            context: ptr::null_mut(),
-            filter: None,
-            occluded: None,
-        };
-        // SAFETY: as for intersect16_coherent.
-        unsafe { sys::rtcOccluded16(valid.0.as_ptr(), self.raw, ray, &mut args) }
     }
 
     /// Whether any geometry (here or in an instanced scene) consults query filters.
@@ -603,30 +556,6 @@ impl Scene<'_> {
         ray.tfar == f32::NEG_INFINITY
     }
 
-    /// [`Scene::intersect16`] (coherent or not) with `accept` shown every candidate hit on a
-    /// filtered geometry.
-    pub fn intersect16_filtered(
-        &self,
-        valid: &ValidMask<16>,
-        rayhit: &mut RTCRayHit16,
-        coherent: bool,
-        accept: &Accept<'_>,
-    ) {
-        let mut context = FilterContext::new(accept);
-        let mut args = intersect_arguments(coherent, &mut context);
-        // SAFETY: as for intersect4 and intersect1_filtered.
-        unsafe { sys::rtcIntersect16(valid.0.as_ptr(), self.raw, rayhit, &mut args) }
-    }
-
-    /// [`Scene::occluded16`] (coherent or not) with `accept` shown every candidate hit on a
-    /// filtered geometry.
-    pub fn occluded16_filtered(&self, valid: &ValidMask<16>, ray: &mut RTCRay16, coherent: bool, accept: &Accept<'_>) {
-        let mut context = FilterContext::new(accept);
-        let mut args = occluded_arguments(coherent, &mut context);
-        // SAFETY: as for intersect16_filtered.
-        unsafe { sys::rtcOccluded16(valid.0.as_ptr(), self.raw, ray, &mut args) }
-    }
-
     /// The scene's world-space bounds as (lower, upper), for the tests' exactness check.
     #[cfg(test)]
     pub fn bounds(&self) -> ([f32; 3], [f32; 3]) {
@@ -634,6 +563,191 @@ impl Scene<'_> {
         // SAFETY: valid committed scene, b is a properly aligned RTCBounds.
         unsafe { sys::rtcGetSceneBounds(self.raw, &mut b) };
         ([b.lower_x, b.lower_y, b.lower_z], [b.upper_x, b.upper_y, b.upper_z])
+    }
+}
+
+/// The ray packet widths Embree has entry points for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PacketWidth {
+    /// `rtcIntersect4` / `rtcOccluded4`.
+    Four,
+    /// `rtcIntersect8` / `rtcOccluded8`.
+    Eight,
+    /// `rtcIntersect16` / `rtcOccluded16`.
+    Sixteen,
+}
+
+impl PacketWidth {
+    /// Rays per packet.
+    pub fn lanes(self) -> usize {
+        match self {
+            PacketWidth::Four => 4,
+            PacketWidth::Eight => 8,
+            PacketWidth::Sixteen => 16,
+        }
+    }
+}
+
+/// What a packet lane's closest-hit query found.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LaneHit {
+    /// Distance along the ray.
+    pub t: f32,
+    /// Barycentric coordinate of the triangle's second corner.
+    pub u: f32,
+    /// Barycentric coordinate of the third corner.
+    pub v: f32,
+    /// The triangle's index in its geometry.
+    pub prim_id: u32,
+    /// The geometry's id in its scene.
+    pub geom_id: u32,
+    /// The instance's id in the top-level scene, or [`INVALID_GEOMETRY_ID`].
+    pub inst_id: u32,
+}
+
+/// A packet of rays with its hits and its mask of active lanes, in one of the layouts Embree's
+/// packet queries take ([`Packet4`], [`Packet8`], [`Packet16`]). A lane's `id` is its index, so
+/// that a filter's [`Candidate::ray`] names the lane.
+pub trait Packet: Default {
+    /// Rays in the packet.
+    const LANES: usize;
+    /// Makes lane `k` trace `ray`, or leaves it inactive for `None`.
+    fn set_lane(&mut self, k: usize, ray: Option<&RTCRay>);
+    /// Whether any lane is active.
+    fn any_active(&self) -> bool;
+    /// The closest hits of the active lanes (their hits are reset first); `accept`, when given,
+    /// is shown every candidate hit on a filtered geometry.
+    fn intersect(&mut self, scene: &Scene<'_>, coherent: bool, accept: Option<&Accept<'_>>);
+    /// Whether each active lane's segment is blocked (read with [`Packet::blocked`]); `accept`
+    /// as for [`Packet::intersect`].
+    fn occlude(&mut self, scene: &Scene<'_>, coherent: bool, accept: Option<&Accept<'_>>);
+    /// Lane `k`'s closest hit after [`Packet::intersect`], if it has one.
+    fn hit(&self, k: usize) -> Option<LaneHit>;
+    /// Whether lane `k` was found blocked by [`Packet::occlude`].
+    fn blocked(&self, k: usize) -> bool;
+}
+
+macro_rules! packet {
+    ($name:ident, $lanes:literal, $rayhit:ident, $intersect:ident, $occluded:ident) => {
+        #[doc = concat!("A ", stringify!($lanes), "-wide ray packet (`", stringify!($intersect), "`, `", stringify!($occluded), "`).")]
+        #[derive(Default)]
+        pub struct $name {
+            valid: ValidMask<$lanes>,
+            rays: sys::$rayhit,
+        }
+
+        impl Packet for $name {
+            const LANES: usize = $lanes;
+
+            #[inline]
+            fn set_lane(&mut self, k: usize, ray: Option<&RTCRay>) {
+                let Some(r) = ray else {
+                    self.valid.0[k] = 0;
+                    return;
+                };
+                let p = &mut self.rays.ray;
+                self.valid.0[k] = -1;
+                p.org_x[k] = r.org_x;
+                p.org_y[k] = r.org_y;
+                p.org_z[k] = r.org_z;
+                p.dir_x[k] = r.dir_x;
+                p.dir_y[k] = r.dir_y;
+                p.dir_z[k] = r.dir_z;
+                p.tnear[k] = r.tnear;
+                p.tfar[k] = r.tfar;
+                p.time[k] = r.time;
+                p.mask[k] = r.mask;
+                p.id[k] = k as u32;
+                p.flags[k] = 0;
+            }
+
+            #[inline]
+            fn any_active(&self) -> bool {
+                self.valid.0.iter().any(|&v| v != 0)
+            }
+
+            #[inline]
+            fn intersect(&mut self, scene: &Scene<'_>, coherent: bool, accept: Option<&Accept<'_>>) {
+                self.rays.hit.geomID = [INVALID_GEOMETRY_ID; $lanes];
+                self.rays.hit.instID[0] = [INVALID_GEOMETRY_ID; $lanes];
+                let valid = self.valid.0.as_ptr();
+                match accept {
+                    None => {
+                        let mut args = plain_intersect_arguments(coherent);
+                        // SAFETY: valid committed scene; mask and packet are aligned structs of
+                        // this width; `args` is fully initialised and outlives the call.
+                        unsafe { sys::$intersect(valid, scene.raw, &mut self.rays, &mut args) }
+                    }
+                    Some(accept) => {
+                        let mut context = FilterContext::new(accept);
+                        let mut args = intersect_arguments(coherent, &mut context);
+                        // SAFETY: as above; the context `args` points to outlives the call, and
+                        // the trampoline reads it as the `FilterContext` it is.
+                        unsafe { sys::$intersect(valid, scene.raw, &mut self.rays, &mut args) }
+                    }
+                }
+            }
+
+            #[inline]
+            fn occlude(&mut self, scene: &Scene<'_>, coherent: bool, accept: Option<&Accept<'_>>) {
+                let valid = self.valid.0.as_ptr();
+                match accept {
+                    None => {
+                        let mut args = plain_occluded_arguments(coherent);
+                        // SAFETY: as for `intersect`.
+                        unsafe { sys::$occluded(valid, scene.raw, &mut self.rays.ray, &mut args) }
+                    }
+                    Some(accept) => {
+                        let mut context = FilterContext::new(accept);
+                        let mut args = occluded_arguments(coherent, &mut context);
+                        // SAFETY: as for `intersect`.
+                        unsafe { sys::$occluded(valid, scene.raw, &mut self.rays.ray, &mut args) }
+                    }
+                }
+            }
+
+            #[inline]
+            fn hit(&self, k: usize) -> Option<LaneHit> {
+                let h = &self.rays.hit;
+                (self.valid.0[k] != 0 && h.geomID[k] != INVALID_GEOMETRY_ID).then(|| LaneHit {
+                    t: self.rays.ray.tfar[k],
+                    u: h.u[k],
+                    v: h.v[k],
+                    prim_id: h.primID[k],
+                    geom_id: h.geomID[k],
+                    inst_id: h.instID[0][k],
+                })
+            }
+
+            #[inline]
+            fn blocked(&self, k: usize) -> bool {
+                self.valid.0[k] != 0 && self.rays.ray.tfar[k] == f32::NEG_INFINITY
+            }
+        }
+    };
+}
+
+packet!(Packet4, 4, RTCRayHit4, rtcIntersect4, rtcOccluded4);
+packet!(Packet8, 8, RTCRayHit8, rtcIntersect8, rtcOccluded8);
+packet!(Packet16, 16, RTCRayHit16, rtcIntersect16, rtcOccluded16);
+
+fn plain_intersect_arguments(coherent: bool) -> sys::RTCIntersectArguments {
+    sys::RTCIntersectArguments {
+        flags: query_flags(coherent),
+        feature_mask: sys::RTC_FEATURE_FLAG_ALL,
+        context: ptr::null_mut(),
+        filter: None,
+        intersect: None,
+    }
+}
+
+fn plain_occluded_arguments(coherent: bool) -> sys::RTCOccludedArguments {
+    sys::RTCOccludedArguments {
+        flags: query_flags(coherent),
+        feature_mask: sys::RTC_FEATURE_FLAG_ALL,
+        context: ptr::null_mut(),
+        filter: None,
+        occluded: None,
     }
 }
 
@@ -808,49 +922,32 @@ mod tests {
             })
             .collect();
         assert!(single.iter().any(|h| h.0 == 0) && single.iter().any(|h| h.0 == INVALID_GEOMETRY_ID));
-        macro_rules! check_width {
-            ($n:literal, $RayHit:ident, $Ray:ident, $isect:ident, $occl:ident) => {{
-                let mut valid = ValidMask([0i32; $n]);
-                let mut rh = $RayHit::default();
-                let mut r = $Ray::default();
-                for k in 0..$n {
-                    valid.0[k] = if k % 5 == 4 { 0 } else { -1 };
-                    let l = lane(k);
-                    for p in [&mut rh.ray, &mut r] {
-                        p.org_x[k] = l.org_x;
-                        p.org_y[k] = l.org_y;
-                        p.org_z[k] = l.org_z;
-                        p.dir_z[k] = l.dir_z;
-                        p.tfar[k] = l.tfar;
-                        p.mask[k] = l.mask;
-                    }
-                    rh.hit.geomID[k] = INVALID_GEOMETRY_ID;
+        fn check_width<P: Packet>(scene: &Scene<'_>, lane: impl Fn(usize) -> RTCRay, single: &[(u32, u32, f32)]) {
+            for coherent in [false, true] {
+                let mut packet = P::default();
+                for k in 0..P::LANES {
+                    packet.set_lane(k, (k % 5 != 4).then(|| lane(k)).as_ref());
                 }
-                scene.$isect(&valid, &mut rh);
-                scene.$occl(&valid, &mut r);
-                for k in 0..$n {
-                    if valid.0[k] == 0 {
-                        continue;
-                    }
-                    assert_eq!(
-                        (rh.hit.geomID[k], rh.hit.primID[k], rh.ray.tfar[k]),
-                        single[k],
-                        "width {} lane {k}",
-                        $n
-                    );
-                    let hit = single[k].0 != INVALID_GEOMETRY_ID;
-                    assert_eq!(
-                        r.tfar[k] == f32::NEG_INFINITY,
-                        hit,
-                        "occluded width {} lane {k}",
-                        $n
-                    );
+                packet.intersect(scene, coherent, None);
+                for (k, &one) in single.iter().enumerate().take(P::LANES) {
+                    let found = packet.hit(k).map(|h| (h.geom_id, h.prim_id, h.t));
+                    let expected = (k % 5 != 4 && one.0 != INVALID_GEOMETRY_ID).then_some(one);
+                    assert_eq!(found, expected, "width {} lane {k}", P::LANES);
                 }
-            }};
+                // The query shortened the lanes' segments to their hits: set them again.
+                for k in 0..P::LANES {
+                    packet.set_lane(k, (k % 5 != 4).then(|| lane(k)).as_ref());
+                }
+                packet.occlude(scene, coherent, None);
+                for (k, one) in single.iter().enumerate().take(P::LANES) {
+                    let expected = k % 5 != 4 && one.0 != INVALID_GEOMETRY_ID;
+                    assert_eq!(packet.blocked(k), expected, "occluded width {} lane {k}", P::LANES);
+                }
+            }
         }
-        check_width!(4, RTCRayHit4, RTCRay4, intersect4, occluded4);
-        check_width!(8, RTCRayHit8, RTCRay8, intersect8, occluded8);
-        check_width!(16, RTCRayHit16, RTCRay16, intersect16, occluded16);
+        check_width::<Packet4>(&scene, lane, &single);
+        check_width::<Packet8>(&scene, lane, &single);
+        check_width::<Packet16>(&scene, lane, &single);
     }
 
     #[test]
@@ -900,26 +997,23 @@ mod tests {
         let mut r = ray(0.2, 0.8);
         r.tfar = 1.5;
         assert!(scene.occluded1_filtered(&mut r, &accept));
-        let mut valid = ValidMask([0; 16]);
-        let mut rh = RTCRayHit16::default();
-        for k in 0..16 {
-            let (x, y) = if k % 2 == 0 { (0.8, 0.2) } else { (0.2, 0.8) };
-            valid.0[k] = -1;
-            rh.ray.org_x[k] = x;
-            rh.ray.org_y[k] = y;
-            rh.ray.org_z[k] = 1.0;
-            rh.ray.dir_z[k] = -1.0;
-            rh.ray.tfar[k] = f32::INFINITY;
-            rh.ray.mask[k] = u32::MAX;
-            rh.ray.id[k] = k as u32;
-            rh.hit.geomID[k] = INVALID_GEOMETRY_ID;
-        }
+        let lane = |k: usize| {
+            let (x, y) = if k.is_multiple_of(2) { (0.8, 0.2) } else { (0.2, 0.8) };
+            ray(x, y)
+        };
         seen.borrow_mut().clear();
         for coherent in [false, true] {
-            let mut packet = RTCRayHit16 { ..rh };
-            scene.intersect16_filtered(&valid, &mut packet, coherent, &accept);
+            let mut packet = Packet16::default();
             for k in 0..16 {
-                assert_eq!(packet.hit.geomID[k], if k % 2 == 0 { 1 } else { 0 }, "lane {k}");
+                packet.set_lane(k, Some(&lane(k)));
+            }
+            packet.intersect(&scene, coherent, Some(&accept));
+            for k in 0..16 {
+                assert_eq!(
+                    packet.hit(k).map(|h| h.geom_id),
+                    Some(if k % 2 == 0 { 1 } else { 0 }),
+                    "lane {k}"
+                );
             }
         }
         assert!(seen.borrow().iter().all(|c| (c.ray % 2 == 0) == (c.prim_id == 0)));

@@ -7,8 +7,8 @@
 
 use super::{Accelerator, BuildOptions, BuildQuality, GeometryTable, Hit, HitFilter};
 use crate::embree::{
-    self, Candidate, Device, DeviceMemory, RTCHit, RTCRay, RTCRay16, RTCRayHit, RTCRayHit16, SceneBuilder, SceneFlags,
-    ValidMask, INVALID_GEOMETRY_ID,
+    self, Accept, Candidate, Device, DeviceMemory, LaneHit, Packet, Packet16, Packet4, Packet8, PacketWidth, RTCHit,
+    RTCRay, RTCRayHit, SceneBuilder, SceneFlags, INVALID_GEOMETRY_ID,
 };
 use crate::error::{Error, Result};
 use crate::math::{Bounds3, Ray};
@@ -26,6 +26,8 @@ pub struct EmbreeAccel<'s> {
     /// The scene's bounds, padded: rays that miss it are masked off their packets, and a packet
     /// whose rays all miss is not sent to Embree.
     cull: Bounds3,
+    /// The packet width batches are traced in: the widest the CPU traces natively.
+    packet_width: PacketWidth,
 }
 
 fn backend_err(e: embree::EmbreeError) -> Error {
@@ -88,7 +90,7 @@ impl<'s> EmbreeAccel<'s> {
             BuildQuality::High => embree::BuildQuality::High,
         };
         // Rays that miss every vertex's box cannot hit a triangle.
-        let cull = scene.bounds().padded(CULL_PADDING);
+        let cull = super::cull_bounds(scene);
         let device = Device::new("").map_err(backend_err)?;
         let table = GeometryTable::new(scene);
         let counts = scene.instance_counts();
@@ -140,6 +142,7 @@ impl<'s> EmbreeAccel<'s> {
         Ok(EmbreeAccel {
             scene,
             top_to_table,
+            packet_width: device.native_packet_width(),
             device,
             cull,
         })
@@ -149,6 +152,11 @@ impl<'s> EmbreeAccel<'s> {
     /// vertices), now and at the build's peak.
     pub fn memory(&self) -> DeviceMemory {
         self.device.memory()
+    }
+
+    /// The width of the packets batches of rays are traced in.
+    pub fn packet_width(&self) -> PacketWidth {
+        self.packet_width
     }
 
     /// The Embree runtime version in use.
@@ -218,27 +226,6 @@ impl<'s> EmbreeAccel<'s> {
             triangle: c.prim_id,
         }
     }
-
-    fn fill_packet(rays: &[Ray], packet: &mut RTCRay16, valid: &mut ValidMask<16>) {
-        for k in 0..16 {
-            match rays.get(k) {
-                Some(r) => {
-                    valid.0[k] = -1;
-                    packet.org_x[k] = r.origin.x;
-                    packet.org_y[k] = r.origin.y;
-                    packet.org_z[k] = r.origin.z;
-                    packet.dir_x[k] = r.direction.x;
-                    packet.dir_y[k] = r.direction.y;
-                    packet.dir_z[k] = r.direction.z;
-                    packet.tnear[k] = r.t_min;
-                    packet.tfar[k] = r.t_max;
-                    packet.mask[k] = u32::MAX;
-                    packet.id[k] = k as u32;
-                }
-                None => valid.0[k] = 0,
-            }
-        }
-    }
 }
 
 impl Accelerator for EmbreeAccel<'_> {
@@ -256,19 +243,19 @@ impl Accelerator for EmbreeAccel<'_> {
     }
 
     fn intersect_many(&self, rays: &[Ray], hits: &mut [Option<Hit>]) {
-        self.intersect_packets(rays, hits, false);
+        self.intersect_packets(rays, hits, false, None);
     }
 
     fn occluded_many(&self, rays: &[Ray], blocked: &mut [bool]) {
-        self.occluded_packets(rays, blocked, false);
+        self.occluded_packets(rays, blocked, false, None);
     }
 
     fn intersect_coherent(&self, rays: &[Ray], hits: &mut [Option<Hit>]) {
-        self.intersect_packets(rays, hits, true);
+        self.intersect_packets(rays, hits, true, None);
     }
 
     fn occluded_coherent(&self, rays: &[Ray], blocked: &mut [bool]) {
-        self.occluded_packets(rays, blocked, true);
+        self.occluded_packets(rays, blocked, true, None);
     }
 
     fn intersect_filtered(&self, ray: &Ray, filter: &dyn HitFilter) -> Option<Hit> {
@@ -292,110 +279,113 @@ impl Accelerator for EmbreeAccel<'_> {
 
     fn intersect_many_filtered(&self, rays: &[Ray], hits: &mut [Option<Hit>], coherent: bool, filter: &dyn HitFilter) {
         if !self.scene.is_filtered() {
-            return self.intersect_packets(rays, hits, coherent);
+            return self.intersect_packets(rays, hits, coherent, None);
         }
-        self.intersect_packets_with(rays, hits, |chunk, valid, rh| {
-            let accept = |c: &Candidate| !filter.passes(&chunk[c.ray as usize], &self.candidate_hit(c));
-            self.scene.intersect16_filtered(valid, rh, coherent, &accept);
-        });
+        self.intersect_packets(rays, hits, coherent, Some(filter));
     }
 
     fn occluded_many_filtered(&self, rays: &[Ray], blocked: &mut [bool], coherent: bool, filter: &dyn HitFilter) {
         if !self.scene.is_filtered() {
-            return self.occluded_packets(rays, blocked, coherent);
+            return self.occluded_packets(rays, blocked, coherent, None);
         }
-        self.occluded_packets_with(rays, blocked, |chunk, valid, packet| {
-            let accept = |c: &Candidate| !filter.passes(&chunk[c.ray as usize], &self.candidate_hit(c));
-            self.scene.occluded16_filtered(valid, packet, coherent, &accept);
-        });
+        self.occluded_packets(rays, blocked, coherent, Some(filter));
     }
 }
 
 impl EmbreeAccel<'_> {
-    fn intersect_packets(&self, rays: &[Ray], hits: &mut [Option<Hit>], coherent: bool) {
-        self.intersect_packets_with(rays, hits, |_, valid, rh| {
-            if coherent {
-                self.scene.intersect16_coherent(valid, rh);
-            } else {
-                self.scene.intersect16(valid, rh);
-            }
-        });
-    }
-
-    /// Closest hits of `rays` in 16-wide packets, each traced by `trace` (given the packet's
-    /// rays, whose `id`s index them).
-    #[inline(always)]
-    fn intersect_packets_with(
+    /// Closest hits of `rays` in packets of the native width; `filter`, when given, is
+    /// consulted on filtered geometries.
+    fn intersect_packets(
         &self,
         rays: &[Ray],
         hits: &mut [Option<Hit>],
-        trace: impl Fn(&[Ray], &ValidMask<16>, &mut RTCRayHit16),
+        coherent: bool,
+        filter: Option<&dyn HitFilter>,
     ) {
-        let mut rh = RTCRayHit16::default();
-        let mut valid = ValidMask([0; 16]);
-        for (chunk, out) in rays.chunks(16).zip(hits.chunks_mut(16)) {
-            Self::fill_packet(chunk, &mut rh.ray, &mut valid);
-            if !self.mask_misses(chunk, &mut valid) {
+        match self.packet_width {
+            PacketWidth::Four => self.intersect_packets_of::<Packet4>(rays, hits, coherent, filter),
+            PacketWidth::Eight => self.intersect_packets_of::<Packet8>(rays, hits, coherent, filter),
+            PacketWidth::Sixteen => self.intersect_packets_of::<Packet16>(rays, hits, coherent, filter),
+        }
+    }
+
+    /// Occlusion of `rays` in packets of the native width; `filter` as for
+    /// [`EmbreeAccel::intersect_packets`].
+    fn occluded_packets(&self, rays: &[Ray], blocked: &mut [bool], coherent: bool, filter: Option<&dyn HitFilter>) {
+        match self.packet_width {
+            PacketWidth::Four => self.occluded_packets_of::<Packet4>(rays, blocked, coherent, filter),
+            PacketWidth::Eight => self.occluded_packets_of::<Packet8>(rays, blocked, coherent, filter),
+            PacketWidth::Sixteen => self.occluded_packets_of::<Packet16>(rays, blocked, coherent, filter),
+        }
+    }
+
+    /// Closest hits in packets of `P`'s width. Rays that miss the scene's bounds stay inactive,
+    /// and a packet with no active lane is not sent to Embree.
+    fn intersect_packets_of<P: Packet>(
+        &self,
+        rays: &[Ray],
+        hits: &mut [Option<Hit>],
+        coherent: bool,
+        filter: Option<&dyn HitFilter>,
+    ) {
+        let mut packet = P::default();
+        for (chunk, out) in rays.chunks(P::LANES).zip(hits.chunks_mut(P::LANES)) {
+            for k in 0..P::LANES {
+                let ray = chunk.get(k).filter(|r| self.cull.may_be_hit_by(r));
+                packet.set_lane(k, ray.map(Self::rtc_ray).as_ref());
+            }
+            if !packet.any_active() {
                 out.fill(None);
                 continue;
             }
-            rh.hit.geomID = [INVALID_GEOMETRY_ID; 16];
-            rh.hit.instID[0] = [INVALID_GEOMETRY_ID; 16];
-            trace(chunk, &valid, &mut rh);
+            match filter {
+                None => packet.intersect(&self.scene, coherent, None),
+                Some(filter) => {
+                    let accept = |c: &Candidate| !filter.passes(&chunk[c.ray as usize], &self.candidate_hit(c));
+                    packet.intersect(&self.scene, coherent, Some(&accept as &Accept<'_>));
+                }
+            }
             for (k, h) in out.iter_mut().enumerate() {
-                let g = rh.hit.geomID[k];
-                *h = (g != INVALID_GEOMETRY_ID).then(|| Hit {
-                    t: rh.ray.tfar[k],
-                    u: rh.hit.u[k],
-                    v: rh.hit.v[k],
-                    geometry: self.table_id(g, rh.hit.instID[0][k]),
-                    triangle: rh.hit.primID[k],
-                });
+                *h = packet.hit(k).map(|l| self.lane_hit(&l));
             }
         }
     }
 
-    /// Clears the lanes of `valid` whose rays miss the scene's bounds; false when none is left.
-    #[inline]
-    fn mask_misses(&self, chunk: &[Ray], valid: &mut ValidMask<16>) -> bool {
-        let mut any = false;
-        for (lane, ray) in valid.0.iter_mut().zip(chunk) {
-            let may = self.cull.may_be_hit_by(ray);
-            *lane = if may { -1 } else { 0 };
-            any |= may;
-        }
-        any
-    }
-
-    fn occluded_packets(&self, rays: &[Ray], blocked: &mut [bool], coherent: bool) {
-        self.occluded_packets_with(rays, blocked, |_, valid, packet| {
-            if coherent {
-                self.scene.occluded16_coherent(valid, packet);
-            } else {
-                self.scene.occluded16(valid, packet);
-            }
-        });
-    }
-
-    /// Occlusion of `rays` in 16-wide packets, each traced by `trace`.
-    #[inline(always)]
-    fn occluded_packets_with(
+    /// Occlusion in packets of `P`'s width.
+    fn occluded_packets_of<P: Packet>(
         &self,
         rays: &[Ray],
         blocked: &mut [bool],
-        trace: impl Fn(&[Ray], &ValidMask<16>, &mut RTCRay16),
+        coherent: bool,
+        filter: Option<&dyn HitFilter>,
     ) {
-        let mut packet = RTCRay16::default();
-        let mut valid = ValidMask([0; 16]);
-        for (chunk, out) in rays.chunks(16).zip(blocked.chunks_mut(16)) {
-            Self::fill_packet(chunk, &mut packet, &mut valid);
-            trace(chunk, &valid, &mut packet);
+        let mut packet = P::default();
+        for (chunk, out) in rays.chunks(P::LANES).zip(blocked.chunks_mut(P::LANES)) {
+            for k in 0..P::LANES {
+                packet.set_lane(k, chunk.get(k).map(Self::rtc_ray).as_ref());
+            }
+            match filter {
+                None => packet.occlude(&self.scene, coherent, None),
+                Some(filter) => {
+                    let accept = |c: &Candidate| !filter.passes(&chunk[c.ray as usize], &self.candidate_hit(c));
+                    packet.occlude(&self.scene, coherent, Some(&accept as &Accept<'_>));
+                }
+            }
             for (k, b) in out.iter_mut().enumerate() {
-                *b = packet.tfar[k] == f32::NEG_INFINITY;
+                *b = packet.blocked(k);
             }
         }
     }
-}
 
-/// Padding of the culling box, relative to the scene's size and distance from the origin.
-const CULL_PADDING: f32 = 1e-4;
+    /// A packet lane's hit in rayme's terms.
+    #[inline]
+    fn lane_hit(&self, l: &LaneHit) -> Hit {
+        Hit {
+            t: l.t,
+            u: l.u,
+            v: l.v,
+            geometry: self.table_id(l.geom_id, l.inst_id),
+            triangle: l.prim_id,
+        }
+    }
+}

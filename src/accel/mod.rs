@@ -12,10 +12,20 @@ pub use bvh::BvhAccel;
 pub use embree_backend::EmbreeAccel;
 
 use crate::error::{Error, Result};
-use crate::math::Ray;
+use crate::math::{Bounds3, Ray};
 use crate::scene::Scene;
 use std::fmt;
 use std::str::FromStr;
+
+/// Padding of [`cull_bounds`], relative to the scene's size and distance from the origin.
+const CULL_PADDING: f32 = 1e-4;
+
+/// A box that no ray missing it can hit anything of `scene` in: the scene's bounds, padded so
+/// that a single-precision slab test errs only towards "may hit" (the rays the backends and the
+/// renderer skip without tracing).
+pub fn cull_bounds(scene: &Scene) -> Bounds3 {
+    scene.bounds().padded(CULL_PADDING)
+}
 
 /// A ray's closest intersection.
 #[derive(Clone, Copy, Debug, PartialEq)]

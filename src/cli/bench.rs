@@ -169,6 +169,9 @@ pub struct BenchFrameArgs {
     /// Also write the results as JSON.
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
+    /// BVH build quality: low, medium or high (slower build, faster tracing).
+    #[arg(long, default_value_t = BuildQuality::Medium)]
+    pub build_quality: BuildQuality,
     #[command(flatten)]
     pub shading: ShadingArgs,
 }
@@ -220,7 +223,13 @@ pub fn bench_frame(args: BenchFrameArgs) -> Result<()> {
     }
     let built: Vec<(Backend, Accel)> = backends
         .iter()
-        .map(|&b| Ok((b, Accel::build(&scene, b)?)))
+        .map(|&b| {
+            let options = BuildOptions {
+                quality: args.build_quality,
+                ..BuildOptions::default()
+            };
+            Ok((b, Accel::build_with(&scene, b, options)?))
+        })
         .collect::<Result<_>>()?;
     let accels: Vec<(Backend, &Accel)> = built.iter().map(|(b, a)| (*b, a)).collect();
     let config = FrameConfig {

@@ -101,9 +101,21 @@ impl<A: Accelerator> TileContext<'_, A> {
         scratch: &mut TileScratch,
         stats: &mut RenderStats,
     ) {
-        let (corners, mut centre_pixels) = self.corner_grid(tile, scratch, stats);
         let t = self.aa_threshold;
         let skip_flat = self.integrator.settings().skip.aa;
+        if skip_flat {
+            // A tile that sees none of the scene is flat: corners and centres all miss, and no
+            // pixel is refined.
+            let (tw, th) = ((tile.x1 - tile.x0) as u64, (tile.y1 - tile.y0) as u64);
+            let samples = (tw + 1) * (th + 1) + tw * th;
+            if let Some(l) = self.empty_tile_radiance(tile, samples, stats) {
+                let value = l * CENTRE_WEIGHT + std::iter::repeat_n(l, 4).sum::<Vec3>() * ((1.0 - CENTRE_WEIGHT) / 4.0);
+                rows.iter_mut().for_each(|row| row.fill(value));
+                stats.aa_samples_skipped += ADAPTIVE_MAX_SAMPLES as u64 * tw * th;
+                return;
+            }
+        }
+        let (corners, mut centre_pixels) = self.corner_grid(tile, scratch, stats);
         // A pixel whose corners alone differ by more than the threshold is refined whatever its
         // centre shows, and a refined pixel's value uses only its refinement samples, so its
         // centre is not traced.

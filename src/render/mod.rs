@@ -40,7 +40,7 @@ pub const MAX_DEPTH: u32 = 64;
 pub use skip::SkipWork;
 pub use stats::{timer_read_cost_ns, RayKind, RenderStats, Timings};
 pub use tiles::{tiles, Tile, TileShare, TILE_SIZE};
-pub(crate) use tiles::{TileContext, TileScratch};
+pub(crate) use tiles::{EmptyView, TileContext, TileScratch};
 pub use whitted::{apply_texture, WhittedIntegrator, WhittedSettings, SHADOW_REFERENCE_THICKNESS};
 
 use crate::accel::{Accel, AccelVisitor, Accelerator};
@@ -470,6 +470,11 @@ impl AccelVisitor for TileJob<'_, '_> {
             integrator: self.integrator,
             aa: r.aa,
             aa_threshold: r.aa_threshold,
+            empty_view: EmptyView::new(
+                crate::accel::cull_bounds(self.integrator.scene),
+                self.integrator.uniform_miss(),
+            )
+            .filter(|_| self.integrator.settings().skip.empty_tiles),
         };
         tiles
             .into_par_iter()

@@ -24,6 +24,9 @@ pub struct SkipWork {
     pub shadows: bool,
     /// Adaptive AA refines only pixels whose first samples disagree.
     pub aa: bool,
+    /// No camera rays through a tile that sees none of the scene (its pixels take what a miss
+    /// sees, when that does not depend on the direction).
+    pub empty_tiles: bool,
 }
 
 impl SkipWork {
@@ -35,6 +38,7 @@ impl SkipWork {
         secondary: true,
         shadows: true,
         aa: true,
+        empty_tiles: true,
     };
     /// Every skip off: all work done.
     pub const NONE: SkipWork = SkipWork {
@@ -44,11 +48,12 @@ impl SkipWork {
         secondary: false,
         shadows: false,
         aa: false,
+        empty_tiles: false,
     };
 
     /// These skips with the ones named in `spec` turned off: a comma-separated list of
     /// `lights`, `untextured`, `black-specular`, `shading` (both of those), `secondary`,
-    /// `shadows`, `aa`, or `all`.
+    /// `shadows`, `aa`, `empty-tiles`, or `all`.
     pub fn without(mut self, spec: &str) -> Result<SkipWork> {
         for name in spec.split(',').map(str::trim).filter(|s| !s.is_empty()) {
             match name.to_ascii_lowercase().as_str() {
@@ -60,9 +65,10 @@ impl SkipWork {
                 "secondary" => self.secondary = false,
                 "shadows" => self.shadows = false,
                 "aa" => self.aa = false,
+                "empty-tiles" => self.empty_tiles = false,
                 other => {
                     return Err(Error::Invalid(format!(
-                        "unknown skip {other:?}; expected all, lights, untextured, black-specular, shading, secondary, shadows or aa"
+                        "unknown skip {other:?}; expected all, lights, untextured, black-specular, shading, secondary, shadows, aa or empty-tiles"
                     )))
                 }
             }

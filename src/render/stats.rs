@@ -146,6 +146,9 @@ pub struct RenderStats {
     pub aa_samples_skipped: u64,
     /// Samples whose value was NaN or infinite (replaced by black).
     pub non_finite_samples: u64,
+    /// Tiles that see none of the scene, filled without tracing their camera rays (which
+    /// count as primary rays all the same).
+    pub empty_tiles: u64,
     /// Time split of a profiled render (zero otherwise).
     pub timings: Timings,
     /// Whether backend calls are timed (set by the renderer; not a count).
@@ -230,7 +233,8 @@ impl RenderStats {
             specular_skipped,
             pixels_refined,
             aa_samples_skipped,
-            non_finite_samples
+            non_finite_samples,
+            empty_tiles
         );
         let (t, o) = (&mut self.timings, &other.timings);
         t.intersect_primary_ns += o.intersect_primary_ns;
@@ -261,7 +265,7 @@ impl RenderStats {
              secondary rays cut: {} by depth, {} by contribution; hits needing none: {}; opaque hits (no refraction work): {}\n\
              texture lookups: {} ({} untextured hits skipped), normal-map lookups: {}; specular terms skipped (black specular): {}\n\
              light samples (lights with a size, emissive surfaces): {}, glossy rays: {}, sky rays: {}, environment samples: {}, ambient-occlusion rays: {}; alpha tests: {}, back faces culled: {} (both during traversal), rays continued through blended surfaces: {}\n\
-             adaptive AA: {} pixels refined, {} samples not taken; non-finite samples: {}\n",
+             adaptive AA: {} pixels refined, {} samples not taken; non-finite samples: {}; tiles seeing none of the scene (not traced): {}\n",
             self.primary_rays,
             self.shadow_rays,
             self.shadow_rays_any_hit,
@@ -291,7 +295,8 @@ impl RenderStats {
             self.pass_through_rays,
             self.pixels_refined,
             self.aa_samples_skipped,
-            self.non_finite_samples
+            self.non_finite_samples,
+            self.empty_tiles
         )
     }
 }

@@ -11,7 +11,7 @@ use crate::accel::{Accelerator, Hit};
 use crate::camera::PerspectiveCamera;
 use crate::error::{Error, Result};
 use crate::film::Film;
-use crate::math::Ray;
+use crate::math::{Bounds3, Ray};
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -117,6 +117,26 @@ pub(crate) struct TileContext<'r, A> {
     pub aa: AntiAliasing,
     /// Adaptive AA threshold.
     pub aa_threshold: f32,
+    /// Tiles whose camera rays all miss the scene are filled without tracing, when the
+    /// scene allows it.
+    pub empty_view: Option<EmptyView>,
+}
+
+/// What fills a tile that sees none of the scene: every camera ray through it misses `bounds`
+/// (the backends' culling box) and sees `radiance` (no environment map in view).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct EmptyView {
+    /// The box every hit lies in.
+    pub bounds: Bounds3,
+    /// What a camera ray that hits nothing sees.
+    pub radiance: Vec3,
+}
+
+impl EmptyView {
+    /// The shortcut for a scene whose misses see `radiance` everywhere (`None`: they do not).
+    pub fn new(bounds: Bounds3, radiance: Option<Vec3>) -> Option<EmptyView> {
+        radiance.map(|radiance| EmptyView { bounds, radiance })
+    }
 }
 
 impl<A: Accelerator> TileContext<'_, A> {
@@ -171,6 +191,36 @@ impl<A: Accelerator> TileContext<'_, A> {
         }
     }
 
+    /// What each of `samples` camera rays through `tile` sees when none of them can meet the
+    /// scene (`None` when some may): the miss radiance, or zero where a traced sample would be
+    /// zeroed as non-finite. The samples count as camera rays.
+    pub(super) fn empty_tile_radiance(&self, tile: &Tile, samples: u64, stats: &mut RenderStats) -> Option<Vec3> {
+        let empty = self.empty_view?;
+        let region = [tile.x0 as f32, tile.y0 as f32, tile.x1 as f32, tile.y1 as f32];
+        if self.camera.region_may_see(region, &empty.bounds) {
+            return None;
+        }
+        stats.primary_rays += samples;
+        stats.empty_tiles += 1;
+        if !empty.radiance.is_finite() {
+            stats.non_finite_samples += samples;
+            return Some(Vec3::ZERO);
+        }
+        Some(empty.radiance)
+    }
+
+    /// The value every pixel of `tile` takes, `n` samples each, when no camera ray through it
+    /// can meet the scene: the mean of `n` misses, computed as a traced pixel's is (so the image
+    /// is the same bit for bit).
+    fn empty_tile_value(&self, tile: &Tile, n: usize, stats: &mut RenderStats) -> Option<Vec3> {
+        let samples = (tile.x1 - tile.x0) as u64 * (tile.y1 - tile.y0) as u64 * n as u64;
+        let radiance = self.empty_tile_radiance(tile, samples, stats)?;
+        Some(match n {
+            1 => radiance,
+            _ => std::iter::repeat_n(radiance, n).sum::<Vec3>() / n as f32,
+        })
+    }
+
     /// [`TileContext::render_tile`] with `n` samples per pixel from each pixel's Sobol sequence,
     /// in batches of about [`FIXED_BATCH_SAMPLES`] samples.
     fn render_tile_fixed(
@@ -223,7 +273,10 @@ impl<A: Accelerator> TileContext<'_, A> {
             return;
         }
         if let AntiAliasing::Samples(n) = self.aa {
-            self.render_tile_fixed(tile, &pixels, n, rows, scratch, stats);
+            match self.empty_tile_value(tile, n as usize, stats) {
+                Some(value) => rows.iter_mut().for_each(|row| row.fill(value)),
+                None => self.render_tile_fixed(tile, &pixels, n, rows, scratch, stats),
+            }
             scratch.pixels = pixels;
             if let Some(start) = start {
                 stats.timings.tiles_ns += start.elapsed().as_nanos() as u64;
@@ -236,6 +289,19 @@ impl<A: Accelerator> TileContext<'_, A> {
             .uniform_pattern()
             .expect("adaptive AA and fixed counts returned above");
         let n = first.len();
+        if let Some(value) = self.empty_tile_value(tile, n, stats) {
+            let film_start = stats.clock();
+            for row in rows.iter_mut() {
+                row.fill(value);
+            }
+            stats.add_time(film_start, |t| &mut t.film_ns);
+            scratch.pixels = pixels;
+            if let Some(start) = start {
+                stats.timings.tiles_ns += start.elapsed().as_nanos() as u64;
+                stats.timings.timer_reads += 2;
+            }
+            return;
+        }
         self.shade_samples(&pixels, first, scratch, stats);
         let samples = std::mem::take(&mut scratch.values);
         let film_start = stats.clock();

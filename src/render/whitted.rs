@@ -410,10 +410,13 @@ impl<'a> WhittedIntegrator<'a> {
         out.clear();
         // Misses see what surrounds the scene; hits are shaded below.
         let start = stats.clock();
-        out.extend(rays.iter().zip(hits).map(|(r, h)| match h {
-            None => self.miss(r),
-            Some(_) => Vec3::ZERO,
-        }));
+        match self.uniform_miss() {
+            Some(background) => out.extend(hits.iter().map(|h| if h.is_some() { Vec3::ZERO } else { background })),
+            None => out.extend(rays.iter().zip(hits).map(|(r, h)| match h {
+                None => self.miss(r),
+                Some(_) => Vec3::ZERO,
+            })),
+        }
         stats.add_time(start, |t| &mut t.background_ns);
         let s = scratch;
         s.points.clear();
@@ -479,13 +482,24 @@ impl<'a> WhittedIntegrator<'a> {
     /// The radiance of `ray` when it hits nothing: the environment map it looks into, else the
     /// sky, else (or when they are not to be seen) the background.
     pub(super) fn miss(&self, ray: &Ray) -> Vec3 {
+        match (self.uniform_miss(), &self.scene.environment) {
+            (Some(radiance), _) => radiance,
+            (None, Some(map)) => map.radiance(ray.direction),
+            // `uniform_miss` is `None` only with an environment map.
+            (None, None) => self.settings.background,
+        }
+    }
+
+    /// What every ray that hits nothing sees, when that does not depend on its direction (no
+    /// environment map in view): the sky, else the background.
+    pub(super) fn uniform_miss(&self) -> Option<Vec3> {
         if !self.settings.environment_visible {
-            return self.settings.background;
+            return Some(self.settings.background);
         }
         match &self.scene.environment {
-            Some(map) => map.radiance(ray.direction),
-            None if self.scene.sky != Vec3::ZERO => self.scene.sky,
-            None => self.settings.background,
+            Some(_) => None,
+            None if self.scene.sky != Vec3::ZERO => Some(self.scene.sky),
+            None => Some(self.settings.background),
         }
     }
 

@@ -445,3 +445,58 @@ fn render_into_reuses_a_film_and_writes_every_pixel() {
     let err = renderer.render_into(&mut Film::new(41, 30)).unwrap_err();
     assert!(err.to_string().contains("41x30"), "{err}");
 }
+
+#[test]
+fn tiles_that_see_nothing_are_filled_as_their_rays_would_fill_them() {
+    // The still life seen from afar, small in a wide view: most tiles see none of it.
+    let mut scene = committed("still-life.obj");
+    let bounds = scene.bounds();
+    let centre = 0.5 * (bounds.min + bounds.max);
+    let camera = rayme::camera::CameraSpec {
+        eye: centre + Vec3::new(0.3, 0.2, 1.0) * 6.0 * bounds.diagonal(),
+        target: centre,
+        ..rayme::camera::CameraSpec::framing(&bounds)
+    };
+    for sky in [Vec3::ZERO, Vec3::new(0.2, 0.3, 0.5)] {
+        scene.sky = sky;
+        for backend in Backend::available() {
+            let accel = Accel::build(&scene, backend).unwrap();
+            for aa in [
+                AntiAliasing::None,
+                AntiAliasing::X4,
+                AntiAliasing::Samples(3),
+                AntiAliasing::Adaptive,
+            ] {
+                let render = |skip: SkipWork| {
+                    Renderer::new(&scene, &accel)
+                        .resolution(160, 120)
+                        .camera(camera)
+                        .background(Vec3::new(0.05, 0.1, 0.15))
+                        .anti_aliasing(aa)
+                        .skip(skip)
+                        .render_with_stats()
+                        .unwrap()
+                };
+                let (skipping, s) = render(SkipWork::ALL);
+                let (tracing, t) = render(SkipWork::ALL.without("empty-tiles").unwrap());
+                assert!(s.empty_tiles >= 10, "{aa:?} {backend}: {} empty tiles", s.empty_tiles);
+                assert_eq!(t.empty_tiles, 0);
+                assert!(
+                    skipping.pixels() == tracing.pixels(),
+                    "{aa:?} on {backend}, sky {sky}: the images differ"
+                );
+                // The same camera rays, counted whether traced or not, and the same shading.
+                assert_eq!(
+                    (s.primary_rays, s.shadow_rays),
+                    (t.primary_rays, t.shadow_rays),
+                    "{aa:?}"
+                );
+                assert_eq!(
+                    (s.pixels_refined, s.aa_samples_skipped),
+                    (t.pixels_refined, t.aa_samples_skipped),
+                    "{aa:?}"
+                );
+            }
+        }
+    }
+}
