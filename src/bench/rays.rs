@@ -55,7 +55,7 @@ impl RaySets {
             let Some(hit) = accel.intersect(ray) else {
                 continue;
             };
-            let si = surface_interaction(scene, &geometry, ray, &hit);
+            let si = surface_interaction(&geometry, ray, &hit);
             let origin = ray.at(hit.t) + si.ng * 1e-3;
             let to_light = light - origin;
             let dist = to_light.length();

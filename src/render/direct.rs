@@ -35,7 +35,7 @@ impl WhittedIntegrator<'_> {
         path: &PathState,
         stats: &mut RenderStats,
     ) -> HitPoint {
-        let mut si = surface_interaction(self.scene, &self.geometry, ray, hit);
+        let mut si = surface_interaction(&self.geometry, ray, hit);
         let v = -ray.direction;
         let info = &self.materials[si.material as usize];
         let mut mat = if !info.per_texel && !si.has_extras {
@@ -71,7 +71,7 @@ impl WhittedIntegrator<'_> {
     ) -> ShadingMaterial {
         let m = &self.scene.materials[si.material as usize];
         let extras = if si.has_extras {
-            surface_extras(self.scene, &self.geometry, hit)
+            surface_extras(&self.geometry, hit)
         } else {
             SurfaceExtras::NONE
         };
@@ -88,8 +88,9 @@ impl WhittedIntegrator<'_> {
         };
         let shading_normal = match (&m.normal_map, &m.bump_map) {
             (Some(map), _) => mapped_normal(&ctx, map, &at, cone_width),
-            (None, Some(map)) => uv_derivatives(self.scene, &self.geometry, hit)
-                .and_then(|(dpdu, dpdv)| bumped_normal(&ctx, map, &at, dpdu, dpdv)),
+            (None, Some(map)) => {
+                uv_derivatives(&self.geometry, hit).and_then(|(dpdu, dpdv)| bumped_normal(&ctx, map, &at, dpdu, dpdv))
+            }
             (None, None) => None,
         };
         if let Some(n) = shading_normal {
@@ -529,7 +530,7 @@ impl WhittedIntegrator<'_> {
             let Some(hit) = self.shadow_hit(accel, &ray, stats) else {
                 return transmittance;
             };
-            let hsi = surface_interaction(self.scene, &self.geometry, &ray, &hit);
+            let hsi = surface_interaction(&self.geometry, &ray, &hit);
             let m = &self.scene.materials[hsi.material as usize];
             if self.casts_shadow(&hsi) {
                 let info = &self.materials[hsi.material as usize];

@@ -167,7 +167,7 @@ impl WhittedIntegrator<'_> {
             geometry: e.geometry,
             triangle: e.triangle,
         };
-        let mut si = surface_interaction(self.scene, &self.geometry, &ray, &hit);
+        let mut si = surface_interaction(&self.geometry, &ray, &hit);
         self.textured_material(&hit, &mut si, -s.to_light, &self.camera_path(0), stats)
             .emission
     }

@@ -56,36 +56,64 @@ impl SurfaceInteraction {
 }
 
 /// What reconstructing surface points needs besides the scene, computed once per scene: the
-/// hit-id table and, per instance, the normal matrix and the entrywise-absolute transform used
-/// for error bounds (so no hit inverts or rebuilds a matrix).
+/// hit-id table and, per geometry id, one record with its primitive and its instance's
+/// placement (the normal matrix and the entrywise-absolute transform used for error bounds,
+/// so no hit inverts or rebuilds a matrix), so that a hit reaches its mesh data in one lookup.
 #[derive(Clone, Debug)]
-pub struct ShadingGeometry {
+pub struct ShadingGeometry<'s> {
     table: GeometryTable,
-    normal_matrices: Vec<Mat3>,
-    abs_transforms: Vec<Mat4>,
-    /// Instances placed by the identity (most OBJ scenes): corners need no transform.
-    identity: Vec<bool>,
+    records: Vec<GeometryRecord<'s>>,
+    placements: Vec<Placement>,
 }
 
-impl ShadingGeometry {
+/// A geometry id's primitive and instance.
+#[derive(Clone, Copy, Debug)]
+struct GeometryRecord<'s> {
+    primitive: &'s Primitive,
+    instance: u32,
+    /// Placed by the identity (most OBJ scenes): corners need no transform.
+    identity: bool,
+}
+
+/// An instance's transforms, as shading uses them.
+#[derive(Clone, Copy, Debug)]
+struct Placement {
+    object_to_world: Mat4,
+    abs_transform: Mat4,
+    normal_matrix: Mat3,
+}
+
+impl<'s> ShadingGeometry<'s> {
     /// Prepares `scene`.
-    pub fn new(scene: &Scene) -> ShadingGeometry {
+    pub fn new(scene: &'s Scene) -> ShadingGeometry<'s> {
+        let table = GeometryTable::new(scene);
+        let records = (0..table.len() as u32)
+            .map(|id| {
+                let geo = table.get(id);
+                let inst = &scene.instances[geo.instance as usize];
+                GeometryRecord {
+                    primitive: &scene.meshes[inst.mesh as usize].primitives[geo.primitive as usize],
+                    instance: geo.instance,
+                    identity: inst.object_to_world == Mat4::IDENTITY,
+                }
+            })
+            .collect();
+        let placements = scene
+            .instances
+            .iter()
+            .map(|i| {
+                let m = &i.object_to_world;
+                Placement {
+                    object_to_world: *m,
+                    abs_transform: Mat4::from_cols(m.x_axis.abs(), m.y_axis.abs(), m.z_axis.abs(), m.w_axis.abs()),
+                    normal_matrix: i.normal_matrix(),
+                }
+            })
+            .collect();
         ShadingGeometry {
-            table: GeometryTable::new(scene),
-            normal_matrices: scene.instances.iter().map(|i| i.normal_matrix()).collect(),
-            abs_transforms: scene
-                .instances
-                .iter()
-                .map(|i| {
-                    let m = &i.object_to_world;
-                    Mat4::from_cols(m.x_axis.abs(), m.y_axis.abs(), m.z_axis.abs(), m.w_axis.abs())
-                })
-                .collect(),
-            identity: scene
-                .instances
-                .iter()
-                .map(|i| i.object_to_world == Mat4::IDENTITY)
-                .collect(),
+            table,
+            records,
+            placements,
         }
     }
 
@@ -96,10 +124,18 @@ impl ShadingGeometry {
 
     /// The material index of the surface `hit` is on.
     #[inline]
-    pub fn material_of(&self, scene: &Scene, hit: &Hit) -> u32 {
-        let geo = self.table.get(hit.geometry);
-        let inst = &scene.instances[geo.instance as usize];
-        scene.meshes[inst.mesh as usize].primitives[geo.primitive as usize].material
+    pub fn material_of(&self, hit: &Hit) -> u32 {
+        self.record(hit).primitive.material
+    }
+
+    #[inline]
+    fn record(&self, hit: &Hit) -> &GeometryRecord<'s> {
+        &self.records[hit.geometry as usize]
+    }
+
+    #[inline]
+    fn placement(&self, record: &GeometryRecord<'_>) -> &Placement {
+        &self.placements[record.instance as usize]
     }
 }
 
@@ -123,30 +159,29 @@ fn is_front_face(n_raw: Vec3, ray: &Ray) -> bool {
 
 /// Whether `ray` meets the front face of the triangle of `hit`, exactly as
 /// [`surface_interaction`] decides it, without reconstructing the rest of the point.
-pub(crate) fn hits_front_face(scene: &Scene, geometry: &ShadingGeometry, ray: &Ray, hit: &Hit) -> bool {
-    let geo = geometry.table.get(hit.geometry);
-    let inst = &scene.instances[geo.instance as usize];
-    let prim: &Primitive = &scene.meshes[inst.mesh as usize].primitives[geo.primitive as usize];
-    let [p0, p1, p2] = if geometry.identity[geo.instance as usize] {
+pub(crate) fn hits_front_face(geometry: &ShadingGeometry, ray: &Ray, hit: &Hit) -> bool {
+    let record = geometry.record(hit);
+    let prim = record.primitive;
+    let [p0, p1, p2] = if record.identity {
         prim.corners(hit.triangle)
     } else {
-        prim.corners(hit.triangle)
-            .map(|p| inst.object_to_world.transform_point3(p))
+        let m = &geometry.placement(record).object_to_world;
+        prim.corners(hit.triangle).map(|p| m.transform_point3(p))
     };
     is_front_face((p1 - p0).cross(p2 - p0), ray)
 }
 
 /// Reconstructs the surface point of `hit` on `ray` (`geometry` prepared from `scene`).
-pub fn surface_interaction(scene: &Scene, geometry: &ShadingGeometry, ray: &Ray, hit: &Hit) -> SurfaceInteraction {
-    let geo = geometry.table.get(hit.geometry);
-    let inst = &scene.instances[geo.instance as usize];
-    let prim: &Primitive = &scene.meshes[inst.mesh as usize].primitives[geo.primitive as usize];
+pub fn surface_interaction(geometry: &ShadingGeometry, ray: &Ray, hit: &Hit) -> SurfaceInteraction {
+    let record = geometry.record(hit);
+    let prim = record.primitive;
     let [a, b, c] = prim.triangles[hit.triangle as usize];
     let (w0, w1, w2) = (1.0 - hit.u - hit.v, hit.u, hit.v);
-    let (m, abs_m) = (&inst.object_to_world, &geometry.abs_transforms[geo.instance as usize]);
-    let [(p0, e0), (p1, e1), (p2, e2)] = if geometry.identity[geo.instance as usize] {
+    let [(p0, e0), (p1, e1), (p2, e2)] = if record.identity {
         prim.corners(hit.triangle).map(|p| (p, Vec3::ZERO))
     } else {
+        let placement = geometry.placement(record);
+        let (m, abs_m) = (&placement.object_to_world, &placement.abs_transform);
         prim.corners(hit.triangle).map(|p| transform_with_error(m, abs_m, p))
     };
     let p = w0 * p0 + w1 * p1 + w2 * p2;
@@ -173,10 +208,10 @@ pub fn surface_interaction(scene: &Scene, geometry: &ShadingGeometry, ray: &Ray,
     } else {
         let n = |i: u32| prim.normals[i as usize];
         let local = w0 * n(a) + w1 * n(b) + w2 * n(c);
-        let world = if geometry.identity[geo.instance as usize] {
+        let world = if record.identity {
             local
         } else {
-            geometry.normal_matrices[geo.instance as usize] * local
+            geometry.placement(record).normal_matrix * local
         }
         .normalize_or_zero();
         match world {
@@ -197,7 +232,7 @@ pub fn surface_interaction(scene: &Scene, geometry: &ShadingGeometry, ray: &Ray,
         has_extras: !(prim.uvs1.is_empty() && prim.colors.is_empty() && prim.tangents.is_empty()),
         front_face,
         material: prim.material,
-        instance: geo.instance,
+        instance: record.instance,
     }
 }
 
@@ -226,13 +261,11 @@ impl SurfaceExtras {
 }
 
 /// Interpolates the extra attributes of `hit` (vertex colour, second UV set, tangent).
-pub(crate) fn surface_extras(scene: &Scene, geometry: &ShadingGeometry, hit: &Hit) -> SurfaceExtras {
-    let geo = geometry.table.get(hit.geometry);
-    let inst = &scene.instances[geo.instance as usize];
-    let prim: &Primitive = &scene.meshes[inst.mesh as usize].primitives[geo.primitive as usize];
+pub(crate) fn surface_extras(geometry: &ShadingGeometry, hit: &Hit) -> SurfaceExtras {
+    let record = geometry.record(hit);
+    let prim = record.primitive;
     let [a, b, c] = prim.triangles[hit.triangle as usize];
     let (w0, w1, w2) = (1.0 - hit.u - hit.v, hit.u, hit.v);
-    let m = &inst.object_to_world;
     let (uv1, uv1_area) = interpolate_uvs(&prim.uvs1, [a, b, c], [w0, w1, w2]);
     let color = if prim.colors.is_empty() {
         Vec4::ONE
@@ -245,10 +278,10 @@ pub(crate) fn surface_extras(scene: &Scene, geometry: &ShadingGeometry, hit: &Hi
     } else {
         let t = |i: u32| prim.tangents[i as usize];
         let local = (w0 * t(a) + w1 * t(b) + w2 * t(c)).truncate();
-        let world = if geometry.identity[geo.instance as usize] {
+        let world = if record.identity {
             local
         } else {
-            m.transform_vector3(local)
+            geometry.placement(record).object_to_world.transform_vector3(local)
         };
         world.extend(prim.tangents[a as usize].w)
     };
@@ -263,17 +296,15 @@ pub(crate) fn surface_extras(scene: &Scene, geometry: &ShadingGeometry, hit: &Hi
 /// The world-space derivatives ∂p/∂u and ∂p/∂v of the triangle of `hit` in its first UV set
 /// (pbrt's triangle rule), or `None` when the mesh has no texture coordinates or the mapping
 /// is degenerate.
-pub(crate) fn uv_derivatives(scene: &Scene, geometry: &ShadingGeometry, hit: &Hit) -> Option<(Vec3, Vec3)> {
-    let geo = geometry.table.get(hit.geometry);
-    let inst = &scene.instances[geo.instance as usize];
-    let prim: &Primitive = &scene.meshes[inst.mesh as usize].primitives[geo.primitive as usize];
+pub(crate) fn uv_derivatives(geometry: &ShadingGeometry, hit: &Hit) -> Option<(Vec3, Vec3)> {
+    let record = geometry.record(hit);
+    let prim = record.primitive;
     if prim.uvs.is_empty() {
         return None;
     }
     let [a, b, c] = prim.triangles[hit.triangle as usize];
-    let [p0, p1, p2] = prim
-        .corners(hit.triangle)
-        .map(|p| inst.object_to_world.transform_point3(p));
+    let m = &geometry.placement(record).object_to_world;
+    let [p0, p1, p2] = prim.corners(hit.triangle).map(|p| m.transform_point3(p));
     let [t0, t1, t2] = [a, b, c].map(|i| prim.uvs[i as usize]);
     let (duv02, duv12) = (t0 - t2, t1 - t2);
     let (dp02, dp12) = (p0 - p2, p1 - p2);

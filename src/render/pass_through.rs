@@ -27,15 +27,15 @@ impl HitFilter for PassThrough<'_, '_> {
     fn passes(&self, ray: &Ray, hit: &Hit) -> bool {
         let integrator = self.integrator;
         let (scene, geometry) = (integrator.scene, &integrator.geometry);
-        let m = &scene.materials[geometry.material_of(scene, hit) as usize];
-        if !self.shadow && m.culls_back_faces() && !hits_front_face(scene, geometry, ray, hit) {
+        let m = &scene.materials[geometry.material_of(hit) as usize];
+        if !self.shadow && m.culls_back_faces() && !hits_front_face(geometry, ray, hit) {
             self.back_faces_culled.set(self.back_faces_culled.get() + 1);
             return true;
         }
         match m.alpha_mode {
             AlphaMode::Mask { cutoff } => {
                 self.alpha_tests.set(self.alpha_tests.get() + 1);
-                let si = surface_interaction(scene, geometry, ray, hit);
+                let si = surface_interaction(geometry, ray, hit);
                 integrator.alpha_at(m, &si, hit) < cutoff
             }
             _ => false,
@@ -61,7 +61,7 @@ impl<'s> WhittedIntegrator<'s> {
             return 1.0;
         }
         let extras = if si.has_extras {
-            surface_extras(self.scene, &self.geometry, hit)
+            surface_extras(&self.geometry, hit)
         } else {
             SurfaceExtras::NONE
         };

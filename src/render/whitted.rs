@@ -265,7 +265,7 @@ impl SurfaceResponse {
 /// The Whitted integrator for one scene.
 pub struct WhittedIntegrator<'a> {
     pub(super) scene: &'a Scene,
-    pub(super) geometry: ShadingGeometry,
+    pub(super) geometry: ShadingGeometry<'a>,
     pub(super) lights: Vec<Light>,
     /// Per-light constants of the arrival test, in `lights` order.
     pub(super) light_constants: Vec<LightConstants>,
@@ -813,7 +813,7 @@ impl<'a> WhittedIntegrator<'a> {
 
     /// The texel for the hit, filtered by the ray cone's footprint (Akenine-Möller et al. 2019:
     /// λ = ½·log2(texels × uv area / world area) + log2(cone width / |cos θ|)).
-    fn texel(
+    pub(super) fn texel(
         &self,
         texture: u32,
         si: &SurfaceInteraction,

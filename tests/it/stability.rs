@@ -504,7 +504,7 @@ fn shadow_rays_starting_on_edges_and_vertices_do_not_hit_their_surface() {
                         };
                         // The incoming direction only orients the normal: arriving from above.
                         let probe = Ray::new(Vec3::ZERO, -Vec3::Y);
-                        let si = rayme::render::surface_interaction(&s, &geometry, &probe, &hit);
+                        let si = rayme::render::surface_interaction(&geometry, &probe, &hit);
                         for light in [
                             Vec3::new(0.0, 5.0, 0.0),
                             Vec3::new(30.0, 1.0, -20.0),
