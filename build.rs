@@ -74,7 +74,31 @@ fn find_embree(manifest_dir: &Path) -> Result<EmbreeInstall, String> {
     })
 }
 
+/// With the `denoise` feature, an rpath to Open Image Denoise's libraries (the `oidn` crate links
+/// them from `OIDN_DIR`, which `.cargo/config.toml` points at `scripts/install-oidn`'s prefix),
+/// so the binaries find them without LD_LIBRARY_PATH.
+fn link_oidn() {
+    println!("cargo::rerun-if-env-changed=OIDN_DIR");
+    if env::var_os("CARGO_FEATURE_DENOISE").is_none() {
+        return;
+    }
+    match env::var_os("OIDN_DIR") {
+        Some(dir) => {
+            let lib = PathBuf::from(dir).join("lib");
+            if !lib.join("libOpenImageDenoise.so").exists() {
+                println!(
+                    "cargo::warning=feature denoise: no libOpenImageDenoise.so in {}; run scripts/install-oidn",
+                    lib.display()
+                );
+            }
+            println!("cargo::rustc-link-arg=-Wl,-rpath,{}", lib.display());
+        }
+        None => println!("cargo::warning=feature denoise: OIDN_DIR is not set; relying on the system's OIDN"),
+    }
+}
+
 fn main() {
+    link_oidn();
     println!("cargo::rustc-check-cfg=cfg(rayme_embree)");
     println!("cargo::rerun-if-env-changed=EMBREE_DIR");
     println!("cargo::rerun-if-env-changed=RAYME_REQUIRE_EMBREE");

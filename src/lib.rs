@@ -1,7 +1,8 @@
 //! rayme — a fast, accurate Whitted-style ray tracer.
 //!
 //! Data flows one way: [`load`] a file into a [`Scene`], build an [`Accel`] (Embree 4 or the
-//! pure-Rust BVH) over it, [`Renderer`] traces it into a [`Film`], and [`save_film`] writes it.
+//! pure-Rust BVH) over it, [`Renderer`] traces it into a [`Film`] ([`denoise`] can clean it, with
+//! the renderer's [`render::Guides`]), and [`save_film`] writes it.
 //!
 //! ```no_run
 //! # fn main() -> rayme::Result<()> {
@@ -25,6 +26,7 @@ pub mod color;
 pub mod compare;
 #[cfg(feature = "labels")]
 pub mod contact_sheet;
+pub mod denoise;
 #[cfg(rayme_embree)]
 #[allow(unsafe_code)]
 mod embree;

@@ -56,6 +56,11 @@ pub struct RenderArgs {
     /// best image so far.
     #[arg(long, value_name = "SECONDS")]
     pub progressive: Option<f64>,
+    /// Denoise the finished image with Intel Open Image Denoise, guided by the albedo and
+    /// normal of what each pixel sees (builds with the `denoise` feature; see
+    /// scripts/install-oidn). The image is then no longer the exact render.
+    #[arg(long)]
+    pub denoise: bool,
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
@@ -87,6 +92,14 @@ fn check_options(args: &RenderArgs) -> Result<Backend> {
         (Some(_), true) => {}
     }
     args.image.check()?;
+    if args.denoise {
+        rayme::denoise::require()?;
+        if args.tiles.is_some() {
+            return Err(Error::Invalid(
+                "--denoise needs the whole image: it cannot denoise one share of --tiles".into(),
+            ));
+        }
+    }
     if args
         .shading
         .ambient_occlusion
@@ -348,7 +361,7 @@ impl<'a> FrameContext<'a> {
         };
         let renderer = renderer.progress(&on_progress);
         let start = Instant::now();
-        let (film, stats, progress) = match args.progressive {
+        let (mut film, stats, progress) = match args.progressive {
             None => {
                 let (film, stats) = renderer.render_with_stats()?;
                 (film, stats, Progress::Complete)
@@ -373,8 +386,18 @@ impl<'a> FrameContext<'a> {
                 })?
             }
         };
-        let render_s = start.elapsed().as_secs_f64();
         bar.finish_and_clear();
+        if args.denoise && progress == Progress::Complete {
+            let start = Instant::now();
+            rayme::denoise::denoise(&mut film, &renderer.guides()?)?;
+            if !args.quiet {
+                eprintln!(
+                    "rayme: denoised with Open Image Denoise (albedo and normal guides) in {:.2} s",
+                    start.elapsed().as_secs_f64()
+                );
+            }
+        }
+        let render_s = start.elapsed().as_secs_f64();
         let start = Instant::now();
         match args.tiles {
             Some(share) => {

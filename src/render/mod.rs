@@ -7,6 +7,7 @@ mod direct;
 mod emitted;
 mod environment;
 pub mod glossy;
+mod guides;
 mod interaction;
 pub mod light_samples;
 mod lighting;
@@ -28,6 +29,7 @@ mod walk_regions;
 mod whitted;
 
 // Public for the robustness tests, which spawn rays from reconstructed surface points.
+pub use guides::Guides;
 pub use interaction::{surface_interaction, ShadingGeometry, SurfaceInteraction};
 pub use sampling::AntiAliasing;
 
@@ -425,9 +427,40 @@ impl Renderer<'_> {
         Ok(tree)
     }
 
+    /// The albedo and normal guides of this render's image, for a denoiser ([`Guides`]).
+    pub fn guides(&self) -> Result<Guides> {
+        self.validate()?;
+        let (camera, integrator) = self.camera_and_integrator();
+        let job = GuideJob {
+            integrator: &integrator,
+            camera: &camera,
+            width: self.width,
+            height: self.height,
+        };
+        match self.pool {
+            Some(pool) => Ok(pool.install(|| self.accel.visit(job))),
+            None => Ok(self.thread_pool()?.install(|| self.accel.visit(job))),
+        }
+    }
+
     /// The camera of the render at its resolution (to project points into its image).
     pub fn pinhole_camera(&self) -> PerspectiveCamera {
         PerspectiveCamera::new(&self.resolved_camera(), self.width, self.height)
+    }
+}
+
+struct GuideJob<'r> {
+    integrator: &'r WhittedIntegrator<'r>,
+    camera: &'r PerspectiveCamera,
+    width: u32,
+    height: u32,
+}
+
+impl AccelVisitor for GuideJob<'_> {
+    type Output = Guides;
+
+    fn visit<A: Accelerator>(self, accel: &A) -> Guides {
+        self.integrator.guides(accel, self.camera, self.width, self.height)
     }
 }
 

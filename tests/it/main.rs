@@ -8,6 +8,7 @@ mod area_lights;
 mod backends;
 mod bad_input;
 mod compressed_gltf;
+mod denoise;
 mod depth_of_field;
 mod distributed;
 mod environment;
