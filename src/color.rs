@@ -104,6 +104,32 @@ pub fn encode_srgb8_reference(linear: f32) -> u8 {
     (s * 255.0 + 0.5) as u8
 }
 
+/// Linear RGB pixels as 0RGB words of [`encode_srgb8`] codes (what a window shows), written
+/// into `out` (resized to fit), rows in parallel.
+pub fn encode_srgb8_0rgb(linear: &[glam::Vec3], out: &mut Vec<u32>) {
+    use rayon::prelude::*;
+    let t = tables();
+    out.resize(linear.len(), 0);
+    const CHUNK: usize = 4096;
+    out.par_chunks_mut(CHUNK)
+        .zip(linear.par_chunks(CHUNK))
+        .for_each(|(words, pixels)| {
+            // Runs of equal pixels (a preview's blocks, flat backgrounds) are encoded once.
+            let mut last: Option<(glam::Vec3, u32)> = None;
+            for (w, &p) in words.iter_mut().zip(pixels) {
+                *w = match last {
+                    Some((q, word)) if q == p => word,
+                    _ => {
+                        let [r, g, b] = [t.encode(p.x), t.encode(p.y), t.encode(p.z)].map(u32::from);
+                        let word = (r << 16) | (g << 8) | b;
+                        last = Some((p, word));
+                        word
+                    }
+                };
+            }
+        });
+}
+
 /// [`encode_srgb8`] of every value.
 pub fn encode_srgb8_all(linear: &[f32]) -> Vec<u8> {
     let t = tables();
@@ -127,6 +153,38 @@ pub fn decode_srgb8(code: u8) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn words_are_the_per_channel_codes_with_runs_or_not() {
+        let values = [
+            0.0,
+            1e-4,
+            0.003_130_8,
+            0.2,
+            0.5,
+            0.999,
+            1.0,
+            7.0,
+            -1.0,
+            f32::NAN,
+            f32::INFINITY,
+        ];
+        let mut pixels = Vec::new();
+        for (i, &a) in values.iter().enumerate() {
+            let p = glam::Vec3::new(a, values[(i + 3) % values.len()], values[(i + 7) % values.len()]);
+            // Runs of one pixel, then of several equal ones.
+            pixels.extend(std::iter::repeat_n(p, 1 + i % 4));
+        }
+        let mut words = Vec::new();
+        encode_srgb8_0rgb(&pixels, &mut words);
+        assert_eq!(words.len(), pixels.len());
+        for (p, w) in pixels.iter().zip(&words) {
+            let expected = (u32::from(encode_srgb8(p.x)) << 16)
+                | (u32::from(encode_srgb8(p.y)) << 8)
+                | u32::from(encode_srgb8(p.z));
+            assert_eq!(*w, expected, "{p}");
+        }
+    }
 
     #[test]
     fn table_encoding_equals_the_reference() {

@@ -3,7 +3,7 @@
 //! the instance count, which is the documented price of this fallback.
 
 use super::{Accelerator, BuildQuality, GeometryTable, Hit, HitFilter};
-use crate::math::Ray;
+use crate::math::{Bounds3, Ray};
 use crate::scene::Scene;
 use glam::{Vec3, Vec3A};
 use obvhs::cwbvh::builder::build_cwbvh_from_tris;
@@ -29,6 +29,8 @@ pub struct BvhAccel {
     ids: Vec<(u32, u32)>,
     /// Per geometry-table id: whether its material lets rays pass (filters are consulted).
     filtered: Vec<bool>,
+    /// The scene's culling box.
+    cull: Bounds3,
 }
 
 impl BvhAccel {
@@ -70,6 +72,7 @@ impl BvhAccel {
                 triangles,
                 ids,
                 filtered,
+                cull: super::cull_bounds(scene),
             };
         }
         let diagonal = scene.bounds().diagonal();
@@ -98,6 +101,7 @@ impl BvhAccel {
             triangles,
             ids,
             filtered,
+            cull: super::cull_bounds(scene),
         }
     }
 
@@ -252,6 +256,10 @@ impl BvhAccel {
 }
 
 impl Accelerator for BvhAccel {
+    fn cull_bounds(&self) -> Bounds3 {
+        self.cull
+    }
+
     fn intersect(&self, ray: &Ray) -> Option<Hit> {
         self.closest(ray, |_, _, _| false)
     }

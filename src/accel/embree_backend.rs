@@ -229,6 +229,10 @@ impl<'s> EmbreeAccel<'s> {
 }
 
 impl Accelerator for EmbreeAccel<'_> {
+    fn cull_bounds(&self) -> Bounds3 {
+        self.cull
+    }
+
     #[inline]
     fn intersect(&self, ray: &Ray) -> Option<Hit> {
         let mut rh = Self::rtc_ray_hit(ray);

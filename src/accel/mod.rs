@@ -112,6 +112,10 @@ pub trait HitFilter {
 ///
 /// Renderers are generic over this trait so the per-ray calls are static, not virtual.
 pub trait Accelerator: Sync + Send {
+    /// The box every hit lies in, padded so that a ray a slab test finds outside it hits
+    /// nothing ([`cull_bounds`] of the scene it was built over).
+    fn cull_bounds(&self) -> Bounds3;
+
     /// Closest hit within `[ray.t_min, ray.t_max]`.
     fn intersect(&self, ray: &Ray) -> Option<Hit>;
 
@@ -408,6 +412,9 @@ impl Accel<'_> {
 
 /// Enum dispatch per call: convenient for a few queries; renderers use [`Accel::visit`].
 impl Accelerator for Accel<'_> {
+    fn cull_bounds(&self) -> Bounds3 {
+        with_accel!(self, a => a.cull_bounds())
+    }
     fn intersect(&self, ray: &Ray) -> Option<Hit> {
         with_accel!(self, a => a.intersect(ray))
     }

@@ -45,6 +45,11 @@ pub struct ViewArgs {
     /// Print every frame's status line to stdout, and a summary at the end.
     #[arg(long)]
     pub report: bool,
+    /// While the view moves, trace one ray per N × N pixels (1-8; default: the smallest N
+    /// that keeps the preview within 640×360 pixels). Once the view rests, the image refines
+    /// at full resolution as before.
+    #[arg(long, value_name = "N")]
+    pub preview_scale: Option<u32>,
 }
 
 pub fn view(args: ViewArgs) -> Result<()> {
@@ -75,6 +80,7 @@ pub fn view(args: ViewArgs) -> Result<()> {
         build: args.image.build_options(),
         camera_file: args.save_camera.clone(),
         render_file: args.render_output.clone(),
+        preview_scale: args.preview_scale,
     };
     let backend = args.image.backend();
     args.shading

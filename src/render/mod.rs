@@ -88,7 +88,11 @@ pub struct Renderer<'a> {
     share: Option<TileShare>,
     interrupt: Option<&'a AtomicBool>,
     pool: Option<&'a rayon::ThreadPool>,
+    preview_scale: u32,
 }
+
+/// Largest [`Renderer::preview_scale`].
+pub const MAX_PREVIEW_SCALE: u32 = 8;
 
 impl<'a> Renderer<'a> {
     /// A renderer for `scene` traced through `accel` (built from the same scene).
@@ -108,7 +112,17 @@ impl<'a> Renderer<'a> {
             share: None,
             interrupt: None,
             pool: None,
+            preview_scale: 1,
         }
+    }
+
+    /// The preview pass of a progressive render ([`Renderer::render_pass`] 0) traces one ray
+    /// per `scale` × `scale` block of pixels, each block taking its ray's value (1, the
+    /// default: every pixel): `scale`² times fewer rays while a view moves. The final passes
+    /// are unchanged.
+    pub fn preview_scale(mut self, scale: u32) -> Self {
+        self.preview_scale = scale;
+        self
     }
 
     /// Image size in pixels.
@@ -284,6 +298,12 @@ impl<'a> Renderer<'a> {
         if self.threads == Some(0) {
             return Err(Error::Invalid("the thread count must be at least 1".into()));
         }
+        if !(1..=MAX_PREVIEW_SCALE).contains(&self.preview_scale) {
+            return Err(Error::Invalid(format!(
+                "the preview scale {} must be in 1..={MAX_PREVIEW_SCALE}",
+                self.preview_scale
+            )));
+        }
         if let AntiAliasing::Samples(n) = self.aa {
             if !(1..=sampling::MAX_SAMPLES_PER_PIXEL).contains(&n) {
                 return Err(Error::Invalid(format!(
@@ -348,16 +368,7 @@ impl<'a> Renderer<'a> {
     /// Renders into an existing film of the renderer's resolution (every pixel is written), so
     /// a viewer or an animation reuses one buffer from frame to frame.
     pub fn render_into(&self, film: &mut Film) -> Result<RenderStats> {
-        self.validate()?;
-        if (film.width(), film.height()) != (self.width, self.height) {
-            return Err(Error::Invalid(format!(
-                "film is {}x{}, the render {}x{}",
-                film.width(),
-                film.height(),
-                self.width,
-                self.height
-            )));
-        }
+        self.check_film(film)?;
         let (camera, integrator) = self.camera_and_integrator();
         let job = TileJob {
             renderer: self,
@@ -369,6 +380,21 @@ impl<'a> Renderer<'a> {
             Some(pool) => Ok(pool.install(|| self.accel.visit(job))),
             None => Ok(self.thread_pool()?.install(|| self.accel.visit(job))),
         }
+    }
+
+    /// Checks the parameters and that `film` has the renderer's resolution.
+    fn check_film(&self, film: &Film) -> Result<()> {
+        self.validate()?;
+        if (film.width(), film.height()) != (self.width, self.height) {
+            return Err(Error::Invalid(format!(
+                "film is {}x{}, the render {}x{}",
+                film.width(),
+                film.height(),
+                self.width,
+                self.height
+            )));
+        }
+        Ok(())
     }
 
     /// A thread pool for this renderer's thread count, its workers prepared for the backend
@@ -503,11 +529,8 @@ impl AccelVisitor for TileJob<'_, '_> {
             integrator: self.integrator,
             aa: r.aa,
             aa_threshold: r.aa_threshold,
-            empty_view: EmptyView::new(
-                crate::accel::cull_bounds(self.integrator.scene),
-                self.integrator.uniform_miss(),
-            )
-            .filter(|_| self.integrator.settings().skip.empty_tiles),
+            empty_view: EmptyView::new(accel.cull_bounds(), self.integrator.uniform_miss())
+                .filter(|_| self.integrator.settings().skip.empty_tiles),
         };
         tiles
             .into_par_iter()

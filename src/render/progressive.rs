@@ -34,13 +34,49 @@ impl<'a> Renderer<'a> {
     /// tiles, so after passes 0..=`shares` the film equals the one-pass render bit for bit.
     pub fn render_pass(&self, film: &mut Film, pass: u32, shares: u32) -> Result<RenderStats> {
         if pass == 0 {
-            return self.preview().render_into(film);
+            return self.render_preview(film);
         }
         let share = TileShare {
             index: pass - 1,
             count: shares,
         };
         self.clone().share(share).render_into(film)
+    }
+
+    /// The preview over the whole of `film`, at the [`Renderer::preview_scale`]: with a scale
+    /// k > 1, rendered at 1/k of the size (rounded up, same field of view) and each pixel
+    /// taking the value of the preview pixel it lies in.
+    fn render_preview(&self, film: &mut Film) -> Result<RenderStats> {
+        let k = self.preview_scale;
+        if k <= 1 {
+            return self.preview().render_into(film);
+        }
+        self.check_film(film)?;
+        let (w, h) = (self.width.div_ceil(k), self.height.div_ceil(k));
+        let mut small = Film::new(w, h);
+        let stats = self.preview().resolution(w, h).render_into(&mut small)?;
+        let (width, k, w) = (film.width() as usize, k as usize, w as usize);
+        let mut upsample = || {
+            use rayon::prelude::*;
+            // Each band of k rows is the first row k times; a row is each preview pixel k times.
+            film.pixels_mut()
+                .par_chunks_mut(width * k)
+                .zip(small.pixels().par_chunks(w))
+                .for_each(|(band, from)| {
+                    let (first, rest) = band.split_at_mut(width);
+                    for (block, &value) in first.chunks_mut(k).zip(from) {
+                        block.fill(value);
+                    }
+                    for row in rest.chunks_mut(width) {
+                        row.copy_from_slice(first);
+                    }
+                });
+        };
+        match self.pool {
+            Some(pool) => pool.install(upsample),
+            None => upsample(),
+        }
+        Ok(stats)
     }
 
     /// Renders every pass of [`Renderer::render_pass`] in turn, calling `on_pass(film, shares

@@ -135,6 +135,30 @@ pub struct ViewSettings {
     pub camera_file: PathBuf,
     /// Where `R` writes the full render.
     pub render_file: PathBuf,
+    /// The preview, while the view moves, traces one ray per `preview_scale` × `preview_scale`
+    /// pixels ([`Renderer::preview_scale`]); `None`: [`ViewSettings::auto_preview_scale`] of
+    /// the current size. The refinement is at full resolution.
+    pub preview_scale: Option<u32>,
+}
+
+/// Pixels a moving view's preview traces at most, by default: the size previews keep tens of
+/// frames a second at on two cores (640×360).
+pub const PREVIEW_PIXELS: u64 = 640 * 360;
+
+impl ViewSettings {
+    /// The smallest preview scale that keeps a `width` × `height` view's preview within
+    /// [`PREVIEW_PIXELS`].
+    pub fn auto_preview_scale(width: u32, height: u32) -> u32 {
+        (1..crate::render::MAX_PREVIEW_SCALE)
+            .find(|&k| u64::from(width.div_ceil(k)) * u64::from(height.div_ceil(k)) <= PREVIEW_PIXELS)
+            .unwrap_or(crate::render::MAX_PREVIEW_SCALE)
+    }
+
+    /// The preview scale in use at the current size.
+    pub fn preview_scale(&self) -> u32 {
+        self.preview_scale
+            .unwrap_or_else(|| ViewSettings::auto_preview_scale(self.width, self.height))
+    }
 }
 
 /// What the last frame did.
@@ -312,6 +336,7 @@ impl<'s> Viewer<'s> {
             .with_settings(whitted)
             .anti_aliasing(s.aa)
             .aa_threshold(s.aa_threshold)
+            .preview_scale(s.preview_scale())
             .pool(&self.pool);
         if let Some(t) = s.threads {
             r = r.threads(t);
@@ -517,6 +542,9 @@ impl<'s> Viewer<'s> {
     pub fn status_lines(&self) -> Vec<String> {
         let f = self.last;
         let state = match self.passes_done {
+            None | Some(0) if self.settings.preview_scale() > 1 => {
+                format!("preview 1/{}", self.settings.preview_scale())
+            }
             None | Some(0) => "preview".to_string(),
             Some(k) if k < REFINEMENT_PASSES => format!("refining {k}/{REFINEMENT_PASSES}"),
             Some(_) => "final".to_string(),
@@ -561,24 +589,29 @@ impl<'s> Viewer<'s> {
     /// The frame to show, 0RGB per pixel, with the traced rays and the status lines when they
     /// are on.
     pub fn framebuffer(&self, out: &mut Vec<u32>) {
-        let mut bytes = self.film.to_srgb8();
-        if let Some((x, y, tree)) = &self.traced {
-            let camera = self.renderer().pinhole_camera();
-            let far = 2.0 * self.scene.bounds().diagonal().max(1e-3);
-            let mut canvas = crate::overlay::Canvas {
-                pixels: &mut bytes,
-                width: self.settings.width,
-                height: self.settings.height,
-            };
-            canvas.ray_tree(&camera, tree, far);
-            canvas.cross(*x, *y, [255, 255, 255]);
+        match &self.traced {
+            None => self
+                .pool
+                .install(|| crate::color::encode_srgb8_0rgb(self.film.pixels(), out)),
+            Some((x, y, tree)) => {
+                let mut bytes = self.film.to_srgb8();
+                let camera = self.renderer().pinhole_camera();
+                let far = 2.0 * self.scene.bounds().diagonal().max(1e-3);
+                let mut canvas = crate::overlay::Canvas {
+                    pixels: &mut bytes,
+                    width: self.settings.width,
+                    height: self.settings.height,
+                };
+                canvas.ray_tree(&camera, tree, far);
+                canvas.cross(*x, *y, [255, 255, 255]);
+                out.clear();
+                out.extend(
+                    bytes
+                        .chunks_exact(3)
+                        .map(|c| (u32::from(c[0]) << 16) | (u32::from(c[1]) << 8) | u32::from(c[2])),
+                );
+            }
         }
-        out.clear();
-        out.extend(
-            bytes
-                .chunks_exact(3)
-                .map(|c| (u32::from(c[0]) << 16) | (u32::from(c[1]) << 8) | u32::from(c[2])),
-        );
         if self.hud_on {
             self.hud.draw(out, self.settings.width as usize, &self.status_lines());
         }

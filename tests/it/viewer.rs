@@ -24,6 +24,7 @@ fn settings(dir: &Path) -> ViewSettings {
         build: rayme::accel::BuildOptions::default(),
         camera_file: dir.join("camera.json"),
         render_file: dir.join("render.png"),
+        preview_scale: None,
     }
 }
 
@@ -349,4 +350,56 @@ fn l_toggles_depth_of_field_and_a_focus_click_puts_the_focal_plane_on_the_surfac
     let script = common::write(dir.path(), "s.txt", "focus 60 40\nkey l\n");
     let steps = rayme::viewer::script::load(&script).unwrap();
     assert_eq!(steps.len(), 2);
+}
+
+#[test]
+fn a_scaled_preview_traces_blocks_and_the_view_still_refines_to_the_render() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = rayme::load_scene(&common::scene_path("still-life.obj")).unwrap();
+    let camera = CameraSpec::framing(&scene.bounds());
+    let (w, h) = (121, 81);
+    let settings = ViewSettings {
+        width: w,
+        height: h,
+        preview_scale: Some(3),
+        ..settings(dir.path())
+    };
+    let mut viewer = Viewer::new(&scene, Backend::default_available(), &camera, settings).unwrap();
+    assert!(viewer.step().unwrap() && viewer.last_frame().preview);
+    assert!(
+        viewer.status_lines()[0].contains("preview 1/3"),
+        "{:?}",
+        viewer.status_lines()
+    );
+    // The preview: 3x3 blocks of one value each (the edge blocks cut off), the value of the
+    // preview render at a third of the size.
+    let accel = Accel::build(&scene, viewer.backend()).unwrap();
+    let small = Renderer::new(&scene, &accel)
+        .resolution(w.div_ceil(3), h.div_ceil(3))
+        .camera(viewer.camera())
+        .preview()
+        .render()
+        .unwrap();
+    let film = viewer.film();
+    for y in 0..h {
+        for x in 0..w {
+            assert_eq!(film.get(x, y), small.get(x / 3, y / 3), "pixel ({x}, {y})");
+        }
+    }
+    let distinct: std::collections::HashSet<[u32; 3]> =
+        film.pixels().iter().map(|p| p.to_array().map(f32::to_bits)).collect();
+    assert!(distinct.len() > 20, "the preview shows the scene");
+    // At rest, the refinement lands the exact full-resolution render.
+    settle(&mut viewer);
+    let full = Renderer::new(&scene, &accel)
+        .resolution(w, h)
+        .camera(viewer.camera())
+        .render()
+        .unwrap();
+    assert_eq!(viewer.film(), &full);
+    // The default scale keeps previews within 640x360 pixels.
+    assert_eq!(ViewSettings::auto_preview_scale(640, 360), 1);
+    assert_eq!(ViewSettings::auto_preview_scale(1280, 720), 2);
+    assert_eq!(ViewSettings::auto_preview_scale(1920, 1080), 3);
+    assert_eq!(ViewSettings::auto_preview_scale(1, 1), 1);
 }
