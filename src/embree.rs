@@ -588,9 +588,10 @@ impl PacketWidth {
     }
 }
 
-/// What a packet lane's closest-hit query found.
+/// A hit in Embree's terms: what a packet lane's closest-hit query found, or a candidate shown
+/// to a filter.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct LaneHit {
+pub struct RawHit {
     /// Distance along the ray.
     pub t: f32,
     /// Barycentric coordinate of the triangle's second corner.
@@ -622,7 +623,7 @@ pub trait Packet: Default {
     /// as for [`Packet::intersect`].
     fn occlude(&mut self, scene: &Scene<'_>, coherent: bool, accept: Option<&Accept<'_>>);
     /// Lane `k`'s closest hit after [`Packet::intersect`], if it has one.
-    fn hit(&self, k: usize) -> Option<LaneHit>;
+    fn hit(&self, k: usize) -> Option<RawHit>;
     /// Whether lane `k` was found blocked by [`Packet::occlude`].
     fn blocked(&self, k: usize) -> bool;
 }
@@ -707,9 +708,9 @@ macro_rules! packet {
             }
 
             #[inline]
-            fn hit(&self, k: usize) -> Option<LaneHit> {
+            fn hit(&self, k: usize) -> Option<RawHit> {
                 let h = &self.rays.hit;
-                (self.valid.0[k] != 0 && h.geomID[k] != INVALID_GEOMETRY_ID).then(|| LaneHit {
+                (self.valid.0[k] != 0 && h.geomID[k] != INVALID_GEOMETRY_ID).then(|| RawHit {
                     t: self.rays.ray.tfar[k],
                     u: h.u[k],
                     v: h.v[k],
@@ -756,18 +757,8 @@ fn plain_occluded_arguments(coherent: bool) -> sys::RTCOccludedArguments {
 pub struct Candidate {
     /// The ray's `id` field (its index in the caller's batch).
     pub ray: u32,
-    /// Distance along the ray.
-    pub t: f32,
-    /// Barycentric coordinate of the triangle's second corner.
-    pub u: f32,
-    /// Barycentric coordinate of the third corner.
-    pub v: f32,
-    /// The triangle's index in its geometry.
-    pub prim_id: u32,
-    /// The geometry's id in its scene.
-    pub geom_id: u32,
-    /// The instance's id in the top-level scene, or [`INVALID_GEOMETRY_ID`].
-    pub inst_id: u32,
+    /// The hit it would be.
+    pub hit: RawHit,
 }
 
 /// A query's filter: false rejects the candidate, and traversal goes on past it.
@@ -840,12 +831,14 @@ unsafe extern "C" fn filter_trampoline(args: *const sys::RTCFilterFunctionNArgum
             }
             let candidate = Candidate {
                 ray: *ray.add(10 * n + i),
-                t: float(ray, 8 * n + i),
-                u: float(hit, 3 * n + i),
-                v: float(hit, 4 * n + i),
-                prim_id: *hit.add(5 * n + i),
-                geom_id: *hit.add(6 * n + i),
-                inst_id: *hit.add(7 * n + i),
+                hit: RawHit {
+                    t: float(ray, 8 * n + i),
+                    u: float(hit, 3 * n + i),
+                    v: float(hit, 4 * n + i),
+                    prim_id: *hit.add(5 * n + i),
+                    geom_id: *hit.add(6 * n + i),
+                    inst_id: *hit.add(7 * n + i),
+                },
             };
             if !(context.accept)(&candidate) {
                 *valid = 0;
@@ -965,7 +958,7 @@ mod tests {
         // Rejects triangle 0 of the near quad: rays there go on to the far quad.
         let accept = |c: &Candidate| {
             seen.borrow_mut().push(*c);
-            c.prim_id != 0
+            c.hit.prim_id != 0
         };
         let hit_of = |x: f32, y: f32| {
             let mut rh = RTCRayHit {
@@ -989,7 +982,7 @@ mod tests {
         );
         assert!(candidates
             .iter()
-            .all(|c| c.geom_id == 0 && (c.t - 1.0).abs() < 1e-5 && c.inst_id == INVALID_GEOMETRY_ID));
+            .all(|c| c.hit.geom_id == 0 && (c.hit.t - 1.0).abs() < 1e-5 && c.hit.inst_id == INVALID_GEOMETRY_ID));
         // Occlusion and 16-wide packets (ids index the lanes) see the same.
         let mut r = ray(0.8, 0.2);
         r.tfar = 1.5;
@@ -1016,7 +1009,7 @@ mod tests {
                 );
             }
         }
-        assert!(seen.borrow().iter().all(|c| (c.ray % 2 == 0) == (c.prim_id == 0)));
+        assert!(seen.borrow().iter().all(|c| (c.ray % 2 == 0) == (c.hit.prim_id == 0)));
     }
 
     #[test]

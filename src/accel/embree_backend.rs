@@ -7,8 +7,8 @@
 
 use super::{Accelerator, BuildOptions, BuildQuality, GeometryTable, Hit, HitFilter};
 use crate::embree::{
-    self, Accept, Candidate, Device, DeviceMemory, LaneHit, Packet, Packet16, Packet4, Packet8, PacketWidth, RTCHit,
-    RTCRay, RTCRayHit, SceneBuilder, SceneFlags, INVALID_GEOMETRY_ID,
+    self, Accept, Candidate, Device, DeviceMemory, Packet, Packet16, Packet4, Packet8, PacketWidth, RTCHit, RTCRay,
+    RTCRayHit, RawHit, SceneBuilder, SceneFlags, INVALID_GEOMETRY_ID,
 };
 use crate::error::{Error, Result};
 use crate::math::{Bounds3, Ray};
@@ -214,18 +214,6 @@ impl<'s> EmbreeAccel<'s> {
             triangle: rh.hit.primID,
         })
     }
-
-    /// A filter candidate as the hit it would be.
-    #[inline]
-    fn candidate_hit(&self, c: &Candidate) -> Hit {
-        Hit {
-            t: c.t,
-            u: c.u,
-            v: c.v,
-            geometry: self.table_id(c.geom_id, c.inst_id),
-            triangle: c.prim_id,
-        }
-    }
 }
 
 impl Accelerator for EmbreeAccel<'_> {
@@ -267,7 +255,7 @@ impl Accelerator for EmbreeAccel<'_> {
             return self.intersect(ray);
         }
         let mut rh = Self::rtc_ray_hit(ray);
-        let accept = |c: &Candidate| !filter.passes(ray, &self.candidate_hit(c));
+        let accept = |c: &Candidate| !filter.passes(ray, &self.raw_hit(&c.hit));
         self.scene.intersect1_filtered(&mut rh, &accept);
         self.hit_of(&rh)
     }
@@ -277,7 +265,7 @@ impl Accelerator for EmbreeAccel<'_> {
             return self.occluded(ray);
         }
         let mut r = Self::rtc_ray(ray);
-        let accept = |c: &Candidate| !filter.passes(ray, &self.candidate_hit(c));
+        let accept = |c: &Candidate| !filter.passes(ray, &self.raw_hit(&c.hit));
         self.scene.occluded1_filtered(&mut r, &accept)
     }
 
@@ -345,12 +333,12 @@ impl EmbreeAccel<'_> {
             match filter {
                 None => packet.intersect(&self.scene, coherent, None),
                 Some(filter) => {
-                    let accept = |c: &Candidate| !filter.passes(&chunk[c.ray as usize], &self.candidate_hit(c));
+                    let accept = |c: &Candidate| !filter.passes(&chunk[c.ray as usize], &self.raw_hit(&c.hit));
                     packet.intersect(&self.scene, coherent, Some(&accept as &Accept<'_>));
                 }
             }
             for (k, h) in out.iter_mut().enumerate() {
-                *h = packet.hit(k).map(|l| self.lane_hit(&l));
+                *h = packet.hit(k).map(|l| self.raw_hit(&l));
             }
         }
     }
@@ -371,7 +359,7 @@ impl EmbreeAccel<'_> {
             match filter {
                 None => packet.occlude(&self.scene, coherent, None),
                 Some(filter) => {
-                    let accept = |c: &Candidate| !filter.passes(&chunk[c.ray as usize], &self.candidate_hit(c));
+                    let accept = |c: &Candidate| !filter.passes(&chunk[c.ray as usize], &self.raw_hit(&c.hit));
                     packet.occlude(&self.scene, coherent, Some(&accept as &Accept<'_>));
                 }
             }
@@ -381,9 +369,9 @@ impl EmbreeAccel<'_> {
         }
     }
 
-    /// A packet lane's hit in rayme's terms.
+    /// An Embree hit (a packet lane's, a filter candidate's) in rayme's terms.
     #[inline]
-    fn lane_hit(&self, l: &LaneHit) -> Hit {
+    fn raw_hit(&self, l: &RawHit) -> Hit {
         Hit {
             t: l.t,
             u: l.u,
