@@ -319,6 +319,8 @@ pub struct AccelMemory {
 
 /// A built acceleration structure of either backend. Embree reads the scene's vertex and index
 /// buffers where they lie, so the structure borrows the scene (`'s`).
+// Without Embree the small variant is `Unbuilt`, which cannot exist: no space is wasted.
+#[cfg_attr(not(rayme_embree), allow(clippy::large_enum_variant))]
 pub enum Accel<'s> {
     /// Embree 4.
     #[cfg(rayme_embree)]
