@@ -1,0 +1,150 @@
+#!/usr/bin/env python3
+"""The sky-lit monastery at equal error: rayme against Mitsuba 3 (direct integrator, `constant`
+emitter), each against its own converged render. The scene for both: the monastery's
+geometry (positions and faces only), one grey Lambert material (albedo 0.5, no ambient), a
+uniform sky of radiance (0.5, 0.6, 0.8), no other light, the shared view, 480x270, box pixel
+filter. rayme reads it as an OBJ with one MTL material (written into target/peers/), Mitsuba
+as the PLY with vertex normals that mitsuba_direct.py uses.
+
+Error: relative RMSE of the linear RGB after one linear fit (a scale) to the renderer's own
+reference (512 samples per pixel). Mitsuba is timed in each sampling configuration (emitter
+sampling, BSDF sampling, both) and every RGB variant that runs this scene (llvm_ad_rgb aborts
+on Debian 12's LLVM 15 for the constant emitter, "Cannot select: fmaximum"; each is probed in a
+child process); rayme with --spp N and --light-samples 1, and with one sample a pixel and more
+sky rays. Times are render times only (no load, no BVH build), the median of `--reps` runs.
+Needs the `mitsuba` and `numpy` Python packages; installs nothing; skips otherwise.
+Usage: mitsuba_sky.py RAYME_BINARY [--reps N]"""
+import json
+import pathlib
+import statistics
+import subprocess
+import sys
+import time
+
+import common
+
+WIDTH, HEIGHT = 480, 270
+SKY = [0.5, 0.6, 0.8]
+ALBEDO = 0.5
+REFERENCE_SPP = 512
+OUT = common.ROOT / "target" / "peers" / "sky"
+PLY = common.ROOT / "target" / "peers" / "monastery-normals.ply"
+
+
+def write_rayme_scene():
+    """The OBJ, its MTL and its settings file (sky, no ambient) for rayme."""
+    OUT.mkdir(parents=True, exist_ok=True)
+    obj = OUT / "monastery-grey.obj"
+    if not obj.is_file() or obj.stat().st_mtime < common.OBJ.stat().st_mtime:
+        verts, tris = common.read_obj()
+        with open(obj, "w") as f:
+            f.write("mtllib monastery-grey.mtl\nusemtl grey\n")
+            f.writelines(f"v {x!r} {y!r} {z!r}\n" for x, y, z in verts)
+            f.writelines(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in tris)
+    (OUT / "monastery-grey.mtl").write_text(
+        f"newmtl grey\nKa 0 0 0\nKd {ALBEDO} {ALBEDO} {ALBEDO}\nKs 0 0 0\nNs 1\nillum 1\n")
+    (OUT / "monastery-grey.rayme.json").write_text(json.dumps({"ambient": [0, 0, 0], "sky": SKY}))
+    return obj
+
+
+def mitsuba_scene(mi, emitter_samples, bsdf_samples):
+    eye, target, up, vfov, _ = common.view()
+    return mi.load_dict({
+        "type": "scene",
+        "integrator": {"type": "direct", "emitter_samples": emitter_samples, "bsdf_samples": bsdf_samples},
+        "sensor": {
+            "type": "perspective", "fov": vfov, "fov_axis": "y",
+            "to_world": mi.ScalarTransform4f().look_at(origin=eye, target=target, up=up),
+            "film": {"type": "hdrfilm", "width": WIDTH, "height": HEIGHT, "rfilter": {"type": "box"}},
+            "sampler": {"type": "independent", "sample_count": 1},
+        },
+        "sky": {"type": "constant", "radiance": {"type": "rgb", "value": SKY}},
+        "monastery": {"type": "ply", "filename": str(PLY),
+                      "bsdf": {"type": "diffuse", "reflectance": {"type": "rgb", "value": [ALBEDO] * 3}}},
+    })
+
+
+def variant_works(variant):
+    probe = [sys.executable, __file__, "--probe", variant]
+    ok = subprocess.run(probe, capture_output=True).returncode == 0
+    if not ok:
+        print(f"mitsuba: variant {variant} does not render this scene here")
+    return ok
+
+
+def relative_error(np, image, reference):
+    """Relative RMSE of `image` after the scale that fits it best to `reference`."""
+    scale = (image * reference).sum() / (image * image).sum()
+    return float(np.sqrt(((scale * image - reference) ** 2).mean()) / np.sqrt((reference ** 2).mean()))
+
+
+def main():
+    if len(sys.argv) == 3 and sys.argv[1] == "--probe":
+        import mitsuba as mi
+        mi.set_variant(sys.argv[2])
+        import drjit as dr
+        dr.eval(mi.render(mitsuba_scene(mi, 1, 1), spp=1))
+        return 0
+    try:
+        import drjit as dr
+        import mitsuba as mi
+        import numpy as np
+    except ImportError:
+        print("mitsuba_sky: skipped: needs the mitsuba and numpy packages")
+        return 0
+    if not common.scene_present():
+        print(f"mitsuba_sky: skipped: {common.OBJ} or {common.VIEW} not present")
+        return 0
+    rayme = sys.argv[1]
+    reps = int(sys.argv[sys.argv.index("--reps") + 1]) if "--reps" in sys.argv else 3
+    common.write_ply_with_normals(PLY)
+    obj = write_rayme_scene()
+
+    def rayme_render(spp, light_samples, name):
+        out = OUT / name
+        times = []
+        for _ in range(reps):
+            subprocess.run([rayme, "render", str(obj), "--camera", str(common.VIEW), "--width", str(WIDTH),
+                            "--height", str(HEIGHT), "--spp", str(spp), "--light-samples", str(light_samples),
+                            "-q", "-o", str(out), "--stats-json", f"{out}.json"], check=True)
+            stats = json.loads(pathlib.Path(f"{out}.json").read_text())
+            times.append((stats[0] if isinstance(stats, list) else stats)["render_s"])
+        return np.array(mi.Bitmap(str(out)))[:, :, :3], statistics.median(times)
+
+    def mitsuba_render(scene, spp, seed):
+        times, image = [], None
+        for _ in range(reps):
+            start = time.perf_counter()
+            image = mi.render(scene, spp=spp, seed=seed)
+            dr.eval(image)
+            dr.sync_thread()
+            times.append(time.perf_counter() - start)
+        return np.array(image)[:, :, :3], statistics.median(times)
+
+    variants = [v for v in ("llvm_ad_rgb", "scalar_rgb") if variant_works(v)]
+    if not variants:
+        print("mitsuba_sky: skipped: no Mitsuba variant renders this scene")
+        return 0
+    mi.set_variant(variants[0])
+    reference, _ = mitsuba_render(mitsuba_scene(mi, 0, 1), REFERENCE_SPP, 99)
+    ours_reference, _ = rayme_render(REFERENCE_SPP, 1, "rayme-reference.exr")
+    print(f"references: rayme's against Mitsuba's, relative RMSE {relative_error(np, ours_reference, reference):.4f}")
+    print("| renderer | setting | render ms | relative RMSE |\n|---|---|---|---|")
+    for variant in variants:
+        mi.set_variant(variant)
+        for es, bs in ((1, 0), (0, 1), (1, 1)):
+            scene = mitsuba_scene(mi, es, bs)
+            mitsuba_render(scene, 1, 0)  # warm-up: JIT compilation, BVH
+            for spp in (1, 4, 16, 64):
+                image, seconds = mitsuba_render(scene, spp, 1)
+                print(f"| Mitsuba {mi.__version__} {variant} | emitter {es}, bsdf {bs}, {spp} spp "
+                      f"| {seconds * 1e3:.0f} | {relative_error(np, image, reference):.4f} |")
+    for spp, light_samples in ((1, 1), (4, 1), (16, 1), (64, 1), (1, 4), (1, 16), (4, 4)):
+        image, seconds = rayme_render(spp, light_samples, "rayme.exr")
+        print(f"| rayme | --spp {spp} --light-samples {light_samples} | {seconds * 1e3:.0f} "
+              f"| {relative_error(np, image, ours_reference):.4f} |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
