@@ -330,13 +330,9 @@ impl EmbreeAccel<'_> {
                 out.fill(None);
                 continue;
             }
-            match filter {
-                None => packet.intersect(&self.scene, coherent, None),
-                Some(filter) => {
-                    let accept = |c: &Candidate| !filter.passes(&chunk[c.ray as usize], &self.raw_hit(&c.hit));
-                    packet.intersect(&self.scene, coherent, Some(&accept as &Accept<'_>));
-                }
-            }
+            let accept =
+                |c: &Candidate| filter.is_some_and(|f| !f.passes(&chunk[c.ray as usize], &self.raw_hit(&c.hit)));
+            packet.intersect(&self.scene, coherent, filter.map(|_| &accept as &Accept<'_>));
             for (k, h) in out.iter_mut().enumerate() {
                 *h = packet.hit(k).map(|l| self.raw_hit(&l));
             }
@@ -356,13 +352,9 @@ impl EmbreeAccel<'_> {
             for k in 0..P::LANES {
                 packet.set_lane(k, chunk.get(k).map(Self::rtc_ray).as_ref());
             }
-            match filter {
-                None => packet.occlude(&self.scene, coherent, None),
-                Some(filter) => {
-                    let accept = |c: &Candidate| !filter.passes(&chunk[c.ray as usize], &self.raw_hit(&c.hit));
-                    packet.occlude(&self.scene, coherent, Some(&accept as &Accept<'_>));
-                }
-            }
+            let accept =
+                |c: &Candidate| filter.is_some_and(|f| !f.passes(&chunk[c.ray as usize], &self.raw_hit(&c.hit)));
+            packet.occlude(&self.scene, coherent, filter.map(|_| &accept as &Accept<'_>));
             for (k, b) in out.iter_mut().enumerate() {
                 *b = packet.blocked(k);
             }

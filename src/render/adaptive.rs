@@ -110,7 +110,7 @@ impl<A: Accelerator> TileContext<'_, A> {
             let samples = (tw + 1) * (th + 1) + tw * th;
             if let Some(l) = self.empty_tile_radiance(tile, samples, stats) {
                 let value = l * CENTRE_WEIGHT + std::iter::repeat_n(l, 4).sum::<Vec3>() * ((1.0 - CENTRE_WEIGHT) / 4.0);
-                rows.iter_mut().for_each(|row| row.fill(value));
+                Self::fill_tile(rows, value, stats);
                 stats.aa_samples_skipped += ADAPTIVE_MAX_SAMPLES as u64 * tw * th;
                 return;
             }

@@ -46,15 +46,11 @@ impl WhittedIntegrator<'_> {
         };
         let path = self.camera_path(seed);
         let hp = self.hit_point(accel, ray, &hit, &path, &mut stats);
-        let info = &self.materials[hp.si.material as usize];
         let material = &self.scene.materials[hp.si.material as usize];
-        let albedo = match info.texture {
-            // A PBR material's textures were applied per texel when the hit was reconstructed.
-            Some(t) if !info.pbr => {
-                let texel = self.texel(t, &hp.si, info, material, hp.n.dot(hp.v), 0.0);
-                apply_texture(material.texture_mode, hp.mat.diffuse, texel, material.blend_color)
-            }
-            _ => hp.mat.diffuse,
+        // A PBR material's textures were applied per texel when the hit was reconstructed.
+        let albedo = match self.mode_texel(&hp, 0.0) {
+            Some(texel) => apply_texture(material.texture_mode, hp.mat.diffuse, texel, material.blend_color),
+            None => hp.mat.diffuse,
         };
         GuideSample {
             albedo: albedo.clamp(Vec3::ZERO, Vec3::ONE),

@@ -14,7 +14,6 @@ use crate::film::Film;
 use crate::math::{Bounds3, Ray};
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
-use std::time::Instant;
 
 /// Tile side in pixels.
 pub const TILE_SIZE: u32 = 32;
@@ -260,49 +259,47 @@ impl<A: Accelerator> TileContext<'_, A> {
         scratch: &mut TileScratch,
         stats: &mut RenderStats,
     ) {
-        let start = stats.profiling.then(Instant::now);
+        let start = stats.clock();
         let mut pixels = std::mem::take(&mut scratch.pixels);
         tile.pixels_into(&mut pixels);
-        if self.aa == AntiAliasing::Adaptive {
-            self.render_tile_adaptive(tile, &pixels, rows, scratch, stats);
-            scratch.pixels = pixels;
-            if let Some(start) = start {
-                stats.timings.tiles_ns += start.elapsed().as_nanos() as u64;
-                stats.timings.timer_reads += 2;
+        match self.aa {
+            AntiAliasing::Adaptive => self.render_tile_adaptive(tile, &pixels, rows, scratch, stats),
+            aa => {
+                let pattern = aa.uniform_pattern();
+                let n = match aa {
+                    AntiAliasing::Samples(n) => n as usize,
+                    _ => pattern.expect("adaptive AA and fixed counts have no pattern").len(),
+                };
+                match (self.empty_tile_value(tile, n, stats), pattern) {
+                    (Some(value), _) => Self::fill_tile(rows, value, stats),
+                    (None, Some(pattern)) => self.render_tile_uniform(tile, &pixels, pattern, rows, scratch, stats),
+                    (None, None) => self.render_tile_fixed(tile, &pixels, n as u32, rows, scratch, stats),
+                }
             }
-            return;
         }
-        if let AntiAliasing::Samples(n) = self.aa {
-            match self.empty_tile_value(tile, n as usize, stats) {
-                Some(value) => rows.iter_mut().for_each(|row| row.fill(value)),
-                None => self.render_tile_fixed(tile, &pixels, n, rows, scratch, stats),
-            }
-            scratch.pixels = pixels;
-            if let Some(start) = start {
-                stats.timings.tiles_ns += start.elapsed().as_nanos() as u64;
-                stats.timings.timer_reads += 2;
-            }
-            return;
-        }
-        let first = self
-            .aa
-            .uniform_pattern()
-            .expect("adaptive AA and fixed counts returned above");
-        let n = first.len();
-        if let Some(value) = self.empty_tile_value(tile, n, stats) {
-            let film_start = stats.clock();
-            for row in rows.iter_mut() {
-                row.fill(value);
-            }
-            stats.add_time(film_start, |t| &mut t.film_ns);
-            scratch.pixels = pixels;
-            if let Some(start) = start {
-                stats.timings.tiles_ns += start.elapsed().as_nanos() as u64;
-                stats.timings.timer_reads += 2;
-            }
-            return;
-        }
-        self.shade_samples(&pixels, first, scratch, stats);
+        scratch.pixels = pixels;
+        stats.add_time(start, |t| &mut t.tiles_ns);
+    }
+
+    /// Every pixel of the tile's `rows` set to `value`.
+    pub(super) fn fill_tile(rows: &mut [&mut [Vec3]], value: Vec3, stats: &mut RenderStats) {
+        let start = stats.clock();
+        rows.iter_mut().for_each(|row| row.fill(value));
+        stats.add_time(start, |t| &mut t.film_ns);
+    }
+
+    /// [`TileContext::render_tile`] with the same sample positions `pattern` in every pixel.
+    fn render_tile_uniform(
+        &self,
+        tile: &Tile,
+        pixels: &[(u32, u32)],
+        pattern: &[[f32; 2]],
+        rows: &mut [&mut [Vec3]],
+        scratch: &mut TileScratch,
+        stats: &mut RenderStats,
+    ) {
+        let n = pattern.len();
+        self.shade_samples(pixels, pattern, scratch, stats);
         let samples = std::mem::take(&mut scratch.values);
         let film_start = stats.clock();
         if n == 1 {
@@ -316,11 +313,6 @@ impl<A: Accelerator> TileContext<'_, A> {
         }
         stats.add_time(film_start, |t| &mut t.film_ns);
         scratch.values = samples;
-        scratch.pixels = pixels;
-        if let Some(start) = start {
-            stats.timings.tiles_ns += start.elapsed().as_nanos() as u64;
-            stats.timings.timer_reads += 2;
-        }
     }
 }
 

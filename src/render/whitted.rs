@@ -482,24 +482,33 @@ impl<'a> WhittedIntegrator<'a> {
     /// The radiance of `ray` when it hits nothing: the environment map it looks into, else the
     /// sky, else (or when they are not to be seen) the background.
     pub(super) fn miss(&self, ray: &Ray) -> Vec3 {
-        match (self.uniform_miss(), &self.scene.environment) {
-            (Some(radiance), _) => radiance,
-            (None, Some(map)) => map.radiance(ray.direction),
-            // `uniform_miss` is `None` only with an environment map.
-            (None, None) => self.settings.background,
+        match self.visible_environment() {
+            Some(map) => map.radiance(ray.direction),
+            None => self.background_seen(),
         }
     }
 
     /// What every ray that hits nothing sees, when that does not depend on its direction (no
     /// environment map in view): the sky, else the background.
     pub(super) fn uniform_miss(&self) -> Option<Vec3> {
-        if !self.settings.environment_visible {
-            return Some(self.settings.background);
-        }
-        match &self.scene.environment {
-            Some(_) => None,
-            None if self.scene.sky != Vec3::ZERO => Some(self.scene.sky),
-            None => Some(self.settings.background),
+        self.visible_environment().is_none().then(|| self.background_seen())
+    }
+
+    /// The environment map misses see, if any.
+    fn visible_environment(&self) -> Option<&crate::scene::EnvironmentMap> {
+        self.scene
+            .environment
+            .as_ref()
+            .filter(|_| self.settings.environment_visible)
+    }
+
+    /// What misses see without an environment map: the sky when it is visible, else the
+    /// background.
+    fn background_seen(&self) -> Vec3 {
+        if self.settings.environment_visible && self.scene.sky != Vec3::ZERO {
+            self.scene.sky
+        } else {
+            self.settings.background
         }
     }
 
@@ -567,8 +576,7 @@ impl<'a> WhittedIntegrator<'a> {
         let mut primary = local.primary;
         if info.pbr {
             // Its textures were applied per texel when the hit was reconstructed.
-        } else if let Some(t) = info.texture {
-            let texel = self.texel(t, si, info, material, hp.n.dot(hp.v), cone_width);
+        } else if let Some(texel) = self.mode_texel(hp, cone_width) {
             stats.texture_lookups += 1;
             primary = apply_texture(material.texture_mode, primary, texel, material.blend_color);
         } else if self.settings.skip.untextured {
@@ -813,7 +821,17 @@ impl<'a> WhittedIntegrator<'a> {
 
     /// The texel for the hit, filtered by the ray cone's footprint (Akenine-Möller et al. 2019:
     /// λ = ½·log2(texels × uv area / world area) + log2(cone width / |cos θ|)).
-    pub(super) fn texel(
+    /// The texel an OpenGL texture mode applies at `hp` (footprint `cone_width`); `None` for
+    /// an untextured material and for a PBR one, whose textures apply per texel.
+    pub(super) fn mode_texel(&self, hp: &HitPoint, cone_width: f32) -> Option<Vec4> {
+        let si = &hp.si;
+        let info = &self.materials[si.material as usize];
+        let texture = info.texture.filter(|_| !info.pbr)?;
+        let material = &self.scene.materials[si.material as usize];
+        Some(self.texel(texture, si, info, material, hp.n.dot(hp.v), cone_width))
+    }
+
+    fn texel(
         &self,
         texture: u32,
         si: &SurfaceInteraction,
