@@ -3,6 +3,8 @@ import json
 import math
 import os
 import pathlib
+import subprocess
+import sys
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 SHARED = pathlib.Path(os.environ.get("RAYME_SHARED_DIR", ROOT.parent / "shared"))
@@ -75,3 +77,27 @@ def write_ply_with_normals(path):
         f.write(vertex.tobytes())
         f.write(faces.tobytes())
     return path
+
+
+# Where the peer scripts write what they generate; the monastery with vertex normals for Mitsuba.
+PEERS_OUT = ROOT / "target" / "peers"
+MONASTERY_PLY = PEERS_OUT / "monastery-normals.ply"
+
+
+def look_at(mi, eye, target, up):
+    """The camera transform (a static method before Mitsuba 3.6, a method of an instance after)."""
+    try:
+        return mi.ScalarTransform4f.look_at(origin=eye, target=target, up=up)
+    except TypeError:
+        return mi.ScalarTransform4f().look_at(origin=eye, target=target, up=up)
+
+
+def mitsuba_variant_works(script, variant):
+    """Whether Mitsuba's `variant` renders `script`'s scene, tried in a child process that runs
+    `script --probe VARIANT` (Dr.Jit's LLVM backend aborts the process on intrinsics Debian 12's
+    LLVM 15 cannot compile)."""
+    probe = [sys.executable, str(script), "--probe", variant]
+    ok = subprocess.run(probe, capture_output=True).returncode == 0
+    if not ok:
+        print(f"mitsuba: variant {variant} does not render this scene here")
+    return ok

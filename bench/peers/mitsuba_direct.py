@@ -16,25 +16,7 @@ import time
 
 import common
 
-MESH = common.ROOT / "target" / "peers" / "monastery-normals.ply"
-
-
-def look_at(mi, eye, target, up):
-    """The camera transform (a static method before Mitsuba 3.6, a method of an instance after)."""
-    try:
-        return mi.ScalarTransform4f.look_at(origin=eye, target=target, up=up)
-    except TypeError:
-        return mi.ScalarTransform4f().look_at(origin=eye, target=target, up=up)
-
-
-def variant_works(variant):
-    """Whether `variant` renders the measured scene (at 16x9), tried in a child process."""
-    import subprocess
-    probe = [sys.executable, __file__, "--probe", variant]
-    ok = subprocess.run(probe, capture_output=True).returncode == 0
-    if not ok:
-        print(f"mitsuba: variant {variant} does not run here")
-    return ok
+MESH = common.MONASTERY_PLY
 
 
 def monastery(mi, width, height):
@@ -47,7 +29,7 @@ def monastery(mi, width, height):
             "type": "perspective",
             "fov": vfov,
             "fov_axis": "y",
-            "to_world": look_at(mi, eye, target, up),
+            "to_world": common.look_at(mi, eye, target, up),
             "film": {"type": "hdrfilm", "width": width, "height": height, "rfilter": {"type": "box"}},
             "sampler": {"type": "independent", "sample_count": 1},
         },
@@ -88,7 +70,7 @@ def main():
         print(f"mitsuba: skipped: {common.OBJ} or {common.VIEW} not present")
         return 0
     common.write_ply_with_normals(MESH)
-    results = [(measure(mi, dr, v), v) for v in ("llvm_ad_rgb", "scalar_rgb") if variant_works(v)]
+    results = [(measure(mi, dr, v), v) for v in ("llvm_ad_rgb", "scalar_rgb") if common.mitsuba_variant_works(__file__, v)]
     if not results:
         print("mitsuba: skipped: no usable variant")
         return 0

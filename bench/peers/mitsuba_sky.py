@@ -27,8 +27,8 @@ WIDTH, HEIGHT = 480, 270
 SKY = [0.5, 0.6, 0.8]
 ALBEDO = 0.5
 REFERENCE_SPP = 512
-OUT = common.ROOT / "target" / "peers" / "sky"
-PLY = common.ROOT / "target" / "peers" / "monastery-normals.ply"
+OUT = common.PEERS_OUT / "sky"
+PLY = common.MONASTERY_PLY
 
 
 def write_rayme_scene():
@@ -54,7 +54,7 @@ def mitsuba_scene(mi, emitter_samples, bsdf_samples):
         "integrator": {"type": "direct", "emitter_samples": emitter_samples, "bsdf_samples": bsdf_samples},
         "sensor": {
             "type": "perspective", "fov": vfov, "fov_axis": "y",
-            "to_world": mi.ScalarTransform4f().look_at(origin=eye, target=target, up=up),
+            "to_world": common.look_at(mi, eye, target, up),
             "film": {"type": "hdrfilm", "width": WIDTH, "height": HEIGHT, "rfilter": {"type": "box"}},
             "sampler": {"type": "independent", "sample_count": 1},
         },
@@ -62,14 +62,6 @@ def mitsuba_scene(mi, emitter_samples, bsdf_samples):
         "monastery": {"type": "ply", "filename": str(PLY),
                       "bsdf": {"type": "diffuse", "reflectance": {"type": "rgb", "value": [ALBEDO] * 3}}},
     })
-
-
-def variant_works(variant):
-    probe = [sys.executable, __file__, "--probe", variant]
-    ok = subprocess.run(probe, capture_output=True).returncode == 0
-    if not ok:
-        print(f"mitsuba: variant {variant} does not render this scene here")
-    return ok
 
 
 def relative_error(np, image, reference):
@@ -121,7 +113,7 @@ def main():
             times.append(time.perf_counter() - start)
         return np.array(image)[:, :, :3], statistics.median(times)
 
-    variants = [v for v in ("llvm_ad_rgb", "scalar_rgb") if variant_works(v)]
+    variants = [v for v in ("llvm_ad_rgb", "scalar_rgb") if common.mitsuba_variant_works(__file__, v)]
     if not variants:
         print("mitsuba_sky: skipped: no Mitsuba variant renders this scene")
         return 0
