@@ -52,8 +52,9 @@ pub struct RenderArgs {
     #[arg(long, value_name = "FILE")]
     pub stats_json: Option<PathBuf>,
     /// Write the image every SECONDS while rendering: a quick preview first, then the final
-    /// tiles as they land, until the final image (equal to a one-pass render); on Ctrl-C, the
-    /// best image so far.
+    /// tiles as they land (with --spp N, the whole image as its samples accumulate: 1, 2, 4…
+    /// per pixel, doubling up to a sixteenth of N a pass), until the final image (equal to a one-pass render); on Ctrl-C, the best
+    /// image so far.
     #[arg(long, value_name = "SECONDS")]
     pub progressive: Option<f64>,
     /// Denoise the finished image with Intel Open Image Denoise, guided by the albedo and
@@ -66,7 +67,8 @@ pub struct RenderArgs {
     pub quiet: bool,
 }
 
-/// Shares of the tiles a progressive render lands its final image in.
+/// Shares of the tiles a progressive render lands its final image in (a fixed sample count
+/// accumulates its samples instead: [`rayme::render::sample_passes`]).
 const PROGRESSIVE_PASSES: u32 = 16;
 
 /// Checks the options that do not need the scene: the output's kind, threads, depth, backend
@@ -406,9 +408,9 @@ impl<'a> FrameContext<'a> {
             }
             None => rayme::image_io::write_film(&film, pending)?,
         }
-        if let Progress::Interrupted(done) = progress {
+        if let Progress::Interrupted { done, passes } = progress {
             return Err(Error::Interrupted(format!(
-                "wrote the best image so far to {} ({done} of {PROGRESSIVE_PASSES} final passes)",
+                "wrote the best image so far to {} ({done} of {passes} final passes)",
                 output.display()
             )));
         }

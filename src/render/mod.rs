@@ -31,6 +31,7 @@ mod whitted;
 // Public for the robustness tests, which spawn rays from reconstructed surface points.
 pub use guides::Guides;
 pub use interaction::{surface_interaction, ShadingGeometry, SurfaceInteraction};
+pub use progressive::{Progress, Progression};
 pub use sampling::AntiAliasing;
 
 /// Adaptive anti-aliasing's default threshold: a pixel whose corners and centre differ by more
@@ -41,7 +42,7 @@ pub const DEFAULT_AA_THRESHOLD: f32 = 0.05;
 pub const MAX_DEPTH: u32 = 64;
 pub use skip::SkipWork;
 pub use stats::{timer_read_cost_ns, RayKind, RenderStats, Timings};
-pub use tiles::{tiles, Tile, TileShare, TILE_SIZE};
+pub use tiles::{sample_passes, tiles, Tile, TileShare, TILE_SIZE};
 pub(crate) use tiles::{EmptyView, TileContext, TileScratch};
 pub use whitted::{apply_texture, WhittedIntegrator, WhittedSettings, SHADOW_REFERENCE_THICKNESS};
 
@@ -116,7 +117,7 @@ impl<'a> Renderer<'a> {
         }
     }
 
-    /// The preview pass of a progressive render ([`Renderer::render_pass`] 0) traces one ray
+    /// The preview pass of a progressive render ([`Progression`]'s first) traces one ray
     /// per `scale` × `scale` block of pixels, each block taking its ray's value (1, the
     /// default: every pixel): `scale`² times fewer rays while a view moves. The final passes
     /// are unchanged.
@@ -368,6 +369,11 @@ impl<'a> Renderer<'a> {
     /// Renders into an existing film of the renderer's resolution (every pixel is written), so
     /// a viewer or an animation reuses one buffer from frame to frame.
     pub fn render_into(&self, film: &mut Film) -> Result<RenderStats> {
+        self.run_tiles(film, TileWork::Final)
+    }
+
+    /// Does `work` on every tile of `film` (of the renderer's share, if it has one).
+    fn run_tiles(&self, film: &mut Film, work: TileWork) -> Result<RenderStats> {
         self.check_film(film)?;
         let (camera, integrator) = self.camera_and_integrator();
         let job = TileJob {
@@ -375,10 +381,16 @@ impl<'a> Renderer<'a> {
             camera,
             integrator: &integrator,
             film,
+            work,
         };
+        self.install(|| self.accel.visit(job))
+    }
+
+    /// Runs `f` on the renderer's thread pool.
+    fn install<T: Send>(&self, f: impl FnOnce() -> T + Send) -> Result<T> {
         match self.pool {
-            Some(pool) => Ok(pool.install(|| self.accel.visit(job))),
-            None => Ok(self.thread_pool()?.install(|| self.accel.visit(job))),
+            Some(pool) => Ok(pool.install(f)),
+            None => Ok(self.thread_pool()?.install(f)),
         }
     }
 
@@ -463,10 +475,7 @@ impl Renderer<'_> {
             width: self.width,
             height: self.height,
         };
-        match self.pool {
-            Some(pool) => Ok(pool.install(|| self.accel.visit(job))),
-            None => Ok(self.thread_pool()?.install(|| self.accel.visit(job))),
-        }
+        self.install(|| self.accel.visit(job))
     }
 
     /// The camera of the render at its resolution (to project points into its image).
@@ -505,9 +514,20 @@ impl AccelVisitor for TraceJob<'_> {
     }
 }
 
+/// What a render does with each tile.
+#[derive(Clone)]
+enum TileWork {
+    /// Renders its final pixels.
+    Final,
+    /// Adds these samples of each pixel's sequence to the film's sums (a fixed sample count's
+    /// progressive pass).
+    AddSamples(std::ops::Range<u32>),
+}
+
 struct TileJob<'r, 'a> {
     renderer: &'r Renderer<'a>,
     film: &'r mut Film,
+    work: TileWork,
     camera: PerspectiveCamera,
     integrator: &'r WhittedIntegrator<'r>,
 }
@@ -540,7 +560,12 @@ impl AccelVisitor for TileJob<'_, '_> {
                     if r.is_interrupted() {
                         return RenderStats::new(r.profile);
                     }
-                    context.render_tile(&tile, &mut rows, scratch, stats);
+                    match &self.work {
+                        TileWork::Final => context.render_tile(&tile, &mut rows, scratch, stats),
+                        TileWork::AddSamples(range) => {
+                            context.add_samples_to_tile(&tile, range.clone(), &mut rows, scratch, stats)
+                        }
+                    }
                     let n = done.fetch_add(1, Ordering::Relaxed) + 1;
                     if let Some(cb) = r.progress {
                         cb(n, total);

@@ -1,19 +1,139 @@
 //! Progressive rendering: a quick preview of the whole image first, then the final image in
-//! interleaved shares of its tiles, so that every intermediate film is a complete picture that
-//! sharpens where the final tiles have landed, and the last one is exactly the one-pass render.
+//! passes, so that every intermediate film is a complete picture and the last one is exactly
+//! the one-pass render. A fixed sample count (`--spp N`) accumulates: each pass adds the next
+//! range of every pixel's samples ([`sample_passes`]: 1, 1, 2, 4… samples, up to about a
+//! sixteenth of the count a pass), so the whole image converges at once. Other anti-aliasing
+//! modes land the final tiles in interleaved shares.
 
-use super::tiles::TileShare;
-use super::{AntiAliasing, RenderStats, Renderer};
-use crate::error::Result;
+use super::tiles::{sample_passes, TileShare};
+use super::{AntiAliasing, RenderStats, Renderer, TileWork};
+use crate::error::{Error, Result};
 use crate::film::Film;
+use std::ops::Range;
 
 /// How a progressive render ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Progress {
     /// Every pass ran: the film equals [`Renderer::render`]'s.
     Complete,
-    /// Interrupted after this many of the final passes (the rest of the film holds the preview).
-    Interrupted(u32),
+    /// Interrupted after `done` of the `passes` final passes (the film holds the last complete
+    /// pass's image: the preview where a share's tiles have not landed, or the mean of the
+    /// samples added so far).
+    Interrupted {
+        /// Final passes done.
+        done: u32,
+        /// Final passes in all.
+        passes: u32,
+    },
+}
+
+/// A progressive render under way: what its passes carry from one to the next, and which
+/// comes next. [`Renderer::progression`] starts one; [`Progression::render_next`] renders its
+/// passes in turn, with the same renderer settings each time.
+pub struct Progression {
+    plan: PassPlan,
+    /// Final passes done; `None` before the preview.
+    done: Option<u32>,
+}
+
+/// How the final passes split the work.
+enum PassPlan {
+    /// Each pass lands one of `count` interleaved shares of the final tiles.
+    Shares { count: u32 },
+    /// Each pass adds one range of every pixel's samples to `sums`.
+    Samples { ranges: Vec<Range<u32>>, sums: Film },
+}
+
+impl Progression {
+    /// Final passes, after the preview.
+    pub fn passes(&self) -> u32 {
+        match &self.plan {
+            PassPlan::Shares { count } => *count,
+            PassPlan::Samples { ranges, .. } => ranges.len() as u32,
+        }
+    }
+
+    /// Final passes done; `None` before the preview.
+    pub fn done(&self) -> Option<u32> {
+        self.done
+    }
+
+    /// Whether every pass has run: the film is the one-pass render.
+    pub fn is_complete(&self) -> bool {
+        self.done == Some(self.passes())
+    }
+
+    /// For a render that accumulates samples: the samples per pixel the film holds so far and
+    /// the final count (`None` for tile shares).
+    pub fn samples(&self) -> Option<(u32, u32)> {
+        let PassPlan::Samples { ranges, .. } = &self.plan else {
+            return None;
+        };
+        let have = match self.done {
+            None | Some(0) => 0,
+            Some(k) => ranges[k as usize - 1].end,
+        };
+        Some((have, ranges.last().map_or(0, |r| r.end)))
+    }
+
+    /// Skips the preview, for a film nobody looks at before it is final (a background render).
+    pub fn skip_preview(mut self) -> Progression {
+        self.done = Some(self.done.unwrap_or(0));
+        self
+    }
+
+    /// Renders the next pass into `film` with `renderer` (the one that started the
+    /// progression): the preview over the whole film first, then each final pass. After an
+    /// interrupted pass ([`Renderer::is_interrupted`]) the film keeps the previous pass's
+    /// image and the progression does not advance.
+    pub fn render_next(&mut self, renderer: &Renderer, film: &mut Film) -> Result<RenderStats> {
+        let Some(done) = self.done else {
+            let stats = renderer.render_preview(film)?;
+            if !renderer.is_interrupted() {
+                self.done = Some(0);
+            }
+            return Ok(stats);
+        };
+        if self.is_complete() {
+            return Err(Error::Invalid("the progressive render is complete".into()));
+        }
+        let stats = match &mut self.plan {
+            PassPlan::Shares { count } => {
+                let share = TileShare {
+                    index: done,
+                    count: *count,
+                };
+                renderer.clone().share(share).render_into(film)?
+            }
+            PassPlan::Samples { ranges, sums } => {
+                let range = ranges[done as usize].clone();
+                let end = range.end;
+                renderer.check_film(film)?;
+                let stats = renderer.run_tiles(sums, TileWork::AddSamples(range))?;
+                if !renderer.is_interrupted() {
+                    renderer.install(|| mean_of_sums(film, sums, end))?;
+                }
+                stats
+            }
+        };
+        if !renderer.is_interrupted() {
+            self.done = Some(done + 1);
+        }
+        Ok(stats)
+    }
+}
+
+/// `film` = `sums` / `count`, pixel by pixel, as a one-pass render divides its sums.
+fn mean_of_sums(film: &mut Film, sums: &Film, count: u32) {
+    use rayon::prelude::*;
+    film.pixels_mut()
+        .par_chunks_mut(4096)
+        .zip(sums.pixels().par_chunks(4096))
+        .for_each(|(out, sums)| {
+            for (o, &s) in out.iter_mut().zip(sums) {
+                *o = s / count as f32;
+            }
+        });
 }
 
 impl<'a> Renderer<'a> {
@@ -28,19 +148,20 @@ impl<'a> Renderer<'a> {
         preview
     }
 
-    /// Renders pass `pass` of a progressive render into `film`: pass 0 is the preview over the
-    /// whole film, pass k (1 ≤ k ≤ `shares`) lands share k − 1 of `shares` interleaved shares
-    /// of the final tiles (see [`TileShare`]). Each tile's pixels do not depend on the other
-    /// tiles, so after passes 0..=`shares` the film equals the one-pass render bit for bit.
-    pub fn render_pass(&self, film: &mut Film, pass: u32, shares: u32) -> Result<RenderStats> {
-        if pass == 0 {
-            return self.render_preview(film);
-        }
-        let share = TileShare {
-            index: pass - 1,
-            count: shares,
+    /// A progressive render of this renderer's image: with a fixed count of n ≥ 2 samples per
+    /// pixel, one pass per range of [`sample_passes`]`(n)`; otherwise `shares` passes, each
+    /// landing one interleaved share of the final tiles ([`TileShare`]; at least one). Each
+    /// tile's pixels, and each pixel's samples, do not depend on the rest, so after the last
+    /// pass the film equals the one-pass render bit for bit.
+    pub fn progression(&self, shares: u32) -> Progression {
+        let plan = match self.aa {
+            AntiAliasing::Samples(n) if n >= 2 => PassPlan::Samples {
+                ranges: sample_passes(n),
+                sums: Film::new(self.width, self.height),
+            },
+            _ => PassPlan::Shares { count: shares.max(1) },
         };
-        self.clone().share(share).render_into(film)
+        Progression { plan, done: None }
     }
 
     /// The preview over the whole of `film`, at the [`Renderer::preview_scale`]: with a scale
@@ -56,7 +177,7 @@ impl<'a> Renderer<'a> {
         let mut small = Film::new(w, h);
         let stats = self.preview().resolution(w, h).render_into(&mut small)?;
         let (width, k, w) = (film.width() as usize, k as usize, w as usize);
-        let mut upsample = || {
+        self.install(|| {
             use rayon::prelude::*;
             // Each band of k rows is the first row k times; a row is each preview pixel k times.
             film.pixels_mut()
@@ -71,32 +192,30 @@ impl<'a> Renderer<'a> {
                         row.copy_from_slice(first);
                     }
                 });
-        };
-        match self.pool {
-            Some(pool) => pool.install(upsample),
-            None => upsample(),
-        }
+        })?;
         Ok(stats)
     }
 
-    /// Renders every pass of [`Renderer::render_pass`] in turn, calling `on_pass(film, shares
-    /// done, passes)` after the preview (0 done) and after each share. A set interrupt flag
-    /// ([`Renderer::interrupt_flag`]) stops it within a tile.
+    /// Renders a whole [`Renderer::progression`] (`shares` for tile shares), calling
+    /// `on_pass(film, final passes done, passes)` after the preview (0 done) and after each
+    /// final pass. A set interrupt flag ([`Renderer::interrupt_flag`]) stops it within a tile.
     pub fn render_progressive(
         &self,
-        passes: u32,
+        shares: u32,
         mut on_pass: impl FnMut(&Film, u32, u32) -> Result<()>,
     ) -> Result<(Film, RenderStats, Progress)> {
         self.validate()?;
-        let passes = passes.max(1);
+        let mut progression = self.progression(shares);
+        let passes = progression.passes();
         let mut film = Film::new(self.width, self.height);
         let mut stats = RenderStats::new(self.profile);
-        for pass in 0..=passes {
-            stats.merge(&self.render_pass(&mut film, pass, passes)?);
+        while !progression.is_complete() {
+            stats.merge(&progression.render_next(self, &mut film)?);
             if self.is_interrupted() {
-                return Ok((film, stats, Progress::Interrupted(pass.saturating_sub(1))));
+                let done = progression.done().unwrap_or(0);
+                return Ok((film, stats, Progress::Interrupted { done, passes }));
             }
-            on_pass(&film, pass, passes)?;
+            on_pass(&film, progression.done().unwrap_or(0), passes)?;
         }
         Ok((film, stats, Progress::Complete))
     }

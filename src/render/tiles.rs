@@ -14,6 +14,7 @@ use crate::film::Film;
 use crate::math::{Bounds3, Ray};
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
+use std::ops::Range;
 
 /// Tile side in pixels.
 pub const TILE_SIZE: u32 = 32;
@@ -103,6 +104,24 @@ pub(crate) struct TileScratch {
 
 /// Camera samples a fixed-count tile shades at once (whole pixels; at least one pixel).
 const FIXED_BATCH_SAMPLES: usize = 1024;
+
+/// The ranges of sample indices a fixed count of `n` samples per pixel is taken in: [0, 1),
+/// [1, 2), [2, 4), [4, 8)… doubling until a range would hold more than about a sixteenth of
+/// `n` (rounded up to a power of two), then ranges of that size up to `n`. Each power-of-two
+/// prefix of a pixel's Sobol sequence is a net, so the samples taken are evenly spread over
+/// the pixel after every range; a progressive render shows the image after each, and the cap
+/// keeps any one pass to about a sixteenth of the render (as a tile share is).
+pub fn sample_passes(n: u32) -> Vec<Range<u32>> {
+    let cap = n.div_ceil(16).next_power_of_two();
+    let mut out = Vec::new();
+    let mut start = 0;
+    while start < n {
+        let end = (start + start.clamp(1, cap)).min(n);
+        out.push(start..end);
+        start = end;
+    }
+    out
+}
 
 /// What every tile of one render shares.
 pub(crate) struct TileContext<'r, A> {
@@ -220,8 +239,10 @@ impl<A: Accelerator> TileContext<'_, A> {
         })
     }
 
-    /// [`TileContext::render_tile`] with `n` samples per pixel from each pixel's Sobol sequence,
-    /// in batches of about [`FIXED_BATCH_SAMPLES`] samples.
+    /// [`TileContext::render_tile`] with `n` samples per pixel from each pixel's Sobol sequence:
+    /// the samples of each of [`sample_passes`]`(n)` added to `rows`, then divided by `n`. A
+    /// progressive render adds the same passes one at a time, so it ends at this image bit for
+    /// bit.
     fn render_tile_fixed(
         &self,
         tile: &Tile,
@@ -231,24 +252,80 @@ impl<A: Accelerator> TileContext<'_, A> {
         scratch: &mut TileScratch,
         stats: &mut RenderStats,
     ) {
-        let per_batch = (FIXED_BATCH_SAMPLES / n as usize).max(1);
-        let mut positions = Vec::with_capacity(per_batch * n as usize);
+        rows.iter_mut().for_each(|row| row.fill(Vec3::ZERO));
+        for range in sample_passes(n) {
+            self.add_samples(tile, pixels, range, rows, scratch, stats);
+        }
+        let start = stats.clock();
+        rows.iter_mut()
+            .flat_map(|row| row.iter_mut())
+            .for_each(|sum| *sum /= n as f32);
+        stats.add_time(start, |t| &mut t.film_ns);
+    }
+
+    /// Adds samples `range` of each pixel's Sobol sequence to `sums` (the tile's rows of sums,
+    /// `sums[y - y0][x - x0]`), in batches of about [`FIXED_BATCH_SAMPLES`] samples; a tile
+    /// that sees none of the scene adds what a miss sees, as often.
+    fn add_samples(
+        &self,
+        tile: &Tile,
+        pixels: &[(u32, u32)],
+        range: Range<u32>,
+        sums: &mut [&mut [Vec3]],
+        scratch: &mut TileScratch,
+        stats: &mut RenderStats,
+    ) {
+        let n = range.len();
+        let samples = (tile.x1 - tile.x0) as u64 * (tile.y1 - tile.y0) as u64 * n as u64;
+        if let Some(radiance) = self.empty_tile_radiance(tile, samples, stats) {
+            let start = stats.clock();
+            for sum in sums.iter_mut().flat_map(|row| row.iter_mut()) {
+                for _ in 0..n {
+                    *sum += radiance;
+                }
+            }
+            stats.add_time(start, |t| &mut t.film_ns);
+            return;
+        }
+        let per_batch = (FIXED_BATCH_SAMPLES / n).max(1);
+        let mut positions = Vec::with_capacity(per_batch * n);
         for chunk in pixels.chunks(per_batch) {
             positions.clear();
             for &(x, y) in chunk {
                 let sequence = AdaptiveSequence::for_pixel(x, y);
-                positions.extend((0..n).map(|i| {
+                positions.extend(range.clone().map(|i| {
                     let [sx, sy] = sequence.sample(i);
                     [x as f32 + sx, y as f32 + sy]
                 }));
             }
             self.shade_positions(&positions, scratch, stats);
             let start = stats.clock();
-            for (&(x, y), s) in chunk.iter().zip(scratch.values.chunks(n as usize)) {
-                rows[(y - tile.y0) as usize][(x - tile.x0) as usize] = s.iter().sum::<Vec3>() / n as f32;
+            for (&(x, y), s) in chunk.iter().zip(scratch.values.chunks(n)) {
+                let sum = &mut sums[(y - tile.y0) as usize][(x - tile.x0) as usize];
+                for &v in s {
+                    *sum += v;
+                }
             }
             stats.add_time(start, |t| &mut t.film_ns);
         }
+    }
+
+    /// Adds samples `range` of every pixel of `tile` to `sums` (see [`TileContext::add_samples`]):
+    /// one pass of a progressive render with a fixed sample count.
+    pub fn add_samples_to_tile(
+        &self,
+        tile: &Tile,
+        range: Range<u32>,
+        sums: &mut [&mut [Vec3]],
+        scratch: &mut TileScratch,
+        stats: &mut RenderStats,
+    ) {
+        let start = stats.clock();
+        let mut pixels = std::mem::take(&mut scratch.pixels);
+        tile.pixels_into(&mut pixels);
+        self.add_samples(tile, &pixels, range, sums, scratch, stats);
+        scratch.pixels = pixels;
+        stats.add_time(start, |t| &mut t.tiles_ns);
     }
 
     /// Renders one tile into `rows`: the tile's rows of the film, `rows[y - y0][x - x0]`.
@@ -369,6 +446,26 @@ impl std::fmt::Display for TileShare {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn sample_passes_double_up_to_a_sixteenth_and_cover_the_count_once() {
+        let ends = |n: u32| sample_passes(n).iter().map(|r| r.end).collect::<Vec<_>>();
+        assert_eq!(ends(2), [1, 2]);
+        assert_eq!(ends(12), (1..=12).collect::<Vec<_>>());
+        assert_eq!(
+            ends(64),
+            [1, 2, 4, 8, 12, 16, 20, 24, 28, 32, 36, 40, 44, 48, 52, 56, 60, 64]
+        );
+        assert_eq!(ends(100)[..9], [1, 2, 4, 8, 16, 24, 32, 40, 48]);
+        for n in 1..=crate::render::sampling::MAX_SAMPLES_PER_PIXEL {
+            let passes = sample_passes(n);
+            assert!(passes.windows(2).all(|w| w[0].end == w[1].start), "{n}: contiguous");
+            assert_eq!((passes[0].start, passes.last().unwrap().end), (0, n), "{n}");
+            assert!(passes.len() <= 24, "{n}: {} passes", passes.len());
+            let cap = n.div_ceil(16).next_power_of_two();
+            assert!(passes.iter().all(|r| r.len() as u32 <= cap), "{n}");
+        }
+    }
 
     #[test]
     fn tiles_cover_every_pixel_once() {

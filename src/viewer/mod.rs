@@ -1,8 +1,9 @@
 //! The interactive viewer's core, without a window: camera motion, key actions, and
 //! progressive refinement. While the view changes it shows a preview (one sample per pixel,
-//! camera and shadow rays); once it rests, each frame lands one more interleaved share of the
-//! final image's tiles over it, so the picture sharpens without starting over and ends equal to
-//! `rayme render` with the same settings. `rayme view` puts this in a window (or runs it
+//! camera and shadow rays); once it rests, each frame lands one more pass of the final image
+//! over it (a [`Progression`]: an interleaved share of its tiles, or with a fixed sample count
+//! the next samples of every pixel, accumulated), so the picture sharpens without starting over
+//! and ends equal to `rayme render` with the same settings. `rayme view` puts this in a window (or runs it
 //! headless from a script).
 
 pub mod controls;
@@ -14,14 +15,15 @@ use crate::camera::CameraSpec;
 use crate::error::{Error, Result};
 use crate::film::Film;
 use crate::render::ray_tree::TreeRay;
-use crate::render::{AntiAliasing, Renderer, WhittedSettings};
+use crate::render::{AntiAliasing, Progression, Renderer, WhittedSettings};
 use crate::scene::Scene;
 use controls::OrbitCamera;
 use hud::Hud;
 use std::path::PathBuf;
 use std::time::Instant;
 
-/// Shares of the tiles the final image lands in, one per frame.
+/// Shares of the tiles the final image lands in, one per frame (a fixed sample count takes
+/// [`crate::render::sample_passes`] instead).
 pub const REFINEMENT_PASSES: u32 = 16;
 
 /// A key action.
@@ -181,8 +183,8 @@ pub struct Viewer<'s> {
     /// Current settings.
     pub settings: ViewSettings,
     film: Film,
-    /// Refinement shares landed since the last preview; `None` when a preview is due.
-    passes_done: Option<u32>,
+    /// The refinement of the current view since its preview; `None` when a preview is due.
+    progression: Option<Progression>,
     last: FrameReport,
     message: String,
     hud_on: bool,
@@ -206,8 +208,8 @@ struct RenderJob {
     settings: ViewSettings,
     backend: Backend,
     film: Film,
-    /// Shares landed (1..=REFINEMENT_PASSES are the final image's).
-    passes_done: u32,
+    /// Its passes (the preview skipped).
+    progression: Progression,
 }
 
 /// The viewer's depth of field.
@@ -238,7 +240,7 @@ impl<'s> Viewer<'s> {
             orbit: OrbitCamera::from_spec(camera),
             settings,
             film,
-            passes_done: None,
+            progression: None,
             last: FrameReport::default(),
             message: String::new(),
             hud_on: true,
@@ -297,12 +299,12 @@ impl<'s> Viewer<'s> {
 
     /// Whether the image shown is final (nothing left to refine).
     pub fn image_is_final(&self) -> bool {
-        self.passes_done == Some(REFINEMENT_PASSES)
+        self.progression.as_ref().is_some_and(Progression::is_complete)
     }
 
     /// Whether a full render (`R`) is still landing, and how many of its shares have.
     pub fn pending_render(&self) -> Option<u32> {
-        self.job.as_ref().map(|j| j.passes_done)
+        self.job.as_ref().map(|j| j.progression.done().unwrap_or(0))
     }
 
     /// The last frame's report.
@@ -396,7 +398,7 @@ impl<'s> Viewer<'s> {
             }
         }
         if changed {
-            self.passes_done = None;
+            self.progression = None;
             self.traced = None;
         }
         Ok(())
@@ -460,12 +462,17 @@ impl<'s> Viewer<'s> {
                     crate::image_io::save_film(&self.film, &path)?;
                     self.message = format!("rendered the view to {}", path.display());
                 } else {
+                    let (camera, settings) = (self.camera(), self.settings.clone());
+                    let progression = self
+                        .renderer_for(&settings, camera, self.backend)
+                        .progression(REFINEMENT_PASSES)
+                        .skip_preview();
                     self.job = Some(RenderJob {
-                        camera: self.camera(),
-                        settings: self.settings.clone(),
+                        camera,
+                        film: Film::new(settings.width, settings.height),
+                        settings,
                         backend: self.backend,
-                        film: Film::new(self.settings.width, self.settings.height),
-                        passes_done: 0,
+                        progression,
                     });
                     self.message = format!("rendering the view to {} in the background", path.display());
                 }
@@ -487,25 +494,31 @@ impl<'s> Viewer<'s> {
         Ok(true)
     }
 
-    /// Does the next piece of work: the preview when the view changed, else the next share of
-    /// the final image. Returns whether the image changed (false once it is final).
+    /// Does the next piece of work: the preview when the view changed, else the next pass of
+    /// the final image (a share of its tiles, or more samples of every pixel). Returns whether
+    /// the image changed (false once it is final).
     pub fn step(&mut self) -> Result<bool> {
         let start = Instant::now();
-        let pass = match self.passes_done {
-            None => 0,
-            // A pending full render lands its shares before the view refines further; a moved
+        let mut progression = match self.progression.take() {
+            None => self.renderer().progression(REFINEMENT_PASSES),
+            // A pending full render lands its passes before the view refines further; a moved
             // view's preview still comes first, so the window keeps answering.
-            _ if self.job.is_some() => return self.job_step(),
-            Some(k) if k < REFINEMENT_PASSES => k + 1,
-            Some(_) => return Ok(false),
+            Some(p) if self.job.is_some() || p.is_complete() => {
+                self.progression = Some(p);
+                return match self.job {
+                    Some(_) => self.job_step(),
+                    None => Ok(false),
+                };
+            }
+            Some(p) => p,
         };
         // The film is written while the renderer borrows the rest of the viewer.
         let mut film = std::mem::replace(&mut self.film, Film::new(0, 0));
-        let result = self.renderer().render_pass(&mut film, pass, REFINEMENT_PASSES);
+        let result = progression.render_next(&self.renderer(), &mut film);
         self.film = film;
+        let preview = progression.done() == Some(0);
+        self.progression = Some(progression);
         let stats = result?;
-        self.passes_done = Some(pass);
-        let preview = pass == 0;
         self.last = FrameReport {
             seconds: start.elapsed().as_secs_f64(),
             rays: stats.total_rays(),
@@ -514,21 +527,15 @@ impl<'s> Viewer<'s> {
         Ok(true)
     }
 
-    /// Lands the next share of the pending full render, and writes it once complete. Returns
+    /// Lands the next pass of the pending full render, and writes it once complete. Returns
     /// false: the image shown did not change.
     fn job_step(&mut self) -> Result<bool> {
         let Some(mut job) = self.job.take() else {
             return Ok(false);
         };
-        let pass = job.passes_done + 1;
-        let result = self.renderer_for(&job.settings, job.camera, job.backend).render_pass(
-            &mut job.film,
-            pass,
-            REFINEMENT_PASSES,
-        );
-        result?;
-        job.passes_done = pass;
-        if pass < REFINEMENT_PASSES {
+        let renderer = self.renderer_for(&job.settings, job.camera, job.backend);
+        job.progression.render_next(&renderer, &mut job.film)?;
+        if !job.progression.is_complete() {
             self.job = Some(job);
             return Ok(false);
         }
@@ -541,13 +548,17 @@ impl<'s> Viewer<'s> {
     /// The status lines: speed and state, settings, the last action.
     pub fn status_lines(&self) -> Vec<String> {
         let f = self.last;
-        let state = match self.passes_done {
-            None | Some(0) if self.settings.preview_scale() > 1 => {
+        let progression = self.progression.as_ref();
+        let state = match progression.and_then(|p| p.done().map(|done| (p, done))) {
+            None | Some((_, 0)) if self.settings.preview_scale() > 1 => {
                 format!("preview 1/{}", self.settings.preview_scale())
             }
-            None | Some(0) => "preview".to_string(),
-            Some(k) if k < REFINEMENT_PASSES => format!("refining {k}/{REFINEMENT_PASSES}"),
-            Some(_) => "final".to_string(),
+            None | Some((_, 0)) => "preview".to_string(),
+            Some((p, _)) if p.is_complete() => "final".to_string(),
+            Some((p, done)) => match p.samples() {
+                Some((have, of)) => format!("refining {have}/{of} samples"),
+                None => format!("refining {done}/{}", p.passes()),
+            },
         };
         let fps = if f.seconds > 0.0 { 1.0 / f.seconds } else { 0.0 };
         let mrays = if f.seconds > 0.0 {
@@ -575,8 +586,9 @@ impl<'s> Viewer<'s> {
         if !self.message.is_empty() {
             lines.push(self.message.clone());
         }
-        if let Some(done) = self.pending_render() {
-            lines.push(format!("background render {done}/{REFINEMENT_PASSES}"));
+        if let Some(job) = &self.job {
+            let done = job.progression.done().unwrap_or(0);
+            lines.push(format!("background render {done}/{}", job.progression.passes()));
         }
         lines
     }

@@ -1,5 +1,6 @@
-//! Progressive renders: a preview, then interleaved shares of the final tiles; the last image
-//! is the one-pass render, and Ctrl-C keeps the best image so far.
+//! Progressive renders: a preview, then interleaved shares of the final tiles, or with a fixed
+//! sample count the samples accumulating; the last image is the one-pass render, and Ctrl-C
+//! keeps the best image so far.
 
 use crate::common;
 
@@ -55,11 +56,81 @@ fn passes_land_final_tiles_over_the_preview_and_end_at_the_one_pass_image() {
             Ok(())
         })
         .unwrap();
-    assert_eq!(progress, Progress::Interrupted(1));
+    assert_eq!(progress, Progress::Interrupted { done: 1, passes: 3 });
     let share0 = TileShare { index: 0, count: 3 };
     for (i, t) in grid.iter().enumerate() {
         let expected = if share0.holds(i) { &final_film } else { &preview };
         assert_eq!(film.get(t.x0, t.y0), expected.get(t.x0, t.y0), "tile {i}");
+    }
+}
+
+/// Root-mean-square difference of two films (linear radiance).
+fn rmse(a: &Film, b: &Film) -> f64 {
+    let sum: f64 = a
+        .pixels()
+        .iter()
+        .zip(b.pixels())
+        .map(|(p, q)| (*p - *q).length_squared() as f64)
+        .sum();
+    (sum / a.pixels().len() as f64).sqrt()
+}
+
+#[test]
+fn a_fixed_sample_count_accumulates_and_each_pass_is_the_render_at_its_count() {
+    // The interior: sky, sun, an area light and a glossy floor, so every pixel is noisy.
+    let path = common::scene_path("interior.gltf");
+    let scene = rayme::load_scene_lit(&path, None, Default::default()).unwrap().scene;
+    for backend in Backend::available() {
+        let accel = Accel::build(&scene, backend).unwrap();
+        let at = |n: u32| {
+            Renderer::new(&scene, &accel)
+                .resolution(96, 64)
+                .anti_aliasing(AntiAliasing::Samples(n))
+        };
+        let reference = at(64).render().unwrap();
+        let renderer = at(12);
+        let mut errors = Vec::new();
+        let (film, _, progress) = renderer
+            .render_progressive(16, |film: &Film, done, passes| {
+                assert_eq!(passes, 12, "one sample a pass (12 is under 16), not the 16 shares");
+                if done > 0 {
+                    let n = done;
+                    assert_eq!(
+                        film,
+                        &at(n).render().unwrap(),
+                        "{backend}: pass {done} is the {n}-spp render"
+                    );
+                    errors.push(rmse(film, &reference));
+                }
+                Ok(())
+            })
+            .unwrap();
+        assert_eq!(progress, Progress::Complete);
+        assert_eq!(film, at(12).render().unwrap(), "{backend}: bit for bit");
+        println!("{backend}: RMSE against 64 spp after 1, 2, … 12 spp: {errors:.4?}");
+        assert!(
+            errors[11] < 0.6 * errors[0] && errors[7] < errors[1],
+            "{backend}: the image converges: {errors:?}"
+        );
+
+        // Interrupted within a pass: the film keeps the last whole pass's image.
+        let flag = AtomicBool::new(false);
+        let (film, _, progress) = renderer
+            .clone()
+            .interrupt_flag(&flag)
+            .render_progressive(16, |_, done, _| {
+                if done == 2 {
+                    flag.store(true, Ordering::Relaxed);
+                }
+                Ok(())
+            })
+            .unwrap();
+        assert_eq!(progress, Progress::Interrupted { done: 2, passes: 12 });
+        assert_eq!(
+            film,
+            at(2).render().unwrap(),
+            "{backend}: the mean of the first 2 samples"
+        );
     }
 }
 
@@ -72,14 +143,14 @@ fn cli_progressive_matches_one_pass_and_ctrl_c_keeps_the_best_image() {
         common::rayme_command()
             .arg("render")
             .arg(&scene)
-            .args(["--width", "160", "--height", "120", "--aa", "adaptive", "-o"])
+            .args(["--width", "160", "--height", "120", "-o"])
             .arg(out)
             .args(extra)
             .output()
             .unwrap()
     };
-    assert!(run(&["-q"], &one).status.success());
-    let out = run(&["--progressive", "0"], &progressive);
+    assert!(run(&["-q", "--aa", "adaptive"], &one).status.success());
+    let out = run(&["--progressive", "0", "--aa", "adaptive"], &progressive);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
@@ -88,6 +159,14 @@ fn cli_progressive_matches_one_pass_and_ctrl_c_keeps_the_best_image() {
     );
     assert_eq!(std::fs::read(&one).unwrap(), std::fs::read(&progressive).unwrap());
     assert!(!run(&["--progressive", "-1"], &progressive).status.success());
+
+    // With --spp the passes are the samples accumulating (one more per pixel each, up to 8).
+    assert!(run(&["-q", "--spp", "8"], &one).status.success());
+    let out = run(&["--progressive", "0", "--spp", "8"], &progressive);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("wrote") && err.contains("(7/8 final passes)"), "{err}");
+    assert_eq!(std::fs::read(&one).unwrap(), std::fs::read(&progressive).unwrap());
 
     // A long render, interrupted once its preview is on disk.
     let slow = dir.path().join("slow.png");
