@@ -24,6 +24,9 @@ pub struct QualitySetting {
     pub max_depth: u32,
     /// Minimum contribution.
     pub min_contribution: f32,
+    /// Shadow samples per light with a size, sky rays and emitter points per shading point
+    /// ([`WhittedSettings::light_samples`]).
+    pub light_samples: u32,
 }
 
 fn display<S: serde::Serializer>(v: &AntiAliasing, s: S) -> std::result::Result<S::Ok, S::Error> {
@@ -31,21 +34,40 @@ fn display<S: serde::Serializer>(v: &AntiAliasing, s: S) -> std::result::Result<
 }
 
 impl QualitySetting {
-    /// A short label, e.g. `adaptive@0.05 d5 mc0.0039`.
+    /// A short label, e.g. `adaptive@0.05 d5 mc0.0039`, with `ls4` when the light samples are
+    /// not the default.
     pub fn label(&self) -> String {
         let aa = if self.aa == AntiAliasing::Adaptive {
             format!("adaptive@{}", self.aa_threshold)
         } else {
             format!("aa {}", self.aa)
         };
-        format!("{aa} d{} mc{}", self.max_depth, self.min_contribution)
+        let mut label = format!("{aa} d{} mc{}", self.max_depth, self.min_contribution);
+        if self.light_samples != WhittedSettings::default().light_samples {
+            label += &format!(" ls{}", self.light_samples);
+        }
+        label
     }
 
-    /// Whether this is one of the sweep's anti-aliasing points (at the default depth and
-    /// contribution) rather than a depth or contribution point.
+    /// Whether this is one of the sweep's anti-aliasing points (at the default depth,
+    /// contribution and light samples) rather than a depth or contribution point.
     pub fn is_aa_sweep(&self) -> bool {
         let d = WhittedSettings::default();
-        self.max_depth == d.max_depth && self.min_contribution == d.min_contribution
+        self.max_depth == d.max_depth
+            && self.min_contribution == d.min_contribution
+            && self.light_samples == d.light_samples
+    }
+
+    /// The setting at the default depth, contribution and light samples with `aa`.
+    fn with_aa(aa: AntiAliasing) -> QualitySetting {
+        let d = WhittedSettings::default();
+        QualitySetting {
+            aa,
+            aa_threshold: crate::render::DEFAULT_AA_THRESHOLD,
+            max_depth: d.max_depth,
+            min_contribution: d.min_contribution,
+            light_samples: d.light_samples,
+        }
     }
 }
 
@@ -53,13 +75,7 @@ impl QualitySetting {
 /// default depth and contribution); max depth 1–8 and min contribution 1e-1–1e-4 (at adaptive
 /// 0.05, so aliasing does not hide their effect).
 pub fn standard_sweep() -> Vec<QualitySetting> {
-    let d = WhittedSettings::default();
-    let base = QualitySetting {
-        aa: AntiAliasing::None,
-        aa_threshold: crate::render::DEFAULT_AA_THRESHOLD,
-        max_depth: d.max_depth,
-        min_contribution: d.min_contribution,
-    };
+    let base = QualitySetting::with_aa(AntiAliasing::None);
     let mut out = Vec::new();
     for aa in [
         AntiAliasing::None,
@@ -92,6 +108,40 @@ pub fn standard_sweep() -> Vec<QualitySetting> {
         out.push(QualitySetting {
             min_contribution: mc,
             ..adaptive
+        });
+    }
+    out
+}
+
+/// Light samples the soft-light sweep takes at every sample count.
+const SOFT_LIGHT_SAMPLES: [u32; 2] = [1, 4];
+
+/// The soft-light sweep, for scenes lit by lights with a size, a sky or emitters, where the
+/// error is noise: a fixed count of 1–64 samples per pixel with 1 and 4 light samples each,
+/// 1, 4 and 16 samples per pixel with 16 light samples, and adaptive AA at 0.05 and 0.02 with
+/// 4. The most any setting takes per pixel and light is 256 samples, a sixteenth of the
+/// reference's 256 × 16, so the reference's own noise is a quarter of the best setting's.
+pub fn soft_light_sweep() -> Vec<QualitySetting> {
+    let mut out = Vec::new();
+    for light_samples in SOFT_LIGHT_SAMPLES {
+        for spp in [1, 2, 4, 8, 16, 32, 64] {
+            out.push(QualitySetting {
+                light_samples,
+                ..QualitySetting::with_aa(AntiAliasing::Samples(spp))
+            });
+        }
+    }
+    for spp in [1, 4, 16] {
+        out.push(QualitySetting {
+            light_samples: 16,
+            ..QualitySetting::with_aa(AntiAliasing::Samples(spp))
+        });
+    }
+    for aa_threshold in [0.05, 0.02] {
+        out.push(QualitySetting {
+            aa_threshold,
+            light_samples: 4,
+            ..QualitySetting::with_aa(AntiAliasing::Adaptive)
         });
     }
     out
@@ -161,6 +211,7 @@ impl QualityJob<'_> {
             .aa_threshold(s.aa_threshold)
             .max_depth(s.max_depth)
             .min_contribution(s.min_contribution)
+            .light_samples(s.light_samples)
             .render_with_stats()?;
         Ok((film, start.elapsed().as_secs_f64() * 1e3, stats))
     }
@@ -208,17 +259,19 @@ pub fn mark_pareto(points: &mut [QualityPoint]) {
 
 /// The CSV table.
 pub fn csv(points: &[QualityPoint]) -> String {
-    let mut out =
-        String::from("scene,aa,aa_threshold,max_depth,min_contribution,time_ms,rays,rmse,psnr_db,flip_mean,pareto\n");
+    let mut out = String::from(
+        "scene,aa,aa_threshold,max_depth,min_contribution,light_samples,time_ms,rays,rmse,psnr_db,flip_mean,pareto\n",
+    );
     for p in points {
         let s = &p.setting;
         out += &format!(
-            "{},{},{},{},{},{:.3},{},{:.6},{:.3},{:.6},{}\n",
+            "{},{},{},{},{},{},{:.3},{},{:.6},{:.3},{:.6},{}\n",
             p.scene,
             s.aa,
             s.aa_threshold,
             s.max_depth,
             s.min_contribution,
+            s.light_samples,
             p.time_ms,
             p.rays,
             p.error.rmse,
@@ -250,11 +303,71 @@ pub fn markdown(points: &[QualityPoint]) -> String {
         );
     }
     out += "\n";
-    for line in adaptive_vs_16x(points) {
+    for line in adaptive_vs_16x(points).into_iter().chain(convergence(points)) {
         out += &line;
         out += "\n";
     }
     out
+}
+
+/// How the error falls with a fixed sample count: the exponent of a least-squares fit of
+/// log RMSE against log samples per pixel.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Convergence {
+    /// RMSE ∝ spp^slope (−0.5 for independent noise).
+    pub slope: f64,
+    /// Fewest and most samples per pixel fitted.
+    pub spp: (u32, u32),
+}
+
+/// The [`Convergence`] of `points` that take a fixed sample count (`None` with fewer than
+/// three counts).
+pub fn fit_convergence<'p>(points: impl IntoIterator<Item = &'p QualityPoint>) -> Option<Convergence> {
+    let xy: Vec<(f64, f64, u32)> = points
+        .into_iter()
+        .filter_map(|p| match p.setting.aa {
+            AntiAliasing::Samples(n) if p.error.rmse > 0.0 => Some(((n as f64).ln(), p.error.rmse.ln(), n)),
+            _ => None,
+        })
+        .collect();
+    if xy.len() < 3 {
+        return None;
+    }
+    let n = xy.len() as f64;
+    let (mx, my) = (
+        xy.iter().map(|p| p.0).sum::<f64>() / n,
+        xy.iter().map(|p| p.1).sum::<f64>() / n,
+    );
+    let sxx: f64 = xy.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    let sxy: f64 = xy.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    let counts = xy.iter().map(|p| p.2);
+    Some(Convergence {
+        slope: sxy / sxx,
+        spp: (counts.clone().min()?, counts.max()?),
+    })
+}
+
+/// Per scene and light-sample count, how the RMSE falls with fixed sample counts.
+pub fn convergence(points: &[QualityPoint]) -> Vec<String> {
+    let mut groups: Vec<(&str, u32)> = points
+        .iter()
+        .filter(|p| matches!(p.setting.aa, AntiAliasing::Samples(_)))
+        .map(|p| (p.scene.as_str(), p.setting.light_samples))
+        .collect();
+    groups.dedup();
+    groups
+        .into_iter()
+        .filter_map(|(scene, light_samples)| {
+            let group = points
+                .iter()
+                .filter(|p| p.scene == scene && p.setting.light_samples == light_samples);
+            let c = fit_convergence(group)?;
+            Some(format!(
+                "- {scene}, {light_samples} light samples: RMSE falls as spp^{:.2} from {} to {} spp (independent noise: spp^-0.50)",
+                c.slope, c.spp.0, c.spp.1
+            ))
+        })
+        .collect()
 }
 
 /// Per scene: how the adaptive settings compare with uniform 16× at the same depth and
@@ -267,7 +380,10 @@ pub fn adaptive_vs_16x(points: &[QualityPoint]) -> Vec<String> {
         .into_iter()
         .filter_map(|scene| {
             let same = |p: &&QualityPoint| {
-                p.scene == scene && p.setting.max_depth == d.max_depth && p.setting.min_contribution == d.min_contribution
+                p.scene == scene
+                    && p.setting.max_depth == d.max_depth
+                    && p.setting.min_contribution == d.min_contribution
+                    && p.setting.light_samples == d.light_samples
             };
             let x16 = points.iter().filter(same).find(|p| p.setting.aa == AntiAliasing::X16)?;
             let best = points
@@ -311,6 +427,30 @@ mod tests {
             },
             pareto: false,
         }
+    }
+
+    #[test]
+    fn convergence_fits_the_exponent_of_the_error_against_the_sample_count() {
+        let sweep = soft_light_sweep();
+        let mut points: Vec<QualityPoint> = sweep
+            .iter()
+            .filter(|s| s.light_samples == 4)
+            .map(|s| {
+                let mut p = point(1.0, 0.0);
+                p.setting = *s;
+                if let AntiAliasing::Samples(n) = s.aa {
+                    p.error.rmse = 0.3 * (n as f64).powf(-0.62);
+                }
+                p
+            })
+            .collect();
+        let c = fit_convergence(&points).unwrap();
+        assert!((c.slope + 0.62).abs() < 1e-9 && c.spp == (1, 64), "{c:?}");
+        let lines = convergence(&points);
+        assert_eq!(lines.len(), 1, "{lines:?}");
+        assert!(lines[0].contains("4 light samples: RMSE falls as spp^-0.62 from 1 to 64 spp"));
+        points.retain(|p| !matches!(p.setting.aa, AntiAliasing::Samples(n) if n > 2));
+        assert_eq!(fit_convergence(&points), None, "two counts fit no exponent");
     }
 
     #[test]

@@ -29,6 +29,11 @@ pub struct QualityArgs {
     /// depth and contribution.
     #[arg(long)]
     pub aa_only: bool,
+    /// Sweep the sampling of soft light instead, for scenes lit by lights with a size, a sky
+    /// or emitters: 1–64 samples per pixel with 1 and 4 light samples, 1/4/16 spp with 16, and
+    /// adaptive AA; the table adds how the error falls with the sample count.
+    #[arg(long, conflicts_with = "aa_only")]
+    pub soft_light: bool,
     #[command(flatten)]
     pub shading: ShadingArgs,
 }
@@ -49,7 +54,10 @@ pub fn bench_quality(args: QualityArgs) -> Result<()> {
     std::fs::create_dir_all(&args.out_dir).map_err(|e| Error::io(&args.out_dir, e))?;
     args.image.check()?;
     let backend = args.image.backend();
-    let mut settings = quality::standard_sweep();
+    let mut settings = match args.soft_light {
+        true => quality::soft_light_sweep(),
+        false => quality::standard_sweep(),
+    };
     if args.aa_only {
         settings.retain(quality::QualitySetting::is_aa_sweep);
     }

@@ -163,6 +163,13 @@ impl<'a> Renderer<'a> {
         self
     }
 
+    /// Shadow samples per light with a size, sky rays and emitter points per shading point
+    /// ([`WhittedSettings::light_samples`]).
+    pub fn light_samples(mut self, samples: u32) -> Self {
+        self.settings.light_samples = samples;
+        self
+    }
+
     /// Fresnel formula.
     pub fn fresnel(mut self, model: FresnelModel) -> Self {
         self.settings.fresnel = model;

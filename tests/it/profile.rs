@@ -363,6 +363,41 @@ fn stats_json_and_compare_from_the_cli() {
 }
 
 #[test]
+fn bench_quality_soft_light_sweeps_samples_and_reports_how_the_noise_falls() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = common::scene_path("interior.gltf");
+    let out = common::rayme_command()
+        .args(["bench-quality", scene.to_str().unwrap(), "--soft-light"])
+        .args(["--width", "48", "--height", "32", "--reps", "1", "--out-dir"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let csv = std::fs::read_to_string(dir.path().join("quality.csv")).unwrap();
+    let sweep = rayme::bench::quality::soft_light_sweep();
+    assert_eq!(csv.lines().count(), 1 + sweep.len());
+    let md = std::fs::read_to_string(dir.path().join("quality.md")).unwrap();
+    // One fit per light-sample count with 1-64 spp; the interior's error is mostly noise, so
+    // it falls about as 1/sqrt(spp).
+    for light_samples in [1, 4] {
+        let line = md
+            .lines()
+            .find(|l| l.contains(&format!("{light_samples} light samples: RMSE falls as spp^")))
+            .unwrap_or_else(|| panic!("{md}"));
+        let slope: f64 = line
+            .split("spp^")
+            .nth(1)
+            .unwrap()
+            .split(' ')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap();
+        assert!((-0.9..=-0.3).contains(&slope), "{line}");
+    }
+}
+
+#[test]
 fn bench_quality_and_bench_frame_write_their_reports() {
     let dir = tempfile::tempdir().unwrap();
     let scene = common::scene_path("cornell-box.gltf");
@@ -388,7 +423,7 @@ fn bench_quality_and_bench_frame_write_their_reports() {
     assert!(rows[0].starts_with("scene,aa,"));
     // Every row has an error against the reference; at least one is on the Pareto front, and
     // the fastest setting (no AA) always is.
-    assert!(rows[1..].iter().all(|r| r.split(',').count() == 11));
+    assert!(rows[1..].iter().all(|r| r.split(',').count() == 12));
     assert!(rows[1..].iter().any(|r| r.ends_with(",true")));
     let md = std::fs::read_to_string(dir.path().join("quality.md")).unwrap();
     assert!(md.contains("| cornell-box | aa none") && md.contains("16x"));
