@@ -116,6 +116,10 @@ pub struct FileArgs {
     /// Load the glTF file's scene N (numbered from 0) instead of its default scene.
     #[arg(long, value_name = "N")]
     pub gltf_scene: Option<usize>,
+    /// Give glTF meshes without normals smooth normals (with the crease angle), as OBJ meshes
+    /// get, instead of the flat shading the glTF specification prescribes for them.
+    #[arg(long)]
+    pub gltf_smooth_normals: bool,
 }
 
 /// The environment variable that sets an asset root, as `--asset-root` does.
@@ -137,6 +141,7 @@ impl FileArgs {
         }
         Ok(LoadOptions {
             crease_angle_deg,
+            gltf_smooth_normals: self.gltf_smooth_normals,
             asset_roots,
             max_memory: self.max_memory,
             gltf_scene: self.gltf_scene,
@@ -250,7 +255,8 @@ pub struct ShadingArgs {
     /// Add a white directional light travelling along "dx,dy,dz" (repeatable).
     #[arg(long, value_name = "DX,DY,DZ", value_parser = parse_vec3, allow_hyphen_values = true)]
     pub directional_light: Vec<Vec3>,
-    /// Crease angle in degrees for normals generated for meshes that have none.
+    /// Crease angle in degrees for the smooth normals generated for OBJ meshes that have none
+    /// (and glTF ones with --gltf-smooth-normals).
     #[arg(long, value_name = "DEG", default_value_t = rayme::load::normals::DEFAULT_CREASE_ANGLE_DEG)]
     pub crease_angle: f32,
     /// Do the work a scene doesn't need anyway, to measure what skipping it saves: a list of

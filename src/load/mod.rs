@@ -16,7 +16,7 @@ pub use self::obj::load_obj;
 
 use crate::error::{Error, Result};
 use crate::files::{self, format_bytes, AssetRoots, FileRole};
-use crate::scene::Scene;
+use crate::scene::{Primitive, Scene};
 use glam::{DVec3, Vec3};
 use std::path::Path;
 
@@ -75,9 +75,12 @@ fn is_degenerate(positions: &[Vec3], [a, b, c]: [u32; 3]) -> bool {
 /// Options for loading a scene.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LoadOptions {
-    /// Crease angle in degrees for generated normals (meshes without normals get smooth ones;
-    /// edges sharper than this stay hard).
+    /// Crease angle in degrees for generated normals (OBJ meshes without normals get smooth
+    /// ones; edges sharper than this stay hard).
     pub crease_angle_deg: f32,
+    /// Give glTF meshes without normals smooth ones too, with the crease angle, instead of the
+    /// flat shading the glTF specification prescribes for them.
+    pub gltf_smooth_normals: bool,
     /// Folders the files a scene refers to (buffers, images, material libraries) must lie in;
     /// unrestricted by default.
     pub asset_roots: AssetRoots,
@@ -92,6 +95,7 @@ impl Default for LoadOptions {
     fn default() -> Self {
         LoadOptions {
             crease_angle_deg: normals::DEFAULT_CREASE_ANGLE_DEG,
+            gltf_smooth_normals: false,
             asset_roots: AssetRoots::unrestricted(),
             max_memory: None,
             gltf_scene: None,
@@ -153,13 +157,17 @@ fn read_referenced(path: &Path, role: FileRole, options: &LoadOptions) -> Result
 
 /// Loads a scene file with `options`: the format's loader, then normal generation.
 pub fn load_scene_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
+    let mut smooth = true;
     let mut scene = match path
         .extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase())
         .as_deref()
     {
         Some("obj") => obj::load_obj_with(path, options)?,
-        Some("gltf") | Some("glb") => self::gltf::load_gltf_with(path, options)?,
+        Some("gltf") | Some("glb") => {
+            smooth = options.gltf_smooth_normals;
+            self::gltf::load_gltf_with(path, options)?
+        }
         None | Some("") => return Err(Error::parse(path, "no file extension; expected .obj, .gltf or .glb")),
         Some(other) => {
             return Err(Error::parse(
@@ -175,16 +183,28 @@ pub fn load_scene_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
         ));
     }
     // One parallel pass over every primitive of every mesh (not mesh by mesh), so a scene of
-    // many small meshes keeps all cores busy too.
+    // many small meshes keeps all cores busy too. A glTF mesh without normals is flat, as the
+    // specification prescribes (and Blender and three.js show it): shading takes each face's
+    // own normal, with no vertex normals at all, unless a normal map needs vertex normals for
+    // its tangent frames (flat ones then: a crease angle of 0).
     use rayon::prelude::*;
+    let materials = &scene.materials;
+    let has_normal_map = |p: &Primitive| {
+        materials
+            .get(p.material as usize)
+            .is_some_and(|m| m.normal_map.is_some())
+    };
     scene
         .meshes
         .par_iter_mut()
         .flat_map(|m| m.primitives.par_iter_mut())
         .filter(|p| p.normals.is_empty())
-        .for_each(|p| normals::smooth_normals(p, options.crease_angle_deg));
+        .for_each(|p| match (smooth, has_normal_map(p)) {
+            (true, _) => normals::smooth_normals(p, options.crease_angle_deg),
+            (false, true) => normals::smooth_normals(p, 0.0),
+            (false, false) => {}
+        });
     // Normal maps need tangent frames: MikkTSpace where the file gives none.
-    let materials = &scene.materials;
     scene
         .meshes
         .par_iter_mut()

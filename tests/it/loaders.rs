@@ -279,6 +279,43 @@ fn gltf_texture_transform_sampler_and_embedded_texture() {
 }
 
 #[test]
+fn gltf_meshes_without_normals_are_flat_and_obj_ones_smooth() {
+    // Two triangles folded 20° along a shared edge (within the 40° crease angle).
+    let dir = tempfile::tempdir().unwrap();
+    let (s, c) = 20f32.to_radians().sin_cos();
+    let positions = [[0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [-1.0, 0.5, 0.0], [c, 0.5, s]];
+    let doc = common::gltf_doc(dir.path(), "fold", &positions, Some(&[0, 1, 2, 0, 3, 1]));
+    let gltf = common::write_gltf(dir.path(), "fold", &doc);
+    let obj = common::write(
+        dir.path(),
+        "fold.obj",
+        format!("v 0 0 0\nv 0 1 0\nv -1 0.5 0\nv {c} 0.5 {s}\nf 1 2 3\nf 1 4 2\n"),
+    );
+    let load = |path: &std::path::Path, smooth: bool| {
+        let options = rayme::load::LoadOptions {
+            gltf_smooth_normals: smooth,
+            ..Default::default()
+        };
+        let scene = rayme::load::load_scene_with(path, &options).unwrap();
+        scene.meshes[0].primitives[0].clone()
+    };
+    // glTF: the specification's flat normals, so no vertex normals at all (each face shades
+    // with its own normal) and the vertices untouched.
+    let flat = load(&gltf, false);
+    assert!(flat.normals.is_empty() && flat.positions.len() == 4);
+    // Asked for, or from an OBJ: smooth, the shared edge's vertices between both faces.
+    for smooth in [load(&gltf, true), load(&obj, false)] {
+        assert_eq!(smooth.normals.len(), smooth.positions.len());
+        let faces = [Vec3::Z, Vec3::new(-s, 0.0, c)];
+        for (p, n) in smooth.positions.iter().zip(&smooth.normals) {
+            let on_edge = p.x == 0.0;
+            let between = n.dot(faces[0]) > 0.98 && n.dot(faces[1]) > 0.98;
+            assert_eq!(on_edge, between, "vertex {p}: normal {n}");
+        }
+    }
+}
+
+#[test]
 fn gltf_scene_choice() {
     let dir = tempfile::tempdir().unwrap();
     let mut doc = common::gltf_doc(dir.path(), "t", &common::TRIANGLE, Some(&[0, 1, 2]));

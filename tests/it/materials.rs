@@ -207,6 +207,19 @@ fn normal_maps_tilt_the_lighting_with_and_without_tangents() {
         (ratio - expected).abs() < 2e-3,
         "MikkTSpace frame: ratio {ratio}, expected {expected}"
     );
+    // A glTF mesh without normals is flat, and its normal map still has a frame (MikkTSpace
+    // over explicit flat normals).
+    let mut bare = mapped_doc.clone();
+    bare["meshes"][0]["primitives"][0]["attributes"]
+        .as_object_mut()
+        .unwrap()
+        .remove("NORMAL");
+    let (bare_mapped, stats) = render_row(&bare, 1, Vec3::ZERO);
+    assert_eq!(stats.normal_map_lookups, 1);
+    assert!(
+        (bare_mapped[0].x - mapped[0].x).abs() < 1e-5 * mapped[0].x,
+        "{bare_mapped:?} {mapped:?}"
+    );
     // The same with TANGENT given: (1, 0, 0) with w = 1 is the frame MikkTSpace derives here;
     // w = −1 flips the bitangent, so the map tilts the normal away from the light instead.
     for (w, sign) in [(1.0f32, 1.0f32), (-1.0, -1.0)] {
