@@ -53,8 +53,8 @@ pub struct RenderArgs {
     pub stats_json: Option<PathBuf>,
     /// Write the image every SECONDS while rendering: a quick preview first, then the final
     /// tiles as they land (with --spp N, the whole image as its samples accumulate: 1, 2, 4…
-    /// per pixel, doubling up to a sixteenth of N a pass), until the final image (equal to a one-pass render); on Ctrl-C, the best
-    /// image so far.
+    /// per pixel, doubling up to 8 or a sixteenth of N a pass), until the final image (equal
+    /// to a one-pass render); on Ctrl-C, the best image so far.
     #[arg(long, value_name = "SECONDS")]
     pub progressive: Option<f64>,
     /// Denoise the finished image with Intel Open Image Denoise, guided by the albedo and

@@ -1,9 +1,9 @@
 //! Progressive rendering: a quick preview of the whole image first, then the final image in
 //! passes, so that every intermediate film is a complete picture and the last one is exactly
 //! the one-pass render. A fixed sample count (`--spp N`) accumulates: each pass adds the next
-//! range of every pixel's samples ([`sample_passes`]: 1, 1, 2, 4… samples, up to about a
-//! sixteenth of the count a pass), so the whole image converges at once. Other anti-aliasing
-//! modes land the final tiles in interleaved shares.
+//! range of every pixel's samples ([`sample_passes`]: 1, 1, 2, 4… samples, doubling up to 8
+//! or about a sixteenth of the count a pass), so the whole image converges at once. Other
+//! anti-aliasing modes land the final tiles in interleaved shares.
 
 use super::tiles::{sample_passes, TileShare};
 use super::{AntiAliasing, RenderStats, Renderer, TileWork};

@@ -105,14 +105,19 @@ pub(crate) struct TileScratch {
 /// Camera samples a fixed-count tile shades at once (whole pixels; at least one pixel).
 const FIXED_BATCH_SAMPLES: usize = 1024;
 
+/// The samples of a pixel a sample range holds at least once past its first doublings: eight
+/// samples of one pixel fill a packet of rays that start and end close together (ranges of one
+/// sample, each packet spread over eight pixels, made `--spp 16` renders about 6% slower).
+pub const PASS_SAMPLES: u32 = 8;
+
 /// The ranges of sample indices a fixed count of `n` samples per pixel is taken in: [0, 1),
-/// [1, 2), [2, 4), [4, 8)… doubling until a range would hold more than about a sixteenth of
-/// `n` (rounded up to a power of two), then ranges of that size up to `n`. Each power-of-two
-/// prefix of a pixel's Sobol sequence is a net, so the samples taken are evenly spread over
-/// the pixel after every range; a progressive render shows the image after each, and the cap
-/// keeps any one pass to about a sixteenth of the render (as a tile share is).
+/// [1, 2), [2, 4), [4, 8)… doubling up to [`PASS_SAMPLES`] or about a sixteenth of `n`
+/// (rounded up to a power of two), whichever is more, then ranges of that size up to `n`. Each
+/// power-of-two prefix of a pixel's Sobol sequence is a net, so the samples taken are evenly
+/// spread over the pixel after every range; a progressive render shows the image after each,
+/// and the sixteenth keeps any one pass of a large count to about what a tile share costs.
 pub fn sample_passes(n: u32) -> Vec<Range<u32>> {
-    let cap = n.div_ceil(16).next_power_of_two();
+    let cap = n.div_ceil(16).next_power_of_two().max(PASS_SAMPLES);
     let mut out = Vec::new();
     let mut start = 0;
     while start < n {
@@ -451,18 +456,15 @@ mod tests {
     fn sample_passes_double_up_to_a_sixteenth_and_cover_the_count_once() {
         let ends = |n: u32| sample_passes(n).iter().map(|r| r.end).collect::<Vec<_>>();
         assert_eq!(ends(2), [1, 2]);
-        assert_eq!(ends(12), (1..=12).collect::<Vec<_>>());
-        assert_eq!(
-            ends(64),
-            [1, 2, 4, 8, 12, 16, 20, 24, 28, 32, 36, 40, 44, 48, 52, 56, 60, 64]
-        );
-        assert_eq!(ends(100)[..9], [1, 2, 4, 8, 16, 24, 32, 40, 48]);
+        assert_eq!(ends(12), [1, 2, 4, 8, 12]);
+        assert_eq!(ends(64), [1, 2, 4, 8, 16, 24, 32, 40, 48, 56, 64]);
+        assert_eq!(ends(256)[..7], [1, 2, 4, 8, 16, 32, 48]);
         for n in 1..=crate::render::sampling::MAX_SAMPLES_PER_PIXEL {
             let passes = sample_passes(n);
             assert!(passes.windows(2).all(|w| w[0].end == w[1].start), "{n}: contiguous");
             assert_eq!((passes[0].start, passes.last().unwrap().end), (0, n), "{n}");
             assert!(passes.len() <= 24, "{n}: {} passes", passes.len());
-            let cap = n.div_ceil(16).next_power_of_two();
+            let cap = n.div_ceil(16).next_power_of_two().max(PASS_SAMPLES);
             assert!(passes.iter().all(|r| r.len() as u32 <= cap), "{n}");
         }
     }

@@ -92,9 +92,9 @@ fn a_fixed_sample_count_accumulates_and_each_pass_is_the_render_at_its_count() {
         let mut errors = Vec::new();
         let (film, _, progress) = renderer
             .render_progressive(16, |film: &Film, done, passes| {
-                assert_eq!(passes, 12, "one sample a pass (12 is under 16), not the 16 shares");
+                assert_eq!(passes, 5, "samples 1, 2, 4, 8 and 12, not the 16 shares");
                 if done > 0 {
-                    let n = done;
+                    let n = [1, 2, 4, 8, 12][done as usize - 1];
                     assert_eq!(
                         film,
                         &at(n).render().unwrap(),
@@ -107,9 +107,9 @@ fn a_fixed_sample_count_accumulates_and_each_pass_is_the_render_at_its_count() {
             .unwrap();
         assert_eq!(progress, Progress::Complete);
         assert_eq!(film, at(12).render().unwrap(), "{backend}: bit for bit");
-        println!("{backend}: RMSE against 64 spp after 1, 2, … 12 spp: {errors:.4?}");
+        println!("{backend}: RMSE against 64 spp after 1, 2, 4, 8, 12 spp: {errors:.4?}");
         assert!(
-            errors[11] < 0.6 * errors[0] && errors[7] < errors[1],
+            errors[4] < 0.6 * errors[0] && errors[3] < errors[1],
             "{backend}: the image converges: {errors:?}"
         );
 
@@ -125,7 +125,7 @@ fn a_fixed_sample_count_accumulates_and_each_pass_is_the_render_at_its_count() {
                 Ok(())
             })
             .unwrap();
-        assert_eq!(progress, Progress::Interrupted { done: 2, passes: 12 });
+        assert_eq!(progress, Progress::Interrupted { done: 2, passes: 5 });
         assert_eq!(
             film,
             at(2).render().unwrap(),
@@ -160,12 +160,12 @@ fn cli_progressive_matches_one_pass_and_ctrl_c_keeps_the_best_image() {
     assert_eq!(std::fs::read(&one).unwrap(), std::fs::read(&progressive).unwrap());
     assert!(!run(&["--progressive", "-1"], &progressive).status.success());
 
-    // With --spp the passes are the samples accumulating (one more per pixel each, up to 8).
+    // With --spp the passes are the samples accumulating (1, 2, 4, 8 per pixel).
     assert!(run(&["-q", "--spp", "8"], &one).status.success());
     let out = run(&["--progressive", "0", "--spp", "8"], &progressive);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{err}");
-    assert!(err.contains("wrote") && err.contains("(7/8 final passes)"), "{err}");
+    assert!(err.contains("wrote") && err.contains("(3/4 final passes)"), "{err}");
     assert_eq!(std::fs::read(&one).unwrap(), std::fs::read(&progressive).unwrap());
 
     // A long render, interrupted once its preview is on disk.

@@ -85,7 +85,7 @@ fn the_viewer_refines_to_the_render_and_keys_change_what_they_say() {
     settle(&mut viewer);
     assert_eq!(viewer.film(), &render(&viewer, AntiAliasing::None, 5, true));
 
-    // A fixed sample count refines by accumulating samples: one more per pixel a frame.
+    // A fixed sample count refines by accumulating samples: 1, 2, 4 per pixel, then final.
     viewer.settings.aa = AntiAliasing::Samples(4);
     viewer.apply(Input::Zoom(1.0)).unwrap();
     assert!(viewer.step().unwrap() && viewer.last_frame().preview);
@@ -93,12 +93,12 @@ fn the_viewer_refines_to_the_render_and_keys_change_what_they_say() {
     while viewer.step().unwrap() {
         states.push(viewer.status_lines()[0].clone());
     }
-    assert_eq!(states.len(), 4, "{states:?}");
+    assert_eq!(states.len(), 3, "{states:?}");
     assert!(
         states[0].contains("refining 1/4 samples") && states[1].contains("refining 2/4 samples"),
         "{states:?}"
     );
-    assert!(states[3].contains("final"), "{states:?}");
+    assert!(states[2].contains("final"), "{states:?}");
     assert_eq!(viewer.film(), &render(&viewer, AntiAliasing::Samples(4), 5, true));
     viewer.settings.aa = AntiAliasing::None;
 
