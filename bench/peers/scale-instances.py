@@ -3,11 +3,11 @@
 same N copies as N distinct meshes (distinct: rayme loads, normals and builds each copy), on
 a square grid. Renders each with `rayme render --stats-json` and reports peak memory (max RSS)
 and time. Writes the scenes to target/scale/.
-Usage: bench/peers/scale-instances.py [N | Nd | Ndc | Nds ...]
-  N: N instances; Nd: N distinct copies; Ndc: N distinct copies with --compact-bvh; Nds: N
-  distinct copies with --gltf-smooth-normals (the file has no normals: glTF's rule makes them
-  flat, so by default none are generated)
-  (default: 1 10 100 1d 10d 100d 100dc 100ds)"""
+Usage: bench/peers/scale-instances.py [N[d][c][l][s] ...]
+  N: N instances; d: N distinct copies instead; c: with --compact-bvh; l: with
+  --build-quality low; s: with --gltf-smooth-normals (the file has no normals: glTF's rule
+  makes them flat, so by default none are generated). E.g. 100dcl.
+  (default: 1 10 100 1d 10d 100d 100dc 100dl 100dcl 100ds)"""
 import json, os, pathlib, resource, subprocess, sys, struct, time
 import common  # beside this script
 
@@ -39,13 +39,15 @@ def main():
     rayme = ROOT / "target" / "release" / "rayme"
     out = ROOT / "target" / "scale"; out.mkdir(parents=True, exist_ok=True)
     verts, tris = common.read_obj()
-    specs = sys.argv[1:] or ["1", "10", "100", "1d", "10d", "100d", "100dc", "100ds"]
-    runs = [(int(c.rstrip("dcs")), "d" in c, c.endswith("c"), c.endswith("s")) for c in specs]
+    specs = sys.argv[1:] or ["1", "10", "100", "1d", "10d", "100d", "100dc", "100dl", "100dcl", "100ds"]
+    runs = [(int(c.rstrip("dcls")), *(f in c.lstrip("0123456789") for f in "dcls")) for c in specs]
     print("| copies | layout | triangles | load s | build s | render s | peak RSS MiB |\n|---|---|---|---|---|---|---|")
-    for n, flatten, compact, smooth in runs:
+    for n, flatten, compact, low, smooth in runs:
         name = f"monastery-{n}{'-distinct' if flatten else ''}"
-        layout = ("distinct" if flatten else "instanced") + (", --compact-bvh" if compact else "") \
-            + (", --gltf-smooth-normals" if smooth else "")
+        flags = [f for f, on in (("--compact-bvh", compact), ("--build-quality low", low),
+                                 ("--gltf-smooth-normals", smooth)) if on]
+        options = " ".join(flags).split()
+        layout = ", ".join(["distinct" if flatten else "instanced"] + flags)
         scene = out / f"{name}.gltf"
         write_scene(scene, verts, tris, n, flatten)
         stats = out / f"{name}.json"
@@ -54,7 +56,7 @@ def main():
         if pid == 0:
             os.execv(str(rayme), [str(rayme), "render", str(scene), "-o", str(out / f"{name}.png"), "--width", "1280",
                                   "--height", "720", "--point-light", "0,2000,0", "--stats-json", str(stats), "-q"]
-                     + (["--compact-bvh"] if compact else []) + (["--gltf-smooth-normals"] if smooth else []))
+                     + options)
         _, status, usage = os.wait4(pid, 0)
         if status != 0:
             print(f"| {n} | {layout} | render failed ({status}) |"); continue
