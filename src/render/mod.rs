@@ -42,7 +42,7 @@ pub const DEFAULT_AA_THRESHOLD: f32 = 0.05;
 pub const MAX_DEPTH: u32 = 64;
 pub use skip::SkipWork;
 pub use stats::{timer_read_cost_ns, RayKind, RenderStats, Timings};
-pub use tiles::{sample_passes, tiles, Tile, TileShare, TILE_SIZE};
+pub use tiles::{sample_passes, tiles, Tile, TileShare, PASS_SAMPLES, TILE_SIZE};
 pub(crate) use tiles::{EmptyView, TileContext, TileScratch};
 pub use whitted::{apply_texture, WhittedIntegrator, WhittedSettings, SHADOW_REFERENCE_THICKNESS};
 
