@@ -316,6 +316,9 @@ pub fn markdown(points: &[QualityPoint]) -> String {
 pub struct Convergence {
     /// RMSE ∝ spp^slope (−0.5 for independent noise).
     pub slope: f64,
+    /// The exponent between the two largest counts alone: where the error has settled into
+    /// its asymptotic fall (at a few samples, display clamping and aliasing flatten it).
+    pub last_slope: f64,
     /// Fewest and most samples per pixel fitted.
     pub spp: (u32, u32),
 }
@@ -323,13 +326,14 @@ pub struct Convergence {
 /// The [`Convergence`] of `points` that take a fixed sample count (`None` with fewer than
 /// three counts).
 pub fn fit_convergence<'p>(points: impl IntoIterator<Item = &'p QualityPoint>) -> Option<Convergence> {
-    let xy: Vec<(f64, f64, u32)> = points
+    let mut xy: Vec<(f64, f64, u32)> = points
         .into_iter()
         .filter_map(|p| match p.setting.aa {
             AntiAliasing::Samples(n) if p.error.rmse > 0.0 => Some(((n as f64).ln(), p.error.rmse.ln(), n)),
             _ => None,
         })
         .collect();
+    xy.sort_by_key(|p| p.2);
     if xy.len() < 3 {
         return None;
     }
@@ -340,10 +344,13 @@ pub fn fit_convergence<'p>(points: impl IntoIterator<Item = &'p QualityPoint>) -
     );
     let sxx: f64 = xy.iter().map(|p| (p.0 - mx).powi(2)).sum();
     let sxy: f64 = xy.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
-    let counts = xy.iter().map(|p| p.2);
+    let [.., before, last] = xy[..] else {
+        return None;
+    };
     Some(Convergence {
         slope: sxy / sxx,
-        spp: (counts.clone().min()?, counts.max()?),
+        last_slope: (last.1 - before.1) / (last.0 - before.0),
+        spp: (xy[0].2, last.2),
     })
 }
 
@@ -363,8 +370,8 @@ pub fn convergence(points: &[QualityPoint]) -> Vec<String> {
                 .filter(|p| p.scene == scene && p.setting.light_samples == light_samples);
             let c = fit_convergence(group)?;
             Some(format!(
-                "- {scene}, {light_samples} light samples: RMSE falls as spp^{:.2} from {} to {} spp (independent noise: spp^-0.50)",
-                c.slope, c.spp.0, c.spp.1
+                "- {scene}, {light_samples} light samples: RMSE falls as spp^{:.2} from {} to {} spp, as spp^{:.2} over the last doubling (independent noise: spp^-0.50)",
+                c.slope, c.spp.0, c.spp.1, c.last_slope
             ))
         })
         .collect()
@@ -445,10 +452,22 @@ mod tests {
             })
             .collect();
         let c = fit_convergence(&points).unwrap();
-        assert!((c.slope + 0.62).abs() < 1e-9 && c.spp == (1, 64), "{c:?}");
+        assert!(
+            (c.slope + 0.62).abs() < 1e-9 && (c.last_slope + 0.62).abs() < 1e-9,
+            "{c:?}"
+        );
+        assert_eq!(c.spp, (1, 64));
         let lines = convergence(&points);
         assert_eq!(lines.len(), 1, "{lines:?}");
-        assert!(lines[0].contains("4 light samples: RMSE falls as spp^-0.62 from 1 to 64 spp"));
+        assert!(lines[0].contains("4 light samples: RMSE falls as spp^-0.62 from 1 to 64 spp, as spp^-0.62"));
+        // A floor at small counts flattens the fit but not the last doubling.
+        for p in &mut points {
+            if let AntiAliasing::Samples(n @ 1..=4) = p.setting.aa {
+                p.error.rmse = 0.3 * 4f64.powf(-0.62) * (n as f64 / 4.0).powf(-0.1);
+            }
+        }
+        let c = fit_convergence(&points).unwrap();
+        assert!(c.slope > -0.55 && (c.last_slope + 0.62).abs() < 1e-9, "{c:?}");
         points.retain(|p| !matches!(p.setting.aa, AntiAliasing::Samples(n) if n > 2));
         assert_eq!(fit_convergence(&points), None, "two counts fit no exponent");
     }
