@@ -109,7 +109,10 @@ impl Progression {
                 let range = ranges[done as usize].clone();
                 let end = range.end;
                 renderer.check_film(film)?;
-                let stats = renderer.run_tiles(sums, TileWork::AddSamples(range))?;
+                // Every tile, as the shares plan lands every share whatever the renderer's own.
+                let mut whole = renderer.clone();
+                whole.share = None;
+                let stats = whole.run_tiles(sums, TileWork::AddSamples(range))?;
                 if !renderer.is_interrupted() {
                     renderer.install(|| mean_of_sums(film, sums, end))?;
                 }

@@ -113,6 +113,11 @@ fn a_fixed_sample_count_accumulates_and_each_pass_is_the_render_at_its_count() {
             "{backend}: the image converges: {errors:?}"
         );
 
+        // A renderer set to one share of the tiles still accumulates every pixel.
+        let shared = at(4).share(TileShare { index: 0, count: 2 });
+        let (film, _, _) = shared.render_progressive(16, |_, _, _| Ok(())).unwrap();
+        assert_eq!(film, at(4).render().unwrap(), "{backend}: every tile");
+
         // Interrupted within a pass: the film keeps the last whole pass's image.
         let flag = AtomicBool::new(false);
         let (film, _, progress) = renderer
