@@ -22,6 +22,7 @@ mod shadow_batch;
 mod skip;
 mod sky;
 pub mod spawn;
+mod spherical_triangle;
 mod stats;
 mod surface_material;
 mod tiles;
