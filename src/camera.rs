@@ -159,6 +159,9 @@ impl CameraSpec {
 /// Decorrelates the lens samples from other sequences seeded by pixel.
 const LENS_SEED: u32 = 0x1e45_0f0c;
 
+/// The length of the lens sequences (`sobol_burley`'s): a pixel's later samples go round again.
+const LENS_SEQUENCE_LENGTH: u32 = 1 << 16;
+
 /// A point of the unit disc from two numbers in [0, 1), area-preserving (Shirley and Chiu's
 /// concentric map, so strata of the square stay compact on the disc).
 fn concentric_disk([u, v]: [f32; 2]) -> [f32; 2] {
@@ -306,17 +309,41 @@ impl PerspectiveCamera {
             .iter()
             .flat_map(|&(x, y)| offsets.iter().map(move |o| [x as f32 + o[0], y as f32 + o[1]]));
         self.rays_through(positions, out);
-        if self.lens.is_some() {
-            let samples = pixels.iter().flat_map(|&(x, y)| {
-                let seed = hash32(x ^ hash32(y ^ LENS_SEED));
-                (0..offsets.len() as u32).map(move |k| {
-                    let [u1, u2, ..] = sobol_burley::sample_4d(k, 0, seed);
-                    [u1, u2]
-                })
-            });
-            for (ray, sample) in out[first..].iter_mut().zip(samples) {
-                *ray = self.through_lens(*ray, sample);
-            }
+        self.add_lens_samples(pixels, 0..offsets.len() as u32, &mut out[first..]);
+    }
+
+    /// The rays through samples `range` of each pixel of `pixels`, pixel-major, at the image
+    /// `positions` (pixels) in that order, appended to `out`. With a lens, sample k of a pixel
+    /// takes the k-th point of its lens sequence, as in [`PerspectiveCamera::rays_into`].
+    pub fn rays_at_samples(
+        &self,
+        pixels: &[(u32, u32)],
+        range: std::ops::Range<u32>,
+        positions: &[[f32; 2]],
+        out: &mut Vec<Ray>,
+    ) {
+        debug_assert_eq!(positions.len(), pixels.len() * range.len());
+        out.reserve(positions.len());
+        let first = out.len();
+        self.rays_through(positions.iter().copied(), out);
+        self.add_lens_samples(pixels, range, &mut out[first..]);
+    }
+
+    /// Moves `rays` (samples `range` of each of `pixels`, pixel-major) through the lens, sample
+    /// k of a pixel through point k of the pixel's Owen-scrambled Sobol sequence on the lens.
+    fn add_lens_samples(&self, pixels: &[(u32, u32)], range: std::ops::Range<u32>, rays: &mut [Ray]) {
+        if self.lens.is_none() {
+            return;
+        }
+        let samples = pixels.iter().flat_map(|&(x, y)| {
+            let seed = hash32(x ^ hash32(y ^ LENS_SEED));
+            range.clone().map(move |k| {
+                let [u1, u2, ..] = sobol_burley::sample_4d(k % LENS_SEQUENCE_LENGTH, 0, seed);
+                [u1, u2]
+            })
+        });
+        for (ray, sample) in rays.iter_mut().zip(samples) {
+            *ray = self.through_lens(*ray, sample);
         }
     }
 

@@ -5,6 +5,7 @@
 //! own Owen-scrambled Sobol sequence, the count doubling until it matches the deviation of its
 //! samples.
 
+use super::light_samples::CameraSamples;
 use super::sampling::{
     adaptive_sample_count, needs_refinement, AdaptiveSequence, DisplayMoments, ADAPTIVE_FIRST_REFINEMENT,
     ADAPTIVE_MAX_SAMPLES,
@@ -79,7 +80,11 @@ impl<A: Accelerator> TileContext<'_, A> {
         };
         let mut corner_pixels = Vec::with_capacity((tw + 1) * (th + 1));
         corner_tile.pixels_into(&mut corner_pixels);
-        self.shade_samples(&corner_pixels, &[[0.0, 0.0]], scratch, stats);
+        let samples = CameraSamples::Shared {
+            pixels: &corner_pixels,
+            offsets: &[[0.0, 0.0]],
+        };
+        self.shade_camera_samples(samples, scratch, stats);
         let mut values = vec![Vec3::ZERO; (tw + 1) * (th + 1)];
         for (&(x, y), &v) in corner_pixels.iter().zip(&scratch.values) {
             values[(y - tile.y0) as usize * (tw + 1) + (x - tile.x0) as usize] = v;
@@ -132,7 +137,13 @@ impl<A: Accelerator> TileContext<'_, A> {
         }
         centre_pixels.clear();
         centre_pixels.extend(centred.iter().map(|c| pixels[c.index]));
-        self.shade_samples(&centre_pixels, &[[0.5, 0.5]], scratch, stats);
+        // A centre is its pixel's first sample; a refined pixel's sequence starts again at 0 as
+        // its value leaves the centre out.
+        let samples = CameraSamples::Pattern {
+            pixels: &centre_pixels,
+            offsets: &[[0.5, 0.5]],
+        };
+        self.shade_camera_samples(samples, scratch, stats);
         for (c, &centre) in centred.iter().zip(&scratch.values) {
             if needs_refinement(c.lo.min(centre), c.hi.max(centre), t) {
                 active.push(RefiningPixel::new(c.index));
@@ -163,18 +174,26 @@ impl<A: Accelerator> TileContext<'_, A> {
         let t = self.aa_threshold;
         let skip_flat = self.integrator.settings().skip.aa;
         let mut positions: Vec<[f32; 2]> = Vec::new();
+        let mut refining: Vec<(u32, u32)> = Vec::new();
         let (mut have, mut next) = (0, ADAPTIVE_FIRST_REFINEMENT);
         while !active.is_empty() {
             positions.clear();
+            refining.clear();
             for a in &active {
                 let (x, y) = pixels[a.index];
+                refining.push((x, y));
                 let sequence = AdaptiveSequence::for_pixel(x, y);
                 positions.extend((have..next).map(|i| {
                     let [u, v] = sequence.sample(i as u32);
                     [x as f32 + u, y as f32 + v]
                 }));
             }
-            self.shade_positions(&positions, scratch, stats);
+            let samples = CameraSamples::Sequence {
+                pixels: &refining,
+                range: have as u32..next as u32,
+                positions: &positions,
+            };
+            self.shade_camera_samples(samples, scratch, stats);
             let added = next - have;
             let mut kept = 0;
             for k in 0..active.len() {

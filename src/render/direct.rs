@@ -4,12 +4,12 @@
 
 use super::interaction::HitPoint;
 use super::interaction::{surface_extras, surface_interaction, uv_derivatives, SurfaceExtras, SurfaceInteraction};
-use super::light_samples::{sobol4, LightCone};
+use super::light_samples::{LightCone, PathSamples};
 use super::lighting::{arrive_with, direction_to, phong_terms, Illumination, LocalLight, Unreachable, FAINT_LIGHT};
 use super::media::Media;
 use super::shading_material::ShadingMaterial;
 use super::shadow_batch::{LightRequest, ShadowSample, ShadowSamples, ShadowScratch};
-use super::sky::{environment_seed, sky_ray, sky_reflectance};
+use super::sky::{environment_samples, sky_ray, sky_reflectance, sky_samples};
 use super::spawn::{offset_origin, SHADOW_EPSILON};
 use super::stats::RenderStats;
 use super::surface_material::{
@@ -44,7 +44,7 @@ impl WhittedIntegrator<'_> {
             self.textured_material(hit, &mut si, v, path, stats)
         };
         if let Some(distance) = self.settings.ambient_occlusion {
-            mat.ambient *= self.ambient_visible(accel, (&si, path.seed), distance, stats);
+            mat.ambient *= self.ambient_visible(accel, (&si, path.samples), distance, stats);
         }
         // The shading normal must face the viewer; fall back to the geometric one if not.
         let n = if si.ns.dot(v) > 0.0 { si.ns } else { si.ng };
@@ -54,7 +54,7 @@ impl WhittedIntegrator<'_> {
             n,
             v,
             mat,
-            seed: path.seed,
+            samples: path.samples,
         }
     }
 
@@ -241,10 +241,10 @@ impl WhittedIntegrator<'_> {
         };
         let n = self.settings.light_samples;
         stats.environment_rays += u64::from(n);
-        let seed = environment_seed(hp.seed);
+        let samples = environment_samples(hp.samples, n);
         let mut sum = Vec3::ZERO;
         for j in 0..n {
-            let [u1, u2, ..] = sobol4(j, seed);
+            let [u1, u2, ..] = samples.sample(j);
             let sample = sampler.sample(map, u1, u2);
             let cos = sample.direction.dot(hp.si.ng);
             if cos <= 0.0 || sample.pdf <= 0.0 || sample.radiance == Vec3::ZERO {
@@ -261,8 +261,9 @@ impl WhittedIntegrator<'_> {
     pub(super) fn sky_visible<A: Accelerator>(&self, accel: &A, hp: &HitPoint, stats: &mut RenderStats) -> Vec3 {
         let n = self.settings.light_samples;
         stats.sky_rays += u64::from(n);
+        let samples = sky_samples(hp.samples, n);
         let visible: Vec3 = (0..n)
-            .map(|j| self.shadow_along(accel, ShadowSample::to_infinity(sky_ray(&hp.si, hp.seed, j)), stats))
+            .map(|j| self.shadow_along(accel, ShadowSample::to_infinity(sky_ray(&hp.si, &samples, j)), stats))
             .sum();
         visible / n as f32
     }
@@ -272,11 +273,12 @@ impl WhittedIntegrator<'_> {
     fn ambient_visible<A: Accelerator>(
         &self,
         accel: &A,
-        (si, seed): (&SurfaceInteraction, u32),
+        (si, samples): (&SurfaceInteraction, PathSamples),
         distance: f32,
         stats: &mut RenderStats,
     ) -> f32 {
         let n = self.settings.light_samples;
+        let samples = sky_samples(samples, n);
         stats.ambient_occlusion_rays += u64::from(n);
         stats.shadow_rays += u64::from(n);
         stats.shadow_rays_any_hit += u64::from(n);
@@ -284,7 +286,7 @@ impl WhittedIntegrator<'_> {
             .filter(|&j| {
                 let ray = Ray {
                     t_max: distance,
-                    ..sky_ray(si, seed, j)
+                    ..sky_ray(si, &samples, j)
                 };
                 !self.blocked(accel, &ray, stats)
             })
@@ -312,8 +314,9 @@ impl WhittedIntegrator<'_> {
         scratch.sky.clear();
         for hp in points {
             let mut samples = ShadowSamples::new(n);
+            let sky = sky_samples(hp.samples, n);
             for j in 0..n {
-                let sample = ShadowSample::to_infinity(sky_ray(&hp.si, hp.seed, j));
+                let sample = ShadowSample::to_infinity(sky_ray(&hp.si, &sky, j));
                 self.queue_sample(accel, sample, &mut samples, &mut scratch.shadow_rays, stats);
             }
             scratch.sky.push(samples);
@@ -388,7 +391,8 @@ impl WhittedIntegrator<'_> {
                 let Some(arrival) = self.request(index, hp, &mut out.primary, stats) else {
                     continue;
                 };
-                let request = match LightCone::new(light, index, (hp.si.p, hp.seed), arrival.to_light) {
+                let cone_samples = hp.samples.stream(index as u32, self.settings.light_samples);
+                let request = match LightCone::new(light, (hp.si.p, cone_samples), arrival.to_light) {
                     None => {
                         let mut samples = ShadowSamples::new(1);
                         let sample = ShadowSample {
@@ -498,10 +502,11 @@ impl WhittedIntegrator<'_> {
         stats: &mut RenderStats,
     ) -> Vec3 {
         let light = &self.lights[index];
-        let Some(cone) = LightCone::new(light, index, (hp.si.p, hp.seed), arrival.to_light) else {
+        let n = self.settings.light_samples;
+        let samples = hp.samples.stream(index as u32, n);
+        let Some(cone) = LightCone::new(light, (hp.si.p, samples), arrival.to_light) else {
             return self.shadow(accel, &hp.si, arrival.to_light, light.position(), stats);
         };
-        let n = self.settings.light_samples;
         stats.light_samples += u64::from(n);
         let mut sum = Vec3::ZERO;
         for j in 0..n {

@@ -4,7 +4,7 @@
 
 use super::area_lights::{AreaLights, Emitter, EmitterSample};
 use super::interaction::{surface_interaction, HitPoint};
-use super::light_samples::{sobol4, stream_seed};
+use super::light_samples::SampleStream;
 use super::lighting::{phong_terms, LocalLight};
 use super::shadow_batch::{EmitterRequest, ShadowSample, ShadowScratch};
 use super::stats::RenderStats;
@@ -14,7 +14,7 @@ use crate::math::Ray;
 use glam::Vec3;
 
 /// Decorrelates the emitters' sequence from the lights', the sky's and the environment's.
-const EMITTER_SEED: u32 = 0x3e1d_7c55;
+const EMITTER_STREAM: u32 = 0x3e1d_7c55;
 
 /// The emitters' light at one hit, and what became of its samples.
 #[derive(Clone, Copy, Debug, Default)]
@@ -65,9 +65,9 @@ impl WhittedIntegrator<'_> {
         let n = self.settings.light_samples;
         stats.light_samples += u64::from(n);
         out.samples = n;
-        let seed = stream_seed(hp.seed, EMITTER_SEED);
+        let samples = hp.samples.stream(EMITTER_STREAM, n);
         for j in 0..n {
-            let Some(drawn) = self.draw_emitter(emitters, hp, (j, seed)) else {
+            let Some(drawn) = self.draw_emitter(emitters, hp, (j, &samples)) else {
                 continue;
             };
             let geometry = emitters.emitter(&drawn).geometry;
@@ -89,23 +89,29 @@ impl WhittedIntegrator<'_> {
         (out, tallies)
     }
 
-    /// Point `j` drawn on the emitters for `hp`, in the sequence scrambled by `seed`.
-    fn draw_emitter(&self, emitters: &AreaLights, hp: &HitPoint, (j, seed): (u32, u32)) -> Option<EmitterSample> {
-        let [u0, u1, u2, _] = sobol4(j, seed);
+    /// Point `j` of `samples` (the hit's of the emitters' sequence) drawn on the emitters for
+    /// `hp`.
+    fn draw_emitter(
+        &self,
+        emitters: &AreaLights,
+        hp: &HitPoint,
+        (j, samples): (u32, &SampleStream),
+    ) -> Option<EmitterSample> {
+        let [u0, u1, u2, _] = samples.sample(j);
         emitters.sample(hp.si.p, [u0, u1, u2])
     }
 
-    /// Sample `j` of the emitters at `hp`, in the sequence scrambled by `seed`: its shadow
+    /// Sample `j` of the emitters at `hp`, point `j` of `samples`: its shadow
     /// sample, and the light it adds (diffuse and highlight parts) when nothing hides it; `None`
     /// when it cannot add any.
     fn emitter_sample(
         &self,
         emitters: &AreaLights,
         hp: &HitPoint,
-        (j, seed): (u32, u32),
+        (j, samples): (u32, &SampleStream),
         stats: &mut RenderStats,
     ) -> Option<(ShadowSample, LocalLight)> {
-        let s = self.draw_emitter(emitters, hp, (j, seed))?;
+        let s = self.draw_emitter(emitters, hp, (j, samples))?;
         self.emitter_light(emitters, hp, &s, stats)
     }
 
@@ -168,7 +174,7 @@ impl WhittedIntegrator<'_> {
             triangle: e.triangle,
         };
         let mut si = surface_interaction(&self.geometry, &ray, &hit);
-        self.textured_material(&hit, &mut si, -s.to_light, &self.camera_path(0), stats)
+        self.textured_material(&hit, &mut si, -s.to_light, &self.camera_path(hp.samples), stats)
             .emission
     }
 
@@ -186,9 +192,9 @@ impl WhittedIntegrator<'_> {
         let n = self.settings.light_samples;
         stats.light_samples += u64::from(n);
         out.samples = n;
-        let seed = stream_seed(hp.seed, EMITTER_SEED);
+        let samples = hp.samples.stream(EMITTER_STREAM, n);
         for j in 0..n {
-            if let Some((sample, added)) = self.emitter_sample(emitters, hp, (j, seed), stats) {
+            if let Some((sample, added)) = self.emitter_sample(emitters, hp, (j, &samples), stats) {
                 let visible = self.shadow_along(accel, sample, stats);
                 out.arrive(added, visible);
             }
@@ -215,9 +221,9 @@ impl WhittedIntegrator<'_> {
         scratch.shadow_rays.clear();
         scratch.emitted.clear();
         for (k, hp) in points.iter().enumerate() {
-            let seed = stream_seed(hp.seed, EMITTER_SEED);
+            let samples = hp.samples.stream(EMITTER_STREAM, n);
             for j in 0..n {
-                let Some((sample, added)) = self.emitter_sample(emitters, hp, (j, seed), stats) else {
+                let Some((sample, added)) = self.emitter_sample(emitters, hp, (j, &samples), stats) else {
                     continue;
                 };
                 let walked = if self.walk.needs_walk(&sample.ray) {

@@ -10,11 +10,13 @@
 //! Which materials blur is `blurs`'s rule. Samples are split once, at the first glossy surface
 //! a camera ray meets: there, a surface takes up to the settings' `glossy_samples` rays, in
 //! proportion to the weight of what it reflects (a faint grazing reflection of a rough wall
-//! gets one, a glossy metal all of them); deeper, every glossy surface takes one. The rays are stratified by an Owen-scrambled Sobol
-//! sequence seeded by the branch.
+//! gets one, a glossy metal all of them); deeper, every glossy surface takes one. The rays are
+//! stratified by an Owen-scrambled Sobol sequence drawn for the pixel, its sample and the
+//! branch ([`PathSamples`](super::light_samples::PathSamples)), and each ray's path goes on
+//! drawing its own share of the pixel's sequences (`PathSamples::split`).
 
 use super::interaction::HitPoint;
-use super::light_samples::{sobol4, stream_seed};
+use super::light_samples::SampleStream;
 use super::shading_material::{ShadingMaterial, SpecularLobe};
 use crate::math::orthonormal_basis;
 use crate::scene::{Material, MAX_PBR_SHININESS};
@@ -30,7 +32,7 @@ pub const MAX_GLOSSY_SAMPLES: u32 = 4096;
 const OPENGL_MAX_SHININESS: f32 = 128.0;
 
 /// Decorrelates the glossy rays' sequence from the lights'.
-const GLOSSY_SEED: u32 = 0x61a5_5e5d;
+const GLOSSY_STREAM: u32 = 0x61a5_5e5d;
 
 /// The microfacet distribution a hit's mirror and refracted rays are spread over.
 #[derive(Clone, Copy, Debug)]
@@ -40,7 +42,8 @@ pub(super) struct GlossyLobe {
     normal: Vec3,
     tangent: Vec3,
     bitangent: Vec3,
-    seed: u32,
+    /// The hit's points of the lobe's sequence.
+    half_vectors: SampleStream,
     /// Rays to take.
     pub(super) samples: u32,
 }
@@ -64,7 +67,7 @@ impl GlossyLobe {
             normal: hp.n,
             tangent,
             bitangent,
-            seed: stream_seed(hp.seed, GLOSSY_SEED),
+            half_vectors: hp.samples.stream(GLOSSY_STREAM, samples),
             samples,
         })
     }
@@ -72,7 +75,7 @@ impl GlossyLobe {
     /// The microfacet normal of sample `k`: cos θ = u^(1/(s + 2)) about the shading normal,
     /// which draws H in proportion to D(H)·(N·H), the projected microfacet area.
     pub(super) fn half_vector(&self, k: u32) -> Vec3 {
-        let [u1, u2, ..] = sobol4(k, self.seed);
+        let [u1, u2, ..] = self.half_vectors.sample(k);
         let cos_theta = u1.powf(1.0 / (self.exponent + 2.0));
         let sin_theta = (1.0 - cos_theta * cos_theta).max(0.0).sqrt();
         let phi = std::f32::consts::TAU * u2;
@@ -106,6 +109,7 @@ fn blur_exponent(mat: &ShadingMaterial) -> Option<f32> {
 
 #[cfg(test)]
 mod tests {
+    use super::super::light_samples::PathSamples;
     use super::*;
 
     #[test]
@@ -116,7 +120,7 @@ mod tests {
             normal: Vec3::Y,
             tangent: Vec3::X,
             bitangent: Vec3::Z,
-            seed: 5,
+            half_vectors: PathSamples::pixel(5, 0, 0).stream(GLOSSY_STREAM, 4096),
             samples: 1,
         };
         let n = 4096;

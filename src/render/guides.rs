@@ -3,6 +3,7 @@
 //! noise, averaged over the same rotated-grid samples in every pixel so that edges are
 //! anti-aliased as in the colour.
 
+use super::light_samples::PathSamples;
 use super::sampling::AntiAliasing;
 use super::stats::{RayKind, RenderStats};
 use super::whitted::{apply_texture, WhittedIntegrator};
@@ -35,8 +36,8 @@ pub(crate) struct GuideSample {
 }
 
 impl WhittedIntegrator<'_> {
-    /// The guide values of camera ray `ray` (camera sample seed `seed`).
-    pub(crate) fn guide_sample<A: Accelerator>(&self, accel: &A, ray: &Ray, seed: u32) -> GuideSample {
+    /// The guide values of camera ray `ray`, drawing `samples` of its pixel's sequences.
+    pub(crate) fn guide_sample<A: Accelerator>(&self, accel: &A, ray: &Ray, samples: PathSamples) -> GuideSample {
         let mut stats = RenderStats::default();
         let Some(hit) = self.closest_hit(accel, ray, RayKind::Primary, &mut stats) else {
             return GuideSample {
@@ -44,7 +45,7 @@ impl WhittedIntegrator<'_> {
                 normal: Vec3::ZERO,
             };
         };
-        let path = self.camera_path(seed);
+        let path = self.camera_path(samples);
         let hp = self.hit_point(accel, ray, &hit, &path, &mut stats);
         let material = &self.scene.materials[hp.si.material as usize];
         // A PBR material's textures were applied per texel when the hit was reconstructed.
@@ -80,9 +81,8 @@ impl WhittedIntegrator<'_> {
                             albedo: Vec3::ZERO,
                             normal: Vec3::ZERO,
                         };
-                        for (ray, offset) in samples.iter().zip(pattern) {
-                            let position = [x as f32 + offset[0], y as f32 + offset[1]];
-                            let g = self.guide_sample(accel, ray, super::light_samples::camera_sample_seed(position));
+                        for (k, ray) in samples.iter().enumerate() {
+                            let g = self.guide_sample(accel, ray, PathSamples::pixel(x, y, k as u32));
                             sum.albedo += g.albedo;
                             sum.normal += g.normal;
                         }

@@ -332,6 +332,6 @@ pub(crate) struct HitPoint {
     pub v: Vec3,
     /// The material at the point.
     pub mat: ShadingMaterial,
-    /// Scrambles its sample sequences (the seed of the path that reached it).
-    pub seed: u32,
+    /// Which points of its pixel's sample sequences it draws (those of the path that reached it).
+    pub samples: super::light_samples::PathSamples,
 }

@@ -448,7 +448,9 @@ impl Renderer<'_> {
 
     /// The ray tree of the camera ray through `offset` (0–1 each) within pixel (x, y): every
     /// ray the render traces for that sample, with its hits, lights, Fresnel weights and
-    /// contributions ([`TreeRay`]); its radiance is the render's for that sample.
+    /// contributions ([`TreeRay`]); it draws the first points of the pixel's sample sequences
+    /// (lights with a size, sky, glossy lobes), so its radiance is the render's for the pixel's
+    /// first sample (the centre, without anti-aliasing).
     pub fn trace_pixel(&self, x: u32, y: u32, offset: [f32; 2]) -> Result<TreeRay> {
         self.validate()?;
         if x >= self.width || y >= self.height {
@@ -468,7 +470,7 @@ impl Renderer<'_> {
         let tree = self.accel.visit(TraceJob {
             integrator: &integrator,
             ray: rays[0],
-            seed: light_samples::camera_sample_seed([x as f32 + offset[0], y as f32 + offset[1]]),
+            samples: light_samples::PathSamples::pixel(x, y, 0),
         });
         Ok(tree)
     }
@@ -510,15 +512,15 @@ impl AccelVisitor for GuideJob<'_> {
 struct TraceJob<'r> {
     integrator: &'r WhittedIntegrator<'r>,
     ray: crate::math::Ray,
-    /// The camera sample's seed.
-    seed: u32,
+    /// Which points of the pixel's sample sequences it draws.
+    samples: light_samples::PathSamples,
 }
 
 impl AccelVisitor for TraceJob<'_> {
     type Output = TreeRay;
 
     fn visit<A: Accelerator>(self, accel: &A) -> TreeRay {
-        self.integrator.trace_tree(accel, &self.ray, self.seed)
+        self.integrator.trace_tree(accel, &self.ray, self.samples)
     }
 }
 

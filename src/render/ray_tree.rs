@@ -5,6 +5,7 @@
 //! secondary rays), in the same order, so its radiance is the renderer's, bit for bit.
 
 use super::interaction::HitPoint;
+use super::light_samples::PathSamples;
 use super::lighting::LocalLight;
 use super::stats::{RayKind, RenderStats};
 use super::whitted::{PathState, WhittedIntegrator};
@@ -193,11 +194,10 @@ fn light_kind(kind: &LightKind) -> &'static str {
 }
 
 impl WhittedIntegrator<'_> {
-    /// The ray tree of the camera ray `ray`, whose sample sequences `seed` scrambles
-    /// ([`super::light_samples::camera_sample_seed`] of its image position).
-    pub fn trace_tree<A: Accelerator>(&self, accel: &A, ray: &Ray, seed: u32) -> TreeRay {
+    /// The ray tree of the camera ray `ray`, drawing `samples` of its pixel's sequences.
+    pub fn trace_tree<A: Accelerator>(&self, accel: &A, ray: &Ray, samples: PathSamples) -> TreeRay {
         let mut stats = RenderStats::new(false);
-        let path = self.camera_path(seed);
+        let path = self.camera_path(samples);
         self.tree_node(accel, ray, TreeRayKind::Primary, &path, Vec3::ONE, &mut stats)
     }
 

@@ -163,30 +163,30 @@ impl EmptyView {
 }
 
 impl<A: Accelerator> TileContext<'_, A> {
-    /// Traces and shades the samples at `offsets` of every pixel in `pixels`; leaves the sample
-    /// values pixel-major in `scratch.values`.
-    pub(super) fn shade_samples(
+    /// Traces and shades the camera rays of `samples`; leaves their values in order (pixel-major)
+    /// in `scratch.values`.
+    pub(super) fn shade_camera_samples(
         &self,
-        pixels: &[(u32, u32)],
-        offsets: &[[f32; 2]],
+        samples: CameraSamples,
         scratch: &mut TileScratch,
         stats: &mut RenderStats,
     ) {
         scratch.rays.clear();
         let start = stats.clock();
-        self.camera.rays_into(pixels, offsets, &mut scratch.rays);
+        match &samples {
+            CameraSamples::Pattern { pixels, offsets } | CameraSamples::Shared { pixels, offsets } => {
+                self.camera.rays_into(pixels, offsets, &mut scratch.rays)
+            }
+            CameraSamples::Sequence {
+                pixels,
+                range,
+                positions,
+            } => self
+                .camera
+                .rays_at_samples(pixels, range.clone(), positions, &mut scratch.rays),
+        }
         stats.add_time(start, |t| &mut t.camera_rays_ns);
-        self.shade_rays(CameraSamples::Grid { pixels, offsets }, scratch, stats);
-    }
-
-    /// Traces and shades camera rays through the image `positions` (pixels); leaves the
-    /// values in order in `scratch.values`.
-    pub(super) fn shade_positions(&self, positions: &[[f32; 2]], scratch: &mut TileScratch, stats: &mut RenderStats) {
-        scratch.rays.clear();
-        let start = stats.clock();
-        self.camera.rays_at(positions, &mut scratch.rays);
-        stats.add_time(start, |t| &mut t.camera_rays_ns);
-        self.shade_rays(CameraSamples::Positions(positions), scratch, stats);
+        self.shade_rays(samples, scratch, stats);
     }
 
     /// Traces and shades the camera rays in `scratch.rays`, through the image at `samples`, into
@@ -303,7 +303,12 @@ impl<A: Accelerator> TileContext<'_, A> {
                     [x as f32 + sx, y as f32 + sy]
                 }));
             }
-            self.shade_positions(&positions, scratch, stats);
+            let samples = CameraSamples::Sequence {
+                pixels: chunk,
+                range: range.clone(),
+                positions: &positions,
+            };
+            self.shade_camera_samples(samples, scratch, stats);
             let start = stats.clock();
             for (&(x, y), s) in chunk.iter().zip(scratch.values.chunks(n)) {
                 let sum = &mut sums[(y - tile.y0) as usize][(x - tile.x0) as usize];
@@ -381,7 +386,14 @@ impl<A: Accelerator> TileContext<'_, A> {
         stats: &mut RenderStats,
     ) {
         let n = pattern.len();
-        self.shade_samples(pixels, pattern, scratch, stats);
+        self.shade_camera_samples(
+            CameraSamples::Pattern {
+                pixels,
+                offsets: pattern,
+            },
+            scratch,
+            stats,
+        );
         let samples = std::mem::take(&mut scratch.values);
         let film_start = stats.clock();
         if n == 1 {

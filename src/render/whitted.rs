@@ -11,7 +11,7 @@ use super::environment::EnvironmentSampler;
 use super::glossy::GlossyLobe;
 use super::interaction::HitPoint;
 use super::interaction::{ShadingGeometry, SurfaceInteraction};
-use super::light_samples::{stream_seed, CameraSamples};
+use super::light_samples::{CameraSamples, PathSamples};
 use super::lighting::{LightConstants, LocalLight};
 use super::media::Media;
 use super::optics::{fresnel, reflect, refract, FresnelModel};
@@ -161,13 +161,14 @@ pub(super) struct PathState {
     /// Ray-cone width at the ray's origin and spread angle (texture level of detail).
     cone_width: f32,
     cone_spread: f32,
-    /// Scrambles the sample sequences (lights with a size, emitters, sky, environment, ambient
-    /// occlusion) of this branch's hit: drawn from the camera sample's image position, then
-    /// from the branch taken at each hit, so they never depend on threads, tiles or backends.
-    pub(super) seed: u32,
+    /// Which points of the pixel's sample sequences (lights with a size, emitters, sky,
+    /// environment, ambient occlusion, glossy lobes) this branch's hit draws: the camera
+    /// sample's, then the branch's taken at each hit, so they never depend on threads, tiles or
+    /// backends.
+    pub(super) samples: PathSamples,
 }
 
-/// Which way a branch leaves a hit, for its sample sequences' seed.
+/// Which way a branch leaves a hit, for its sample sequences.
 #[derive(Clone, Copy, Debug)]
 pub(super) enum Branch {
     Reflected = 1,
@@ -176,9 +177,9 @@ pub(super) enum Branch {
 }
 
 impl PathState {
-    /// This branch's seed once it leaves its hit along `branch`.
-    fn branch_seed(&self, branch: Branch) -> u32 {
-        stream_seed(self.seed, branch as u32)
+    /// This branch's samples once it leaves its hit along `branch`.
+    fn branch_samples(&self, branch: Branch) -> PathSamples {
+        self.samples.branch(branch as u32)
     }
 }
 
@@ -380,17 +381,17 @@ impl<'a> WhittedIntegrator<'a> {
         &self.lights
     }
 
-    /// Radiance along a camera ray whose closest hit the caller already traced; `seed`
-    /// ([`super::light_samples::camera_sample_seed`] of the ray's image position) scrambles its sample sequences.
+    /// Radiance along a camera ray whose closest hit the caller already traced, drawing
+    /// `samples` of its pixel's sequences.
     pub fn radiance<A: Accelerator>(
         &self,
         accel: &A,
         ray: &Ray,
-        seed: u32,
+        samples: PathSamples,
         hit: Option<Hit>,
         stats: &mut RenderStats,
     ) -> Vec3 {
-        self.shade(accel, ray, hit, &self.camera_path(seed), stats)
+        self.shade(accel, ray, hit, &self.camera_path(samples), stats)
     }
 
     /// Radiance along many camera rays at once (their closest hits already traced), written to
@@ -424,7 +425,7 @@ impl<'a> WhittedIntegrator<'a> {
         for (i, (ray, hit)) in rays.iter().zip(hits).enumerate() {
             if let Some(hit) = hit {
                 s.points
-                    .push(self.hit_point(accel, ray, hit, &self.camera_path(samples.seed(i)), stats));
+                    .push(self.hit_point(accel, ray, hit, &self.camera_path(samples.path_samples(i)), stats));
                 s.index.push(i as u32);
             }
         }
@@ -433,7 +434,7 @@ impl<'a> WhittedIntegrator<'a> {
         s.children.clear();
         for (k, &i) in s.index.iter().enumerate() {
             let i = i as usize;
-            let path = self.camera_path(s.points[k].seed);
+            let path = self.camera_path(s.points[k].samples);
             let response = self.surface(&rays[i], &s.points[k], s.local[k], &path, stats);
             out[i] = response.color;
             if response.has_children() {
@@ -512,10 +513,10 @@ impl<'a> WhittedIntegrator<'a> {
         }
     }
 
-    /// The state of a camera ray whose sample sequences `seed` scrambles.
-    pub(super) fn camera_path(&self, seed: u32) -> PathState {
+    /// The state of a camera ray drawing `samples` of its pixel's sequences.
+    pub(super) fn camera_path(&self, samples: PathSamples) -> PathState {
         PathState {
-            seed,
+            samples,
             depth: 0,
             weight: Vec3::ONE,
             media: Media::default(),
@@ -697,7 +698,7 @@ impl<'a> WhittedIntegrator<'a> {
                         depth: path.depth + 1,
                         weight: path.weight * weight,
                         cone_width,
-                        seed: path.branch_seed(Branch::Through),
+                        samples: path.branch_samples(Branch::Through),
                         ..*path
                     },
                 });
@@ -722,13 +723,13 @@ impl<'a> WhittedIntegrator<'a> {
         } else {
             0.0
         };
-        let child = |weight: Vec3, media: Media, seed: u32| PathState {
+        let child = |weight: Vec3, media: Media, samples: PathSamples| PathState {
             depth: path.depth + 1,
             weight: path.weight * weight,
             media,
             cone_width,
             cone_spread: path.cone_spread,
-            seed,
+            samples,
         };
 
         let mut reflect_weight = hp.mat.mirror;
@@ -757,8 +758,8 @@ impl<'a> WhittedIntegrator<'a> {
                 if reflects {
                     let dir = reflect(ray.direction, h);
                     if dir.dot(si.ng) > 0.0 {
-                        let seed = stream_seed(path.branch_seed(Branch::Reflected), k);
-                        let state = child(reflect_weight, path.media, seed);
+                        let samples = path.branch_samples(Branch::Reflected).split(k, lobe.samples);
+                        let state = child(reflect_weight, path.media, samples);
                         let weight = reflect_weight * share;
                         if let Some(c) = self.child_ray(hp, dir, weight, state, min_contribution, stats) {
                             stats.reflection_rays += 1;
@@ -770,8 +771,8 @@ impl<'a> WhittedIntegrator<'a> {
                     let Some(dir) = refract(ray.direction, h, r.eta).filter(|d| d.dot(si.ng) < 0.0) else {
                         continue;
                     };
-                    let seed = stream_seed(path.branch_seed(Branch::Transmitted), k);
-                    let state = child(r.weight, r.media, seed);
+                    let samples = path.branch_samples(Branch::Transmitted).split(k, lobe.samples);
+                    let state = child(r.weight, r.media, samples);
                     if let Some(c) = self.child_ray(hp, dir, r.weight * share, state, min_contribution, stats) {
                         stats.refraction_rays += 1;
                         rays.transmitted.push(c);
@@ -785,12 +786,12 @@ impl<'a> WhittedIntegrator<'a> {
             if dir.dot(si.ng) <= 0.0 {
                 dir = reflect(ray.direction, si.ng);
             }
-            let state = child(reflect_weight, path.media, path.branch_seed(Branch::Reflected));
+            let state = child(reflect_weight, path.media, path.branch_samples(Branch::Reflected));
             out.reflected = self.child_ray(hp, dir, reflect_weight, state, min_contribution, stats);
             stats.reflection_rays += u64::from(out.reflected.is_some());
         }
         if let Some(r) = refraction {
-            let state = child(r.weight, r.media, path.branch_seed(Branch::Transmitted));
+            let state = child(r.weight, r.media, path.branch_samples(Branch::Transmitted));
             if let Some(refracted) = self.child_ray(hp, r.direction, r.weight, state, min_contribution, stats) {
                 stats.refraction_rays += 1;
                 out.transmitted = Some(refracted);

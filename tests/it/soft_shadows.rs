@@ -122,16 +122,70 @@ fn check(name: &str, light: Light, share: impl Fn(f32) -> f32, theta_at: impl Fn
 
 #[test]
 fn a_sphere_lights_penumbra_behind_an_edge_matches_the_closed_form() {
+    let (light, share, theta) = sphere_light();
+    check("sphere", light, share, theta);
+}
+
+/// A sphere light over the edge, its closed-form visible share at floor point x and its
+/// angular radius there.
+fn sphere_light() -> (Light, impl Fn(f32) -> f32, impl Fn(f32) -> f32 + Copy) {
     let (centre, radius) = (Vec3::new(0.0, 4.0, 0.0), 0.4);
     let light = Light {
         radius,
         ..Light::point(centre, Vec3::ONE)
     };
-    let theta = |x: f32| (radius / Vec3::new(-x, 4.0, 0.0).length()).asin();
+    let theta = move |x: f32| (radius / Vec3::new(-x, 4.0, 0.0).length()).asin();
     // The plane through the floor point and the edge (the z axis at height 2) has normal
     // (2, x)/|(2, x)|; the centre's direction (−x, 4) lies at sin δ = 2x / (|(2, x)|·|(−x, 4)|).
     let delta = |x: f32| (2.0 * x / ((4.0 + x * x).sqrt() * (16.0 + x * x).sqrt())).asin();
-    check("sphere", light, |x| visible_share(theta(x), delta(x)), theta);
+    (light, move |x| visible_share(theta(x), delta(x)), theta)
+}
+
+#[test]
+fn a_pixels_light_samples_are_stratified_across_its_camera_samples() {
+    // 64 camera samples with one shadow ray each: were each camera sample's light sample drawn
+    // from a sequence of its own, the penumbra's error would be that of 64 independent samples,
+    // √(p(1 − p)/64) on average. Drawn from one sequence for the pixel, the 64 points are a net
+    // over the light's cone, and the error falls well below that.
+    let (light, share, _) = sphere_light();
+    let pixels = 41;
+    let spp = 64;
+    let [soft, open] = [true, false].map(|occluded| {
+        let settings = WhittedSettings {
+            background: Vec3::ZERO,
+            light_samples: 1,
+            ..WhittedSettings::default()
+        };
+        let aa = rayme::render::AntiAliasing::Samples(spp);
+        let scene = scene(light.clone(), occluded);
+        common::render_down_with(&scene, (settings, aa), (0.0, 2.0), pixels, Backend::default_available()).0
+    });
+    let (mut squared_error, mut variance, mut penumbra) = (0.0f64, 0.0f64, 0);
+    for i in 0..pixels {
+        // The pixel's mean share over its width (its camera samples spread over it).
+        let width = 2.0 / pixels as f32;
+        let expected: f32 = (0..64)
+            .map(|k| share(-1.0 + (i as f32 + (k as f32 + 0.5) / 64.0) * width))
+            .sum::<f32>()
+            / 64.0;
+        if !(0.05..0.95).contains(&expected) {
+            continue;
+        }
+        penumbra += 1;
+        let measured = soft[i as usize].x / open[i as usize].x;
+        squared_error += f64::from(measured - expected).powi(2);
+        variance += f64::from(expected * (1.0 - expected)) / f64::from(spp);
+    }
+    assert!(penumbra >= 5, "the penumbra spans only {penumbra} pixels");
+    let (rms, independent) = (
+        (squared_error / penumbra as f64).sqrt(),
+        (variance / penumbra as f64).sqrt(),
+    );
+    println!("{penumbra} penumbra pixels: RMS error {rms:.4}, independent samples' {independent:.4}");
+    assert!(
+        rms < 0.5 * independent,
+        "RMS error {rms:.4} against independent samples' {independent:.4}"
+    );
 }
 
 #[test]

@@ -307,6 +307,18 @@ pub fn render_down(
     pixels: u32,
     backend: rayme::Backend,
 ) -> (Vec<glam::Vec3>, rayme::render::RenderStats) {
+    let aa = rayme::render::AntiAliasing::None;
+    render_down_with(scene, (settings, aa), (x, width), pixels, backend)
+}
+
+/// [`render_down`] with anti-aliasing `aa`.
+pub fn render_down_with(
+    scene: &rayme::Scene,
+    (settings, aa): (rayme::render::WhittedSettings, rayme::render::AntiAliasing),
+    (x, width): (f32, f32),
+    pixels: u32,
+    backend: rayme::Backend,
+) -> (Vec<glam::Vec3>, rayme::render::RenderStats) {
     use glam::Vec3;
     let accel = rayme::Accel::build(scene, backend).unwrap();
     // The row spans `width` across, so the (vertical) field spans width / pixels.
@@ -322,7 +334,7 @@ pub fn render_down(
         .resolution(pixels, 1)
         .camera(camera)
         .with_settings(settings)
-        .anti_aliasing(rayme::render::AntiAliasing::None)
+        .anti_aliasing(aa)
         .render_with_stats()
         .unwrap();
     ((0..pixels).map(|i| film.get(i, 0)).collect(), stats)
