@@ -4,11 +4,22 @@
 //! refined whatever its centre shows); where those disagree, the pixel is resampled with its
 //! own Owen-scrambled Sobol sequence, the count doubling until it matches the deviation of its
 //! samples.
+//!
+//! Where the light at a hit is estimated from samples (lights with a size, emitters, a sky or
+//! an environment, ambient occlusion), five samples cannot tell a converged pixel from a noisy
+//! one: a window of sky that a few rays per sample miss in all five looks flat. There every
+//! pixel takes [`NOISY_FIRST_ROUND`] samples of its own sequence and doubles them, up to
+//! [`ADAPTIVE_MAX_SAMPLES`], while the estimated error of its mean exceeds
+//! [`NOISE_TARGET`] × threshold (display units). The estimate is half the difference of the
+//! means of the first and the second half of its samples (two nets of the same sequence), the
+//! largest in the pixel's 3×3 neighbourhood in the tile: one pixel's estimate is itself noisy,
+//! and noise covers regions. A pixel whose corners differ (an edge) takes at least
+//! [`ADAPTIVE_FIRST_REFINEMENT`] samples, as a net of four cannot measure an edge.
 
-use super::light_samples::CameraSamples;
+use super::path_samples::CameraSamples;
 use super::sampling::{
-    adaptive_sample_count, needs_refinement, AdaptiveSequence, DisplayMoments, ADAPTIVE_FIRST_REFINEMENT,
-    ADAPTIVE_MAX_SAMPLES,
+    adaptive_sample_count, display_spread, needs_refinement, AdaptiveSequence, DisplayMoments,
+    ADAPTIVE_FIRST_REFINEMENT, ADAPTIVE_MAX_SAMPLES,
 };
 use super::stats::RenderStats;
 use super::tiles::{Tile, TileContext, TileScratch};
@@ -20,6 +31,13 @@ use glam::Vec3;
 /// ⅔·0 + ⅓·¼ = 1/12 (equal weights would blur smooth gradients such as textures more).
 const CENTRE_WEIGHT: f32 = 2.0 / 3.0;
 
+/// The samples every pixel of a noisy scene starts with.
+const NOISY_FIRST_ROUND: usize = 4;
+
+/// The estimated error of a noisy pixel's mean (display units) that stops its refinement, as a
+/// fraction of the threshold.
+const NOISE_TARGET: f32 = 0.25;
+
 /// A pixel being refined: its index in the tile's tracing order, the sum of its refinement
 /// samples and their display moments.
 #[derive(Clone, Copy)]
@@ -27,6 +45,11 @@ struct RefiningPixel {
     index: usize,
     sum: Vec3,
     moments: DisplayMoments,
+    /// Per-channel extremes of the samples.
+    lo: Vec3,
+    hi: Vec3,
+    /// Whether its corners differ: an edge crosses it.
+    edge: bool,
 }
 
 impl RefiningPixel {
@@ -35,6 +58,9 @@ impl RefiningPixel {
             index,
             sum: Vec3::ZERO,
             moments: DisplayMoments::default(),
+            lo: Vec3::INFINITY,
+            hi: Vec3::NEG_INFINITY,
+            edge: false,
         }
     }
 }
@@ -111,16 +137,49 @@ impl<A: Accelerator> TileContext<'_, A> {
         if skip_flat {
             // A tile that sees none of the scene is flat: corners and centres all miss, and no
             // pixel is refined.
+            // (Where light is sampled, its pixels stop after their first round, which agrees
+            // with itself.)
             let (tw, th) = ((tile.x1 - tile.x0) as u64, (tile.y1 - tile.y0) as u64);
-            let samples = (tw + 1) * (th + 1) + tw * th;
+            let per_pixel = if self.noisy { NOISY_FIRST_ROUND } else { 1 };
+            let samples = (tw + 1) * (th + 1) + per_pixel as u64 * tw * th;
             if let Some(l) = self.empty_tile_radiance(tile, samples, stats) {
-                let value = l * CENTRE_WEIGHT + std::iter::repeat_n(l, 4).sum::<Vec3>() * ((1.0 - CENTRE_WEIGHT) / 4.0);
+                let (value, taken) = if self.noisy {
+                    (
+                        std::iter::repeat_n(l, per_pixel).sum::<Vec3>() / per_pixel as f32,
+                        per_pixel,
+                    )
+                } else {
+                    let corners = std::iter::repeat_n(l, 4).sum::<Vec3>();
+                    (l * CENTRE_WEIGHT + corners * ((1.0 - CENTRE_WEIGHT) / 4.0), 0)
+                };
                 Self::fill_tile(rows, value, stats);
-                stats.aa_samples_skipped += ADAPTIVE_MAX_SAMPLES as u64 * tw * th;
+                stats.aa_samples_skipped += (ADAPTIVE_MAX_SAMPLES - taken) as u64 * tw * th;
+                if self.noisy {
+                    stats.pixels_refined += tw * th;
+                }
                 return;
             }
         }
         let (corners, mut centre_pixels) = self.corner_grid(tile, scratch, stats);
+        if self.noisy && skip_flat {
+            // Five samples cannot see noise: every pixel takes its own sequence, and the
+            // corners only mark the edges, which take at least a first refinement.
+            let active = pixels
+                .iter()
+                .enumerate()
+                .map(|(index, &(x, y))| {
+                    let q = corners.quad(x, y);
+                    let (lo, hi) = q[1..].iter().fold((q[0], q[0]), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+                    RefiningPixel {
+                        edge: needs_refinement(lo, hi, t),
+                        ..RefiningPixel::new(index)
+                    }
+                })
+                .collect();
+            stats.pixels_refined += pixels.len() as u64;
+            self.refine(tile, pixels, (active, NOISY_FIRST_ROUND), rows, scratch, stats);
+            return;
+        }
         // A pixel whose corners alone differ by more than the threshold is refined whatever its
         // centre shows, and a refined pixel's value uses only its refinement samples, so its
         // centre is not traced.
@@ -157,7 +216,7 @@ impl<A: Accelerator> TileContext<'_, A> {
         // In tracing order again, so refinement packets hold neighbouring pixels.
         active.sort_unstable_by_key(|a| a.index);
         stats.pixels_refined += active.len() as u64;
-        self.refine(tile, pixels, active, rows, scratch, stats);
+        self.refine(tile, pixels, (active, ADAPTIVE_FIRST_REFINEMENT), rows, scratch, stats);
     }
 
     /// Refinement: each pixel's sequence in doublings, one batch each, until the deviation of
@@ -166,7 +225,7 @@ impl<A: Accelerator> TileContext<'_, A> {
         &self,
         tile: &Tile,
         pixels: &[(u32, u32)],
-        mut active: Vec<RefiningPixel>,
+        (mut active, first): (Vec<RefiningPixel>, usize),
         rows: &mut [&mut [Vec3]],
         scratch: &mut TileScratch,
         stats: &mut RenderStats,
@@ -175,7 +234,9 @@ impl<A: Accelerator> TileContext<'_, A> {
         let skip_flat = self.integrator.settings().skip.aa;
         let mut positions: Vec<[f32; 2]> = Vec::new();
         let mut refining: Vec<(u32, u32)> = Vec::new();
-        let (mut have, mut next) = (0, ADAPTIVE_FIRST_REFINEMENT);
+        let (mut have, mut next) = (0, first);
+        let (tw, th) = ((tile.x1 - tile.x0) as usize, (tile.y1 - tile.y0) as usize);
+        let mut errors = if self.noisy { vec![0.0f32; tw * th] } else { Vec::new() };
         while !active.is_empty() {
             positions.clear();
             refining.clear();
@@ -195,23 +256,58 @@ impl<A: Accelerator> TileContext<'_, A> {
             };
             self.shade_camera_samples(samples, scratch, stats);
             let added = next - have;
-            let mut kept = 0;
-            for k in 0..active.len() {
-                let mut a = active[k];
-                for &v in &scratch.values[k * added..(k + 1) * added] {
+            for (k, a) in active.iter_mut().enumerate() {
+                let values = &scratch.values[k * added..(k + 1) * added];
+                // The means of the first and second half of the pixel's samples (each a net):
+                // half their difference estimates the error of the mean of both.
+                let (first_half, second_half) = if have == 0 {
+                    let (a, b) = values.split_at(added / 2);
+                    (
+                        a.iter().sum::<Vec3>() / a.len() as f32,
+                        b.iter().sum::<Vec3>() / b.len() as f32,
+                    )
+                } else {
+                    (a.sum / have as f32, values.iter().sum::<Vec3>() / added as f32)
+                };
+                for &v in values {
                     a.sum += v;
                     a.moments.add(v);
+                    (a.lo, a.hi) = (a.lo.min(v), a.hi.max(v));
                 }
-                let wanted = if skip_flat {
-                    adaptive_sample_count(a.moments.deviation(), t)
-                } else {
+                if self.noisy {
+                    let (x, y) = pixels[a.index];
+                    errors[(y - tile.y0) as usize * tw + (x - tile.x0) as usize] =
+                        0.5 * display_spread(first_half.min(second_half), first_half.max(second_half));
+                }
+            }
+            let mut kept = 0;
+            for k in 0..active.len() {
+                let a = active[k];
+                let (x, y) = pixels[a.index];
+                let wanted = if !skip_flat {
                     ADAPTIVE_MAX_SAMPLES
+                } else if self.noisy {
+                    // The largest estimate around the pixel: one pixel's estimate is itself
+                    // noisy, and noise spreads over regions.
+                    let (cx, cy) = ((x - tile.x0) as usize, (y - tile.y0) as usize);
+                    let around = (cy.saturating_sub(1)..(cy + 2).min(th))
+                        .flat_map(|j| (cx.saturating_sub(1)..(cx + 2).min(tw)).map(move |i| j * tw + i))
+                        .map(|i| errors[i])
+                        .fold(0.0, f32::max);
+                    // An edge needs a net of at least the first refinement's size to measure it.
+                    let edge = next < ADAPTIVE_FIRST_REFINEMENT && (a.edge || needs_refinement(a.lo, a.hi, t));
+                    if around > NOISE_TARGET * t || edge {
+                        (2 * next).min(ADAPTIVE_MAX_SAMPLES)
+                    } else {
+                        next
+                    }
+                } else {
+                    adaptive_sample_count(a.moments.deviation(), t)
                 };
                 if wanted > next {
                     active[kept] = a;
                     kept += 1;
                 } else {
-                    let (x, y) = pixels[a.index];
                     rows[(y - tile.y0) as usize][(x - tile.x0) as usize] = a.sum / next as f32;
                     stats.aa_samples_skipped += (ADAPTIVE_MAX_SAMPLES - next) as u64;
                 }

@@ -4,9 +4,10 @@
 
 use super::interaction::HitPoint;
 use super::interaction::{surface_extras, surface_interaction, uv_derivatives, SurfaceExtras, SurfaceInteraction};
-use super::light_samples::{LightCone, PathSamples};
+use super::light_samples::LightCone;
 use super::lighting::{arrive_with, direction_to, phong_terms, Illumination, LocalLight, Unreachable, FAINT_LIGHT};
 use super::media::Media;
+use super::path_samples::PathSamples;
 use super::shading_material::ShadingMaterial;
 use super::shadow_batch::{LightRequest, ShadowSample, ShadowSamples, ShadowScratch};
 use super::sky::{environment_samples, sky_ray, sky_reflectance, sky_samples};

@@ -4,8 +4,8 @@
 
 use super::area_lights::{AreaLights, Emitter, EmitterSample};
 use super::interaction::{surface_interaction, HitPoint};
-use super::light_samples::SampleStream;
 use super::lighting::{phong_terms, LocalLight};
+use super::path_samples::SampleStream;
 use super::shadow_batch::{EmitterRequest, ShadowSample, ShadowScratch};
 use super::stats::RenderStats;
 use super::whitted::WhittedIntegrator;

@@ -12,11 +12,11 @@
 //! proportion to the weight of what it reflects (a faint grazing reflection of a rough wall
 //! gets one, a glossy metal all of them); deeper, every glossy surface takes one. The rays are
 //! stratified by an Owen-scrambled Sobol sequence drawn for the pixel, its sample and the
-//! branch ([`PathSamples`](super::light_samples::PathSamples)), and each ray's path goes on
+//! branch ([`PathSamples`](super::path_samples::PathSamples)), and each ray's path goes on
 //! drawing its own share of the pixel's sequences (`PathSamples::split`).
 
 use super::interaction::HitPoint;
-use super::light_samples::SampleStream;
+use super::path_samples::SampleStream;
 use super::shading_material::{ShadingMaterial, SpecularLobe};
 use crate::math::orthonormal_basis;
 use crate::scene::{Material, MAX_PBR_SHININESS};
@@ -109,7 +109,7 @@ fn blur_exponent(mat: &ShadingMaterial) -> Option<f32> {
 
 #[cfg(test)]
 mod tests {
-    use super::super::light_samples::PathSamples;
+    use super::super::path_samples::PathSamples;
     use super::*;
 
     #[test]

@@ -3,7 +3,7 @@
 //! noise, averaged over the same rotated-grid samples in every pixel so that edges are
 //! anti-aliased as in the colour.
 
-use super::light_samples::PathSamples;
+use super::path_samples::PathSamples;
 use super::sampling::AntiAliasing;
 use super::stats::{RayKind, RenderStats};
 use super::whitted::{apply_texture, WhittedIntegrator};

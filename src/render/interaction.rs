@@ -333,5 +333,5 @@ pub(crate) struct HitPoint {
     /// The material at the point.
     pub mat: ShadingMaterial,
     /// Which points of its pixel's sample sequences it draws (those of the path that reached it).
-    pub samples: super::light_samples::PathSamples,
+    pub samples: super::path_samples::PathSamples,
 }

@@ -14,6 +14,7 @@ mod lighting;
 mod media;
 pub mod optics;
 mod pass_through;
+pub mod path_samples;
 pub mod progressive;
 pub mod ray_tree;
 pub mod sampling;
@@ -470,7 +471,7 @@ impl Renderer<'_> {
         let tree = self.accel.visit(TraceJob {
             integrator: &integrator,
             ray: rays[0],
-            samples: light_samples::PathSamples::pixel(x, y, 0),
+            samples: path_samples::PathSamples::pixel(x, y, 0),
         });
         Ok(tree)
     }
@@ -513,7 +514,7 @@ struct TraceJob<'r> {
     integrator: &'r WhittedIntegrator<'r>,
     ray: crate::math::Ray,
     /// Which points of the pixel's sample sequences it draws.
-    samples: light_samples::PathSamples,
+    samples: path_samples::PathSamples,
 }
 
 impl AccelVisitor for TraceJob<'_> {
@@ -559,6 +560,7 @@ impl AccelVisitor for TileJob<'_, '_> {
             integrator: self.integrator,
             aa: r.aa,
             aa_threshold: r.aa_threshold,
+            noisy: self.integrator.samples_light(),
             empty_view: EmptyView::new(accel.cull_bounds(), self.integrator.uniform_miss())
                 .filter(|_| self.integrator.settings().skip.empty_tiles),
         };

@@ -5,8 +5,8 @@
 //! secondary rays), in the same order, so its radiance is the renderer's, bit for bit.
 
 use super::interaction::HitPoint;
-use super::light_samples::PathSamples;
 use super::lighting::LocalLight;
+use super::path_samples::PathSamples;
 use super::stats::{RayKind, RenderStats};
 use super::whitted::{PathState, WhittedIntegrator};
 use crate::accel::Accelerator;

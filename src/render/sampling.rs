@@ -18,7 +18,10 @@ pub enum AntiAliasing {
     /// two rays per pixel; where those five differ by more than the threshold, 16 stratified
     /// samples, then doublings (32, 64) until the count matches the deviation of the samples
     /// ([`adaptive_sample_count`]). The samples are prefixes of one Owen-scrambled Sobol
-    /// sequence per pixel ([`AdaptiveSequence`]).
+    /// sequence per pixel ([`AdaptiveSequence`]). Where the light is sampled (lights with a
+    /// size, emitters, a sky...), every pixel instead takes 4 samples of its sequence and
+    /// doubles them while the estimated error of their mean calls for more (see
+    /// `render/adaptive.rs`).
     Adaptive,
     /// The reference: 256 samples, n-rooks on a 256×256 grid (see `REFERENCE_PATTERN`): the
     /// box-filtered pixel integral to under 8-bit precision even on axis-aligned edges.

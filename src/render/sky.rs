@@ -6,7 +6,7 @@
 //! pixel and its sample ([`PathSamples`]).
 
 use super::interaction::SurfaceInteraction;
-use super::light_samples::{PathSamples, SampleStream};
+use super::path_samples::{PathSamples, SampleStream};
 use super::shading_material::{ShadingMaterial, SpecularLobe};
 use crate::math::{cosine_direction, Ray};
 use glam::Vec3;

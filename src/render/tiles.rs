@@ -2,7 +2,7 @@
 //! blocks so packet backends see coherent rays; each pixel's samples follow the
 //! anti-aliasing pattern (adaptive AA has its own pass, in `adaptive.rs`).
 
-use super::light_samples::CameraSamples;
+use super::path_samples::CameraSamples;
 use super::sampling::{AdaptiveSequence, AntiAliasing};
 use super::stats::{RayKind, RenderStats};
 use super::whitted::BatchScratch;
@@ -140,6 +140,10 @@ pub(crate) struct TileContext<'r, A> {
     pub aa: AntiAliasing,
     /// Adaptive AA threshold.
     pub aa_threshold: f32,
+    /// Whether the light at a hit is estimated from samples
+    /// ([`WhittedIntegrator::samples_light`]): adaptive AA then samples every pixel by the
+    /// estimated error of its mean.
+    pub noisy: bool,
     /// Tiles whose camera rays all miss the scene are filled without tracing, when the
     /// scene allows it.
     pub empty_view: Option<EmptyView>,

@@ -11,10 +11,10 @@ use super::environment::EnvironmentSampler;
 use super::glossy::GlossyLobe;
 use super::interaction::HitPoint;
 use super::interaction::{ShadingGeometry, SurfaceInteraction};
-use super::light_samples::{CameraSamples, PathSamples};
 use super::lighting::{LightConstants, LocalLight};
 use super::media::Media;
 use super::optics::{fresnel, reflect, refract, FresnelModel};
+use super::path_samples::{CameraSamples, PathSamples};
 use super::shading_material::ShadingMaterial;
 use super::shadow_batch::ShadowScratch;
 use super::skip::SkipWork;
@@ -369,6 +369,19 @@ impl<'a> WhittedIntegrator<'a> {
             pixel_spread,
             white: Texture::new("white", 1, 1, vec![Vec4::ONE]),
         }
+    }
+
+    /// Whether the light at a hit is estimated from samples whose results can differ widely and
+    /// rarely (a window of sky seen by a few rays, a lamp behind an edge): the scene has
+    /// lights with a size, emissive surfaces, a sky or an environment, or the settings ask for
+    /// ambient occlusion. Glossy reflections and a lens blur what they sample instead, and
+    /// pixels whose samples blur spread like edges.
+    pub fn samples_light(&self) -> bool {
+        self.lights.iter().any(Light::has_size)
+            || self.area_lights.is_some()
+            || self.scene.sky != Vec3::ZERO
+            || self.environment.is_some()
+            || self.settings.ambient_occlusion.is_some()
     }
 
     /// The parameters in use.

@@ -621,6 +621,83 @@ fn adaptive_aa_refines_edges_not_flat_regions() {
 }
 
 #[test]
+fn adaptive_aa_samples_noisy_light_by_its_error_and_flat_light_once() {
+    // A floor under a uniform sky, seen from above, with a low wall standing on it along the
+    // image's left edge: on an open floor every sky ray reaches the sky, so every sample of a
+    // pixel is the same; beside the wall, the share of the sky a point sees is estimated from
+    // a few rays and varies from sample to sample.
+    let m = Material {
+        diffuse: Vec3::splat(0.7),
+        ..build::black()
+    };
+    let wall = build::quad(
+        [
+            Vec3::new(-0.2, 0.0, -5.0),
+            Vec3::new(-0.2, 0.0, 5.0),
+            Vec3::new(-0.2, 0.3, 5.0),
+            Vec3::new(-0.2, 0.3, -5.0),
+        ],
+        0,
+    );
+    let lit_by_sky = |prims| {
+        let mut scene = build::scene(prims, vec![m.clone()], vec![]);
+        scene.sky = Vec3::splat(0.8);
+        scene
+    };
+    let camera = CameraSpec {
+        eye: Vec3::new(2.0, 6.0, 0.0),
+        target: Vec3::new(2.0, 0.0, 0.0),
+        up: -Vec3::Z,
+        vfov_deg: 40.0,
+        aperture_radius: 0.0,
+        focus_distance: None,
+    };
+    let settings = WhittedSettings {
+        light_samples: 2,
+        ..black_background()
+    };
+    let size = (32, 32);
+    let pixels = 32 * 32;
+    let max = rayme::render::sampling::ADAPTIVE_MAX_SAMPLES as u64;
+    // The open floor: every pixel stops after its first round of four samples.
+    let open = lit_by_sky(vec![build::floor(0.0, 100.0, 0)]);
+    let (_, stats) = render(&open, camera, size, settings, AntiAliasing::Adaptive);
+    assert_eq!(stats.aa_samples_skipped, (max - 4) * pixels, "{stats:?}");
+    // Beside the wall, pixels take more, far from it few, and the image is closer to the
+    // converged one than the same number of samples spread evenly.
+    let walled = lit_by_sky(vec![build::floor(0.0, 100.0, 0), wall]);
+    let (adaptive, stats) = render(&walled, camera, size, settings, AntiAliasing::Adaptive);
+    let taken = max * pixels - stats.aa_samples_skipped;
+    assert!(
+        taken > 8 * pixels && taken < max * pixels / 2,
+        "{taken} samples for {pixels} pixels"
+    );
+    let even = (taken / pixels) as u32;
+    let (uniform, _) = render(&walled, camera, size, settings, AntiAliasing::Samples(even));
+    let (converged, _) = render(&walled, camera, size, settings, AntiAliasing::Samples(256));
+    let err = |f: &Film| {
+        let sum: f32 = f
+            .pixels()
+            .iter()
+            .zip(converged.pixels())
+            .map(|(a, b)| (*a - *b).length_squared())
+            .sum();
+        (sum / pixels as f32).sqrt()
+    };
+    println!(
+        "adaptive {} ({taken} samples), {even} spp {}",
+        err(&adaptive),
+        err(&uniform)
+    );
+    assert!(
+        err(&adaptive) < err(&uniform),
+        "adaptive {} against {even} spp {}",
+        err(&adaptive),
+        err(&uniform)
+    );
+}
+
+#[test]
 fn exr_keeps_linear_hdr_values() {
     let m = Material {
         emission: Vec3::new(3.0, 0.25, 1.5),

@@ -1,0 +1,276 @@
+#!/usr/bin/env python3
+"""The committed interior at equal error: rayme against Mitsuba 3 (`direct` integrator), each
+against its own converged render.
+
+The scene for both, read from scenes/interior.gltf: its geometry (positions, normals, node
+transforms), every material as a two-sided Lambert surface of its base colour (Mitsuba's
+`direct` integrator follows no mirror or glossy paths, so the mirror and the steel ball are
+matte here), the ceiling lamp as an emitter of the glTF's emissive radiance (emissiveFactor ×
+emissiveStrength, from both faces, as rayme's OBJ materials are two-sided), the sun as a
+parallel light (no disc: Mitsuba's `directional` has none), the settings file's sky as a
+uniform one, the glTF camera, 320x240, box pixel filter. rayme reads it as an OBJ with an MTL
+and a settings file, Mitsuba as one OBJ per material, all written into target/peers/interior/.
+The sun's OpenGL colour is its irradiance ÷ π, so both renderers light a Lambert surface alike;
+the references' relative RMSE checks the two scenes agree.
+
+Error: relative RMSE of the linear RGB after one linear fit (a scale) to the renderer's own
+reference (1024 samples per pixel, one light sample each for rayme). Mitsuba is timed with
+emitter sampling, BSDF sampling and both (MIS), in every RGB variant that renders this scene
+(each probed in a child process; llvm_ad_rgb's area emitter needs an LLVM newer than Debian
+12's); rayme with --spp N and --light-samples L. Times are render times only (no load, no BVH
+build), the median of `--reps` runs.
+Needs the `mitsuba` and `numpy` Python packages; installs nothing; skips otherwise.
+Usage: mitsuba_interior.py RAYME_BINARY [--reps N] [--width W --height H]"""
+import base64
+import json
+import math
+import pathlib
+import statistics
+import subprocess
+import sys
+import time
+
+import common
+
+WIDTH, HEIGHT = 320, 240
+REFERENCE_SPP = 1024
+GLTF = common.ROOT / "scenes" / "interior.gltf"
+SETTINGS = common.ROOT / "scenes" / "interior.rayme.json"
+OUT = common.PEERS_OUT / "interior"
+COMPONENTS = {5126: ("f", 4), 5125: ("I", 4), 5123: ("H", 2)}
+SIZES = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4}
+
+
+def quat_rotate(q, v):
+    """`v` rotated by the unit quaternion `q` = (x, y, z, w)."""
+    x, y, z, w = q
+    tx, ty, tz = 2 * (y * v[2] - z * v[1]), 2 * (z * v[0] - x * v[2]), 2 * (x * v[1] - y * v[0])
+    return (v[0] + w * tx + y * tz - z * ty, v[1] + w * ty + z * tx - x * tz, v[2] + w * tz + x * ty - y * tx)
+
+
+def read_gltf():
+    """The glTF's triangles by material (world positions and normals), its materials, sun and
+    camera."""
+    import struct
+    gltf = json.loads(GLTF.read_text())
+    data = base64.b64decode(gltf["buffers"][0]["uri"].split(",", 1)[1])
+
+    def accessor(index):
+        a = gltf["accessors"][index]
+        view = gltf["bufferViews"][a["bufferView"]]
+        fmt, size = COMPONENTS[a["componentType"]]
+        n = SIZES[a["type"]]
+        start = view.get("byteOffset", 0) + a.get("byteOffset", 0)
+        stride = view.get("byteStride", size * n)
+        return [struct.unpack_from("<" + fmt * n, data, start + i * stride) for i in range(a["count"])]
+
+    by_material = {}
+    for node in gltf["nodes"]:
+        if "mesh" not in node:
+            continue
+        t = node.get("translation", (0, 0, 0))
+        r = node.get("rotation", (0, 0, 0, 1))
+        s = node.get("scale", (1, 1, 1))
+
+        def to_world(p):
+            p = quat_rotate(r, (p[0] * s[0], p[1] * s[1], p[2] * s[2]))
+            return (p[0] + t[0], p[1] + t[1], p[2] + t[2])
+
+        def normal_to_world(n):
+            n = quat_rotate(r, (n[0] / s[0], n[1] / s[1], n[2] / s[2]))
+            length = math.sqrt(sum(c * c for c in n))
+            return tuple(c / length for c in n)
+
+        for prim in gltf["meshes"][node["mesh"]]["primitives"]:
+            positions = [to_world(p) for p in accessor(prim["attributes"]["POSITION"])]
+            normals = [normal_to_world(n) for n in accessor(prim["attributes"]["NORMAL"])]
+            indices = [i[0] for i in accessor(prim["indices"])]
+            tris = by_material.setdefault(prim["material"], [])
+            for k in range(0, len(indices), 3):
+                tris.append([(positions[i], normals[i]) for i in indices[k:k + 3]])
+    sun_node = next(n for n in gltf["nodes"] if n.get("name") == "sun")
+    sun = gltf["extensions"]["KHR_lights_punctual"]["lights"][0]
+    camera_node = next(n for n in gltf["nodes"] if "camera" in n)
+    camera = {
+        "eye": camera_node["translation"],
+        "forward": quat_rotate(camera_node["rotation"], (0, 0, -1)),
+        "up": quat_rotate(camera_node["rotation"], (0, 1, 0)),
+        "vfov_deg": math.degrees(gltf["cameras"][0]["perspective"]["yfov"]),
+    }
+    sun_light = {
+        "direction": quat_rotate(sun_node["rotation"], (0, 0, -1)),
+        "irradiance": [c * sun["intensity"] for c in sun["color"]],
+    }
+    return by_material, gltf["materials"], sun_light, camera
+
+
+def emission(material):
+    strength = material.get("extensions", {}).get("KHR_materials_emissive_strength", {}).get("emissiveStrength", 1)
+    return [c * strength for c in material.get("emissiveFactor", (0, 0, 0))]
+
+
+def base_colour(material):
+    return material["pbrMetallicRoughness"]["baseColorFactor"][:3]
+
+
+def obj_text(groups, flip=False):
+    """OBJ text of `groups`, (material name or None, triangles) pairs; `flip` reverses faces."""
+    lines, count = [], 0
+    for name, tris in groups:
+        if name:
+            lines.append(f"usemtl {name}")
+        for tri in (reversed(t) if flip else t for t in tris):
+            tri = list(tri)
+            for p, n in tri:
+                lines.append("v {!r} {!r} {!r}".format(*p))
+                lines.append("vn {!r} {!r} {!r}".format(*(-c for c in n) if flip else n))
+            lines.append("f " + " ".join(f"{count + k}//{count + k}" for k in (1, 2, 3)))
+            count += 3
+    return "\n".join(lines) + "\n"
+
+
+def write_scenes(width, height):
+    """The rayme OBJ, MTL and settings file, and Mitsuba's per-material OBJs; returns the rayme
+    OBJ's path and the Mitsuba scene's shapes, emitters and camera."""
+    OUT.mkdir(parents=True, exist_ok=True)
+    by_material, materials, sun, camera = read_gltf()
+    names = {i: materials[i]["name"] for i in by_material}
+    (OUT / "interior.obj").write_text("mtllib interior.mtl\n" + obj_text(
+        [(names[i], tris) for i, tris in sorted(by_material.items())]))
+    mtl = []
+    for i in sorted(by_material):
+        kd, ke = base_colour(materials[i]), emission(materials[i])
+        mtl.append(f"newmtl {names[i]}\nKa 0 0 0\nKd {kd[0]} {kd[1]} {kd[2]}\nKs 0 0 0\nNs 1\n"
+                   f"Ke {ke[0]} {ke[1]} {ke[2]}\nillum 1\n")
+    (OUT / "interior.mtl").write_text("".join(mtl))
+    eye, forward = camera["eye"], camera["forward"]
+    target = [eye[k] + forward[k] for k in range(3)]
+    sky = json.loads(SETTINGS.read_text())["sky"]
+    (OUT / "interior.rayme.json").write_text(json.dumps({
+        "ambient": [0, 0, 0], "sky": sky,
+        "camera": {"eye": eye, "target": target, "up": list(camera["up"]), "vfov_deg": camera["vfov_deg"]},
+        "lights": [{"type": "directional", "name": "sun", "direction": list(sun["direction"]),
+                    "color": [c / math.pi for c in sun["irradiance"]]}],
+    }, indent=1))
+    shapes = {}
+    for i, tris in by_material.items():
+        path = OUT / f"mitsuba-{names[i]}.obj"
+        path.write_text(obj_text([(None, tris)]))
+        shape = {"filename": str(path), "bsdf": base_colour(materials[i])}
+        ke = emission(materials[i])
+        if any(ke):
+            # Mitsuba's area emitter lights one face: a flipped copy lights the other.
+            back = OUT / f"mitsuba-{names[i]}-back.obj"
+            back.write_text(obj_text([(None, tris)], flip=True))
+            shapes[names[i] + "-back"] = {"filename": str(back), "bsdf": shape["bsdf"], "emitter": ke}
+            shape["emitter"] = ke
+        shapes[names[i]] = shape
+    view = {"eye": eye, "target": target, "up": list(camera["up"]), "vfov": camera["vfov_deg"],
+            "width": width, "height": height}
+    return OUT / "interior.obj", shapes, sun, sky, view
+
+
+def mitsuba_scene(mi, setup, emitter_samples, bsdf_samples):
+    shapes, sun, sky, view = setup
+    scene = {
+        "type": "scene",
+        "integrator": {"type": "direct", "emitter_samples": emitter_samples, "bsdf_samples": bsdf_samples},
+        "sensor": {
+            "type": "perspective", "fov": view["vfov"], "fov_axis": "y",
+            "to_world": common.look_at(mi, view["eye"], view["target"], view["up"]),
+            "film": {"type": "hdrfilm", "width": view["width"], "height": view["height"],
+                     "rfilter": {"type": "box"}},
+            "sampler": {"type": "independent", "sample_count": 1},
+        },
+        "sky": {"type": "constant", "radiance": {"type": "rgb", "value": sky}},
+        "sun": {"type": "directional", "direction": list(sun["direction"]),
+                "irradiance": {"type": "rgb", "value": sun["irradiance"]}},
+    }
+    for name, shape in shapes.items():
+        entry = {"type": "obj", "filename": shape["filename"], "face_normals": False,
+                 "bsdf": {"type": "twosided", "bsdf": {"type": "diffuse",
+                                                        "reflectance": {"type": "rgb", "value": shape["bsdf"]}}}}
+        if "emitter" in shape:
+            entry["emitter"] = {"type": "area", "radiance": {"type": "rgb", "value": shape["emitter"]}}
+        scene[name] = entry
+    return mi.load_dict(scene)
+
+
+def relative_error(np, image, reference):
+    """Relative RMSE of `image` after the scale that fits it best to `reference`."""
+    scale = (image * reference).sum() / (image * image).sum()
+    return float(np.sqrt(((scale * image - reference) ** 2).mean()) / np.sqrt((reference ** 2).mean()))
+
+
+def main():
+    width = int(sys.argv[sys.argv.index("--width") + 1]) if "--width" in sys.argv else WIDTH
+    height = int(sys.argv[sys.argv.index("--height") + 1]) if "--height" in sys.argv else HEIGHT
+    if len(sys.argv) >= 3 and sys.argv[1] == "--probe":
+        import mitsuba as mi
+        mi.set_variant(sys.argv[2])
+        import drjit as dr
+        _, *setup = write_scenes(16, 12)
+        dr.eval(mi.render(mitsuba_scene(mi, setup, 1, 1), spp=1))
+        return 0
+    try:
+        import drjit as dr
+        import mitsuba as mi
+        import numpy as np
+    except ImportError:
+        print("mitsuba_interior: skipped: needs the mitsuba and numpy packages")
+        return 0
+    rayme = sys.argv[1]
+    reps = int(sys.argv[sys.argv.index("--reps") + 1]) if "--reps" in sys.argv else 3
+    obj, *setup = write_scenes(width, height)
+    settings = OUT / "interior.rayme.json"
+
+    def rayme_render(spp, light_samples, name, runs=reps):
+        out = OUT / name
+        times = []
+        for _ in range(runs):
+            subprocess.run([rayme, "render", str(obj), "--settings", str(settings), "--width", str(width),
+                            "--height", str(height), "--spp", str(spp), "--light-samples", str(light_samples),
+                            "-q", "-o", str(out), "--stats-json", f"{out}.json"], check=True)
+            stats = json.loads(pathlib.Path(f"{out}.json").read_text())
+            times.append((stats[0] if isinstance(stats, list) else stats)["render_s"])
+        return np.array(mi.Bitmap(str(out)))[:, :, :3], statistics.median(times)
+
+    def mitsuba_render(scene, spp, seed, runs=reps):
+        times, image = [], None
+        for _ in range(runs):
+            start = time.perf_counter()
+            image = mi.render(scene, spp=spp, seed=seed)
+            dr.eval(image)
+            dr.sync_thread()
+            times.append(time.perf_counter() - start)
+        return np.array(image)[:, :, :3], statistics.median(times)
+
+    variants = [v for v in ("llvm_ad_rgb", "scalar_rgb") if common.mitsuba_variant_works(__file__, v)]
+    if not variants:
+        print("mitsuba_interior: skipped: no Mitsuba variant renders this scene")
+        return 0
+    mi.set_variant(variants[0])
+    reference, _ = mitsuba_render(mitsuba_scene(mi, setup, 1, 1), REFERENCE_SPP, 99, runs=1)
+    ours_reference, _ = rayme_render(REFERENCE_SPP, 1, "rayme-reference.exr", runs=1)
+    scale = (ours_reference * reference).sum() / (ours_reference ** 2).sum()
+    print(f"references ({width}x{height}): rayme's against Mitsuba's, relative RMSE "
+          f"{relative_error(np, ours_reference, reference):.4f} after a scale of {scale:.4f}")
+    print("| renderer | setting | render ms | relative RMSE |\n|---|---|---|---|")
+    for variant in variants:
+        mi.set_variant(variant)
+        for es, bs in ((1, 0), (0, 1), (1, 1)):
+            scene = mitsuba_scene(mi, setup, es, bs)
+            mitsuba_render(scene, 1, 0, runs=1)  # warm-up: JIT compilation, BVH
+            for spp in (1, 4, 16, 64):
+                image, seconds = mitsuba_render(scene, spp, 1)
+                print(f"| Mitsuba {mi.__version__} {variant} | emitter {es}, bsdf {bs}, {spp} spp "
+                      f"| {seconds * 1e3:.0f} | {relative_error(np, image, reference):.4f} |", flush=True)
+    for spp, light_samples in ((1, 1), (4, 1), (16, 1), (64, 1), (1, 4), (4, 4), (16, 4), (1, 16), (4, 16)):
+        image, seconds = rayme_render(spp, light_samples, "rayme.exr")
+        print(f"| rayme | --spp {spp} --light-samples {light_samples} | {seconds * 1e3:.0f} "
+              f"| {relative_error(np, image, ours_reference):.4f} |", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
