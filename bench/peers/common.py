@@ -101,3 +101,24 @@ def mitsuba_variant_works(script, variant):
     if not ok:
         print(f"mitsuba: variant {variant} does not render this scene here")
     return ok
+
+
+def relative_error(np, image, reference):
+    """Relative RMSE of `image` after the scale that fits it best to `reference`."""
+    scale = (image * reference).sum() / (image * image).sum()
+    return float(np.sqrt(((scale * image - reference) ** 2).mean()) / np.sqrt((reference ** 2).mean()))
+
+
+def timed_mitsuba_render(mi, dr, np, scene, spp, seed, runs):
+    """Mitsuba's render of `scene` (its linear RGB) and the median of `runs` timed renders, each
+    waited for to the end (evaluated and synchronised)."""
+    import statistics
+    import time
+    times, image = [], None
+    for _ in range(runs):
+        start = time.perf_counter()
+        image = mi.render(scene, spp=spp, seed=seed)
+        dr.eval(image)
+        dr.sync_thread()
+        times.append(time.perf_counter() - start)
+    return np.array(image)[:, :, :3], statistics.median(times)

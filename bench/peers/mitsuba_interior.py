@@ -28,7 +28,6 @@ import pathlib
 import statistics
 import subprocess
 import sys
-import time
 
 import common
 
@@ -196,11 +195,6 @@ def mitsuba_scene(mi, setup, emitter_samples, bsdf_samples):
     return mi.load_dict(scene)
 
 
-def relative_error(np, image, reference):
-    """Relative RMSE of `image` after the scale that fits it best to `reference`."""
-    scale = (image * reference).sum() / (image * image).sum()
-    return float(np.sqrt(((scale * image - reference) ** 2).mean()) / np.sqrt((reference ** 2).mean()))
-
 
 def main():
     width = int(sys.argv[sys.argv.index("--width") + 1]) if "--width" in sys.argv else WIDTH
@@ -236,14 +230,7 @@ def main():
         return np.array(mi.Bitmap(str(out)))[:, :, :3], statistics.median(times)
 
     def mitsuba_render(scene, spp, seed, runs=reps):
-        times, image = [], None
-        for _ in range(runs):
-            start = time.perf_counter()
-            image = mi.render(scene, spp=spp, seed=seed)
-            dr.eval(image)
-            dr.sync_thread()
-            times.append(time.perf_counter() - start)
-        return np.array(image)[:, :, :3], statistics.median(times)
+        return common.timed_mitsuba_render(mi, dr, np, scene, spp, seed, runs)
 
     variants = [v for v in ("llvm_ad_rgb", "scalar_rgb") if common.mitsuba_variant_works(__file__, v)]
     if not variants:
@@ -254,7 +241,7 @@ def main():
     ours_reference, _ = rayme_render(REFERENCE_SPP, 1, "rayme-reference.exr", runs=1)
     scale = (ours_reference * reference).sum() / (ours_reference ** 2).sum()
     print(f"references ({width}x{height}): rayme's against Mitsuba's, relative RMSE "
-          f"{relative_error(np, ours_reference, reference):.4f} after a scale of {scale:.4f}")
+          f"{common.relative_error(np, ours_reference, reference):.4f} after a scale of {scale:.4f}")
     print("| renderer | setting | render ms | relative RMSE |\n|---|---|---|---|")
     for variant in variants:
         mi.set_variant(variant)
@@ -264,11 +251,11 @@ def main():
             for spp in (1, 4, 16, 64):
                 image, seconds = mitsuba_render(scene, spp, 1)
                 print(f"| Mitsuba {mi.__version__} {variant} | emitter {es}, bsdf {bs}, {spp} spp "
-                      f"| {seconds * 1e3:.0f} | {relative_error(np, image, reference):.4f} |", flush=True)
+                      f"| {seconds * 1e3:.0f} | {common.relative_error(np, image, reference):.4f} |", flush=True)
     for spp, light_samples in ((1, 1), (4, 1), (16, 1), (64, 1), (1, 4), (4, 4), (16, 4), (1, 16), (4, 16)):
         image, seconds = rayme_render(spp, light_samples, "rayme.exr")
         print(f"| rayme | --spp {spp} --light-samples {light_samples} | {seconds * 1e3:.0f} "
-              f"| {relative_error(np, image, ours_reference):.4f} |", flush=True)
+              f"| {common.relative_error(np, image, ours_reference):.4f} |", flush=True)
     return 0
 
 

@@ -19,7 +19,6 @@ import pathlib
 import statistics
 import subprocess
 import sys
-import time
 
 import common
 
@@ -64,11 +63,6 @@ def mitsuba_scene(mi, emitter_samples, bsdf_samples):
     })
 
 
-def relative_error(np, image, reference):
-    """Relative RMSE of `image` after the scale that fits it best to `reference`."""
-    scale = (image * reference).sum() / (image * image).sum()
-    return float(np.sqrt(((scale * image - reference) ** 2).mean()) / np.sqrt((reference ** 2).mean()))
-
 
 def main():
     if len(sys.argv) == 3 and sys.argv[1] == "--probe":
@@ -104,14 +98,7 @@ def main():
         return np.array(mi.Bitmap(str(out)))[:, :, :3], statistics.median(times)
 
     def mitsuba_render(scene, spp, seed):
-        times, image = [], None
-        for _ in range(reps):
-            start = time.perf_counter()
-            image = mi.render(scene, spp=spp, seed=seed)
-            dr.eval(image)
-            dr.sync_thread()
-            times.append(time.perf_counter() - start)
-        return np.array(image)[:, :, :3], statistics.median(times)
+        return common.timed_mitsuba_render(mi, dr, np, scene, spp, seed, reps)
 
     variants = [v for v in ("llvm_ad_rgb", "scalar_rgb") if common.mitsuba_variant_works(__file__, v)]
     if not variants:
@@ -120,7 +107,7 @@ def main():
     mi.set_variant(variants[0])
     reference, _ = mitsuba_render(mitsuba_scene(mi, 0, 1), REFERENCE_SPP, 99)
     ours_reference, _ = rayme_render(REFERENCE_SPP, 1, "rayme-reference.exr")
-    print(f"references: rayme's against Mitsuba's, relative RMSE {relative_error(np, ours_reference, reference):.4f}")
+    print(f"references: rayme's against Mitsuba's, relative RMSE {common.relative_error(np, ours_reference, reference):.4f}")
     print("| renderer | setting | render ms | relative RMSE |\n|---|---|---|---|")
     for variant in variants:
         mi.set_variant(variant)
@@ -130,11 +117,11 @@ def main():
             for spp in (1, 4, 16, 64):
                 image, seconds = mitsuba_render(scene, spp, 1)
                 print(f"| Mitsuba {mi.__version__} {variant} | emitter {es}, bsdf {bs}, {spp} spp "
-                      f"| {seconds * 1e3:.0f} | {relative_error(np, image, reference):.4f} |")
+                      f"| {seconds * 1e3:.0f} | {common.relative_error(np, image, reference):.4f} |")
     for spp, light_samples in ((1, 1), (4, 1), (16, 1), (64, 1), (1, 4), (1, 16), (4, 4)):
         image, seconds = rayme_render(spp, light_samples, "rayme.exr")
         print(f"| rayme | --spp {spp} --light-samples {light_samples} | {seconds * 1e3:.0f} "
-              f"| {relative_error(np, image, ours_reference):.4f} |")
+              f"| {common.relative_error(np, image, ours_reference):.4f} |")
     return 0
 
 
