@@ -109,16 +109,93 @@ def relative_error(np, image, reference):
     return float(np.sqrt(((scale * image - reference) ** 2).mean()) / np.sqrt((reference ** 2).mean()))
 
 
-def timed_mitsuba_render(mi, dr, np, scene, spp, seed, runs):
-    """Mitsuba's render of `scene` (its linear RGB) and the median of `runs` timed renders, each
-    waited for to the end (evaluated and synchronised)."""
-    import statistics
+def timed_mitsuba_render(mi, dr, np, scene, spp, seed):
+    """Mitsuba's render of `scene` (its linear RGB) and its time in seconds, waited for to the
+    end (evaluated and synchronised)."""
     import time
-    times, image = [], None
-    for _ in range(runs):
-        start = time.perf_counter()
-        image = mi.render(scene, spp=spp, seed=seed)
-        dr.eval(image)
-        dr.sync_thread()
-        times.append(time.perf_counter() - start)
-    return np.array(image)[:, :, :3], statistics.median(times)
+    start = time.perf_counter()
+    image = mi.render(scene, spp=spp, seed=seed)
+    dr.eval(image)
+    dr.sync_thread()
+    return np.array(image)[:, :, :3], time.perf_counter() - start
+
+
+def mitsuba_reference(mi, dr, np, scene, spp):
+    """Mitsuba's converged render of `scene`: the mean of two independent renders of `spp`
+    samples per pixel each; and that mean's own relative RMSE, measured from the two renders'
+    difference (the error of their mean is half the RMS of their difference)."""
+    first, _ = timed_mitsuba_render(mi, dr, np, scene, spp, 98)
+    second, _ = timed_mitsuba_render(mi, dr, np, scene, spp, 99)
+    reference = (first + second) / 2
+    own_error = float(np.sqrt((((first - second) / 2) ** 2).mean()) / np.sqrt((reference ** 2).mean()))
+    return reference, own_error
+
+
+def timed_rounds(entries, rounds):
+    """Every entry, a (renderer, setting, render) triple whose `render()` returns (image,
+    seconds), run once per round for `rounds` rounds, forwards in even rounds and backwards in
+    odd ones, so that both renderers see the machine's slow spells alike. Returns one dict per
+    entry: renderer, setting, seconds (the median) and image (the last)."""
+    import statistics
+    times = [[] for _ in entries]
+    images = [None] * len(entries)
+    for r in range(rounds):
+        order = range(len(entries)) if r % 2 == 0 else reversed(range(len(entries)))
+        for i in order:
+            images[i], seconds = entries[i][2]()
+            times[i].append(seconds)
+    return [{"renderer": renderer, "setting": setting, "seconds": statistics.median(times[i]),
+             "image": images[i]} for i, (renderer, setting, _) in enumerate(entries)]
+
+
+def time_at_error(curves, error):
+    """The least time any of `curves` (each a list of (error, seconds) from fewest to most
+    samples) takes to reach `error`, interpolated log-log between the two measured points that
+    bracket it; None when no curve's measurements bracket it (no extrapolation)."""
+    best = None
+    for curve in curves:
+        for (e0, t0), (e1, t1) in zip(curve, curve[1:]):
+            if min(e0, e1) <= error <= max(e0, e1) and e0 != e1:
+                f = math.log(error / e0) / math.log(e1 / e0)
+                t = math.exp(math.log(t0) + f * (math.log(t1) - math.log(t0)))
+                best = t if best is None else min(best, t)
+    return best
+
+
+def print_equal_error(ours, curves, peer):
+    """For each of rayme's (setting, error, seconds) points: the peer's interpolated time at
+    that error (`time_at_error` over its `curves`) and rayme's time as a ratio of it."""
+    print(f"| rayme setting | relative RMSE | rayme ms | {peer} ms at that error | rayme / {peer} |")
+    print("|---|---|---|---|---|")
+    for setting, error, seconds in ours:
+        peer_seconds = time_at_error(curves, error)
+        if peer_seconds is None:
+            print(f"| {setting} | {error:.4f} | {seconds * 1e3:.0f} | outside its measured range | |")
+        else:
+            print(f"| {setting} | {error:.4f} | {seconds * 1e3:.0f} | {peer_seconds * 1e3:.0f} "
+                  f"| {seconds / peer_seconds:.2f} |")
+
+
+def report_rounds(np, rows, reference, reference_error, ours_reference, peer):
+    """The table of `timed_rounds`' rows, each with its relative RMSE against its own
+    renderer's reference, then `print_equal_error` of rayme's rows against the peer's
+    strategies (a row's setting up to its last comma, e.g. "emitter 1, bsdf 1", names its
+    strategy). The peer's errors are net of its reference's own, `reference_error` (independent
+    errors add in quadrature). rayme's rows are against `ours_reference`, a render that
+    continues their own sample sequences to many more samples: its noise is correlated with
+    theirs, not added to it."""
+    print("| renderer | setting | render ms | relative RMSE |\n|---|---|---|---|")
+    curves, ours = {}, []
+    for row in rows:
+        if row["renderer"] == "rayme":
+            error = relative_error(np, row["image"], ours_reference)
+        else:
+            raw = relative_error(np, row["image"], reference)
+            error = math.sqrt(max(raw * raw - reference_error * reference_error, 0.0))
+        print(f"| {row['renderer']} | {row['setting']} | {row['seconds'] * 1e3:.0f} | {error:.4f} |")
+        if row["renderer"] == "rayme":
+            ours.append((row["setting"], error, row["seconds"]))
+        else:
+            curves.setdefault(row["setting"].rsplit(",", 1)[0], []).append((error, row["seconds"]))
+    print(f"\nEqual error: {peer}'s fastest strategy at each of rayme's errors\n")
+    print_equal_error(ours, list(curves.values()), peer)

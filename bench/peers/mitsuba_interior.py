@@ -14,18 +14,21 @@ The sun's OpenGL colour is its irradiance ÷ π, so both renderers light a Lambe
 the references' relative RMSE checks the two scenes agree.
 
 Error: relative RMSE of the linear RGB after one linear fit (a scale) to the renderer's own
-reference (1024 samples per pixel, one light sample each for rayme). Mitsuba is timed with
+reference: Mitsuba's the mean of two independent 512-spp renders, its errors net of that
+reference's own (measured from the two renders' difference); rayme's 4096 spp (one light
+sample each), which continues the sequences of the renders it checks. Mitsuba is timed with
 emitter sampling, BSDF sampling and both (MIS), in every RGB variant that renders this scene
 (each probed in a child process; llvm_ad_rgb's area emitter needs an LLVM newer than Debian
 12's); rayme with --spp N and --light-samples L. Times are render times only (no load, no BVH
-build), the median of `--reps` runs.
+build), the median of `--reps` alternating rounds (every setting of both renderers once per
+round); then, at each of rayme's errors, Mitsuba's time read off its fastest strategy's curve
+(log-log between the two settings that bracket that error).
 Needs the `mitsuba` and `numpy` Python packages; installs nothing; skips otherwise.
 Usage: mitsuba_interior.py RAYME_BINARY [--reps N] [--width W --height H]"""
 import base64
 import json
 import math
 import pathlib
-import statistics
 import subprocess
 import sys
 
@@ -33,11 +36,22 @@ import common
 
 WIDTH, HEIGHT = 320, 240
 REFERENCE_SPP = 1024
+RAYME_REFERENCE_SPP = 4096
+# Mitsuba's direct integrator: (emitter samples, BSDF samples) per hit, and the sample counts
+# each is timed at (MIS, the fastest, also at 256 so that it reaches rayme's lowest error).
+STRATEGIES = ((1, 0), (0, 1), (1, 1))
+MITSUBA_SPP = {(1, 0): (1, 4, 16, 64), (0, 1): (1, 4, 16, 64), (1, 1): (1, 4, 16, 64, 256)}
+# rayme: (--spp, --light-samples).
+RAYME_SETTINGS = ((1, 1), (4, 1), (16, 1), (64, 1), (1, 4), (4, 4), (16, 4), (1, 16), (4, 16))
 GLTF = common.ROOT / "scenes" / "interior.gltf"
 SETTINGS = common.ROOT / "scenes" / "interior.rayme.json"
 OUT = common.PEERS_OUT / "interior"
 COMPONENTS = {5126: ("f", 4), 5125: ("I", 4), 5123: ("H", 2)}
 SIZES = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4}
+# How far (metres) the flipped copy that makes an emitter two-sided for Mitsuba lies behind
+# it: a coincident copy z-fights, and the ceiling 1 cm above the lamp then misses half the
+# lamp's back face. Far above Mitsuba's ray epsilon, far below the scene's features.
+BACK_FACE_OFFSET = 5e-4
 
 
 def quat_rotate(q, v):
@@ -113,7 +127,8 @@ def base_colour(material):
 
 
 def obj_text(groups, flip=False):
-    """OBJ text of `groups`, (material name or None, triangles) pairs; `flip` reverses faces."""
+    """OBJ text of `groups`, (material name or None, triangles) pairs; `flip` reverses faces and
+    moves them BACK_FACE_OFFSET behind the original along its normal."""
     lines, count = [], 0
     for name, tris in groups:
         if name:
@@ -121,6 +136,8 @@ def obj_text(groups, flip=False):
         for tri in (reversed(t) if flip else t for t in tris):
             tri = list(tri)
             for p, n in tri:
+                if flip:
+                    p = [p[k] - BACK_FACE_OFFSET * n[k] for k in range(3)]
                 lines.append("v {!r} {!r} {!r}".format(*p))
                 lines.append("vn {!r} {!r} {!r}".format(*(-c for c in n) if flip else n))
             lines.append("f " + " ".join(f"{count + k}//{count + k}" for k in (1, 2, 3)))
@@ -218,44 +235,43 @@ def main():
     obj, *setup = write_scenes(width, height)
     settings = OUT / "interior.rayme.json"
 
-    def rayme_render(spp, light_samples, name, runs=reps):
+    def rayme_render(spp, light_samples, name):
         out = OUT / name
-        times = []
-        for _ in range(runs):
-            subprocess.run([rayme, "render", str(obj), "--settings", str(settings), "--width", str(width),
-                            "--height", str(height), "--spp", str(spp), "--light-samples", str(light_samples),
-                            "-q", "-o", str(out), "--stats-json", f"{out}.json"], check=True)
-            stats = json.loads(pathlib.Path(f"{out}.json").read_text())
-            times.append((stats[0] if isinstance(stats, list) else stats)["render_s"])
-        return np.array(mi.Bitmap(str(out)))[:, :, :3], statistics.median(times)
-
-    def mitsuba_render(scene, spp, seed, runs=reps):
-        return common.timed_mitsuba_render(mi, dr, np, scene, spp, seed, runs)
+        subprocess.run([rayme, "render", str(obj), "--settings", str(settings), "--width", str(width),
+                        "--height", str(height), "--spp", str(spp), "--light-samples", str(light_samples),
+                        "-q", "-o", str(out), "--stats-json", f"{out}.json"], check=True)
+        stats = json.loads(pathlib.Path(f"{out}.json").read_text())
+        seconds = (stats[0] if isinstance(stats, list) else stats)["render_s"]
+        return np.array(mi.Bitmap(str(out)))[:, :, :3], seconds
 
     variants = [v for v in ("llvm_ad_rgb", "scalar_rgb") if common.mitsuba_variant_works(__file__, v)]
     if not variants:
         print("mitsuba_interior: skipped: no Mitsuba variant renders this scene")
         return 0
     mi.set_variant(variants[0])
-    reference, _ = mitsuba_render(mitsuba_scene(mi, setup, 1, 1), REFERENCE_SPP, 99, runs=1)
-    ours_reference, _ = rayme_render(REFERENCE_SPP, 1, "rayme-reference.exr", runs=1)
+    reference, reference_error = common.mitsuba_reference(mi, dr, np, mitsuba_scene(mi, setup, 1, 1), REFERENCE_SPP // 2)
+    ours_reference, _ = rayme_render(RAYME_REFERENCE_SPP, 1, "rayme-reference.exr")
+    print(f"Mitsuba's reference ({REFERENCE_SPP} spp): its own relative RMSE {reference_error:.4f}")
     scale = (ours_reference * reference).sum() / (ours_reference ** 2).sum()
     print(f"references ({width}x{height}): rayme's against Mitsuba's, relative RMSE "
           f"{common.relative_error(np, ours_reference, reference):.4f} after a scale of {scale:.4f}")
-    print("| renderer | setting | render ms | relative RMSE |\n|---|---|---|---|")
+    # One Mitsuba variant per run of the rounds: drjit renders in the variant last set.
     for variant in variants:
         mi.set_variant(variant)
-        for es, bs in ((1, 0), (0, 1), (1, 1)):
+        entries = []
+        for es, bs in STRATEGIES:
             scene = mitsuba_scene(mi, setup, es, bs)
-            mitsuba_render(scene, 1, 0, runs=1)  # warm-up: JIT compilation, BVH
-            for spp in (1, 4, 16, 64):
-                image, seconds = mitsuba_render(scene, spp, 1)
-                print(f"| Mitsuba {mi.__version__} {variant} | emitter {es}, bsdf {bs}, {spp} spp "
-                      f"| {seconds * 1e3:.0f} | {common.relative_error(np, image, reference):.4f} |", flush=True)
-    for spp, light_samples in ((1, 1), (4, 1), (16, 1), (64, 1), (1, 4), (4, 4), (16, 4), (1, 16), (4, 16)):
-        image, seconds = rayme_render(spp, light_samples, "rayme.exr")
-        print(f"| rayme | --spp {spp} --light-samples {light_samples} | {seconds * 1e3:.0f} "
-              f"| {common.relative_error(np, image, ours_reference):.4f} |", flush=True)
+            common.timed_mitsuba_render(mi, dr, np, scene, 1, 0)  # warm-up: JIT compilation, BVH
+            for spp in MITSUBA_SPP[(es, bs)]:
+                entries.append((f"Mitsuba {mi.__version__} {variant}", f"emitter {es}, bsdf {bs}, {spp} spp",
+                                lambda scene=scene, spp=spp: common.timed_mitsuba_render(mi, dr, np, scene, spp, 1)))
+        for spp, light_samples in RAYME_SETTINGS:
+            entries.append(("rayme", f"--spp {spp} --light-samples {light_samples}",
+                            lambda spp=spp, ls=light_samples: rayme_render(spp, ls, f"rayme-{spp}-{ls}.exr")))
+        print(f"\n{reps} alternating rounds, median render times\n")
+        common.report_rounds(np, common.timed_rounds(entries, reps), reference, reference_error,
+                             ours_reference,
+                             f"Mitsuba {variant}")
     return 0
 
 

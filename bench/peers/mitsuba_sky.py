@@ -7,16 +7,18 @@ filter. rayme reads it as an OBJ with one MTL material (written into target/peer
 as the PLY with vertex normals that mitsuba_direct.py uses.
 
 Error: relative RMSE of the linear RGB after one linear fit (a scale) to the renderer's own
-reference (512 samples per pixel). Mitsuba is timed in each sampling configuration (emitter
-sampling, BSDF sampling, both) and every RGB variant that runs this scene (llvm_ad_rgb aborts
+reference: Mitsuba's the mean of two independent 256-spp renders, its errors net of that
+reference's own (measured from the two renders' difference); rayme's 4096 spp, which
+continues the sequences of the renders it checks. Mitsuba is timed in each sampling
+configuration (emitter sampling, BSDF sampling, both) and every RGB variant that runs this scene (llvm_ad_rgb aborts
 on Debian 12's LLVM 15 for the constant emitter, "Cannot select: fmaximum"; each is probed in a
 child process); rayme with --spp N and --light-samples 1, and with one sample a pixel and more
-sky rays. Times are render times only (no load, no BVH build), the median of `--reps` runs.
+sky rays. Times are render times only (no load, no BVH build), the median of `--reps`
+alternating rounds; then Mitsuba's time at each of rayme's errors (common.print_equal_error).
 Needs the `mitsuba` and `numpy` Python packages; installs nothing; skips otherwise.
 Usage: mitsuba_sky.py RAYME_BINARY [--reps N]"""
 import json
 import pathlib
-import statistics
 import subprocess
 import sys
 
@@ -26,6 +28,7 @@ WIDTH, HEIGHT = 480, 270
 SKY = [0.5, 0.6, 0.8]
 ALBEDO = 0.5
 REFERENCE_SPP = 512
+RAYME_REFERENCE_SPP = 4096
 OUT = common.PEERS_OUT / "sky"
 PLY = common.MONASTERY_PLY
 
@@ -88,40 +91,38 @@ def main():
 
     def rayme_render(spp, light_samples, name):
         out = OUT / name
-        times = []
-        for _ in range(reps):
-            subprocess.run([rayme, "render", str(obj), "--camera", str(common.VIEW), "--width", str(WIDTH),
-                            "--height", str(HEIGHT), "--spp", str(spp), "--light-samples", str(light_samples),
-                            "-q", "-o", str(out), "--stats-json", f"{out}.json"], check=True)
-            stats = json.loads(pathlib.Path(f"{out}.json").read_text())
-            times.append((stats[0] if isinstance(stats, list) else stats)["render_s"])
-        return np.array(mi.Bitmap(str(out)))[:, :, :3], statistics.median(times)
-
-    def mitsuba_render(scene, spp, seed):
-        return common.timed_mitsuba_render(mi, dr, np, scene, spp, seed, reps)
+        subprocess.run([rayme, "render", str(obj), "--camera", str(common.VIEW), "--width", str(WIDTH),
+                        "--height", str(HEIGHT), "--spp", str(spp), "--light-samples", str(light_samples),
+                        "-q", "-o", str(out), "--stats-json", f"{out}.json"], check=True)
+        stats = json.loads(pathlib.Path(f"{out}.json").read_text())
+        seconds = (stats[0] if isinstance(stats, list) else stats)["render_s"]
+        return np.array(mi.Bitmap(str(out)))[:, :, :3], seconds
 
     variants = [v for v in ("llvm_ad_rgb", "scalar_rgb") if common.mitsuba_variant_works(__file__, v)]
     if not variants:
         print("mitsuba_sky: skipped: no Mitsuba variant renders this scene")
         return 0
     mi.set_variant(variants[0])
-    reference, _ = mitsuba_render(mitsuba_scene(mi, 0, 1), REFERENCE_SPP, 99)
-    ours_reference, _ = rayme_render(REFERENCE_SPP, 1, "rayme-reference.exr")
+    reference, reference_error = common.mitsuba_reference(mi, dr, np, mitsuba_scene(mi, 0, 1), REFERENCE_SPP // 2)
+    ours_reference, _ = rayme_render(RAYME_REFERENCE_SPP, 1, "rayme-reference.exr")
+    print(f"Mitsuba's reference ({REFERENCE_SPP} spp): its own relative RMSE {reference_error:.4f}")
     print(f"references: rayme's against Mitsuba's, relative RMSE {common.relative_error(np, ours_reference, reference):.4f}")
-    print("| renderer | setting | render ms | relative RMSE |\n|---|---|---|---|")
     for variant in variants:
         mi.set_variant(variant)
+        entries = []
         for es, bs in ((1, 0), (0, 1), (1, 1)):
             scene = mitsuba_scene(mi, es, bs)
-            mitsuba_render(scene, 1, 0)  # warm-up: JIT compilation, BVH
+            common.timed_mitsuba_render(mi, dr, np, scene, 1, 0)  # warm-up: JIT compilation, BVH
             for spp in (1, 4, 16, 64):
-                image, seconds = mitsuba_render(scene, spp, 1)
-                print(f"| Mitsuba {mi.__version__} {variant} | emitter {es}, bsdf {bs}, {spp} spp "
-                      f"| {seconds * 1e3:.0f} | {common.relative_error(np, image, reference):.4f} |")
-    for spp, light_samples in ((1, 1), (4, 1), (16, 1), (64, 1), (1, 4), (1, 16), (4, 4)):
-        image, seconds = rayme_render(spp, light_samples, "rayme.exr")
-        print(f"| rayme | --spp {spp} --light-samples {light_samples} | {seconds * 1e3:.0f} "
-              f"| {common.relative_error(np, image, ours_reference):.4f} |")
+                entries.append((f"Mitsuba {mi.__version__} {variant}", f"emitter {es}, bsdf {bs}, {spp} spp",
+                                lambda scene=scene, spp=spp: common.timed_mitsuba_render(mi, dr, np, scene, spp, 1)))
+        for spp, light_samples in ((1, 1), (4, 1), (16, 1), (64, 1), (1, 4), (1, 16), (4, 4)):
+            entries.append(("rayme", f"--spp {spp} --light-samples {light_samples}",
+                            lambda spp=spp, ls=light_samples: rayme_render(spp, ls, f"rayme-{spp}-{ls}.exr")))
+        print(f"\n{reps} alternating rounds, median render times\n")
+        common.report_rounds(np, common.timed_rounds(entries, reps), reference, reference_error,
+                             ours_reference,
+                             f"Mitsuba {variant}")
     return 0
 
 
