@@ -10,6 +10,7 @@ use rayme::footprint::Footprint;
 use rayme::load::normals::DEFAULT_CREASE_ANGLE_DEG;
 use rayme::load::settings::Settings;
 use rayme::load::{load_scene_with, LoadOptions};
+use rayme::render::light_samples::default_light_samples;
 use rayme::render::optics::FresnelModel;
 use rayme::render::{AntiAliasing, SkipWork, WhittedSettings};
 use rayme::scene::{Light, LightKind, Scene};
@@ -191,9 +192,10 @@ pub struct ShadingArgs {
     pub min_contribution: f32,
     /// Shadow rays per light with a size (a "radius" or "angular_diameter_deg"), points on the
     /// emissive surfaces, sky and ambient-occlusion rays, per shading point: more for smoother
-    /// penumbrae and ambient occlusion.
-    #[arg(long, value_name = "N", default_value_t = WhittedSettings::default().light_samples)]
-    pub light_samples: u32,
+    /// penumbrae and ambient occlusion. Default: 16 a pixel, over the camera samples it takes
+    /// at least (16 with --aa none, 4 with adaptive AA, 1 from --spp 16 up).
+    #[arg(long, value_name = "N")]
+    pub light_samples: Option<u32>,
     /// Most rays a glossy reflection or refraction (a finite shininess, a glTF roughness above
     /// 0) takes at the first glossy surface, by the weight it reflects; 0 keeps perfect mirrors.
     #[arg(long, value_name = "N", default_value_t = WhittedSettings::default().glossy_samples)]
@@ -403,9 +405,10 @@ pub fn load_lit_scene(path: &Path, shading: &ShadingArgs, quiet: bool) -> Result
     Ok(scene)
 }
 
-/// The integrator settings the flags ask for: `--background`, when given, is what rays that
-/// miss see, rather than the scene's environment map or sky.
-pub fn whitted_settings(s: &ShadingArgs) -> WhittedSettings {
+/// The integrator settings the flags ask for under the anti-aliasing `aa`: `--background`, when
+/// given, is what rays that miss see, rather than the scene's environment map or sky;
+/// `--light-samples`, when not given, is rayme's choice for `aa`.
+pub fn whitted_settings(s: &ShadingArgs, aa: AntiAliasing) -> WhittedSettings {
     let defaults = WhittedSettings::default();
     let settings = WhittedSettings {
         max_depth: s.max_depth,
@@ -417,7 +420,7 @@ pub fn whitted_settings(s: &ShadingArgs) -> WhittedSettings {
         texture_filter: s.texture_filter,
         background: s.background.unwrap_or(defaults.background),
         environment_visible: s.background.is_none(),
-        light_samples: s.light_samples,
+        light_samples: s.light_samples.unwrap_or_else(|| default_light_samples(aa)),
         glossy_samples: s.glossy_samples,
         ambient_occlusion: s.ambient_occlusion,
         skip: s.no_skip.unwrap_or(SkipWork::ALL),

@@ -232,12 +232,13 @@ pub fn bench_frame(args: BenchFrameArgs) -> Result<()> {
         })
         .collect::<Result<_>>()?;
     let accels: Vec<(Backend, &Accel)> = built.iter().map(|(b, a)| (*b, a)).collect();
+    let aa = args.shading.anti_aliasing_or(rayme::render::AntiAliasing::None);
     let config = FrameConfig {
         camera,
         width: args.target.width,
         height: args.target.height,
-        settings: whitted_settings(&args.shading),
-        aa: args.shading.anti_aliasing_or(rayme::render::AntiAliasing::None),
+        settings: whitted_settings(&args.shading, aa),
+        aa,
         aa_threshold: args.shading.aa_threshold,
         threads: args.threads,
         reps: args.reps,

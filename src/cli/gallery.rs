@@ -62,11 +62,12 @@ fn render_tile(path: &Path, args: &GalleryArgs, backend: Backend) -> Result<raym
         .files
         .check_footprint(&scene, backend, args.image.width, args.image.height)?;
     let accel = Accel::build_with(&scene, backend, args.image.build_options())?;
+    let aa = args.shading.anti_aliasing_or(rayme::render::AntiAliasing::Adaptive);
     let mut renderer = Renderer::new(&scene, &accel)
         .resolution(args.image.width, args.image.height)
         .camera(scene.default_camera())
-        .with_settings(whitted_settings(&args.shading))
-        .anti_aliasing(args.shading.anti_aliasing_or(rayme::render::AntiAliasing::Adaptive));
+        .with_settings(whitted_settings(&args.shading, aa))
+        .anti_aliasing(aa);
     if let Some(t) = args.image.threads {
         renderer = renderer.threads(t);
     }

@@ -110,7 +110,11 @@ fn check_options(args: &RenderArgs) -> Result<Backend> {
         return Err(Error::Invalid("--ambient-occlusion must be a positive distance".into()));
     }
     let max_samples = rayme::render::light_samples::MAX_LIGHT_SAMPLES;
-    if !(1..=max_samples).contains(&args.shading.light_samples) {
+    if args
+        .shading
+        .light_samples
+        .is_some_and(|n| !(1..=max_samples).contains(&n))
+    {
         return Err(Error::Invalid(format!("--light-samples must be in 1..={max_samples}")));
     }
     let max_glossy = rayme::render::glossy::MAX_GLOSSY_SAMPLES;
@@ -332,11 +336,12 @@ impl<'a> FrameContext<'a> {
     /// The renderer of one frame with `camera`, checked.
     fn renderer(&self, camera: CameraSpec) -> Result<Renderer<'a>> {
         let args = self.args;
+        let aa = args.shading.anti_aliasing_or(rayme::render::AntiAliasing::Adaptive);
         let mut renderer = Renderer::new(self.scene, self.accel)
             .resolution(args.image.width, args.image.height)
             .camera(camera)
-            .with_settings(whitted_settings(&args.shading))
-            .anti_aliasing(args.shading.anti_aliasing_or(rayme::render::AntiAliasing::Adaptive))
+            .with_settings(whitted_settings(&args.shading, aa))
+            .anti_aliasing(aa)
             .aa_threshold(args.shading.aa_threshold)
             .profile(self.profile);
         if let Some(t) = args.image.threads {

@@ -85,11 +85,12 @@ pub fn trace_pixel(args: TraceArgs) -> Result<()> {
     let default_camera = scene.default_camera();
     let camera = resolve_camera(&args.camera, default_camera)?;
     let accel = Accel::build_with(&scene, backend, args.image.build_options())?;
+    let aa = args.shading.anti_aliasing_or(rayme::render::AntiAliasing::None);
     let mut renderer = Renderer::new(&scene, &accel)
         .resolution(args.image.width, args.image.height)
         .camera(camera)
-        .with_settings(whitted_settings(&args.shading))
-        .anti_aliasing(args.shading.anti_aliasing_or(rayme::render::AntiAliasing::None))
+        .with_settings(whitted_settings(&args.shading, aa))
+        .anti_aliasing(aa)
         .aa_threshold(args.shading.aa_threshold);
     if let Some(t) = args.image.threads {
         renderer = renderer.threads(t);

@@ -68,11 +68,12 @@ pub fn view(args: ViewArgs) -> Result<()> {
     let scene = load_lit_scene(&args.scene, &args.shading, true)?;
     let default_camera = scene.default_camera();
     let camera = resolve_camera(&args.camera, default_camera)?;
+    let aa = args.shading.anti_aliasing_or(rayme::render::AntiAliasing::None);
     let settings = ViewSettings {
         width: args.image.width,
         height: args.image.height,
-        whitted: whitted_settings(&args.shading),
-        aa: args.shading.anti_aliasing_or(rayme::render::AntiAliasing::None),
+        whitted: whitted_settings(&args.shading, aa),
+        aa,
         aa_threshold: args.shading.aa_threshold,
         reflections: true,
         refractions: true,

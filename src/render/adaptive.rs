@@ -19,7 +19,7 @@
 use super::path_samples::CameraSamples;
 use super::sampling::{
     adaptive_sample_count, display_spread, needs_refinement, AdaptiveSequence, DisplayMoments,
-    ADAPTIVE_FIRST_REFINEMENT, ADAPTIVE_MAX_SAMPLES,
+    ADAPTIVE_FIRST_REFINEMENT, ADAPTIVE_MAX_SAMPLES, NOISY_FIRST_ROUND,
 };
 use super::stats::RenderStats;
 use super::tiles::{Tile, TileContext, TileScratch};
@@ -30,9 +30,6 @@ use glam::Vec3;
 /// Two thirds integrates x² across the pixel exactly: over [−½, ½] that is 1/12, and
 /// ⅔·0 + ⅓·¼ = 1/12 (equal weights would blur smooth gradients such as textures more).
 const CENTRE_WEIGHT: f32 = 2.0 / 3.0;
-
-/// The samples every pixel of a noisy scene starts with.
-const NOISY_FIRST_ROUND: usize = 4;
 
 /// The estimated error of a noisy pixel's mean (display units) that stops its refinement, as a
 /// fraction of the threshold.
@@ -140,7 +137,7 @@ impl<A: Accelerator> TileContext<'_, A> {
             // (Where light is sampled, its pixels stop after their first round, which agrees
             // with itself.)
             let (tw, th) = ((tile.x1 - tile.x0) as u64, (tile.y1 - tile.y0) as u64);
-            let per_pixel = if self.noisy { NOISY_FIRST_ROUND } else { 1 };
+            let per_pixel = if self.noisy { NOISY_FIRST_ROUND as usize } else { 1 };
             let samples = (tw + 1) * (th + 1) + per_pixel as u64 * tw * th;
             if let Some(l) = self.empty_tile_radiance(tile, samples, stats) {
                 let (value, taken) = if self.noisy {
@@ -177,7 +174,7 @@ impl<A: Accelerator> TileContext<'_, A> {
                 })
                 .collect();
             stats.pixels_refined += pixels.len() as u64;
-            self.refine(tile, pixels, (active, NOISY_FIRST_ROUND), rows, scratch, stats);
+            self.refine(tile, pixels, (active, NOISY_FIRST_ROUND as usize), rows, scratch, stats);
             return;
         }
         // A pixel whose corners alone differ by more than the threshold is refined whatever its

@@ -11,13 +11,26 @@
 
 use super::interaction::SurfaceInteraction;
 use super::path_samples::SampleStream;
+use super::sampling::AntiAliasing;
 use super::shadow_batch::ShadowSample;
 use crate::math::orthonormal_basis;
 use crate::scene::{Light, LightKind};
 use glam::Vec3;
 
-/// The shadow samples per light with a size when the settings say nothing.
+/// The light samples a pixel takes per light with a size (and per sky, environment, emitters,
+/// AO) when the settings say nothing, spread over its first camera samples
+/// ([`default_light_samples`]); [`WhittedSettings`](super::WhittedSettings)' default, for
+/// one camera sample.
 pub const DEFAULT_LIGHT_SAMPLES: u32 = 16;
+
+/// rayme's choice of light samples per hit under `aa`: [`DEFAULT_LIGHT_SAMPLES`] over the camera
+/// samples every pixel takes at least, and at least one. A pixel's light samples are nets
+/// across its camera samples ([`PathSamples`](super::path_samples::PathSamples)), so more camera
+/// samples with fewer light samples each converge about as fast per shadow ray and also sample
+/// the pixel's area, the lens and the glossy lobes.
+pub fn default_light_samples(aa: AntiAliasing) -> u32 {
+    (DEFAULT_LIGHT_SAMPLES / aa.first_samples()).max(1)
+}
 
 /// Most shadow samples per light and point (the Sobol sequence's length is 2^16).
 pub const MAX_LIGHT_SAMPLES: u32 = 4096;

@@ -34,6 +34,26 @@ pub enum AntiAliasing {
 /// The most samples per pixel `--spp` takes.
 pub const MAX_SAMPLES_PER_PIXEL: u32 = 4096;
 
+/// The samples every pixel of a noisy scene (one that samples light) starts with under
+/// [`AntiAliasing::Adaptive`].
+pub const NOISY_FIRST_ROUND: u32 = 4;
+
+impl AntiAliasing {
+    /// The camera samples every pixel takes at least where light is sampled (a scene with
+    /// lights with a size, emitters, a sky, an environment or ambient occlusion).
+    pub fn first_samples(self) -> u32 {
+        match self {
+            AntiAliasing::None => 1,
+            AntiAliasing::X4 => 4,
+            AntiAliasing::X8 => 8,
+            AntiAliasing::X16 => 16,
+            AntiAliasing::Adaptive => NOISY_FIRST_ROUND,
+            AntiAliasing::Reference => REFERENCE_SAMPLES as u32,
+            AntiAliasing::Samples(n) => n,
+        }
+    }
+}
+
 impl std::str::FromStr for AntiAliasing {
     type Err = crate::Error;
     fn from_str(s: &str) -> crate::Result<Self> {

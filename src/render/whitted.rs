@@ -57,7 +57,10 @@ pub struct WhittedSettings {
     /// sky), when it has one, rather than the background.
     pub environment_visible: bool,
     /// Shadow rays per light with a size (a sphere light, a sun's disc), points on the
-    /// emissive surfaces, rays towards the sky, and ambient-occlusion rays, per shading point.
+    /// emissive surfaces, rays towards the sky, and ambient-occlusion rays, per shading point
+    /// (default [`DEFAULT_LIGHT_SAMPLES`](super::light_samples::DEFAULT_LIGHT_SAMPLES), for one
+    /// camera sample a pixel; [`default_light_samples`](super::light_samples::default_light_samples)
+    /// suits it to an anti-aliasing mode).
     pub light_samples: u32,
     /// Most glossy rays a blurred reflection or refraction takes at the first glossy surface
     /// (see `glossy`); 0 makes every surface a perfect mirror.

@@ -434,3 +434,46 @@ fn the_ray_tree_keeps_each_emitters_samples_apart() {
         e.occluded
     );
 }
+
+/// The CLI's `--light-samples` default is 16 a pixel, spread over the camera samples every
+/// pixel takes at least: each anti-aliasing mode renders the committed Cornell box (lit by an
+/// emissive lamp) exactly as with that count given, and adaptive AA's default is not 16.
+#[test]
+fn the_clis_default_light_samples_are_16_over_a_pixels_first_camera_samples() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = common::scene_path("cornell-box.gltf");
+    let render = |name: &str, extra: &[&str]| -> Vec<u8> {
+        let out = dir.path().join(format!("{name}.exr"));
+        let mut args: Vec<&dyn AsRef<std::ffi::OsStr>> = vec![
+            &"render",
+            &scene,
+            &"-q",
+            &"--width",
+            &"40",
+            &"--height",
+            &"30",
+            &"-o",
+            &out,
+        ];
+        args.extend(extra.iter().map(|a| a as &dyn AsRef<std::ffi::OsStr>));
+        common::rayme_ok(&args);
+        std::fs::read(&out).unwrap()
+    };
+    for (aa, light_samples) in [
+        (["--aa", "none"], "16"),
+        (["--aa", "adaptive"], "4"),
+        (["--aa", "8"], "2"),
+        (["--spp", "32"], "1"),
+    ] {
+        let default = render("default", &aa);
+        let given = render("given", &[aa[0], aa[1], "--light-samples", light_samples]);
+        assert!(
+            default == given,
+            "{aa:?}: the default is not --light-samples {light_samples}"
+        );
+    }
+    assert!(
+        render("adaptive", &[]) != render("sixteen", &["--light-samples", "16"]),
+        "adaptive AA's default light samples are 16"
+    );
+}
