@@ -6,7 +6,7 @@ radiance (3, 2, 1) at height 2 facing down, and a grey square halfway up that ca
 shadow; a camera below the lamp's height looking at the floor. Mitsuba renders the reference at
 1024 spp (scalar_rgb: its llvm variant's area emitter needs an LLVM newer than Debian 12's); then
 rayme at 1, 4, 16, 64 spp with one light sample each (so a sample is a camera ray and one
-emitter sample, as Mitsuba's is), and at its defaults (adaptive AA, 16 light samples). Reports
+emitter sample, as Mitsuba's is), and at its defaults (adaptive AA, 4 light samples a hit). Reports
 the relative RMSE (RMS error / mean of the reference) after one linear fit of rayme's image to
 Mitsuba's, the fitted scale (1 when the units agree), and the error's slope against samples per
 pixel (−0.5 is 1/√N). Installs nothing; skips without the `mitsuba` package.
@@ -123,7 +123,7 @@ def main():
             errors.append((spp, rel))
             print(f"rayme --spp {spp:3d} --light-samples 1: relative RMSE {rel:.4f}, fitted scale {a:.4f}")
         rel, a = compare(np, ours([]), reference)
-        print(f"rayme defaults (adaptive AA, 16 light samples): relative RMSE {rel:.4f}, fitted scale {a:.4f}")
+        print(f"rayme defaults (adaptive AA, 4 light samples a hit): relative RMSE {rel:.4f}, fitted scale {a:.4f}")
         (n0, e0), (n1, e1) = errors[0], errors[-1]
         print(f"error slope against spp: {math.log(e1 / e0) / math.log(n1 / n0):.2f} (1/sqrt(N) is -0.50)")
         mitsuba_16 = np.array(mi.render(mitsuba_scene(mi, d, 16), seed=1))[:, :, :3]
