@@ -199,3 +199,54 @@ def report_rounds(np, rows, reference, reference_error, ours_reference, peer):
             curves.setdefault(row["setting"].rsplit(",", 1)[0], []).append((error, row["seconds"]))
     print(f"\nEqual error: {peer}'s fastest strategy at each of rayme's errors\n")
     print_equal_error(ours, list(curves.values()), peer)
+
+
+def timed_rayme_render(mi, np, rayme, args, out):
+    """rayme's `render` with `args` into the EXR `out`: its linear RGB and its render time (no
+    load, no BVH build), read from its --stats-json."""
+    subprocess.run([rayme, "render", *map(str, args), "-q", "-o", str(out), "--stats-json", f"{out}.json"],
+                   check=True)
+    stats = json.loads(pathlib.Path(f"{out}.json").read_text())
+    seconds = (stats[0] if isinstance(stats, list) else stats)["render_s"]
+    return np.array(mi.Bitmap(str(out)))[:, :, :3], seconds
+
+
+def equal_error_comparison(script, mi, dr, np, mitsuba_scene, rayme_render, plan, reps):
+    """rayme against Mitsuba at equal error, each against its own converged render. `plan`:
+    the Mitsuba reference's spp (`reference_spp`, two independent halves averaged), rayme's
+    (`rayme_reference_spp`), Mitsuba's sample counts by (emitter, BSDF) samples
+    (`mitsuba_spp`) and rayme's (--spp, --light-samples) pairs (`rayme_settings`).
+    `mitsuba_scene(emitter_samples, bsdf_samples)` loads the scene in the variant set;
+    `rayme_render(spp, light_samples, name)` renders into `name` as `timed_rayme_render`
+    does. Every Mitsuba RGB variant that renders the scene (each probed in a child process of
+    `script`) is timed against rayme in `reps` alternating rounds (`timed_rounds`,
+    `report_rounds`). Returns False when no variant renders it."""
+    name = pathlib.Path(script).stem
+    variants = [v for v in ("llvm_ad_rgb", "scalar_rgb") if mitsuba_variant_works(script, v)]
+    if not variants:
+        print(f"{name}: skipped: no Mitsuba variant renders this scene")
+        return False
+    mi.set_variant(variants[0])
+    reference, reference_error = mitsuba_reference(mi, dr, np, mitsuba_scene(1, 1), plan["reference_spp"] // 2)
+    ours_reference, _ = rayme_render(plan["rayme_reference_spp"], 1, "rayme-reference.exr")
+    scale = (ours_reference * reference).sum() / (ours_reference ** 2).sum()
+    print(f"Mitsuba's reference ({plan['reference_spp']} spp): its own relative RMSE {reference_error:.4f}")
+    print(f"references: rayme's against Mitsuba's, relative RMSE "
+          f"{relative_error(np, ours_reference, reference):.4f} after a scale of {scale:.4f}")
+    # One Mitsuba variant per run of the rounds: drjit renders in the variant last set.
+    for variant in variants:
+        mi.set_variant(variant)
+        entries = []
+        for (es, bs), counts in plan["mitsuba_spp"].items():
+            scene = mitsuba_scene(es, bs)
+            timed_mitsuba_render(mi, dr, np, scene, 1, 0)  # warm-up: JIT compilation, BVH
+            for spp in counts:
+                entries.append((f"Mitsuba {mi.__version__} {variant}", f"emitter {es}, bsdf {bs}, {spp} spp",
+                                lambda scene=scene, spp=spp: timed_mitsuba_render(mi, dr, np, scene, spp, 1)))
+        for spp, light_samples in plan["rayme_settings"]:
+            entries.append(("rayme", f"--spp {spp} --light-samples {light_samples}",
+                            lambda spp=spp, ls=light_samples: rayme_render(spp, ls, f"rayme-{spp}-{ls}.exr")))
+        print(f"\n{reps} alternating rounds, median render times\n")
+        report_rounds(np, timed_rounds(entries, reps), reference, reference_error, ours_reference,
+                      f"Mitsuba {variant}")
+    return True

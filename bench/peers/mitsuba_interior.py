@@ -28,21 +28,19 @@ Usage: mitsuba_interior.py RAYME_BINARY [--reps N] [--width W --height H]"""
 import base64
 import json
 import math
-import pathlib
-import subprocess
 import sys
 
 import common
 
 WIDTH, HEIGHT = 320, 240
-REFERENCE_SPP = 1024
-RAYME_REFERENCE_SPP = 4096
-# Mitsuba's direct integrator: (emitter samples, BSDF samples) per hit, and the sample counts
-# each is timed at (MIS, the fastest, also at 256 so that it reaches rayme's lowest error).
-STRATEGIES = ((1, 0), (0, 1), (1, 1))
-MITSUBA_SPP = {(1, 0): (1, 4, 16, 64), (0, 1): (1, 4, 16, 64), (1, 1): (1, 4, 16, 64, 256)}
-# rayme: (--spp, --light-samples).
-RAYME_SETTINGS = ((1, 1), (4, 1), (16, 1), (64, 1), (1, 4), (4, 4), (16, 4), (1, 16), (4, 16))
+# The references' spp (Mitsuba's: two independent halves), Mitsuba's direct integrator's sample
+# counts by (emitter samples, BSDF samples) per hit (MIS, the fastest, also at 256 so that it
+# reaches rayme's lowest error), rayme's (--spp, --light-samples).
+PLAN = {
+    "reference_spp": 1024, "rayme_reference_spp": 4096,
+    "mitsuba_spp": {(1, 0): (1, 4, 16, 64), (0, 1): (1, 4, 16, 64), (1, 1): (1, 4, 16, 64, 256)},
+    "rayme_settings": ((1, 1), (4, 1), (16, 1), (64, 1), (1, 4), (4, 4), (16, 4), (1, 16), (4, 16)),
+}
 GLTF = common.ROOT / "scenes" / "interior.gltf"
 SETTINGS = common.ROOT / "scenes" / "interior.rayme.json"
 OUT = common.PEERS_OUT / "interior"
@@ -236,42 +234,12 @@ def main():
     settings = OUT / "interior.rayme.json"
 
     def rayme_render(spp, light_samples, name):
-        out = OUT / name
-        subprocess.run([rayme, "render", str(obj), "--settings", str(settings), "--width", str(width),
-                        "--height", str(height), "--spp", str(spp), "--light-samples", str(light_samples),
-                        "-q", "-o", str(out), "--stats-json", f"{out}.json"], check=True)
-        stats = json.loads(pathlib.Path(f"{out}.json").read_text())
-        seconds = (stats[0] if isinstance(stats, list) else stats)["render_s"]
-        return np.array(mi.Bitmap(str(out)))[:, :, :3], seconds
+        return common.timed_rayme_render(mi, np, rayme, [
+            obj, "--settings", settings, "--width", width, "--height", height, "--spp", spp,
+            "--light-samples", light_samples], OUT / name)
 
-    variants = [v for v in ("llvm_ad_rgb", "scalar_rgb") if common.mitsuba_variant_works(__file__, v)]
-    if not variants:
-        print("mitsuba_interior: skipped: no Mitsuba variant renders this scene")
-        return 0
-    mi.set_variant(variants[0])
-    reference, reference_error = common.mitsuba_reference(mi, dr, np, mitsuba_scene(mi, setup, 1, 1), REFERENCE_SPP // 2)
-    ours_reference, _ = rayme_render(RAYME_REFERENCE_SPP, 1, "rayme-reference.exr")
-    print(f"Mitsuba's reference ({REFERENCE_SPP} spp): its own relative RMSE {reference_error:.4f}")
-    scale = (ours_reference * reference).sum() / (ours_reference ** 2).sum()
-    print(f"references ({width}x{height}): rayme's against Mitsuba's, relative RMSE "
-          f"{common.relative_error(np, ours_reference, reference):.4f} after a scale of {scale:.4f}")
-    # One Mitsuba variant per run of the rounds: drjit renders in the variant last set.
-    for variant in variants:
-        mi.set_variant(variant)
-        entries = []
-        for es, bs in STRATEGIES:
-            scene = mitsuba_scene(mi, setup, es, bs)
-            common.timed_mitsuba_render(mi, dr, np, scene, 1, 0)  # warm-up: JIT compilation, BVH
-            for spp in MITSUBA_SPP[(es, bs)]:
-                entries.append((f"Mitsuba {mi.__version__} {variant}", f"emitter {es}, bsdf {bs}, {spp} spp",
-                                lambda scene=scene, spp=spp: common.timed_mitsuba_render(mi, dr, np, scene, spp, 1)))
-        for spp, light_samples in RAYME_SETTINGS:
-            entries.append(("rayme", f"--spp {spp} --light-samples {light_samples}",
-                            lambda spp=spp, ls=light_samples: rayme_render(spp, ls, f"rayme-{spp}-{ls}.exr")))
-        print(f"\n{reps} alternating rounds, median render times\n")
-        common.report_rounds(np, common.timed_rounds(entries, reps), reference, reference_error,
-                             ours_reference,
-                             f"Mitsuba {variant}")
+    common.equal_error_comparison(__file__, mi, dr, np, lambda es, bs: mitsuba_scene(mi, setup, es, bs),
+                                  rayme_render, PLAN, reps)
     return 0
 
 

@@ -18,8 +18,6 @@ alternating rounds; then Mitsuba's time at each of rayme's errors (common.print_
 Needs the `mitsuba` and `numpy` Python packages; installs nothing; skips otherwise.
 Usage: mitsuba_sky.py RAYME_BINARY [--reps N]"""
 import json
-import pathlib
-import subprocess
 import sys
 
 import common
@@ -27,8 +25,13 @@ import common
 WIDTH, HEIGHT = 480, 270
 SKY = [0.5, 0.6, 0.8]
 ALBEDO = 0.5
-REFERENCE_SPP = 512
-RAYME_REFERENCE_SPP = 4096
+# The references' spp (Mitsuba's: two independent halves), Mitsuba's direct integrator's sample
+# counts by (emitter samples, BSDF samples) per hit, rayme's (--spp, --light-samples).
+PLAN = {
+    "reference_spp": 512, "rayme_reference_spp": 4096,
+    "mitsuba_spp": {(1, 0): (1, 4, 16, 64), (0, 1): (1, 4, 16, 64), (1, 1): (1, 4, 16, 64)},
+    "rayme_settings": ((1, 1), (4, 1), (16, 1), (64, 1), (1, 4), (1, 16), (4, 4)),
+}
 OUT = common.PEERS_OUT / "sky"
 PLY = common.MONASTERY_PLY
 
@@ -90,39 +93,12 @@ def main():
     obj = write_rayme_scene()
 
     def rayme_render(spp, light_samples, name):
-        out = OUT / name
-        subprocess.run([rayme, "render", str(obj), "--camera", str(common.VIEW), "--width", str(WIDTH),
-                        "--height", str(HEIGHT), "--spp", str(spp), "--light-samples", str(light_samples),
-                        "-q", "-o", str(out), "--stats-json", f"{out}.json"], check=True)
-        stats = json.loads(pathlib.Path(f"{out}.json").read_text())
-        seconds = (stats[0] if isinstance(stats, list) else stats)["render_s"]
-        return np.array(mi.Bitmap(str(out)))[:, :, :3], seconds
+        return common.timed_rayme_render(mi, np, rayme, [
+            obj, "--camera", common.VIEW, "--width", WIDTH, "--height", HEIGHT, "--spp", spp,
+            "--light-samples", light_samples], OUT / name)
 
-    variants = [v for v in ("llvm_ad_rgb", "scalar_rgb") if common.mitsuba_variant_works(__file__, v)]
-    if not variants:
-        print("mitsuba_sky: skipped: no Mitsuba variant renders this scene")
-        return 0
-    mi.set_variant(variants[0])
-    reference, reference_error = common.mitsuba_reference(mi, dr, np, mitsuba_scene(mi, 0, 1), REFERENCE_SPP // 2)
-    ours_reference, _ = rayme_render(RAYME_REFERENCE_SPP, 1, "rayme-reference.exr")
-    print(f"Mitsuba's reference ({REFERENCE_SPP} spp): its own relative RMSE {reference_error:.4f}")
-    print(f"references: rayme's against Mitsuba's, relative RMSE {common.relative_error(np, ours_reference, reference):.4f}")
-    for variant in variants:
-        mi.set_variant(variant)
-        entries = []
-        for es, bs in ((1, 0), (0, 1), (1, 1)):
-            scene = mitsuba_scene(mi, es, bs)
-            common.timed_mitsuba_render(mi, dr, np, scene, 1, 0)  # warm-up: JIT compilation, BVH
-            for spp in (1, 4, 16, 64):
-                entries.append((f"Mitsuba {mi.__version__} {variant}", f"emitter {es}, bsdf {bs}, {spp} spp",
-                                lambda scene=scene, spp=spp: common.timed_mitsuba_render(mi, dr, np, scene, spp, 1)))
-        for spp, light_samples in ((1, 1), (4, 1), (16, 1), (64, 1), (1, 4), (1, 16), (4, 4)):
-            entries.append(("rayme", f"--spp {spp} --light-samples {light_samples}",
-                            lambda spp=spp, ls=light_samples: rayme_render(spp, ls, f"rayme-{spp}-{ls}.exr")))
-        print(f"\n{reps} alternating rounds, median render times\n")
-        common.report_rounds(np, common.timed_rounds(entries, reps), reference, reference_error,
-                             ours_reference,
-                             f"Mitsuba {variant}")
+    common.equal_error_comparison(__file__, mi, dr, np, lambda es, bs: mitsuba_scene(mi, es, bs),
+                                  rayme_render, PLAN, reps)
     return 0
 
 
