@@ -84,6 +84,55 @@ impl CornerGrid {
         let at = |dx: usize, dy: usize| self.values[(cy + dy) * self.stride + cx + dx];
         [at(0, 0), at(1, 0), at(0, 1), at(1, 1)]
     }
+
+    /// The per-channel extremes of the four corners of pixel (`x`, `y`).
+    fn extremes(&self, x: u32, y: u32) -> (Vec3, Vec3) {
+        let q = self.quad(x, y);
+        q[1..].iter().fold((q[0], q[0]), |(lo, hi), &v| (lo.min(v), hi.max(v)))
+    }
+}
+
+/// A noisy tile's estimated error of each pixel's mean (display units), the latest its
+/// refinement measured.
+struct ErrorMap {
+    errors: Vec<f32>,
+    width: usize,
+    height: usize,
+    origin: (u32, u32),
+}
+
+impl ErrorMap {
+    fn new(tile: &Tile) -> ErrorMap {
+        let (width, height) = ((tile.x1 - tile.x0) as usize, (tile.y1 - tile.y0) as usize);
+        ErrorMap {
+            errors: vec![0.0; width * height],
+            width,
+            height,
+            origin: (tile.x0, tile.y0),
+        }
+    }
+
+    fn cell(&self, x: u32, y: u32) -> (usize, usize) {
+        ((x - self.origin.0) as usize, (y - self.origin.1) as usize)
+    }
+
+    /// Records pixel (`x`, `y`)'s estimate from the means of the two halves of its samples:
+    /// half their difference.
+    fn set(&mut self, x: u32, y: u32, (first_half, second_half): (Vec3, Vec3)) {
+        let (cx, cy) = self.cell(x, y);
+        self.errors[cy * self.width + cx] =
+            0.5 * display_spread(first_half.min(second_half), first_half.max(second_half));
+    }
+
+    /// The largest estimate in pixel (`x`, `y`)'s 3×3 neighbourhood within the tile: one
+    /// pixel's estimate is itself noisy, and noise spreads over regions.
+    fn largest_around(&self, x: u32, y: u32) -> f32 {
+        let (cx, cy) = self.cell(x, y);
+        (cy.saturating_sub(1)..(cy + 2).min(self.height))
+            .flat_map(|j| (cx.saturating_sub(1)..(cx + 2).min(self.width)).map(move |i| j * self.width + i))
+            .map(|i| self.errors[i])
+            .fold(0.0, f32::max)
+    }
 }
 
 impl<A: Accelerator> TileContext<'_, A> {
@@ -165,8 +214,7 @@ impl<A: Accelerator> TileContext<'_, A> {
                 .iter()
                 .enumerate()
                 .map(|(index, &(x, y))| {
-                    let q = corners.quad(x, y);
-                    let (lo, hi) = q[1..].iter().fold((q[0], q[0]), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+                    let (lo, hi) = corners.extremes(x, y);
                     RefiningPixel {
                         edge: needs_refinement(lo, hi, t),
                         ..RefiningPixel::new(index)
@@ -183,8 +231,7 @@ impl<A: Accelerator> TileContext<'_, A> {
         let mut active: Vec<RefiningPixel> = Vec::new();
         let mut centred: Vec<CentredPixel> = Vec::with_capacity(pixels.len());
         for (index, &(x, y)) in pixels.iter().enumerate() {
-            let q = corners.quad(x, y);
-            let (lo, hi) = q[1..].iter().fold((q[0], q[0]), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+            let (lo, hi) = corners.extremes(x, y);
             if !skip_flat || needs_refinement(lo, hi, t) {
                 active.push(RefiningPixel::new(index));
             } else {
@@ -232,8 +279,7 @@ impl<A: Accelerator> TileContext<'_, A> {
         let mut positions: Vec<[f32; 2]> = Vec::new();
         let mut refining: Vec<(u32, u32)> = Vec::new();
         let (mut have, mut next) = (0, first);
-        let (tw, th) = ((tile.x1 - tile.x0) as usize, (tile.y1 - tile.y0) as usize);
-        let mut errors = if self.noisy { vec![0.0f32; tw * th] } else { Vec::new() };
+        let mut errors = self.noisy.then(|| ErrorMap::new(tile));
         while !active.is_empty() {
             positions.clear();
             refining.clear();
@@ -255,26 +301,23 @@ impl<A: Accelerator> TileContext<'_, A> {
             let added = next - have;
             for (k, a) in active.iter_mut().enumerate() {
                 let values = &scratch.values[k * added..(k + 1) * added];
-                // The means of the first and second half of the pixel's samples (each a net):
-                // half their difference estimates the error of the mean of both.
-                let (first_half, second_half) = if have == 0 {
-                    let (a, b) = values.split_at(added / 2);
-                    (
-                        a.iter().sum::<Vec3>() / a.len() as f32,
-                        b.iter().sum::<Vec3>() / b.len() as f32,
-                    )
-                } else {
-                    (a.sum / have as f32, values.iter().sum::<Vec3>() / added as f32)
-                };
+                if let Some(errors) = &mut errors {
+                    // The means of the first and second half of the pixel's samples (each a
+                    // net): half their difference estimates the error of the mean of both.
+                    let mean = |v: &[Vec3]| v.iter().sum::<Vec3>() / v.len() as f32;
+                    let halves = if have == 0 {
+                        let (first, second) = values.split_at(added / 2);
+                        (mean(first), mean(second))
+                    } else {
+                        (a.sum / have as f32, mean(values))
+                    };
+                    let (x, y) = pixels[a.index];
+                    errors.set(x, y, halves);
+                }
                 for &v in values {
                     a.sum += v;
                     a.moments.add(v);
                     (a.lo, a.hi) = (a.lo.min(v), a.hi.max(v));
-                }
-                if self.noisy {
-                    let (x, y) = pixels[a.index];
-                    errors[(y - tile.y0) as usize * tw + (x - tile.x0) as usize] =
-                        0.5 * display_spread(first_half.min(second_half), first_half.max(second_half));
                 }
             }
             let mut kept = 0;
@@ -283,17 +326,10 @@ impl<A: Accelerator> TileContext<'_, A> {
                 let (x, y) = pixels[a.index];
                 let wanted = if !skip_flat {
                     ADAPTIVE_MAX_SAMPLES
-                } else if self.noisy {
-                    // The largest estimate around the pixel: one pixel's estimate is itself
-                    // noisy, and noise spreads over regions.
-                    let (cx, cy) = ((x - tile.x0) as usize, (y - tile.y0) as usize);
-                    let around = (cy.saturating_sub(1)..(cy + 2).min(th))
-                        .flat_map(|j| (cx.saturating_sub(1)..(cx + 2).min(tw)).map(move |i| j * tw + i))
-                        .map(|i| errors[i])
-                        .fold(0.0, f32::max);
+                } else if let Some(errors) = &errors {
                     // An edge needs a net of at least the first refinement's size to measure it.
                     let edge = next < ADAPTIVE_FIRST_REFINEMENT && (a.edge || needs_refinement(a.lo, a.hi, t));
-                    if around > NOISE_TARGET * t || edge {
+                    if errors.largest_around(x, y) > NOISE_TARGET * t || edge {
                         (2 * next).min(ADAPTIVE_MAX_SAMPLES)
                     } else {
                         next
