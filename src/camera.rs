@@ -1,7 +1,7 @@
 //! Cameras: the JSON description users save and reuse, and the pinhole camera built from it.
 
 use crate::error::{Error, Result};
-use crate::math::{hash32, unit_float, Bounds3, Ray};
+use crate::math::{hash32, unit_float, Bounds3, Ray, SampleSeed};
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -301,15 +301,16 @@ impl PerspectiveCamera {
     /// Bit-identical to [`PerspectiveCamera::ray`] for each, but computed a block at a time in
     /// plain arrays so the compiler vectorises the square roots and divisions.
     /// With a lens, the k-th offset of a pixel takes the k-th point of an Owen-scrambled Sobol
-    /// sequence seeded by the pixel, so a pixel's samples spread evenly over the lens.
-    pub fn rays_into(&self, pixels: &[(u32, u32)], offsets: &[[f32; 2]], out: &mut Vec<Ray>) {
+    /// sequence seeded by the pixel (and `seed`), so a pixel's samples spread evenly over the
+    /// lens.
+    pub fn rays_into(&self, pixels: &[(u32, u32)], offsets: &[[f32; 2]], seed: SampleSeed, out: &mut Vec<Ray>) {
         out.reserve(pixels.len() * offsets.len());
         let first = out.len();
         let positions = pixels
             .iter()
             .flat_map(|&(x, y)| offsets.iter().map(move |o| [x as f32 + o[0], y as f32 + o[1]]));
         self.rays_through(positions, out);
-        self.add_lens_samples(pixels, 0..offsets.len() as u32, &mut out[first..]);
+        self.add_lens_samples((pixels, seed), 0..offsets.len() as u32, &mut out[first..]);
     }
 
     /// The rays through samples `range` of each pixel of `pixels`, pixel-major, at the image
@@ -320,23 +321,29 @@ impl PerspectiveCamera {
         pixels: &[(u32, u32)],
         range: std::ops::Range<u32>,
         positions: &[[f32; 2]],
+        seed: SampleSeed,
         out: &mut Vec<Ray>,
     ) {
         debug_assert_eq!(positions.len(), pixels.len() * range.len());
         out.reserve(positions.len());
         let first = out.len();
         self.rays_through(positions.iter().copied(), out);
-        self.add_lens_samples(pixels, range, &mut out[first..]);
+        self.add_lens_samples((pixels, seed), range, &mut out[first..]);
     }
 
     /// Moves `rays` (samples `range` of each of `pixels`, pixel-major) through the lens, sample
     /// k of a pixel through point k of the pixel's Owen-scrambled Sobol sequence on the lens.
-    fn add_lens_samples(&self, pixels: &[(u32, u32)], range: std::ops::Range<u32>, rays: &mut [Ray]) {
+    fn add_lens_samples(
+        &self,
+        (pixels, seed): (&[(u32, u32)], SampleSeed),
+        range: std::ops::Range<u32>,
+        rays: &mut [Ray],
+    ) {
         if self.lens.is_none() {
             return;
         }
         let samples = pixels.iter().flat_map(|&(x, y)| {
-            let seed = hash32(x ^ hash32(y ^ LENS_SEED));
+            let seed = seed.reseed(hash32(x ^ hash32(y ^ LENS_SEED)));
             range.clone().map(move |k| {
                 let [u1, u2, ..] = sobol_burley::sample_4d(k % LENS_SEQUENCE_LENGTH, 0, seed);
                 [u1, u2]
@@ -510,7 +517,7 @@ mod tests {
         let pixels: Vec<(u32, u32)> = (0..23).flat_map(|y| (0..37).map(move |x| (x, y))).collect();
         let offsets = [[0.5, 0.5], [0.125, 0.875], [0.9, 0.1]];
         let mut rays = Vec::new();
-        cam.rays_into(&pixels, &offsets, &mut rays);
+        cam.rays_into(&pixels, &offsets, SampleSeed::default(), &mut rays);
         assert_eq!(rays.len(), pixels.len() * offsets.len());
         let single = pixels
             .iter()

@@ -173,6 +173,29 @@ pub fn hash32(mut x: u32) -> u32 {
     x
 }
 
+/// Which independent scramble of the sample sequences a render draws (`--seed`): every
+/// per-pixel (or per-position) seed of a sequence (camera positions, lens, lights, sky,
+/// glossy lobes...) goes through [`SampleSeed::reseed`]. Seed 0, the default, leaves them as
+/// they are; renders with different seeds have independent noise of the same distribution, so
+/// their average converges like one render with their samples together.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct SampleSeed(pub u32);
+
+impl SampleSeed {
+    /// Decorrelates the seeds' hashes from the positions' hashes they are mixed into.
+    const SALT: u32 = 0x2c1b_3c6d;
+
+    /// The sequence seed `hash` as this render draws it: unchanged for seed 0, else rehashed
+    /// with the seed.
+    #[inline]
+    pub fn reseed(self, hash: u32) -> u32 {
+        match self.0 {
+            0 => hash,
+            seed => hash32(hash ^ hash32(seed ^ Self::SALT)),
+        }
+    }
+}
+
 /// Maps a hash to a float in [0, 1).
 #[inline]
 pub fn unit_float(h: u32) -> f32 {

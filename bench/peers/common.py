@@ -181,9 +181,9 @@ def report_rounds(np, rows, reference, reference_error, ours_reference, peer):
     renderer's reference, then `print_equal_error` of rayme's rows against the peer's
     strategies (a row's setting up to its last comma, e.g. "emitter 1, bsdf 1", names its
     strategy). The peer's errors are net of its reference's own, `reference_error` (independent
-    errors add in quadrature). rayme's rows are against `ours_reference`, a render that
-    continues their own sample sequences to many more samples: its noise is correlated with
-    theirs, not added to it."""
+    errors add in quadrature). rayme's rows are against `ours_reference`, a render of another
+    `--seed`: its noise is independent of theirs, and at many more samples adds little to their
+    errors in quadrature (it is not subtracted)."""
     print("| renderer | setting | render ms | relative RMSE |\n|---|---|---|---|")
     curves, ours = {}, []
     for row in rows:
@@ -217,8 +217,9 @@ def equal_error_comparison(script, mi, dr, np, mitsuba_scene, rayme_render, plan
     (`rayme_reference_spp`), Mitsuba's sample counts by (emitter, BSDF) samples
     (`mitsuba_spp`) and rayme's (--spp, --light-samples) pairs (`rayme_settings`).
     `mitsuba_scene(emitter_samples, bsdf_samples)` loads the scene in the variant set;
-    `rayme_render(spp, light_samples, name)` renders into `name` as `timed_rayme_render`
-    does. Every Mitsuba RGB variant that renders the scene (each probed in a child process of
+    `rayme_render(spp, light_samples, name, seed)` renders into `name` with `--seed seed` as
+    `timed_rayme_render` does: rayme's reference takes seed 1, the timed renders seed 0, so
+    the reference's noise is independent of theirs. Every Mitsuba RGB variant that renders the scene (each probed in a child process of
     `script`) is timed against rayme in `reps` alternating rounds (`timed_rounds`,
     `report_rounds`). Returns False when no variant renders it."""
     name = pathlib.Path(script).stem
@@ -228,7 +229,7 @@ def equal_error_comparison(script, mi, dr, np, mitsuba_scene, rayme_render, plan
         return False
     mi.set_variant(variants[0])
     reference, reference_error = mitsuba_reference(mi, dr, np, mitsuba_scene(1, 1), plan["reference_spp"] // 2)
-    ours_reference, _ = rayme_render(plan["rayme_reference_spp"], 1, "rayme-reference.exr")
+    ours_reference, _ = rayme_render(plan["rayme_reference_spp"], 1, "rayme-reference.exr", 1)
     scale = (ours_reference * reference).sum() / (ours_reference ** 2).sum()
     print(f"Mitsuba's reference ({plan['reference_spp']} spp): its own relative RMSE {reference_error:.4f}")
     print(f"references: rayme's against Mitsuba's, relative RMSE "
@@ -245,7 +246,7 @@ def equal_error_comparison(script, mi, dr, np, mitsuba_scene, rayme_render, plan
                                 lambda scene=scene, spp=spp: timed_mitsuba_render(mi, dr, np, scene, spp, 1)))
         for spp, light_samples in plan["rayme_settings"]:
             entries.append(("rayme", f"--spp {spp} --light-samples {light_samples}",
-                            lambda spp=spp, ls=light_samples: rayme_render(spp, ls, f"rayme-{spp}-{ls}.exr")))
+                            lambda spp=spp, ls=light_samples: rayme_render(spp, ls, f"rayme-{spp}-{ls}.exr", 0)))
         print(f"\n{reps} alternating rounds, median render times\n")
         report_rounds(np, timed_rounds(entries, reps), reference, reference_error, ours_reference,
                       f"Mitsuba {variant}")

@@ -16,7 +16,7 @@ the references' relative RMSE checks the two scenes agree.
 Error: relative RMSE of the linear RGB after one linear fit (a scale) to the renderer's own
 reference: Mitsuba's the mean of two independent 512-spp renders, its errors net of that
 reference's own (measured from the two renders' difference); rayme's 4096 spp (one light
-sample each), which continues the sequences of the renders it checks. Mitsuba is timed with
+sample each) with --seed 1, independent of the renders it checks (seed 0). Mitsuba is timed with
 emitter sampling, BSDF sampling and both (MIS), in every RGB variant that renders this scene
 (each probed in a child process; llvm_ad_rgb's area emitter needs an LLVM newer than Debian
 12's); rayme with --spp N and --light-samples L. Times are render times only (no load, no BVH
@@ -233,10 +233,10 @@ def main():
     obj, *setup = write_scenes(width, height)
     settings = OUT / "interior.rayme.json"
 
-    def rayme_render(spp, light_samples, name):
+    def rayme_render(spp, light_samples, name, seed):
         return common.timed_rayme_render(mi, np, rayme, [
             obj, "--settings", settings, "--width", width, "--height", height, "--spp", spp,
-            "--light-samples", light_samples], OUT / name)
+            "--light-samples", light_samples, "--seed", seed], OUT / name)
 
     common.equal_error_comparison(__file__, mi, dr, np, lambda es, bs: mitsuba_scene(mi, setup, es, bs),
                                   rayme_render, PLAN, reps)

@@ -8,8 +8,8 @@ as the PLY with vertex normals that mitsuba_direct.py uses.
 
 Error: relative RMSE of the linear RGB after one linear fit (a scale) to the renderer's own
 reference: Mitsuba's the mean of two independent 256-spp renders, its errors net of that
-reference's own (measured from the two renders' difference); rayme's 4096 spp, which
-continues the sequences of the renders it checks. Mitsuba is timed in each sampling
+reference's own (measured from the two renders' difference); rayme's 4096 spp with --seed 1,
+independent of the renders it checks (seed 0). Mitsuba is timed in each sampling
 configuration (emitter sampling, BSDF sampling, both) and every RGB variant that runs this scene (llvm_ad_rgb aborts
 on Debian 12's LLVM 15 for the constant emitter, "Cannot select: fmaximum"; each is probed in a
 child process); rayme with --spp N and --light-samples 1, and with one sample a pixel and more
@@ -92,10 +92,10 @@ def main():
     common.write_ply_with_normals(PLY)
     obj = write_rayme_scene()
 
-    def rayme_render(spp, light_samples, name):
+    def rayme_render(spp, light_samples, name, seed):
         return common.timed_rayme_render(mi, np, rayme, [
             obj, "--camera", common.VIEW, "--width", WIDTH, "--height", HEIGHT, "--spp", spp,
-            "--light-samples", light_samples], OUT / name)
+            "--light-samples", light_samples, "--seed", seed], OUT / name)
 
     common.equal_error_comparison(__file__, mi, dr, np, lambda es, bs: mitsuba_scene(mi, es, bs),
                                   rayme_render, PLAN, reps)

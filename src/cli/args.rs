@@ -208,6 +208,11 @@ pub struct ShadingArgs {
     /// sequence; each sample also draws its own light, sky, lens and emitter samples.
     #[arg(long, value_name = "N")]
     pub spp: Option<u32>,
+    /// Which independent scramble of the pixels' sample sequences to draw (camera, lens, light,
+    /// sky, glossy samples): renders with different seeds have independent noise, so they can
+    /// be averaged or checked against each other. 0 is the default image.
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub seed: u32,
     /// Adaptive AA refines a pixel whose corners and centre differ by more than this (0-1, display values).
     #[arg(long, default_value_t = rayme::render::DEFAULT_AA_THRESHOLD)]
     pub aa_threshold: f32,
@@ -424,6 +429,7 @@ pub fn whitted_settings(s: &ShadingArgs, aa: AntiAliasing) -> WhittedSettings {
         glossy_samples: s.glossy_samples,
         ambient_occlusion: s.ambient_occlusion,
         skip: s.no_skip.unwrap_or(SkipWork::ALL),
+        seed: rayme::math::SampleSeed(s.seed),
     };
     if s.reference {
         settings.reference()

@@ -286,7 +286,7 @@ impl<A: Accelerator> TileContext<'_, A> {
             for a in &active {
                 let (x, y) = pixels[a.index];
                 refining.push((x, y));
-                let sequence = AdaptiveSequence::for_pixel(x, y);
+                let sequence = AdaptiveSequence::for_pixel(x, y, self.integrator.settings().seed);
                 positions.extend((have..next).map(|i| {
                     let [u, v] = sequence.sample(i as u32);
                     [x as f32 + u, y as f32 + v]

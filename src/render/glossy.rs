@@ -111,6 +111,7 @@ fn blur_exponent(mat: &ShadingMaterial) -> Option<f32> {
 mod tests {
     use super::super::path_samples::PathSamples;
     use super::*;
+    use crate::math::SampleSeed;
 
     #[test]
     fn half_vectors_follow_the_blinn_phong_distribution() {
@@ -120,7 +121,7 @@ mod tests {
             normal: Vec3::Y,
             tangent: Vec3::X,
             bitangent: Vec3::Z,
-            half_vectors: PathSamples::pixel(5, 0, 0).stream(GLOSSY_STREAM, 4096),
+            half_vectors: PathSamples::pixel(5, 0, 0, SampleSeed::default()).stream(GLOSSY_STREAM, 4096),
             samples: 1,
         };
         let n = 4096;

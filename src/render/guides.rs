@@ -73,7 +73,7 @@ impl WhittedIntegrator<'_> {
             .map(|y| {
                 let pixels: Vec<(u32, u32)> = (0..width).map(|x| (x, y)).collect();
                 let mut rays = Vec::with_capacity(pixels.len() * pattern.len());
-                camera.rays_into(&pixels, pattern, &mut rays);
+                camera.rays_into(&pixels, pattern, self.settings.seed, &mut rays);
                 rays.chunks(pattern.len())
                     .zip(&pixels)
                     .map(|(samples, &(x, y))| {
@@ -82,7 +82,8 @@ impl WhittedIntegrator<'_> {
                             normal: Vec3::ZERO,
                         };
                         for (k, ray) in samples.iter().enumerate() {
-                            let g = self.guide_sample(accel, ray, PathSamples::pixel(x, y, k as u32));
+                            let g =
+                                self.guide_sample(accel, ray, PathSamples::pixel(x, y, k as u32, self.settings.seed));
                             sum.albedo += g.albedo;
                             sum.normal += g.normal;
                         }

@@ -122,9 +122,10 @@ impl LightCone {
 mod tests {
     use super::super::path_samples::PathSamples;
     use super::*;
+    use crate::math::SampleSeed;
 
     fn stream() -> SampleStream {
-        PathSamples::pixel(0, 0, 0).stream(0, 1024)
+        PathSamples::pixel(0, 0, 0, SampleSeed::default()).stream(0, 1024)
     }
 
     fn cone(light: &Light, p: Vec3) -> LightCone {

@@ -172,6 +172,12 @@ impl<'a> Renderer<'a> {
         self
     }
 
+    /// Which independent scramble of the sample sequences to draw ([`WhittedSettings::seed`]).
+    pub fn seed(mut self, seed: crate::math::SampleSeed) -> Self {
+        self.settings.seed = seed;
+        self
+    }
+
     /// Fresnel formula.
     pub fn fresnel(mut self, model: FresnelModel) -> Self {
         self.settings.fresnel = model;
@@ -467,11 +473,12 @@ impl Renderer<'_> {
         }
         let (camera, integrator) = self.camera_and_integrator();
         let mut rays = Vec::with_capacity(1);
-        camera.rays_into(&[(x, y)], &[offset], &mut rays);
+        let seed = integrator.settings().seed;
+        camera.rays_into(&[(x, y)], &[offset], seed, &mut rays);
         let tree = self.accel.visit(TraceJob {
             integrator: &integrator,
             ray: rays[0],
-            samples: path_samples::PathSamples::pixel(x, y, 0),
+            samples: path_samples::PathSamples::pixel(x, y, 0, seed),
         });
         Ok(tree)
     }

@@ -4,7 +4,7 @@
 //! the pixel, the camera sample, the branches taken and what is sampled, so images never
 //! depend on threads, tiles or backends.
 
-use crate::math::hash32;
+use crate::math::{hash32, SampleSeed};
 use std::ops::Range;
 
 /// Sample `j` of the Owen-scrambled Sobol sequence scrambled by `seed`, in its first four
@@ -36,17 +36,18 @@ pub struct PathSamples {
 }
 
 impl PathSamples {
-    /// The samples of camera sample `sample` of pixel (`x`, `y`).
-    pub fn pixel(x: u32, y: u32, sample: u32) -> PathSamples {
-        PathSamples::folded(hash32(x ^ hash32(y ^ CAMERA_SAMPLE_SEED)), u64::from(sample))
+    /// The samples of camera sample `sample` of pixel (`x`, `y`) in a render of `seed`.
+    pub fn pixel(x: u32, y: u32, sample: u32, seed: SampleSeed) -> PathSamples {
+        let pixel = seed.reseed(hash32(x ^ hash32(y ^ CAMERA_SAMPLE_SEED)));
+        PathSamples::folded(pixel, u64::from(sample))
     }
 
     /// The samples of a camera sample at image `position` (pixels) that belongs to no one
     /// pixel's sequence (adaptive AA's corner samples, which four pixels share): a sequence of
-    /// its own, seeded by the position.
-    pub fn at_position([x, y]: [f32; 2]) -> PathSamples {
+    /// its own, seeded by the position (and `seed`).
+    pub fn at_position([x, y]: [f32; 2], seed: SampleSeed) -> PathSamples {
         PathSamples {
-            seed: hash32(x.to_bits() ^ hash32(y.to_bits() ^ CAMERA_SAMPLE_SEED)),
+            seed: seed.reseed(hash32(x.to_bits() ^ hash32(y.to_bits() ^ CAMERA_SAMPLE_SEED))),
             index: 0,
         }
     }
@@ -129,22 +130,22 @@ pub(crate) enum CameraSamples<'a> {
 }
 
 impl CameraSamples<'_> {
-    /// The samples of ray `i`'s path.
+    /// The samples of ray `i`'s path in a render of `seed`.
     #[inline]
-    pub(crate) fn path_samples(&self, i: usize) -> PathSamples {
+    pub(crate) fn path_samples(&self, i: usize, seed: SampleSeed) -> PathSamples {
         match self {
             CameraSamples::Pattern { pixels, offsets } => {
                 let (x, y) = pixels[i / offsets.len()];
-                PathSamples::pixel(x, y, (i % offsets.len()) as u32)
+                PathSamples::pixel(x, y, (i % offsets.len()) as u32, seed)
             }
             CameraSamples::Shared { pixels, offsets } => {
                 let ((x, y), o) = (pixels[i / offsets.len()], offsets[i % offsets.len()]);
-                PathSamples::at_position([x as f32 + o[0], y as f32 + o[1]])
+                PathSamples::at_position([x as f32 + o[0], y as f32 + o[1]], seed)
             }
             CameraSamples::Sequence { pixels, range, .. } => {
                 let n = range.len();
                 let (x, y) = pixels[i / n];
-                PathSamples::pixel(x, y, range.start + (i % n) as u32)
+                PathSamples::pixel(x, y, range.start + (i % n) as u32, seed)
             }
         }
     }
@@ -184,7 +185,7 @@ mod tests {
         for (x, y) in [(0, 0), (7, 3), (1919, 1079)] {
             let mut pixel = Vec::new();
             for k in 0..16 {
-                let hit = points(PathSamples::pixel(x, y, k).stream(2, 4), 4);
+                let hit = points(PathSamples::pixel(x, y, k, SampleSeed::default()).stream(2, 4), 4);
                 assert!(is_net(&hit), "camera sample {k} of ({x}, {y})");
                 pixel.extend(hit);
                 if (k + 1).is_power_of_two() {
@@ -195,16 +196,22 @@ mod tests {
             // points, and all of them together, are nets as well.
             let mut split = Vec::new();
             for g in 0..8 {
-                let ray = PathSamples::pixel(x, y, 3).branch(1).split(g, 8);
+                let ray = PathSamples::pixel(x, y, 3, SampleSeed::default()).branch(1).split(g, 8);
                 split.extend(points(ray.stream(0, 2), 2));
             }
             assert!(is_net(&split));
         }
         // Pixels, streams and branches draw different sequences.
         let first = |p: PathSamples, stream| p.stream(stream, 1).sample(0);
-        let a = PathSamples::pixel(4, 4, 0);
-        assert_ne!(first(a, 0), first(PathSamples::pixel(5, 4, 0), 0));
-        assert_ne!(first(a, 0), first(PathSamples::pixel(4, 5, 0), 0));
+        let a = PathSamples::pixel(4, 4, 0, SampleSeed::default());
+        assert_ne!(
+            first(a, 0),
+            first(PathSamples::pixel(5, 4, 0, SampleSeed::default()), 0)
+        );
+        assert_ne!(
+            first(a, 0),
+            first(PathSamples::pixel(4, 5, 0, SampleSeed::default()), 0)
+        );
         assert_ne!(first(a, 0), first(a, 1));
         assert_ne!(first(a, 0), first(a.branch(1), 0));
         assert_ne!(first(a.branch(1), 0), first(a.branch(2), 0));
@@ -218,7 +225,7 @@ mod tests {
         assert_ne!(wrapped.seed, 9);
         assert_eq!(PathSamples::folded(9, 5), PathSamples { seed: 9, index: 5 });
         // Deep glossy splits multiply the index past 2^32 without overflowing.
-        let mut p = PathSamples::pixel(1, 2, 4095);
+        let mut p = PathSamples::pixel(1, 2, 4095, SampleSeed::default());
         for _ in 0..6 {
             p = p.branch(1).split(4095, 4096);
             assert!(u64::from(p.index) < SEQUENCE_LENGTH);

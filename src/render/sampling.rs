@@ -1,5 +1,6 @@
 //! Anti-aliasing: sample positions within a pixel and the adaptive refinement rule.
 
+use crate::math::SampleSeed;
 use glam::Vec3;
 
 /// Anti-aliasing mode.
@@ -167,10 +168,10 @@ pub struct AdaptiveSequence {
 }
 
 impl AdaptiveSequence {
-    /// The sequence of pixel (`x`, `y`).
+    /// The sequence of pixel (`x`, `y`) in a render of `seed`.
     #[inline]
-    pub fn for_pixel(x: u32, y: u32) -> AdaptiveSequence {
-        let seed = pixel_seed(x, y);
+    pub fn for_pixel(x: u32, y: u32, seed: SampleSeed) -> AdaptiveSequence {
+        let seed = seed.reseed(pixel_seed(x, y));
         AdaptiveSequence {
             seed_x: seed,
             seed_y: seed.wrapping_mul(0x9e37_79b9) ^ 0x7f4a_7c15,
@@ -405,18 +406,26 @@ mod tests {
             let plain: Vec<[f32; 2]> = (0..n).map(sobol_2d).collect();
             assert!(is_net(&plain, m), "unscrambled, {n} points");
             for &(x, y) in &pixels {
-                let points: Vec<[f32; 2]> = (0..n).map(|i| AdaptiveSequence::for_pixel(x, y).sample(i)).collect();
+                let points: Vec<[f32; 2]> = (0..n)
+                    .map(|i| AdaptiveSequence::for_pixel(x, y, SampleSeed::default()).sample(i))
+                    .collect();
                 assert!(is_net(&points, m), "pixel ({x}, {y}), {n} points");
                 assert!(points.iter().flatten().all(|v| (0.0..1.0).contains(v)));
             }
         }
         // Deterministic, and a different net in each pixel (not one pattern shifted around).
         assert_eq!(
-            AdaptiveSequence::for_pixel(7, 9).sample(5),
-            AdaptiveSequence::for_pixel(7, 9).sample(5)
+            AdaptiveSequence::for_pixel(7, 9, SampleSeed::default()).sample(5),
+            AdaptiveSequence::for_pixel(7, 9, SampleSeed::default()).sample(5)
         );
         let firsts: std::collections::HashSet<[u32; 2]> = (0..64)
-            .flat_map(|x| (0..64).map(move |y| AdaptiveSequence::for_pixel(x, y).sample(0).map(f32::to_bits)))
+            .flat_map(|x| {
+                (0..64).map(move |y| {
+                    AdaptiveSequence::for_pixel(x, y, SampleSeed::default())
+                        .sample(0)
+                        .map(f32::to_bits)
+                })
+            })
             .collect();
         assert!(
             firsts.len() > 4000,
@@ -428,7 +437,7 @@ mod tests {
         for x in 0..64 {
             for y in 0..64 {
                 for i in 0..16 {
-                    let p = AdaptiveSequence::for_pixel(x, y).sample(i);
+                    let p = AdaptiveSequence::for_pixel(x, y, SampleSeed::default()).sample(i);
                     sum[0] += p[0] as f64;
                     sum[1] += p[1] as f64;
                     count += 1;

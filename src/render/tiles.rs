@@ -177,9 +177,10 @@ impl<A: Accelerator> TileContext<'_, A> {
     ) {
         scratch.rays.clear();
         let start = stats.clock();
+        let seed = self.integrator.settings().seed;
         match &samples {
             CameraSamples::Pattern { pixels, offsets } | CameraSamples::Shared { pixels, offsets } => {
-                self.camera.rays_into(pixels, offsets, &mut scratch.rays)
+                self.camera.rays_into(pixels, offsets, seed, &mut scratch.rays)
             }
             CameraSamples::Sequence {
                 pixels,
@@ -187,7 +188,7 @@ impl<A: Accelerator> TileContext<'_, A> {
                 positions,
             } => self
                 .camera
-                .rays_at_samples(pixels, range.clone(), positions, &mut scratch.rays),
+                .rays_at_samples(pixels, range.clone(), positions, seed, &mut scratch.rays),
         }
         stats.add_time(start, |t| &mut t.camera_rays_ns);
         self.shade_rays(samples, scratch, stats);
@@ -298,10 +299,11 @@ impl<A: Accelerator> TileContext<'_, A> {
         }
         let per_batch = (FIXED_BATCH_SAMPLES / n).max(1);
         let mut positions = Vec::with_capacity(per_batch * n);
+        let seed = self.integrator.settings().seed;
         for chunk in pixels.chunks(per_batch) {
             positions.clear();
             for &(x, y) in chunk {
-                let sequence = AdaptiveSequence::for_pixel(x, y);
+                let sequence = AdaptiveSequence::for_pixel(x, y, seed);
                 positions.extend(range.clone().map(|i| {
                     let [sx, sy] = sequence.sample(i);
                     [x as f32 + sx, y as f32 + sy]

@@ -23,7 +23,7 @@ use super::stats::{RayKind, RenderStats};
 use super::surface_material::{cone_lod, phong_material};
 use super::walk_regions::WalkRegions;
 use crate::accel::{Accelerator, Hit};
-use crate::math::Ray;
+use crate::math::{Ray, SampleSeed};
 use crate::scene::{AlphaMode, Light, Material, Scene, TextureMode};
 use crate::texture::{Filter, Texture};
 use glam::{Vec3, Vec4};
@@ -71,6 +71,8 @@ pub struct WhittedSettings {
     pub ambient_occlusion: Option<f32>,
     /// Which unneeded work to skip (all by default).
     pub skip: SkipWork,
+    /// Which independent scramble of the sample sequences the render draws (0 by default).
+    pub seed: SampleSeed,
 }
 
 impl Default for WhittedSettings {
@@ -89,6 +91,7 @@ impl Default for WhittedSettings {
             glossy_samples: super::glossy::DEFAULT_GLOSSY_SAMPLES,
             ambient_occlusion: None,
             skip: SkipWork::ALL,
+            seed: SampleSeed::default(),
         }
     }
 }
@@ -440,8 +443,13 @@ impl<'a> WhittedIntegrator<'a> {
         s.index.clear();
         for (i, (ray, hit)) in rays.iter().zip(hits).enumerate() {
             if let Some(hit) = hit {
-                s.points
-                    .push(self.hit_point(accel, ray, hit, &self.camera_path(samples.path_samples(i)), stats));
+                s.points.push(self.hit_point(
+                    accel,
+                    ray,
+                    hit,
+                    &self.camera_path(samples.path_samples(i, self.settings.seed)),
+                    stats,
+                ));
                 s.index.push(i as u32);
             }
         }

@@ -477,3 +477,52 @@ fn the_clis_default_light_samples_are_16_over_a_pixels_first_camera_samples() {
         "adaptive AA's default light samples are 16"
     );
 }
+
+/// `--seed` draws another scramble of every sample sequence (camera, lens, lamp): seed 0 is
+/// the default image, another seed a different image that it gives again on every run, with
+/// the same mean brightness within its noise (values clamped to 1, as on a display: the few
+/// pixels that see the lamp, 20 times brighter, would otherwise decide the mean).
+#[test]
+fn the_clis_seed_changes_the_noise_and_nothing_else() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = common::scene_path("cornell-box.gltf");
+    let render = |name: &str, extra: &[&str]| -> Vec<f32> {
+        let out = dir.path().join(format!("{name}.exr"));
+        let mut args: Vec<&dyn AsRef<std::ffi::OsStr>> = vec![
+            &"render",
+            &scene,
+            &"-q",
+            &"--width",
+            &"40",
+            &"--height",
+            &"30",
+            &"--spp",
+            &"4",
+            &"--aperture",
+            &"0.05",
+            &"-o",
+            &out,
+        ];
+        args.extend(extra.iter().map(|a| a as &dyn AsRef<std::ffi::OsStr>));
+        common::rayme_ok(&args);
+        let film = rayme::image_io::load_film(&out).unwrap();
+        film.pixels().iter().flat_map(|p| p.to_array()).collect()
+    };
+    let default = render("default", &[]);
+    assert!(
+        render("zero", &["--seed", "0"]) == default,
+        "--seed 0 is not the default image"
+    );
+    let seven = render("seven", &["--seed", "7"]);
+    assert!(seven != default, "--seed 7 draws the default samples");
+    assert!(
+        render("seven-again", &["--seed", "7"]) == seven,
+        "--seed 7 is not reproducible"
+    );
+    let mean = |image: &[f32]| image.iter().map(|&v| f64::from(v.min(1.0))).sum::<f64>() / image.len() as f64;
+    let (a, b) = (mean(&default), mean(&seven));
+    assert!(
+        (a - b).abs() < 0.03 * a,
+        "mean brightness {a:.4} with seed 0, {b:.4} with seed 7"
+    );
+}

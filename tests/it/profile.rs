@@ -214,7 +214,8 @@ fn batched_matches_per_ray(scene: &rayme::Scene) {
             for x in 0..w {
                 let ray = camera.ray(x as f32 + 0.5, y as f32 + 0.5);
                 let hit = rayme::Accelerator::intersect(&accel, &ray);
-                let samples = rayme::render::path_samples::PathSamples::pixel(x, y, 0);
+                let samples =
+                    rayme::render::path_samples::PathSamples::pixel(x, y, 0, rayme::math::SampleSeed::default());
                 let single = integrator.radiance(&accel, &ray, samples, hit, &mut stats);
                 if single != film.get(x, y) {
                     differ += 1;

@@ -141,6 +141,51 @@ fn sphere_light() -> (Light, impl Fn(f32) -> f32, impl Fn(f32) -> f32 + Copy) {
     (light, move |x| visible_share(theta(x), delta(x)), theta)
 }
 
+/// The visible share of [`sphere_light`] each of `pixels` pixels across the penumbra measures
+/// with `spp` camera samples and one shadow ray each, drawn with `seed`: the shadowed render
+/// over the open one.
+fn measured_shares(light: &Light, pixels: u32, spp: u32, seed: u32) -> Vec<f32> {
+    let [soft, open] = [true, false].map(|occluded| {
+        let settings = WhittedSettings {
+            background: Vec3::ZERO,
+            light_samples: 1,
+            seed: rayme::math::SampleSeed(seed),
+            ..WhittedSettings::default()
+        };
+        let aa = rayme::render::AntiAliasing::Samples(spp);
+        let scene = scene(light.clone(), occluded);
+        common::render_down_with(&scene, (settings, aa), (0.0, 2.0), pixels, Backend::default_available()).0
+    });
+    soft.iter().zip(&open).map(|(s, o)| s.x / o.x).collect()
+}
+
+/// The pixels of [`measured_shares`]' row inside the penumbra (expected share 0.05-0.95), with
+/// each one's expected share: `share`'s mean over the pixel's width.
+fn penumbra_pixels(share: impl Fn(f32) -> f32, pixels: u32) -> Vec<(usize, f32)> {
+    let width = 2.0 / pixels as f32;
+    let mean_share = |i: u32| {
+        (0..64)
+            .map(|k| share(-1.0 + (i as f32 + (k as f32 + 0.5) / 64.0) * width))
+            .sum::<f32>()
+            / 64.0
+    };
+    let penumbra: Vec<_> = (0..pixels)
+        .map(|i| (i as usize, mean_share(i)))
+        .filter(|(_, expected)| (0.05..0.95).contains(expected))
+        .collect();
+    assert!(penumbra.len() >= 5, "the penumbra spans only {} pixels", penumbra.len());
+    penumbra
+}
+
+/// The RMS error of `measured` over the `penumbra`'s pixels.
+fn penumbra_rms(measured: &[f32], penumbra: &[(usize, f32)]) -> f64 {
+    let squared: f64 = penumbra
+        .iter()
+        .map(|&(i, expected)| f64::from(measured[i] - expected).powi(2))
+        .sum();
+    (squared / penumbra.len() as f64).sqrt()
+}
+
 #[test]
 fn a_pixels_light_samples_are_stratified_across_its_camera_samples() {
     // 64 camera samples with one shadow ray each: were each camera sample's light sample drawn
@@ -148,43 +193,46 @@ fn a_pixels_light_samples_are_stratified_across_its_camera_samples() {
     // √(p(1 − p)/64) on average. Drawn from one sequence for the pixel, the 64 points are a net
     // over the light's cone, and the error falls well below that.
     let (light, share, _) = sphere_light();
-    let pixels = 41;
-    let spp = 64;
-    let [soft, open] = [true, false].map(|occluded| {
-        let settings = WhittedSettings {
-            background: Vec3::ZERO,
-            light_samples: 1,
-            ..WhittedSettings::default()
-        };
-        let aa = rayme::render::AntiAliasing::Samples(spp);
-        let scene = scene(light.clone(), occluded);
-        common::render_down_with(&scene, (settings, aa), (0.0, 2.0), pixels, Backend::default_available()).0
-    });
-    let (mut squared_error, mut variance, mut penumbra) = (0.0f64, 0.0f64, 0);
-    for i in 0..pixels {
-        // The pixel's mean share over its width (its camera samples spread over it).
-        let width = 2.0 / pixels as f32;
-        let expected: f32 = (0..64)
-            .map(|k| share(-1.0 + (i as f32 + (k as f32 + 0.5) / 64.0) * width))
-            .sum::<f32>()
-            / 64.0;
-        if !(0.05..0.95).contains(&expected) {
-            continue;
-        }
-        penumbra += 1;
-        let measured = soft[i as usize].x / open[i as usize].x;
-        squared_error += f64::from(measured - expected).powi(2);
-        variance += f64::from(expected * (1.0 - expected)) / f64::from(spp);
-    }
-    assert!(penumbra >= 5, "the penumbra spans only {penumbra} pixels");
-    let (rms, independent) = (
-        (squared_error / penumbra as f64).sqrt(),
-        (variance / penumbra as f64).sqrt(),
+    let (pixels, spp) = (41, 64);
+    let penumbra = penumbra_pixels(share, pixels);
+    let rms = penumbra_rms(&measured_shares(&light, pixels, spp, 0), &penumbra);
+    let variance: f64 = penumbra
+        .iter()
+        .map(|&(_, p)| f64::from(p * (1.0 - p)) / f64::from(spp))
+        .sum();
+    let independent = (variance / penumbra.len() as f64).sqrt();
+    println!(
+        "{} penumbra pixels: RMS error {rms:.4}, independent samples' {independent:.4}",
+        penumbra.len()
     );
-    println!("{penumbra} penumbra pixels: RMS error {rms:.4}, independent samples' {independent:.4}");
     assert!(
         rms < 0.5 * independent,
         "RMS error {rms:.4} against independent samples' {independent:.4}"
+    );
+}
+
+#[test]
+fn renders_with_different_seeds_have_independent_noise() {
+    // Under 8 seeds, 4 camera samples and one shadow ray each. Were the seeds to draw the same
+    // points, or correlated ones, their images' average would keep the error of one; drawn
+    // independently, its error is about 1/√8 = 0.35 of one's.
+    let (light, share, _) = sphere_light();
+    let (pixels, spp, seeds) = (81, 4, 8);
+    let penumbra = penumbra_pixels(share, pixels);
+    let renders: Vec<Vec<f32>> = (0..seeds)
+        .map(|seed| measured_shares(&light, pixels, spp, seed))
+        .collect();
+    assert_ne!(renders[0], renders[1], "seeds 0 and 1 drew the same samples");
+    let errors: Vec<f64> = renders.iter().map(|r| penumbra_rms(r, &penumbra)).collect();
+    let single = errors.iter().sum::<f64>() / f64::from(seeds);
+    let average: Vec<f32> = (0..pixels as usize)
+        .map(|i| renders.iter().map(|r| r[i]).sum::<f32>() / seeds as f32)
+        .collect();
+    let averaged = penumbra_rms(&average, &penumbra);
+    println!("RMS error of one seed {single:.4} (each {errors:.4?}), of the {seeds} seeds' average {averaged:.4}");
+    assert!(
+        averaged < 0.6 * single,
+        "averaging {seeds} seeds took the error from {single:.4} to {averaged:.4} only"
     );
 }
 
