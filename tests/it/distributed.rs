@@ -92,6 +92,14 @@ fn merge_refuses_missing_overlapping_and_mismatched_parts() {
         merge(&[&parts[0], &foreign[1], &parts[2]]),
         &["other settings", "other/part-1-of-3.rpart"],
     );
+    // And so is a share drawn with another --seed: its noise would not match its neighbours'.
+    let seeded = dir.path().join("seeded");
+    std::fs::create_dir(&seeded).unwrap();
+    let reseeded = render_parts(&seeded, &scene, 3, &["--width", "100", "--height", "70", "--seed", "3"]);
+    check(
+        merge(&[&parts[0], &reseeded[1], &parts[2]]),
+        &["other settings", "seeded/part-1-of-3.rpart"],
+    );
     // Truncated and non-part files.
     let bytes = std::fs::read(&parts[1]).unwrap();
     let cut = dir.path().join("cut.rpart");
