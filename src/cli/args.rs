@@ -208,9 +208,10 @@ pub struct ShadingArgs {
     /// sequence; each sample also draws its own light, sky, lens and emitter samples.
     #[arg(long, value_name = "N")]
     pub spp: Option<u32>,
-    /// Which independent scramble of the pixels' sample sequences to draw (camera, lens, light,
-    /// sky, glossy samples): renders with different seeds have independent noise, so they can
-    /// be averaged or checked against each other. 0 is the default image.
+    /// Which independent scramble of the pixels' sample sequences to draw (camera positions
+    /// under --spp and adaptive AA, lens, light, sky, glossy samples): renders with different
+    /// seeds have independent noise, so they can be averaged or checked against each other. 0
+    /// is the default image.
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub seed: u32,
     /// Adaptive AA refines a pixel whose corners and centre differ by more than this (0-1, display values).
