@@ -435,30 +435,34 @@ fn the_ray_tree_keeps_each_emitters_samples_apart() {
     );
 }
 
+/// Renders the committed Cornell box at 40×30 with the CLI and `extra` flags into
+/// `dir/name.exr`, and returns that path.
+fn render_small_cornell(dir: &std::path::Path, name: &str, extra: &[&str]) -> std::path::PathBuf {
+    let out = dir.join(format!("{name}.exr"));
+    let scene = common::scene_path("cornell-box.gltf");
+    let mut args: Vec<&dyn AsRef<std::ffi::OsStr>> = vec![
+        &"render",
+        &scene,
+        &"-q",
+        &"--width",
+        &"40",
+        &"--height",
+        &"30",
+        &"-o",
+        &out,
+    ];
+    args.extend(extra.iter().map(|a| a as &dyn AsRef<std::ffi::OsStr>));
+    common::rayme_ok(&args);
+    out
+}
+
 /// The CLI's `--light-samples` default is 16 a pixel, spread over the camera samples every
 /// pixel takes at least: each anti-aliasing mode renders the committed Cornell box (lit by an
 /// emissive lamp) exactly as with that count given, and adaptive AA's default is not 16.
 #[test]
 fn the_clis_default_light_samples_are_16_over_a_pixels_first_camera_samples() {
     let dir = tempfile::tempdir().unwrap();
-    let scene = common::scene_path("cornell-box.gltf");
-    let render = |name: &str, extra: &[&str]| -> Vec<u8> {
-        let out = dir.path().join(format!("{name}.exr"));
-        let mut args: Vec<&dyn AsRef<std::ffi::OsStr>> = vec![
-            &"render",
-            &scene,
-            &"-q",
-            &"--width",
-            &"40",
-            &"--height",
-            &"30",
-            &"-o",
-            &out,
-        ];
-        args.extend(extra.iter().map(|a| a as &dyn AsRef<std::ffi::OsStr>));
-        common::rayme_ok(&args);
-        std::fs::read(&out).unwrap()
-    };
+    let render = |name: &str, extra: &[&str]| std::fs::read(render_small_cornell(dir.path(), name, extra)).unwrap();
     for (aa, light_samples) in [
         (["--aa", "none"], "16"),
         (["--aa", "adaptive"], "4"),
@@ -485,27 +489,9 @@ fn the_clis_default_light_samples_are_16_over_a_pixels_first_camera_samples() {
 #[test]
 fn the_clis_seed_changes_the_noise_and_nothing_else() {
     let dir = tempfile::tempdir().unwrap();
-    let scene = common::scene_path("cornell-box.gltf");
     let render = |name: &str, extra: &[&str]| -> Vec<f32> {
-        let out = dir.path().join(format!("{name}.exr"));
-        let mut args: Vec<&dyn AsRef<std::ffi::OsStr>> = vec![
-            &"render",
-            &scene,
-            &"-q",
-            &"--width",
-            &"40",
-            &"--height",
-            &"30",
-            &"--spp",
-            &"4",
-            &"--aperture",
-            &"0.05",
-            &"-o",
-            &out,
-        ];
-        args.extend(extra.iter().map(|a| a as &dyn AsRef<std::ffi::OsStr>));
-        common::rayme_ok(&args);
-        let film = rayme::image_io::load_film(&out).unwrap();
+        let lens = [&["--spp", "4", "--aperture", "0.05"], extra].concat();
+        let film = rayme::image_io::load_film(&render_small_cornell(dir.path(), name, &lens)).unwrap();
         film.pixels().iter().flat_map(|p| p.to_array()).collect()
     };
     let default = render("default", &[]);
