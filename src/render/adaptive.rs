@@ -275,7 +275,7 @@ impl<A: Accelerator> TileContext<'_, A> {
         stats: &mut RenderStats,
     ) {
         let t = self.aa_threshold;
-        let skip_flat = self.integrator.settings().skip.aa;
+        let (skip_flat, seed) = (self.integrator.settings().skip.aa, self.integrator.settings().seed);
         let mut positions: Vec<[f32; 2]> = Vec::new();
         let mut refining: Vec<(u32, u32)> = Vec::new();
         let (mut have, mut next) = (0, first);
@@ -286,7 +286,7 @@ impl<A: Accelerator> TileContext<'_, A> {
             for a in &active {
                 let (x, y) = pixels[a.index];
                 refining.push((x, y));
-                let sequence = AdaptiveSequence::for_pixel(x, y, self.integrator.settings().seed);
+                let sequence = AdaptiveSequence::for_pixel(x, y, seed);
                 positions.extend((have..next).map(|i| {
                     let [u, v] = sequence.sample(i as u32);
                     [x as f32 + u, y as f32 + v]

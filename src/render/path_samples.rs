@@ -161,6 +161,11 @@ fn stream_seed(path_seed: u32, stream: u32) -> u32 {
 mod tests {
     use super::*;
 
+    /// Camera sample `k` of pixel (`x`, `y`) in the default seed's render.
+    fn camera_sample(x: u32, y: u32, k: u32) -> PathSamples {
+        PathSamples::pixel(x, y, k, SampleSeed::default())
+    }
+
     /// Whether `points` (2^m of them) are a (0,m,2)-net: one point in each elementary
     /// interval of every shape 2^-a × 2^-(m-a).
     fn is_net(points: &[[f32; 2]]) -> bool {
@@ -185,7 +190,7 @@ mod tests {
         for (x, y) in [(0, 0), (7, 3), (1919, 1079)] {
             let mut pixel = Vec::new();
             for k in 0..16 {
-                let hit = points(PathSamples::pixel(x, y, k, SampleSeed::default()).stream(2, 4), 4);
+                let hit = points(camera_sample(x, y, k).stream(2, 4), 4);
                 assert!(is_net(&hit), "camera sample {k} of ({x}, {y})");
                 pixel.extend(hit);
                 if (k + 1).is_power_of_two() {
@@ -196,22 +201,16 @@ mod tests {
             // points, and all of them together, are nets as well.
             let mut split = Vec::new();
             for g in 0..8 {
-                let ray = PathSamples::pixel(x, y, 3, SampleSeed::default()).branch(1).split(g, 8);
+                let ray = camera_sample(x, y, 3).branch(1).split(g, 8);
                 split.extend(points(ray.stream(0, 2), 2));
             }
             assert!(is_net(&split));
         }
         // Pixels, streams and branches draw different sequences.
         let first = |p: PathSamples, stream| p.stream(stream, 1).sample(0);
-        let a = PathSamples::pixel(4, 4, 0, SampleSeed::default());
-        assert_ne!(
-            first(a, 0),
-            first(PathSamples::pixel(5, 4, 0, SampleSeed::default()), 0)
-        );
-        assert_ne!(
-            first(a, 0),
-            first(PathSamples::pixel(4, 5, 0, SampleSeed::default()), 0)
-        );
+        let a = camera_sample(4, 4, 0);
+        assert_ne!(first(a, 0), first(camera_sample(5, 4, 0), 0));
+        assert_ne!(first(a, 0), first(camera_sample(4, 5, 0), 0));
         assert_ne!(first(a, 0), first(a, 1));
         assert_ne!(first(a, 0), first(a.branch(1), 0));
         assert_ne!(first(a.branch(1), 0), first(a.branch(2), 0));
@@ -225,7 +224,7 @@ mod tests {
         assert_ne!(wrapped.seed, 9);
         assert_eq!(PathSamples::folded(9, 5), PathSamples { seed: 9, index: 5 });
         // Deep glossy splits multiply the index past 2^32 without overflowing.
-        let mut p = PathSamples::pixel(1, 2, 4095, SampleSeed::default());
+        let mut p = camera_sample(1, 2, 4095);
         for _ in 0..6 {
             p = p.branch(1).split(4095, 4096);
             assert!(u64::from(p.index) < SEQUENCE_LENGTH);

@@ -353,6 +353,11 @@ pub fn display(c: Vec3) -> [f32; 3] {
 mod tests {
     use super::*;
 
+    /// Pixel (`x`, `y`)'s sequence in the default seed's render.
+    fn sequence(x: u32, y: u32) -> AdaptiveSequence {
+        AdaptiveSequence::for_pixel(x, y, SampleSeed::default())
+    }
+
     fn is_n_rooks(p: &[[f32; 2]]) -> bool {
         let n = p.len();
         let rows: std::collections::HashSet<u32> = p.iter().map(|s| (s[1] * n as f32).floor() as u32).collect();
@@ -406,26 +411,15 @@ mod tests {
             let plain: Vec<[f32; 2]> = (0..n).map(sobol_2d).collect();
             assert!(is_net(&plain, m), "unscrambled, {n} points");
             for &(x, y) in &pixels {
-                let points: Vec<[f32; 2]> = (0..n)
-                    .map(|i| AdaptiveSequence::for_pixel(x, y, SampleSeed::default()).sample(i))
-                    .collect();
+                let points: Vec<[f32; 2]> = (0..n).map(|i| sequence(x, y).sample(i)).collect();
                 assert!(is_net(&points, m), "pixel ({x}, {y}), {n} points");
                 assert!(points.iter().flatten().all(|v| (0.0..1.0).contains(v)));
             }
         }
         // Deterministic, and a different net in each pixel (not one pattern shifted around).
-        assert_eq!(
-            AdaptiveSequence::for_pixel(7, 9, SampleSeed::default()).sample(5),
-            AdaptiveSequence::for_pixel(7, 9, SampleSeed::default()).sample(5)
-        );
+        assert_eq!(sequence(7, 9).sample(5), sequence(7, 9).sample(5));
         let firsts: std::collections::HashSet<[u32; 2]> = (0..64)
-            .flat_map(|x| {
-                (0..64).map(move |y| {
-                    AdaptiveSequence::for_pixel(x, y, SampleSeed::default())
-                        .sample(0)
-                        .map(f32::to_bits)
-                })
-            })
+            .flat_map(|x| (0..64).map(move |y| sequence(x, y).sample(0).map(f32::to_bits)))
             .collect();
         assert!(
             firsts.len() > 4000,
@@ -437,7 +431,7 @@ mod tests {
         for x in 0..64 {
             for y in 0..64 {
                 for i in 0..16 {
-                    let p = AdaptiveSequence::for_pixel(x, y, SampleSeed::default()).sample(i);
+                    let p = sequence(x, y).sample(i);
                     sum[0] += p[0] as f64;
                     sum[1] += p[1] as f64;
                     count += 1;
