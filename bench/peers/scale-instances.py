@@ -3,11 +3,13 @@
 same N copies as N distinct meshes (distinct: rayme loads, normals and builds each copy), on
 a square grid. Renders each with `rayme render --stats-json` and reports peak memory (max RSS)
 and time. Writes the scenes to target/scale/.
-Usage: bench/peers/scale-instances.py [N[d][c][l][s] ...]
+Usage: bench/peers/scale-instances.py [N[d][c][l][m][s] ...]
   N: N instances; d: N distinct copies instead; c: with --compact-bvh; l: with
-  --build-quality low; s: with --gltf-smooth-normals (the file has no normals: glTF's rule
-  makes them flat, so by default none are generated). E.g. 100dcl.
-  (default: 1 10 100 1d 10d 100d 100dc 100dl 100dcl 100ds)"""
+  --build-quality low; m: with --build-quality medium (without l or m, rayme chooses: at
+  1280x720 the 100 distinct copies get a low-quality compact BVH); s: with
+  --gltf-smooth-normals (the file has no normals: glTF's rule makes them flat, so by default
+  none are generated). E.g. 100dcl.
+  (default: 1 10 100 1d 10d 100d 100dm 100dc 100dl 100dcl 100ds)"""
 import json, os, pathlib, resource, subprocess, sys, struct, time
 import common  # beside this script
 
@@ -39,13 +41,13 @@ def main():
     rayme = ROOT / "target" / "release" / "rayme"
     out = ROOT / "target" / "scale"; out.mkdir(parents=True, exist_ok=True)
     verts, tris = common.read_obj()
-    specs = sys.argv[1:] or ["1", "10", "100", "1d", "10d", "100d", "100dc", "100dl", "100dcl", "100ds"]
-    runs = [(int(c.rstrip("dcls")), *(f in c.lstrip("0123456789") for f in "dcls")) for c in specs]
+    specs = sys.argv[1:] or ["1", "10", "100", "1d", "10d", "100d", "100dm", "100dc", "100dl", "100dcl", "100ds"]
+    runs = [(int(c.rstrip("dclms")), *(f in c.lstrip("0123456789") for f in "dclms")) for c in specs]
     print("| copies | layout | triangles | load s | build s | render s | peak RSS MiB |\n|---|---|---|---|---|---|---|")
-    for n, flatten, compact, low, smooth in runs:
+    for n, flatten, compact, low, medium, smooth in runs:
         name = f"monastery-{n}{'-distinct' if flatten else ''}"
         flags = [f for f, on in (("--compact-bvh", compact), ("--build-quality low", low),
-                                 ("--gltf-smooth-normals", smooth)) if on]
+                                 ("--build-quality medium", medium), ("--gltf-smooth-normals", smooth)) if on]
         options = " ".join(flags).split()
         layout = ", ".join(["distinct" if flatten else "instanced"] + flags)
         scene = out / f"{name}.gltf"

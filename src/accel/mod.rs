@@ -292,6 +292,29 @@ pub struct BuildOptions {
 /// extra instance transform costs.
 pub const FLATTEN_LIMIT_TRIANGLES: usize = 4_000_000;
 
+/// Camera samples per unique triangle under which a render builds a low-quality, compact BVH
+/// ([`BuildOptions::for_render`]): below it the build costs more time than a medium-quality
+/// BVH's faster rays save, and a scene this large for its image is one where memory counts.
+/// The two break even near 16 (measured on the monastery and on 100 distinct copies of it;
+/// README, Embree build options); 4 keeps a margin on the medium side.
+pub const LOW_QUALITY_SAMPLES_PER_TRIANGLE: u64 = 4;
+
+impl BuildOptions {
+    /// rayme's choice for a render of a scene of `unique_triangles` that takes about
+    /// `camera_samples` camera samples (`None`: no bound, as a viewer's or a progressive
+    /// render's): medium quality, or low quality with a compact BVH when the render takes fewer
+    /// than [`LOW_QUALITY_SAMPLES_PER_TRIANGLE`] samples per triangle (a huge scene seen once).
+    pub fn for_render(unique_triangles: usize, camera_samples: Option<u64>) -> BuildOptions {
+        let few = camera_samples
+            .is_some_and(|n| n < LOW_QUALITY_SAMPLES_PER_TRIANGLE.saturating_mul(unique_triangles as u64));
+        BuildOptions {
+            quality: if few { BuildQuality::Low } else { BuildQuality::Medium },
+            compact: few,
+            ..BuildOptions::default()
+        }
+    }
+}
+
 impl Default for BuildOptions {
     fn default() -> Self {
         BuildOptions {
@@ -454,4 +477,27 @@ impl Accelerator for Accel<'_> {
 pub fn prepare_thread() {
     #[cfg(rayme_embree)]
     crate::embree::set_flush_denormals();
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn renders_with_few_samples_per_triangle_build_low_and_compact_others_medium() {
+        let triangles = 1000;
+        let bound = LOW_QUALITY_SAMPLES_PER_TRIANGLE * triangles as u64;
+        let low = BuildOptions::for_render(triangles, Some(bound - 1));
+        assert_eq!((low.quality, low.compact), (BuildQuality::Low, true));
+        for medium in [
+            BuildOptions::for_render(triangles, Some(bound)),
+            BuildOptions::for_render(triangles, None),
+            BuildOptions::for_render(0, Some(0)),
+        ] {
+            assert_eq!(medium, BuildOptions::default());
+        }
+        // Scenes too large to count in 64 bits of samples still build low for one frame.
+        let huge = BuildOptions::for_render(usize::MAX, Some(u64::MAX - 1));
+        assert_eq!(huge.quality, BuildQuality::Low);
+    }
 }

@@ -34,9 +34,11 @@ pub struct ImageArgs {
     /// Worker threads (default: all cores); the image does not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
-    /// BVH build quality: low, medium or high (slower build, faster tracing).
-    #[arg(long, default_value_t = BuildQuality::Medium)]
-    pub build_quality: BuildQuality,
+    /// BVH build quality: low, medium or high (slower build, faster tracing). Default: medium,
+    /// or low with a compact BVH for a render taking only a few camera samples per unique
+    /// triangle (a huge scene seen once), where the build would cost more than the rays.
+    #[arg(long)]
+    pub build_quality: Option<BuildQuality>,
     /// Embree robust mode: watertight triangle tests (no ray slips between triangles sharing an
     /// edge), about 20-30% slower. The bvh backend is always watertight.
     #[arg(long)]
@@ -61,14 +63,28 @@ impl ImageArgs {
         self.backend.unwrap_or_else(Backend::default_available)
     }
 
-    /// The acceleration structure's build options.
-    pub fn build_options(&self) -> BuildOptions {
+    /// The acceleration structure's build options for `scene` rendered with about
+    /// `camera_samples` camera samples (`None`: no bound): `--build-quality` when given, else
+    /// rayme's choice ([`BuildOptions::for_render`]); `--robust` and `--compact-bvh` on top.
+    pub fn build_options(&self, scene: &Scene, camera_samples: Option<u64>) -> BuildOptions {
+        let chosen = match self.build_quality {
+            Some(quality) => BuildOptions {
+                quality,
+                ..BuildOptions::default()
+            },
+            None => BuildOptions::for_render(scene.unique_triangle_count(), camera_samples),
+        };
         BuildOptions {
-            quality: self.build_quality,
             robust: self.robust,
-            compact: self.compact_bvh,
-            ..BuildOptions::default()
+            compact: chosen.compact || self.compact_bvh,
+            ..chosen
         }
+    }
+
+    /// The camera samples of `frames` frames of this size at `aa`, at least (adaptive AA's
+    /// first round where light is sampled).
+    pub fn camera_samples(&self, aa: AntiAliasing, frames: usize) -> u64 {
+        u64::from(self.width) * u64::from(self.height) * u64::from(aa.first_samples()) * frames as u64
     }
 }
 

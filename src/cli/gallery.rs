@@ -61,8 +61,9 @@ fn render_tile(path: &Path, args: &GalleryArgs, backend: Backend) -> Result<raym
     args.shading
         .files
         .check_footprint(&scene, backend, args.image.width, args.image.height)?;
-    let accel = Accel::build_with(&scene, backend, args.image.build_options())?;
     let aa = args.shading.anti_aliasing_or(rayme::render::AntiAliasing::Adaptive);
+    let options = args.image.build_options(&scene, Some(args.image.camera_samples(aa, 1)));
+    let accel = Accel::build_with(&scene, backend, options)?;
     let mut renderer = Renderer::new(&scene, &accel)
         .resolution(args.image.width, args.image.height)
         .camera(scene.default_camera())

@@ -73,7 +73,7 @@ pub fn bench_quality(args: QualityArgs) -> Result<()> {
             .check_footprint(&scene, backend, args.image.width, args.image.height)?;
         let default_camera = scene.default_camera();
         let camera = apply_view(view.as_deref(), &mut scene, default_camera)?;
-        let accel = Accel::build_with(&scene, backend, args.image.build_options())?;
+        let accel = Accel::build_with(&scene, backend, args.image.build_options(&scene, None))?;
         let job = quality::QualityJob {
             name: scene_name(&scene_path),
             scene: &scene,

@@ -6,7 +6,7 @@ use super::args::{
 use super::print_stdout;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use rayme::accel::{Accel, Backend};
+use rayme::accel::{Accel, Backend, BuildOptions, BuildQuality};
 use rayme::atomic_write::PendingOutput;
 use rayme::camera::CameraSpec;
 use rayme::error::{Error, Result};
@@ -210,7 +210,7 @@ pub fn render(args: RenderArgs) -> Result<()> {
         .files
         .check_footprint(&scene, backend, args.image.width, args.image.height)?;
     let load_s = start.elapsed().as_secs_f64();
-    let options = args.image.build_options();
+    let options = build_options(&args, &scene, plan.count);
     let start = Instant::now();
     let accel = Accel::build_with(&scene, backend, options)?;
     let build_s = start.elapsed().as_secs_f64();
@@ -225,6 +225,7 @@ pub fn render(args: RenderArgs) -> Result<()> {
         scene: &scene,
         accel: &accel,
         backend,
+        build: options,
         profile,
         interrupt: &interrupt,
     };
@@ -313,8 +314,31 @@ struct FrameContext<'a> {
     scene: &'a Scene,
     accel: &'a Accel<'a>,
     backend: Backend,
+    /// How `accel` was built (a split render's parts must agree on it).
+    build: BuildOptions,
     profile: bool,
     interrupt: &'a std::sync::atomic::AtomicBool,
+}
+
+/// The build options for `frames` frames of `scene`: every frame and tile of the whole job
+/// counts, so that every part of a split render builds alike; a progressive render has no
+/// bound. Says so when rayme's choice is a low-quality BVH.
+fn build_options(args: &RenderArgs, scene: &Scene, frames: usize) -> BuildOptions {
+    let aa = args.shading.anti_aliasing_or(rayme::render::AntiAliasing::Adaptive);
+    let samples = args
+        .progressive
+        .is_none()
+        .then(|| args.image.camera_samples(aa, frames));
+    let options = args.image.build_options(scene, samples);
+    if args.image.build_quality.is_none() && options.quality == BuildQuality::Low && !args.quiet {
+        eprintln!(
+            "rayme: {} unique triangles for {} camera samples: building a low-quality, compact BVH, \
+             faster to build than to trace (--build-quality medium to trace faster)",
+            scene.unique_triangle_count(),
+            samples.unwrap_or_default()
+        );
+    }
+    options
 }
 
 /// The tile progress bar on stderr (hidden under `--quiet`).
@@ -408,7 +432,7 @@ impl<'a> FrameContext<'a> {
         let start = Instant::now();
         match args.tiles {
             Some(share) => {
-                let settings = renderer.fingerprint(args.image.build_options());
+                let settings = renderer.fingerprint(self.build);
                 pending.commit_bytes(&PartialFilm::from_film(&film, share, &settings).to_bytes())?;
             }
             None => rayme::image_io::write_film(&film, pending)?,
@@ -434,11 +458,13 @@ impl<'a> FrameContext<'a> {
         }
         let s = renderer.settings();
         let settings = format!(
-            "aa {}, max depth {}, min contribution {}, {}",
+            "aa {}, max depth {}, min contribution {}, {}, {} BVH{}",
             args.shading.anti_aliasing_or(rayme::render::AntiAliasing::Adaptive),
             s.max_depth,
             s.min_contribution,
-            s.skip
+            s.skip,
+            self.build.quality,
+            if self.build.compact { " (compact)" } else { "" }
         );
         Ok(FrameOutcome {
             stats,

@@ -84,8 +84,16 @@ pub fn trace_pixel(args: TraceArgs) -> Result<()> {
         .check_footprint(&scene, backend, args.image.width, args.image.height)?;
     let default_camera = scene.default_camera();
     let camera = resolve_camera(&args.camera, default_camera)?;
-    let accel = Accel::build_with(&scene, backend, args.image.build_options())?;
     let aa = args.shading.anti_aliasing_or(rayme::render::AntiAliasing::None);
+    // The traced pixels' samples, and the image's when one is drawn.
+    let traced = (args.coords.len() / 2) as u64 * u64::from(aa.first_samples());
+    let drawn = if pending.is_some() {
+        args.image.camera_samples(aa, 1)
+    } else {
+        0
+    };
+    let options = args.image.build_options(&scene, Some(traced + drawn));
+    let accel = Accel::build_with(&scene, backend, options)?;
     let mut renderer = Renderer::new(&scene, &accel)
         .resolution(args.image.width, args.image.height)
         .camera(camera)

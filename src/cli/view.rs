@@ -78,7 +78,7 @@ pub fn view(args: ViewArgs) -> Result<()> {
         reflections: true,
         refractions: true,
         threads: args.image.threads,
-        build: args.image.build_options(),
+        build: args.image.build_options(&scene, None),
         camera_file: args.save_camera.clone(),
         render_file: args.render_output.clone(),
         preview_scale: args.preview_scale,

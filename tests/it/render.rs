@@ -198,3 +198,91 @@ fn cli_render_info_and_camera_round_trip() {
     assert!(info.contains("lights     3"), "{info}");
     assert!(info.contains("bvh"), "{info}");
 }
+
+/// A rippled 120×120-cell heightfield: 28,800 triangles in a glTF (no normals, so flat).
+fn heightfield(dir: &std::path::Path) -> std::path::PathBuf {
+    let cells = 120usize;
+    let height = |i: usize, j: usize| 0.05 * ((i as f32 * 0.4).sin() + (j as f32 * 0.3).cos());
+    let positions: Vec<[f32; 3]> = (0..=cells)
+        .flat_map(|j| {
+            (0..=cells).map(move |i| {
+                [
+                    i as f32 / cells as f32 - 0.5,
+                    height(i, j),
+                    j as f32 / cells as f32 - 0.5,
+                ]
+            })
+        })
+        .collect();
+    let corner = |i: usize, j: usize| (j * (cells + 1) + i) as u32;
+    let indices: Vec<u32> = (0..cells)
+        .flat_map(|j| (0..cells).map(move |i| (i, j)))
+        .flat_map(|(i, j)| {
+            let [a, b, c, d] = [corner(i, j), corner(i + 1, j), corner(i, j + 1), corner(i + 1, j + 1)];
+            [a, c, b, b, c, d]
+        })
+        .collect();
+    let doc = common::gltf_doc(dir, "heightfield", &positions, Some(&indices));
+    common::write_gltf(dir, "heightfield", &doc)
+}
+
+#[test]
+fn a_render_with_few_samples_per_triangle_builds_a_low_quality_compact_bvh_with_the_same_image() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = heightfield(dir.path());
+    // 28,800 triangles: rayme's choice is low quality under 4 × 28,800 = 115,200 camera samples.
+    let render = |name: &str, size: (u32, u32), extra: &[&str]| {
+        let png = dir.path().join(format!("{name}.png"));
+        let json = dir.path().join(format!("{name}.json"));
+        let (w, h) = (size.0.to_string(), size.1.to_string());
+        let mut args: Vec<&dyn AsRef<std::ffi::OsStr>> = vec![&"render", &scene, &"-o", &png, &"--stats-json", &json];
+        let tail = [
+            "--width",
+            &w,
+            "--height",
+            &h,
+            "--aa",
+            "none",
+            "--eye",
+            "0,1.2,1.2",
+            "--target",
+            "0,0,0",
+        ];
+        args.extend(tail.iter().chain(extra).map(|a| a as &dyn AsRef<std::ffi::OsStr>));
+        let out = common::rayme(&args);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let stats: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        let settings = stats["settings"].as_str().unwrap().to_owned();
+        let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+        (image::open(&png).unwrap().to_rgb8(), settings, stderr)
+    };
+    // 320×240 at one sample: 76,800 samples, fewer than the bound.
+    let (auto, settings, said) = render("auto", (320, 240), &[]);
+    assert!(settings.contains("low BVH (compact)"), "{settings}");
+    assert!(
+        said.contains("28800 unique triangles for 76800 camera samples"),
+        "{said}"
+    );
+    let (medium, settings, said) = render("medium", (320, 240), &["--build-quality", "medium"]);
+    assert!(
+        settings.contains("medium BVH") && !settings.contains("compact"),
+        "{settings}"
+    );
+    assert!(!said.contains("low-quality"), "{said}");
+    // The BVH changes how fast rays find their hits, not which: at most a few rays through a
+    // shared edge may pick the edge's other triangle (flat normals, so another shade).
+    let differing = auto.pixels().zip(medium.pixels()).filter(|(a, b)| a != b).count();
+    assert!(differing <= 3, "{differing} of 76,800 pixels differ");
+    // An explicit low quality is not compact unless asked.
+    let (_, settings, _) = render("low", (320, 240), &["--build-quality", "low", "-q"]);
+    assert!(
+        settings.contains("low BVH") && !settings.contains("compact"),
+        "{settings}"
+    );
+    // 400×300: 120,000 samples, over the bound: medium.
+    let (_, settings, _) = render("large", (400, 300), &["-q"]);
+    assert!(
+        settings.contains("medium BVH") && !settings.contains("compact"),
+        "{settings}"
+    );
+}
