@@ -1,18 +1,22 @@
 //! Memory estimates: what loading, building and rendering a scene will take, so that a render
 //! node can refuse a scene larger than its allocation before the work starts.
 
-use crate::accel::Backend;
+use crate::accel::{Backend, BuildOptions, BuildQuality};
 use crate::error::{Error, Result};
 use crate::files::format_bytes;
 use crate::scene::Scene;
 
-/// Bytes an acceleration structure takes per unique triangle, by backend, with its build's
-/// temporaries: the growth of peak resident memory from loading a large mesh to rendering it,
-/// rounded up (the commit that sets these numbers gives the measurement).
-fn accel_bytes_per_triangle(backend: Backend) -> u64 {
-    match backend {
-        Backend::Embree => 120,
-        Backend::Bvh => 400,
+/// Bytes an acceleration structure takes per unique triangle, by backend and build, with its
+/// build's temporaries: the growth of peak resident memory from loading a large scene to
+/// rendering it, the larger of one BVH over 1.2M triangles and a BVH per mesh over 12.5M,
+/// rounded up (the commits that set these numbers give the measurements).
+fn accel_bytes_per_triangle(backend: Backend, options: &BuildOptions) -> u64 {
+    match (backend, options.compact, options.quality) {
+        (Backend::Bvh, ..) => 400,
+        (Backend::Embree, false, BuildQuality::High) => 140,
+        (Backend::Embree, false, _) => 120,
+        (Backend::Embree, true, BuildQuality::Low) => 80,
+        (Backend::Embree, true, _) => 60,
     }
 }
 
@@ -92,12 +96,13 @@ pub struct Footprint {
 }
 
 impl Footprint {
-    /// The estimate for rendering `scene` at `width` × `height` on `backend`.
-    pub fn of(scene: &Scene, backend: Backend, width: u32, height: u32) -> Footprint {
+    /// The estimate for rendering `scene` at `width` × `height` on `backend`, its acceleration
+    /// structure built with `options`.
+    pub fn of(scene: &Scene, backend: Backend, options: &BuildOptions, width: u32, height: u32) -> Footprint {
         Footprint {
             mesh: MeshMemory::of(scene).total(),
             textures: scene.textures.iter().map(|t| t.bytes()).sum(),
-            accel: scene.unique_triangle_count() as u64 * accel_bytes_per_triangle(backend),
+            accel: scene.unique_triangle_count() as u64 * accel_bytes_per_triangle(backend, options),
             film: u64::from(width) * u64::from(height) * FILM_BYTES_PER_PIXEL,
         }
     }
@@ -178,13 +183,29 @@ mod tests {
                 ..Default::default()
             }],
         });
-        let f = Footprint::of(&scene, Backend::Bvh, 10, 10);
+        let f = Footprint::of(&scene, Backend::Bvh, &BuildOptions::default(), 10, 10);
         assert_eq!(f.mesh, 3 * 12 + 3 * 12 + 12);
         let m = MeshMemory::of(&scene);
         assert_eq!((m.positions, m.normals, m.indices, m.uvs, m.other), (36, 36, 12, 0, 0));
         assert!(m.describe().contains("84.0 B/triangle"), "{}", m.describe());
         assert_eq!(f.film, 100 * FILM_BYTES_PER_PIXEL);
-        assert_eq!(f.accel, accel_bytes_per_triangle(Backend::Bvh));
+        assert_eq!(
+            f.accel,
+            accel_bytes_per_triangle(Backend::Bvh, &BuildOptions::default())
+        );
+        // Embree's compact BVH takes half the memory of its default one; a spatial-split build
+        // more.
+        let embree = |options: BuildOptions| Footprint::of(&scene, Backend::Embree, &options, 10, 10).accel;
+        let medium = embree(BuildOptions::default());
+        let compact = embree(BuildOptions {
+            compact: true,
+            ..BuildOptions::default()
+        });
+        let high = embree(BuildOptions {
+            quality: BuildQuality::High,
+            ..BuildOptions::default()
+        });
+        assert!(compact * 2 <= medium && medium < high, "{compact} {medium} {high}");
         assert!(f.check(f.total()).is_ok());
         let err = f.check(f.total() - 1).unwrap_err().to_string();
         assert!(err.contains("more than the memory limit"), "{err}");

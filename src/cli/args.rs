@@ -188,9 +188,16 @@ impl FileArgs {
 
     /// Fails when `--max-memory` is set and rendering `scene` at `width` × `height` on
     /// `backend` is estimated to need more.
-    pub fn check_footprint(&self, scene: &Scene, backend: Backend, width: u32, height: u32) -> Result<()> {
+    pub fn check_footprint(
+        &self,
+        scene: &Scene,
+        backend: Backend,
+        options: &BuildOptions,
+        width: u32,
+        height: u32,
+    ) -> Result<()> {
         match self.max_memory {
-            Some(limit) => Footprint::of(scene, backend, width, height)
+            Some(limit) => Footprint::of(scene, backend, options, width, height)
                 .check(limit)
                 .map_err(|e| Error::Invalid(format!("{}: {e} (--max-memory)", scene.source.display()))),
             None => Ok(()),

@@ -93,9 +93,15 @@ pub fn bench(args: BenchArgs) -> Result<()> {
     let pending_json = args.json.as_deref().map(PendingOutput::create).transpose()?;
     let start = Instant::now();
     let scene = args.files.load_scene(&args.target.scene)?;
+    let options = BuildOptions {
+        quality: args.build_quality,
+        robust: args.robust,
+        ..BuildOptions::default()
+    };
     args.files.check_footprint(
         &scene,
         Backend::default_available(),
+        &options,
         args.target.width,
         args.target.height,
     )?;
@@ -130,11 +136,7 @@ pub fn bench(args: BenchArgs) -> Result<()> {
         width: args.target.width,
         height: args.target.height,
         backends,
-        options: BuildOptions {
-            quality: args.build_quality,
-            robust: args.robust,
-            ..BuildOptions::default()
-        },
+        options,
         thread_counts: threads,
         reps: args.reps,
         inner: args.inner,
@@ -202,9 +204,14 @@ fn frame_variant(spec: &str, backend: Backend) -> Result<FrameVariant> {
 pub fn bench_frame(args: BenchFrameArgs) -> Result<()> {
     let pending_json = args.json.as_deref().map(PendingOutput::create).transpose()?;
     let mut scene = load_lit_scene(&args.target.scene, &args.shading, true)?;
+    let options = BuildOptions {
+        quality: args.build_quality,
+        ..BuildOptions::default()
+    };
     args.shading.files.check_footprint(
         &scene,
         Backend::default_available(),
+        &options,
         args.target.width,
         args.target.height,
     )?;
@@ -223,13 +230,7 @@ pub fn bench_frame(args: BenchFrameArgs) -> Result<()> {
     }
     let built: Vec<(Backend, Accel)> = backends
         .iter()
-        .map(|&b| {
-            let options = BuildOptions {
-                quality: args.build_quality,
-                ..BuildOptions::default()
-            };
-            Ok((b, Accel::build_with(&scene, b, options)?))
-        })
+        .map(|&b| Ok((b, Accel::build_with(&scene, b, options)?)))
         .collect::<Result<_>>()?;
     let accels: Vec<(Backend, &Accel)> = built.iter().map(|(b, a)| (*b, a)).collect();
     let aa = args.shading.anti_aliasing_or(rayme::render::AntiAliasing::None);

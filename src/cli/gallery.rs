@@ -58,11 +58,11 @@ fn scene_files(dir: &Path) -> Result<Vec<PathBuf>> {
 /// Renders one scene from its own camera (or the default view) at the tile size.
 fn render_tile(path: &Path, args: &GalleryArgs, backend: Backend) -> Result<rayme::Film> {
     let scene = load_lit_scene(path, &args.shading, true)?;
-    args.shading
-        .files
-        .check_footprint(&scene, backend, args.image.width, args.image.height)?;
     let aa = args.shading.anti_aliasing_or(rayme::render::AntiAliasing::Adaptive);
     let options = args.image.build_options(&scene, Some(args.image.camera_samples(aa, 1)));
+    args.shading
+        .files
+        .check_footprint(&scene, backend, &options, args.image.width, args.image.height)?;
     let accel = Accel::build_with(&scene, backend, options)?;
     let mut renderer = Renderer::new(&scene, &accel)
         .resolution(args.image.width, args.image.height)

@@ -28,8 +28,12 @@ pub fn info(args: InfoArgs) -> Result<()> {
     let path = &args.scene;
     let scene = args.files.load_scene(path)?;
     let backend = Backend::default_available();
-    args.files.check_footprint(&scene, backend, 0, 0)?;
-    let footprint = Footprint::of(&scene, backend, 0, 0);
+    let options = BuildOptions {
+        compact: args.compact_bvh,
+        ..BuildOptions::default()
+    };
+    args.files.check_footprint(&scene, backend, &options, 0, 0)?;
+    let footprint = Footprint::of(&scene, backend, &options, 0, 0);
     let mut out = String::new();
     let b = scene.bounds();
     let s = &scene.stats;
@@ -67,10 +71,6 @@ pub fn info(args: InfoArgs) -> Result<()> {
     let mesh_memory = MeshMemory::of(&scene);
     outln!(out, "mesh data  {}", mesh_memory.describe());
     if args.build {
-        let options = BuildOptions {
-            compact: args.compact_bvh,
-            ..BuildOptions::default()
-        };
         let start = std::time::Instant::now();
         let accel = Accel::build_with(&scene, backend, options)?;
         let build_s = start.elapsed().as_secs_f64();

@@ -68,12 +68,13 @@ pub fn bench_quality(args: QualityArgs) -> Result<()> {
             None => (PathBuf::from(spec), None),
         };
         let mut scene = load_lit_scene(&scene_path, &args.shading, true)?;
+        let options = args.image.build_options(&scene, None);
         args.shading
             .files
-            .check_footprint(&scene, backend, args.image.width, args.image.height)?;
+            .check_footprint(&scene, backend, &options, args.image.width, args.image.height)?;
         let default_camera = scene.default_camera();
         let camera = apply_view(view.as_deref(), &mut scene, default_camera)?;
-        let accel = Accel::build_with(&scene, backend, args.image.build_options(&scene, None))?;
+        let accel = Accel::build_with(&scene, backend, options)?;
         let job = quality::QualityJob {
             name: scene_name(&scene_path),
             scene: &scene,

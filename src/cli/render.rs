@@ -206,11 +206,11 @@ pub fn render(args: RenderArgs) -> Result<()> {
     let timer_read_ns = if profile { timer_read_cost_ns() } else { 0.0 };
     let start = Instant::now();
     let scene = load_lit_scene(&args.scene, &args.shading, args.quiet)?;
+    let options = build_options(&args, &scene, plan.count);
     args.shading
         .files
-        .check_footprint(&scene, backend, args.image.width, args.image.height)?;
+        .check_footprint(&scene, backend, &options, args.image.width, args.image.height)?;
     let load_s = start.elapsed().as_secs_f64();
-    let options = build_options(&args, &scene, plan.count);
     let start = Instant::now();
     let accel = Accel::build_with(&scene, backend, options)?;
     let build_s = start.elapsed().as_secs_f64();

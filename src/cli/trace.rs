@@ -79,9 +79,6 @@ pub fn trace_pixel(args: TraceArgs) -> Result<()> {
     args.image.check()?;
     let backend = args.image.backend();
     let scene = load_lit_scene(&args.scene, &args.shading, true)?;
-    args.shading
-        .files
-        .check_footprint(&scene, backend, args.image.width, args.image.height)?;
     let default_camera = scene.default_camera();
     let camera = resolve_camera(&args.camera, default_camera)?;
     let aa = args.shading.anti_aliasing_or(rayme::render::AntiAliasing::None);
@@ -93,6 +90,9 @@ pub fn trace_pixel(args: TraceArgs) -> Result<()> {
         0
     };
     let options = args.image.build_options(&scene, Some(traced + drawn));
+    args.shading
+        .files
+        .check_footprint(&scene, backend, &options, args.image.width, args.image.height)?;
     let accel = Accel::build_with(&scene, backend, options)?;
     let mut renderer = Renderer::new(&scene, &accel)
         .resolution(args.image.width, args.image.height)

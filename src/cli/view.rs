@@ -86,7 +86,7 @@ pub fn view(args: ViewArgs) -> Result<()> {
     let backend = args.image.backend();
     args.shading
         .files
-        .check_footprint(&scene, backend, args.image.width, args.image.height)?;
+        .check_footprint(&scene, backend, &settings.build, args.image.width, args.image.height)?;
     let viewer = Viewer::new(&scene, backend, &camera, settings)?;
     let driver = Driver {
         steps: steps.unwrap_or_default(),

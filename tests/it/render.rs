@@ -286,3 +286,33 @@ fn a_render_with_few_samples_per_triangle_builds_a_low_quality_compact_bvh_with_
         "{settings}"
     );
 }
+
+#[test]
+fn the_memory_limit_counts_the_bvh_the_render_builds() {
+    if !common::embree_or_skip("the_memory_limit_counts_the_bvh_the_render_builds") {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let scene = heightfield(dir.path());
+    let png = dir.path().join("out.png");
+    // 28,800 triangles: mesh 0.5 MB, an Embree BVH of 3.5 MB (1.7 MB compact, 2.3 MB low and
+    // compact), against a limit of 3 MiB.
+    let run = |extra: &[&str]| {
+        let mut args: Vec<&dyn AsRef<std::ffi::OsStr>> = vec![&"render", &scene, &"-o", &png, &"-q"];
+        let fixed = ["--width", "32", "--height", "24", "--aa", "none", "--max-memory", "3M"];
+        args.extend(fixed.iter().chain(extra).map(|a| a as &dyn AsRef<std::ffi::OsStr>));
+        common::rayme(&args)
+    };
+    let refused = run(&["--build-quality", "medium"]);
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert!(!refused.status.success() && stderr.contains("--max-memory"), "{stderr}");
+    assert!(!png.exists(), "a refused render writes nothing");
+    for fits in [&["--build-quality", "medium", "--compact-bvh"][..], &[]] {
+        let out = run(fits);
+        assert!(
+            out.status.success(),
+            "{fits:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+}
