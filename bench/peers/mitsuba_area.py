@@ -94,16 +94,26 @@ def compare(np, ours, reference):
     return rmse / float(reference.mean()), a
 
 
-def main():
+def setup(script):
+    """(mitsuba in its scalar_rgb variant, numpy, the rayme binary: the first argument, else the
+    release build) for `script`; None, after saying it is skipped, without the packages."""
     try:
         import mitsuba as mi
         import numpy as np
     except ImportError:
-        print("mitsuba_area: skipped: the mitsuba (and numpy) Python packages are not installed")
-        return 0
+        print(f"{script}: skipped: the mitsuba (and numpy) Python packages are not installed")
+        return None
     root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
     rayme = sys.argv[1] if len(sys.argv) > 1 else os.path.join(root, "target", "release", "rayme")
     mi.set_variant("scalar_rgb")
+    return mi, np, rayme
+
+
+def main():
+    peers = setup("mitsuba_area")
+    if peers is None:
+        return 0
+    mi, np, rayme = peers
     with tempfile.TemporaryDirectory() as d:
         write_scene(d)
         import time

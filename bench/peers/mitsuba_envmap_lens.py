@@ -81,7 +81,6 @@ def write_scenes(mi, np, d):
         floor = f.read()
     with open(os.path.join(d, "occluder.obj")) as f:
         square = f.read()
-    square_vertices = sum(1 for line in square.splitlines() if line.startswith("v "))
     floor_vertices = sum(1 for line in floor.splitlines() if line.startswith("v "))
 
     def shifted(face_line, by):
@@ -89,7 +88,6 @@ def write_scenes(mi, np, d):
     lines = ["mtllib scene.mtl", "usemtl floor"] + floor.splitlines() + ["usemtl occluder"]
     for line in square.splitlines():
         lines.append(shifted(line, floor_vertices) if line.startswith("f ") else line)
-    assert square_vertices == 4
     with open(os.path.join(d, "env.obj"), "w") as f:
         f.write("\n".join(lines) + "\n")
     with open(os.path.join(d, "env.rayme.json"), "w") as f:
@@ -147,15 +145,10 @@ def lens_scene(mi, d, spp):
 
 
 def main():
-    try:
-        import mitsuba as mi
-        import numpy as np
-    except ImportError:
-        print("mitsuba_envmap_lens: skipped: the mitsuba (and numpy) Python packages are not installed")
+    peers = area.setup("mitsuba_envmap_lens")
+    if peers is None:
         return 0
-    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-    rayme = sys.argv[1] if len(sys.argv) > 1 else os.path.join(root, "target", "release", "rayme")
-    mi.set_variant("scalar_rgb")
+    mi, np, rayme = peers
     with tempfile.TemporaryDirectory() as d:
         write_scenes(mi, np, d)
         sky = ["--environment", os.path.join(d, "sky.exr"), "--environment-rotate"]
