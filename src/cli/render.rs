@@ -333,7 +333,7 @@ fn build_options(args: &RenderArgs, scene: &Scene, frames: usize) -> BuildOption
     if args.image.build_quality.is_none() && options.quality == BuildQuality::Low && !args.quiet {
         eprintln!(
             "rayme: {} unique triangles for {} camera samples: building a low-quality, compact BVH, \
-             faster to build than to trace (--build-quality medium to trace faster)",
+             which saves more build time than its slower rays cost (--build-quality medium for faster rays)",
             scene.unique_triangle_count(),
             samples.unwrap_or_default()
         );
