@@ -203,9 +203,11 @@ def report_rounds(np, rows, reference, reference_error, ours_reference, peer):
 
 def timed_rayme_render(mi, np, rayme, args, out):
     """rayme's `render` with `args` into the EXR `out`: its linear RGB and its render time (no
-    load, no BVH build), read from its --stats-json."""
-    subprocess.run([rayme, "render", *map(str, args), "-q", "-o", str(out), "--stats-json", f"{out}.json"],
-                   check=True)
+    load, no BVH build), read from its --stats-json. The BVH is pinned to medium quality: for a
+    small image of a large scene rayme's own choice is a low-quality one, which trades build
+    time, not counted here, for slower rays."""
+    subprocess.run([rayme, "render", *map(str, args), "-q", "-o", str(out), "--stats-json", f"{out}.json",
+                    "--build-quality", "medium"], check=True)
     stats = json.loads(pathlib.Path(f"{out}.json").read_text())
     seconds = (stats[0] if isinstance(stats, list) else stats)["render_s"]
     return np.array(mi.Bitmap(str(out)))[:, :, :3], seconds
