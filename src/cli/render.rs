@@ -206,7 +206,7 @@ pub fn render(args: RenderArgs) -> Result<()> {
     let timer_read_ns = if profile { timer_read_cost_ns() } else { 0.0 };
     let start = Instant::now();
     let scene = load_lit_scene(&args.scene, &args.shading, args.quiet)?;
-    let options = build_options(&args, &scene, plan.count);
+    let options = build_options(&args, &scene, backend, plan.count);
     args.shading
         .files
         .check_footprint(&scene, backend, &options, args.image.width, args.image.height)?;
@@ -320,10 +320,10 @@ struct FrameContext<'a> {
     interrupt: &'a std::sync::atomic::AtomicBool,
 }
 
-/// The build options for `frames` frames of `scene`: every frame and tile of the whole job
+/// The build options for `frames` frames of `scene` on `backend`: every frame and tile of the whole job
 /// counts, so that every part of a split render builds alike; a progressive render has no
 /// bound. Says so when rayme's choice is a low-quality BVH.
-fn build_options(args: &RenderArgs, scene: &Scene, frames: usize) -> BuildOptions {
+fn build_options(args: &RenderArgs, scene: &Scene, backend: Backend, frames: usize) -> BuildOptions {
     let aa = args.shading.anti_aliasing_or(rayme::render::AntiAliasing::Adaptive);
     let samples = args
         .progressive
@@ -332,10 +332,11 @@ fn build_options(args: &RenderArgs, scene: &Scene, frames: usize) -> BuildOption
     let options = args.image.build_options(scene, samples);
     if args.image.build_quality.is_none() && options.quality == BuildQuality::Low && !args.quiet {
         eprintln!(
-            "rayme: {} unique triangles for {} camera samples: building a low-quality, compact BVH, \
+            "rayme: {} unique triangles for {} camera samples: building a low-quality{} BVH, \
              which saves more build time than its slower rays cost (--build-quality medium for faster rays)",
             scene.unique_triangle_count(),
-            samples.unwrap_or_default()
+            samples.unwrap_or_default(),
+            if backend == Backend::Embree { ", compact" } else { "" }
         );
     }
     options
@@ -464,7 +465,12 @@ impl<'a> FrameContext<'a> {
             s.min_contribution,
             s.skip,
             self.build.quality,
-            if self.build.compact { " (compact)" } else { "" }
+            // The bvh backend has no compact layout.
+            if self.build.compact && self.backend == Backend::Embree {
+                " (compact)"
+            } else {
+                ""
+            }
         );
         Ok(FrameOutcome {
             stats,

@@ -258,7 +258,11 @@ fn a_render_with_few_samples_per_triangle_builds_a_low_quality_compact_bvh_with_
     };
     // 320×240 at one sample: 76,800 samples, fewer than the bound.
     let (auto, settings, said) = render("auto", (320, 240), &[]);
-    assert!(settings.contains("low BVH (compact)"), "{settings}");
+    let compact = rayme::accel::Backend::default_available() == rayme::accel::Backend::Embree;
+    assert!(
+        settings.contains("low BVH") && settings.contains("(compact)") == compact,
+        "{settings}"
+    );
     assert!(
         said.contains("28800 unique triangles for 76800 camera samples"),
         "{said}"
