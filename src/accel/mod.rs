@@ -315,6 +315,16 @@ impl BuildOptions {
     }
 }
 
+impl BuildOptions {
+    /// What `backend` builds of these options: the bvh backend has no compact layout.
+    pub fn on(self, backend: Backend) -> BuildOptions {
+        BuildOptions {
+            compact: self.compact && backend == Backend::Embree,
+            ..self
+        }
+    }
+}
+
 impl Default for BuildOptions {
     fn default() -> Self {
         BuildOptions {

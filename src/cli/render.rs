@@ -320,23 +320,29 @@ struct FrameContext<'a> {
     interrupt: &'a std::sync::atomic::AtomicBool,
 }
 
+/// The anti-aliasing a render takes: `--aa` or `--spp`, else adaptive.
+fn anti_aliasing(args: &RenderArgs) -> rayme::render::AntiAliasing {
+    args.shading.anti_aliasing_or(rayme::render::AntiAliasing::Adaptive)
+}
+
 /// The build options for `frames` frames of `scene` on `backend`: every frame and tile of the whole job
 /// counts, so that every part of a split render builds alike; a progressive render has no
 /// bound. Says so when rayme's choice is a low-quality BVH.
 fn build_options(args: &RenderArgs, scene: &Scene, backend: Backend, frames: usize) -> BuildOptions {
-    let aa = args.shading.anti_aliasing_or(rayme::render::AntiAliasing::Adaptive);
+    let aa = anti_aliasing(args);
     let samples = args
         .progressive
         .is_none()
         .then(|| args.image.camera_samples(aa, frames));
-    let options = args.image.build_options(scene, samples);
+    // As built, so that the notice, the stats and the part fingerprint describe it.
+    let options = args.image.build_options(scene, samples).on(backend);
     if args.image.build_quality.is_none() && options.quality == BuildQuality::Low && !args.quiet {
         eprintln!(
             "rayme: {} unique triangles for {} camera samples: building a low-quality{} BVH, \
              which saves more build time than its slower rays cost (--build-quality medium for faster rays)",
             scene.unique_triangle_count(),
             samples.unwrap_or_default(),
-            if backend == Backend::Embree { ", compact" } else { "" }
+            if options.compact { ", compact" } else { "" }
         );
     }
     options
@@ -361,7 +367,7 @@ impl<'a> FrameContext<'a> {
     /// The renderer of one frame with `camera`, checked.
     fn renderer(&self, camera: CameraSpec) -> Result<Renderer<'a>> {
         let args = self.args;
-        let aa = args.shading.anti_aliasing_or(rayme::render::AntiAliasing::Adaptive);
+        let aa = anti_aliasing(args);
         let mut renderer = Renderer::new(self.scene, self.accel)
             .resolution(args.image.width, args.image.height)
             .camera(camera)
@@ -460,17 +466,12 @@ impl<'a> FrameContext<'a> {
         let s = renderer.settings();
         let settings = format!(
             "aa {}, max depth {}, min contribution {}, {}, {} BVH{}",
-            args.shading.anti_aliasing_or(rayme::render::AntiAliasing::Adaptive),
+            anti_aliasing(args),
             s.max_depth,
             s.min_contribution,
             s.skip,
             self.build.quality,
-            // The bvh backend has no compact layout.
-            if self.build.compact && self.backend == Backend::Embree {
-                " (compact)"
-            } else {
-                ""
-            }
+            if self.build.compact { " (compact)" } else { "" }
         );
         Ok(FrameOutcome {
             stats,
