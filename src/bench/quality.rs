@@ -118,8 +118,8 @@ const SOFT_LIGHT_SAMPLES: [u32; 2] = [1, 4];
 
 /// The soft-light sweep, for scenes lit by lights with a size, a sky or emitters, where the
 /// error is noise: a fixed count of 1–64 samples per pixel with 1 and 4 light samples each,
-/// 1, 4 and 16 samples per pixel with 16 light samples, and adaptive AA at 0.1 and 0.05 with
-/// 4. The most any setting takes per pixel and light is 256 samples, a sixteenth of the
+/// 1, 4 and 16 samples per pixel with 16 light samples, and adaptive AA at 0.1, 0.05 and 0.025
+/// with 1 and 4. The most any setting takes per pixel and light is 256 samples, a sixteenth of the
 /// reference's 256 × 16, so the reference's own noise is a quarter of the best setting's.
 pub fn soft_light_sweep() -> Vec<QualitySetting> {
     let mut out = Vec::new();
@@ -137,12 +137,14 @@ pub fn soft_light_sweep() -> Vec<QualitySetting> {
             ..QualitySetting::with_aa(AntiAliasing::Samples(spp))
         });
     }
-    for aa_threshold in [0.1, 0.05] {
-        out.push(QualitySetting {
-            aa_threshold,
-            light_samples: 4,
-            ..QualitySetting::with_aa(AntiAliasing::Adaptive)
-        });
+    for light_samples in SOFT_LIGHT_SAMPLES {
+        for aa_threshold in [0.1, 0.05, 0.025] {
+            out.push(QualitySetting {
+                aa_threshold,
+                light_samples,
+                ..QualitySetting::with_aa(AntiAliasing::Adaptive)
+            });
+        }
     }
     out
 }

@@ -216,7 +216,8 @@ pub struct ShadingArgs {
     /// Shadow rays per light with a size (a "radius" or "angular_diameter_deg"), points on the
     /// emissive surfaces, sky and ambient-occlusion rays, per shading point: more for smoother
     /// penumbrae and ambient occlusion. Default: 16 a pixel, over the camera samples it takes
-    /// at least (16 with --aa none, 4 with adaptive AA, 1 from --spp 16 up).
+    /// at least (16 with --aa none, 1 from --spp 16 up), and 4 with adaptive AA, whose noisy
+    /// pixels take 16 to 64 samples.
     #[arg(long, value_name = "N")]
     pub light_samples: Option<u32>,
     /// Most rays a glossy reflection or refraction (a finite shininess, a glTF roughness above

@@ -7,14 +7,13 @@
 //!
 //! Where the light at a hit is estimated from samples (lights with a size, emitters, a sky or
 //! an environment, ambient occlusion), five samples cannot tell a converged pixel from a noisy
-//! one: a window of sky that a few rays per sample miss in all five looks flat. There every
-//! pixel takes [`NOISY_FIRST_ROUND`] samples of its own sequence and doubles them, up to
-//! [`ADAPTIVE_MAX_SAMPLES`], while the estimated error of its mean exceeds
+//! one: a window of sky that a few rays per sample miss in all five looks flat. There no
+//! corners are traced: every pixel takes [`NOISY_FIRST_ROUND`] samples of its own sequence and
+//! doubles them, up to [`ADAPTIVE_MAX_SAMPLES`], while the estimated error of its mean exceeds
 //! [`NOISE_TARGET`] × threshold (display units). The estimate is half the difference of the
 //! means of the first and the second half of its samples (two nets of the same sequence), the
 //! largest in the pixel's 3×3 neighbourhood in the tile: one pixel's estimate is itself noisy,
-//! and noise covers regions. A pixel whose corners differ (an edge) takes at least
-//! [`ADAPTIVE_FIRST_REFINEMENT`] samples, as a net of four cannot measure an edge.
+//! and noise covers regions. The first round is also large enough to measure an edge.
 
 use super::path_samples::CameraSamples;
 use super::sampling::{
@@ -35,6 +34,10 @@ const CENTRE_WEIGHT: f32 = 2.0 / 3.0;
 /// fraction of the threshold.
 const NOISE_TARGET: f32 = 0.25;
 
+// A noisy pixel's first round must also measure the edges that cross it: elsewhere an edge
+// takes at least `ADAPTIVE_FIRST_REFINEMENT` samples, and a noisy pixel's corners are not traced.
+const _: () = assert!(NOISY_FIRST_ROUND as usize >= ADAPTIVE_FIRST_REFINEMENT);
+
 /// A pixel being refined: its index in the tile's tracing order, the sum of its refinement
 /// samples and their display moments.
 #[derive(Clone, Copy)]
@@ -42,11 +45,6 @@ struct RefiningPixel {
     index: usize,
     sum: Vec3,
     moments: DisplayMoments,
-    /// Per-channel extremes of the samples.
-    lo: Vec3,
-    hi: Vec3,
-    /// Whether its corners differ: an edge crosses it.
-    edge: bool,
 }
 
 impl RefiningPixel {
@@ -55,9 +53,6 @@ impl RefiningPixel {
             index,
             sum: Vec3::ZERO,
             moments: DisplayMoments::default(),
-            lo: Vec3::INFINITY,
-            hi: Vec3::NEG_INFINITY,
-            edge: false,
         }
     }
 }
@@ -180,51 +175,36 @@ impl<A: Accelerator> TileContext<'_, A> {
     ) {
         let t = self.aa_threshold;
         let skip_flat = self.integrator.settings().skip.aa;
+        if self.noisy && skip_flat {
+            // Five samples cannot see noise: every pixel takes its own sequence from the start.
+            let first = NOISY_FIRST_ROUND as usize;
+            let (tw, th) = ((tile.x1 - tile.x0) as u64, (tile.y1 - tile.y0) as u64);
+            stats.pixels_refined += tw * th;
+            if let Some(value) = self.empty_tile_value(tile, first, stats) {
+                // A tile that sees none of the scene stops after its first round, which agrees
+                // with itself.
+                Self::fill_tile(rows, value, stats);
+                stats.aa_samples_skipped += (ADAPTIVE_MAX_SAMPLES - first) as u64 * tw * th;
+                return;
+            }
+            let active = (0..pixels.len()).map(RefiningPixel::new).collect();
+            self.refine(tile, pixels, (active, first), rows, scratch, stats);
+            return;
+        }
         if skip_flat {
             // A tile that sees none of the scene is flat: corners and centres all miss, and no
             // pixel is refined.
-            // (Where light is sampled, its pixels stop after their first round, which agrees
-            // with itself.)
             let (tw, th) = ((tile.x1 - tile.x0) as u64, (tile.y1 - tile.y0) as u64);
-            let per_pixel = if self.noisy { NOISY_FIRST_ROUND as usize } else { 1 };
-            let samples = (tw + 1) * (th + 1) + per_pixel as u64 * tw * th;
+            let samples = (tw + 1) * (th + 1) + tw * th;
             if let Some(l) = self.empty_tile_radiance(tile, samples, stats) {
-                let (value, taken) = if self.noisy {
-                    (
-                        std::iter::repeat_n(l, per_pixel).sum::<Vec3>() / per_pixel as f32,
-                        per_pixel,
-                    )
-                } else {
-                    let corners = std::iter::repeat_n(l, 4).sum::<Vec3>();
-                    (l * CENTRE_WEIGHT + corners * ((1.0 - CENTRE_WEIGHT) / 4.0), 0)
-                };
+                let corners = std::iter::repeat_n(l, 4).sum::<Vec3>();
+                let value = l * CENTRE_WEIGHT + corners * ((1.0 - CENTRE_WEIGHT) / 4.0);
                 Self::fill_tile(rows, value, stats);
-                stats.aa_samples_skipped += (ADAPTIVE_MAX_SAMPLES - taken) as u64 * tw * th;
-                if self.noisy {
-                    stats.pixels_refined += tw * th;
-                }
+                stats.aa_samples_skipped += ADAPTIVE_MAX_SAMPLES as u64 * tw * th;
                 return;
             }
         }
         let (corners, mut centre_pixels) = self.corner_grid(tile, scratch, stats);
-        if self.noisy && skip_flat {
-            // Five samples cannot see noise: every pixel takes its own sequence, and the
-            // corners only mark the edges, which take at least a first refinement.
-            let active = pixels
-                .iter()
-                .enumerate()
-                .map(|(index, &(x, y))| {
-                    let (lo, hi) = corners.extremes(x, y);
-                    RefiningPixel {
-                        edge: needs_refinement(lo, hi, t),
-                        ..RefiningPixel::new(index)
-                    }
-                })
-                .collect();
-            stats.pixels_refined += pixels.len() as u64;
-            self.refine(tile, pixels, (active, NOISY_FIRST_ROUND as usize), rows, scratch, stats);
-            return;
-        }
         // A pixel whose corners alone differ by more than the threshold is refined whatever its
         // centre shows, and a refined pixel's value uses only its refinement samples, so its
         // centre is not traced.
@@ -317,7 +297,6 @@ impl<A: Accelerator> TileContext<'_, A> {
                 for &v in values {
                     a.sum += v;
                     a.moments.add(v);
-                    (a.lo, a.hi) = (a.lo.min(v), a.hi.max(v));
                 }
             }
             let mut kept = 0;
@@ -327,9 +306,7 @@ impl<A: Accelerator> TileContext<'_, A> {
                 let wanted = if !skip_flat {
                     ADAPTIVE_MAX_SAMPLES
                 } else if let Some(errors) = &errors {
-                    // An edge needs a net of at least the first refinement's size to measure it.
-                    let edge = next < ADAPTIVE_FIRST_REFINEMENT && (a.edge || needs_refinement(a.lo, a.hi, t));
-                    if errors.largest_around(x, y) > NOISE_TARGET * t || edge {
+                    if errors.largest_around(x, y) > NOISE_TARGET * t {
                         (2 * next).min(ADAPTIVE_MAX_SAMPLES)
                     } else {
                         next

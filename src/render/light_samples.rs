@@ -28,9 +28,21 @@ pub const DEFAULT_LIGHT_SAMPLES: u32 = 16;
 /// across its camera samples ([`PathSamples`](super::path_samples::PathSamples)), so more camera
 /// samples with fewer light samples each converge about as fast per shadow ray and also sample
 /// the pixel's area, the lens and the glossy lobes.
+///
+/// Adaptive AA takes [`ADAPTIVE_LIGHT_SAMPLES`] instead: its noisy pixels take
+/// [`NOISY_FIRST_ROUND`](super::sampling::NOISY_FIRST_ROUND) to
+/// [`ADAPTIVE_MAX_SAMPLES`](super::sampling::ADAPTIVE_MAX_SAMPLES) camera samples, and one
+/// light sample each would cap what its threshold can reach at the error of that many.
 pub fn default_light_samples(aa: AntiAliasing) -> u32 {
-    (DEFAULT_LIGHT_SAMPLES / aa.first_samples()).max(1)
+    match aa {
+        AntiAliasing::Adaptive => ADAPTIVE_LIGHT_SAMPLES,
+        _ => (DEFAULT_LIGHT_SAMPLES / aa.first_samples()).max(1),
+    }
 }
+
+/// The light samples per hit adaptive AA takes when the settings say nothing: its most samples
+/// a pixel then hold 64 × 4 = 256 light samples.
+pub const ADAPTIVE_LIGHT_SAMPLES: u32 = 4;
 
 /// Most shadow samples per light and point (the Sobol sequence's length is 2^16).
 pub const MAX_LIGHT_SAMPLES: u32 = 4096;

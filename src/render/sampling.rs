@@ -20,7 +20,7 @@ pub enum AntiAliasing {
     /// samples, then doublings (32, 64) until the count matches the deviation of the samples
     /// ([`adaptive_sample_count`]). The samples are prefixes of one Owen-scrambled Sobol
     /// sequence per pixel ([`AdaptiveSequence`]). Where the light is sampled (lights with a
-    /// size, emitters, a sky...), every pixel instead takes 4 samples of its sequence and
+    /// size, emitters, a sky...), every pixel instead takes 16 samples of its sequence and
     /// doubles them while the estimated error of their mean calls for more (see
     /// `render/adaptive.rs`).
     Adaptive,
@@ -36,8 +36,11 @@ pub enum AntiAliasing {
 pub const MAX_SAMPLES_PER_PIXEL: u32 = 4096;
 
 /// The samples every pixel of a noisy scene (one that samples light) starts with under
-/// [`AntiAliasing::Adaptive`].
-pub const NOISY_FIRST_ROUND: u32 = 4;
+/// [`AntiAliasing::Adaptive`]. Its error estimate compares the means of the round's two halves;
+/// with fewer than 8 samples each that difference is small by chance in enough pixels (one in
+/// twenty at 2 + 2) that they stop with the noise of a few samples, which sets a floor under
+/// the image's error whatever the threshold.
+pub const NOISY_FIRST_ROUND: u32 = 16;
 
 impl AntiAliasing {
     /// The camera samples every pixel takes at least where light is sampled (a scene with

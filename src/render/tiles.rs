@@ -240,7 +240,7 @@ impl<A: Accelerator> TileContext<'_, A> {
     /// The value every pixel of `tile` takes, `n` samples each, when no camera ray through it
     /// can meet the scene: the mean of `n` misses, computed as a traced pixel's is (so the image
     /// is the same bit for bit).
-    fn empty_tile_value(&self, tile: &Tile, n: usize, stats: &mut RenderStats) -> Option<Vec3> {
+    pub(super) fn empty_tile_value(&self, tile: &Tile, n: usize, stats: &mut RenderStats) -> Option<Vec3> {
         let samples = (tile.x1 - tile.x0) as u64 * (tile.y1 - tile.y0) as u64 * n as u64;
         let radiance = self.empty_tile_radiance(tile, samples, stats)?;
         Some(match n {

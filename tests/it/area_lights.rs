@@ -457,8 +457,9 @@ fn render_small_cornell(dir: &std::path::Path, name: &str, extra: &[&str]) -> st
 }
 
 /// The CLI's `--light-samples` default is 16 a pixel, spread over the camera samples every
-/// pixel takes at least: each anti-aliasing mode renders the committed Cornell box (lit by an
-/// emissive lamp) exactly as with that count given, and adaptive AA's default is not 16.
+/// pixel takes at least, and 4 under adaptive AA (whose noisy pixels take 16 to 64): each
+/// anti-aliasing mode renders the committed Cornell box (lit by an emissive lamp) exactly as
+/// with that count given, and adaptive AA's default is not 16.
 #[test]
 fn the_clis_default_light_samples_are_16_over_a_pixels_first_camera_samples() {
     let dir = tempfile::tempdir().unwrap();

@@ -6,7 +6,7 @@ use glam::{Vec2, Vec3, Vec4};
 use rayme::accel::{Accel, Backend};
 use rayme::camera::{CameraSpec, PerspectiveCamera};
 use rayme::render::optics::FresnelModel;
-use rayme::render::{AntiAliasing, RenderStats, WhittedSettings};
+use rayme::render::{sampling, AntiAliasing, RenderStats, WhittedSettings};
 use rayme::scene::{Light, LightKind, Material, Scene, TextureMode};
 use rayme::texture::{Filter, Texture};
 use rayme::{Film, Renderer};
@@ -620,6 +620,95 @@ fn adaptive_aa_refines_edges_not_flat_regions() {
     assert_eq!(adaptive, again, "deterministic");
 }
 
+/// A floor under a wide opening in a ceiling: most sky rays reach the sky and a few low ones
+/// hit the ceiling, so a pixel's light samples take few distinct values, and its first few
+/// samples often agree by chance though it is noisy. Adaptive AA must take enough samples
+/// before trusting its error estimate: even at a coarse threshold (0.1) its image is within 2×
+/// the error of its most samples everywhere (64 spp). (Trusting a first round of 4 samples
+/// gave 4.5×: chance agreement stopped pixels with 4-sample noise.)
+#[test]
+fn adaptive_aa_does_not_stop_noisy_pixels_whose_first_samples_agree_by_chance() {
+    let m = Material {
+        diffuse: Vec3::splat(0.7),
+        ..build::black()
+    };
+    // The ceiling at height 1: four slabs around an 8 × 8 opening over the origin.
+    let slab = |x0: f32, x1: f32, z0: f32, z1: f32| {
+        build::quad(
+            [
+                Vec3::new(x0, 1.0, z1),
+                Vec3::new(x1, 1.0, z1),
+                Vec3::new(x1, 1.0, z0),
+                Vec3::new(x0, 1.0, z0),
+            ],
+            0,
+        )
+    };
+    let (h, far) = (4.0, 50.0);
+    let mut scene = build::scene(
+        vec![
+            build::floor(0.0, far, 0),
+            slab(-far, far, h, far),
+            slab(-far, far, -far, -h),
+            slab(-far, -h, -h, h),
+            slab(h, far, -h, h),
+        ],
+        vec![m],
+        vec![],
+    );
+    scene.sky = Vec3::splat(0.5);
+    let camera = CameraSpec {
+        eye: Vec3::new(0.0, 0.9, 0.0),
+        target: Vec3::ZERO,
+        up: -Vec3::Z,
+        vfov_deg: 60.0,
+        aperture_radius: 0.0,
+        focus_distance: None,
+    };
+    let settings = WhittedSettings {
+        light_samples: 4,
+        ..black_background()
+    };
+    let (w, h) = (32, 32);
+    let accel = Accel::build(&scene, Backend::default_available()).unwrap();
+    let render = |settings: WhittedSettings, aa: AntiAliasing| {
+        Renderer::new(&scene, &accel)
+            .resolution(w, h)
+            .camera(camera)
+            .with_settings(settings)
+            .anti_aliasing(aa)
+            .aa_threshold(0.1)
+            .render()
+            .unwrap()
+    };
+    let converged = render(
+        WhittedSettings {
+            light_samples: 64,
+            ..settings
+        },
+        AntiAliasing::Samples(256),
+    );
+    // RMS error in display values, what the threshold is in.
+    let err = |f: &Film| {
+        let sum: f32 = f
+            .pixels()
+            .iter()
+            .zip(converged.pixels())
+            .map(|(a, b)| {
+                let (a, b) = (sampling::display(*a), sampling::display(*b));
+                (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f32>() / 3.0
+            })
+            .sum();
+        (sum / (w * h) as f32).sqrt()
+    };
+    let adaptive = err(&render(settings, AntiAliasing::Adaptive));
+    let most = err(&render(
+        settings,
+        AntiAliasing::Samples(sampling::ADAPTIVE_MAX_SAMPLES as u32),
+    ));
+    assert!(adaptive < 2.0 * most, "adaptive at 0.1: {adaptive}; 64 spp: {most}");
+}
+
 #[test]
 fn adaptive_aa_samples_noisy_light_by_its_error_and_flat_light_once() {
     // A floor under a uniform sky, seen from above, with a low wall standing on it along the
@@ -658,18 +747,19 @@ fn adaptive_aa_samples_noisy_light_by_its_error_and_flat_light_once() {
     };
     let size = (32, 32);
     let pixels = 32 * 32;
-    let max = rayme::render::sampling::ADAPTIVE_MAX_SAMPLES as u64;
-    // The open floor: every pixel stops after its first round of four samples.
+    let max = sampling::ADAPTIVE_MAX_SAMPLES as u64;
+    let first = u64::from(sampling::NOISY_FIRST_ROUND);
+    // The open floor: every pixel stops after its first round.
     let open = lit_by_sky(vec![build::floor(0.0, 100.0, 0)]);
     let (_, stats) = render(&open, camera, size, settings, AntiAliasing::Adaptive);
-    assert_eq!(stats.aa_samples_skipped, (max - 4) * pixels, "{stats:?}");
+    assert_eq!(stats.aa_samples_skipped, (max - first) * pixels, "{stats:?}");
     // Beside the wall, pixels take more, far from it few, and the image is closer to the
     // converged one than the same number of samples spread evenly.
     let walled = lit_by_sky(vec![build::floor(0.0, 100.0, 0), wall]);
     let (adaptive, stats) = render(&walled, camera, size, settings, AntiAliasing::Adaptive);
     let taken = max * pixels - stats.aa_samples_skipped;
     assert!(
-        taken > 8 * pixels && taken < max * pixels / 2,
+        taken > first * pixels && taken < max * pixels / 2,
         "{taken} samples for {pixels} pixels"
     );
     let even = (taken / pixels) as u32;
