@@ -620,6 +620,26 @@ fn adaptive_aa_refines_edges_not_flat_regions() {
     assert_eq!(adaptive, again, "deterministic");
 }
 
+/// A pinhole camera at `eye` looking straight down, −Z up in the image.
+fn looking_down(eye: Vec3, vfov_deg: f32) -> CameraSpec {
+    CameraSpec {
+        eye,
+        target: Vec3::new(eye.x, 0.0, eye.z),
+        up: -Vec3::Z,
+        vfov_deg,
+        aperture_radius: 0.0,
+        focus_distance: None,
+    }
+}
+
+/// Settings for a sky-lit scene: `light_samples` sky rays per hit, a black background.
+fn sky_settings(light_samples: u32) -> WhittedSettings {
+    WhittedSettings {
+        light_samples,
+        ..black_background()
+    }
+}
+
 /// A floor under a wide opening in a ceiling: most sky rays reach the sky and a few low ones
 /// hit the ceiling, so a pixel's light samples take few distinct values, and its first few
 /// samples often agree by chance though it is noisy. Adaptive AA must take enough samples
@@ -657,18 +677,8 @@ fn adaptive_aa_does_not_stop_noisy_pixels_whose_first_samples_agree_by_chance() 
         vec![],
     );
     scene.sky = Vec3::splat(0.5);
-    let camera = CameraSpec {
-        eye: Vec3::new(0.0, 0.9, 0.0),
-        target: Vec3::ZERO,
-        up: -Vec3::Z,
-        vfov_deg: 60.0,
-        aperture_radius: 0.0,
-        focus_distance: None,
-    };
-    let settings = WhittedSettings {
-        light_samples: 4,
-        ..black_background()
-    };
+    let camera = looking_down(Vec3::new(0.0, 0.9, 0.0), 60.0);
+    let settings = sky_settings(4);
     let (w, h) = (32, 32);
     let accel = Accel::build(&scene, Backend::default_available()).unwrap();
     let render = |settings: WhittedSettings, aa: AntiAliasing| {
@@ -733,18 +743,8 @@ fn adaptive_aa_samples_noisy_light_by_its_error_and_flat_light_once() {
         scene.sky = Vec3::splat(0.8);
         scene
     };
-    let camera = CameraSpec {
-        eye: Vec3::new(2.0, 6.0, 0.0),
-        target: Vec3::new(2.0, 0.0, 0.0),
-        up: -Vec3::Z,
-        vfov_deg: 40.0,
-        aperture_radius: 0.0,
-        focus_distance: None,
-    };
-    let settings = WhittedSettings {
-        light_samples: 2,
-        ..black_background()
-    };
+    let camera = looking_down(Vec3::new(2.0, 6.0, 0.0), 40.0);
+    let settings = sky_settings(2);
     let size = (32, 32);
     let pixels = 32 * 32;
     let max = sampling::ADAPTIVE_MAX_SAMPLES as u64;
