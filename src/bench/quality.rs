@@ -118,9 +118,10 @@ const SOFT_LIGHT_SAMPLES: [u32; 2] = [1, 4];
 
 /// The soft-light sweep, for scenes lit by lights with a size, a sky or emitters, where the
 /// error is noise: a fixed count of 1–64 samples per pixel with 1 and 4 light samples each,
-/// 1, 4 and 16 samples per pixel with 16 light samples, and adaptive AA at 0.1, 0.05 and 0.025
-/// with 1 and 4. The most any setting takes per pixel and light is 256 samples, a sixteenth of the
-/// reference's 256 × 16, so the reference's own noise is a quarter of the best setting's.
+/// 1, 4 and 16 samples per pixel with 16 light samples, and adaptive AA at 0.1, 0.05 and
+/// 0.025 with 1 and 4. The most any setting takes per pixel and light is 256 samples, a
+/// sixteenth of the reference's 256 × 16, so the reference's own noise is a quarter of the
+/// best setting's.
 pub fn soft_light_sweep() -> Vec<QualitySetting> {
     let mut out = Vec::new();
     for light_samples in SOFT_LIGHT_SAMPLES {
