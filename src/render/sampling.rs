@@ -39,7 +39,8 @@ pub const MAX_SAMPLES_PER_PIXEL: u32 = 4096;
 /// [`AntiAliasing::Adaptive`]. Its error estimate compares the means of the round's two halves:
 /// with 2 + 2 samples that difference is small by chance in enough noisy pixels (about one in
 /// twenty on the committed interior) that they stop with 4-sample noise, which sets a floor
-/// under the image's error whatever the threshold; 8 + 8 measured best (the README's light model, anti-aliasing).
+/// under the image's error whatever the threshold; 8 + 8 measured best (the README's light
+/// model, anti-aliasing).
 pub const NOISY_FIRST_ROUND: u32 = 16;
 
 impl AntiAliasing {
