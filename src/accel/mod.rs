@@ -313,9 +313,7 @@ impl BuildOptions {
             ..BuildOptions::default()
         }
     }
-}
 
-impl BuildOptions {
     /// What `backend` builds of these options: the bvh backend has no compact layout.
     pub fn on(self, backend: Backend) -> BuildOptions {
         BuildOptions {

@@ -176,20 +176,7 @@ impl<A: Accelerator> TileContext<'_, A> {
         let t = self.aa_threshold;
         let skip_flat = self.integrator.settings().skip.aa;
         if self.noisy && skip_flat {
-            // Five samples cannot see noise: every pixel takes its own sequence from the start.
-            let first = NOISY_FIRST_ROUND as usize;
-            let (tw, th) = ((tile.x1 - tile.x0) as u64, (tile.y1 - tile.y0) as u64);
-            stats.pixels_refined += tw * th;
-            if let Some(value) = self.empty_tile_value(tile, first, stats) {
-                // A tile that sees none of the scene stops after its first round, which agrees
-                // with itself.
-                Self::fill_tile(rows, value, stats);
-                stats.aa_samples_skipped += (ADAPTIVE_MAX_SAMPLES - first) as u64 * tw * th;
-                return;
-            }
-            let active = (0..pixels.len()).map(RefiningPixel::new).collect();
-            self.refine(tile, pixels, (active, first), rows, scratch, stats);
-            return;
+            return self.render_tile_noisy(tile, pixels, rows, scratch, stats);
         }
         if skip_flat {
             // A tile that sees none of the scene is flat: corners and centres all miss, and no
@@ -243,8 +230,32 @@ impl<A: Accelerator> TileContext<'_, A> {
         self.refine(tile, pixels, (active, ADAPTIVE_FIRST_REFINEMENT), rows, scratch, stats);
     }
 
+    /// [`Self::render_tile_adaptive`] where light is sampled: five samples cannot see noise, so
+    /// every pixel takes its own sequence from the start, by its estimated error.
+    fn render_tile_noisy(
+        &self,
+        tile: &Tile,
+        pixels: &[(u32, u32)],
+        rows: &mut [&mut [Vec3]],
+        scratch: &mut TileScratch,
+        stats: &mut RenderStats,
+    ) {
+        let first = NOISY_FIRST_ROUND as usize;
+        stats.pixels_refined += pixels.len() as u64;
+        if let Some(value) = self.empty_tile_value(tile, first, stats) {
+            // A tile that sees none of the scene stops after its first round, which agrees
+            // with itself.
+            Self::fill_tile(rows, value, stats);
+            stats.aa_samples_skipped += ((ADAPTIVE_MAX_SAMPLES - first) * pixels.len()) as u64;
+            return;
+        }
+        let active = (0..pixels.len()).map(RefiningPixel::new).collect();
+        self.refine(tile, pixels, (active, first), rows, scratch, stats);
+    }
+
     /// Refinement: each pixel's sequence in doublings, one batch each, until the deviation of
-    /// its samples asks for no more; the pixel's value is the mean of its refinement samples.
+    /// its samples (where light is sampled, the estimated error of their mean) asks for no
+    /// more; the pixel's value is the mean of its refinement samples.
     fn refine(
         &self,
         tile: &Tile,
