@@ -232,8 +232,9 @@ pub(super) struct SurfaceResponse {
     pub(super) reflected: Option<ChildRay>,
     /// The refracted ray, or a BLEND surface's straight-through ray, if one is traced.
     pub(super) transmitted: Option<ChildRay>,
-    /// A glossy surface's rays, in place of the mirror and refracted rays (boxed: the response
-    /// of every other hit stays small enough to move without a copy call).
+    /// A glossy surface's rays after the first on each side, which take the slots above
+    /// (boxed: the response of every other hit stays small enough to move without a copy
+    /// call).
     pub(super) glossy: Option<Box<GlossyRays>>,
     /// Fresnel reflectance at a transmitting surface.
     pub(super) reflectance: Option<f32>,
@@ -254,6 +255,26 @@ impl SurfaceResponse {
             self.reflected.into_iter().chain(reflected),
             self.transmitted.into_iter().chain(transmitted),
         )
+    }
+
+    /// Adds a glossy ray after those already taken on its side (`branch`: reflected, or
+    /// transmitted as a refraction or a BLEND surface's straight-through ray): into the
+    /// response's own slot while it is free, so that a surface with one glossy ray allocates
+    /// nothing, else into the boxed list that follows the slot.
+    fn add_glossy(&mut self, ray: ChildRay, branch: Branch) {
+        let slot = match branch {
+            Branch::Reflected => &mut self.reflected,
+            Branch::Transmitted | Branch::Through => &mut self.transmitted,
+        };
+        if slot.is_none() {
+            *slot = Some(ray);
+            return;
+        }
+        let rays = self.glossy.get_or_insert_with(Box::default);
+        match branch {
+            Branch::Reflected => rays.reflected.push(ray),
+            Branch::Transmitted | Branch::Through => rays.transmitted.push(ray),
+        }
     }
 
     /// True when some ray continues from the hit.
@@ -775,8 +796,21 @@ impl<'a> WhittedIntegrator<'a> {
             .flatten();
         if let Some(lobe) = lobe {
             stats.glossy_rays += u64::from(lobe.samples);
+            // The contribution cut depends on the weights alone, not on the directions drawn:
+            // when it takes every ray, the lobe is not sampled.
+            let mut kept = |weight: Vec3| {
+                let kept = (path.weight * weight).max_element() >= min_contribution;
+                if !kept {
+                    stats.contribution_cutoffs += u64::from(lobe.samples);
+                }
+                kept
+            };
+            let reflects = reflects && kept(reflect_weight);
+            let refraction = refraction.filter(|r| kept(r.weight));
+            if !reflects && refraction.is_none() {
+                return out;
+            }
             let share = 1.0 / lobe.samples as f32;
-            let rays = out.glossy.insert(Box::default());
             for k in 0..lobe.samples {
                 let h = lobe.half_vector(k);
                 if reflects {
@@ -787,7 +821,7 @@ impl<'a> WhittedIntegrator<'a> {
                         let weight = reflect_weight * share;
                         if let Some(c) = self.child_ray(hp, dir, weight, state, min_contribution, stats) {
                             stats.reflection_rays += 1;
-                            rays.reflected.push(c);
+                            out.add_glossy(c, Branch::Reflected);
                         }
                     }
                 }
@@ -799,7 +833,7 @@ impl<'a> WhittedIntegrator<'a> {
                     let state = child(r.weight, r.media, samples);
                     if let Some(c) = self.child_ray(hp, dir, r.weight * share, state, min_contribution, stats) {
                         stats.refraction_rays += 1;
-                        rays.transmitted.push(c);
+                        out.add_glossy(c, Branch::Transmitted);
                     }
                 }
             }
