@@ -44,8 +44,9 @@ impl WhittedIntegrator<'_> {
         } else {
             self.textured_material(hit, &mut si, v, path, stats)
         };
+        let light_samples = self.light_samples_at(path);
         if let Some(distance) = self.settings.ambient_occlusion {
-            mat.ambient *= self.ambient_visible(accel, (&si, path.samples), distance, stats);
+            mat.ambient *= self.ambient_visible(accel, (&si, path.samples, light_samples), distance, stats);
         }
         // The shading normal must face the viewer; fall back to the geometric one if not.
         let n = if si.ns.dot(v) > 0.0 { si.ns } else { si.ng };
@@ -56,7 +57,22 @@ impl WhittedIntegrator<'_> {
             v,
             mat,
             samples: path.samples,
+            light_samples,
         }
+    }
+
+    /// The light samples a hit on `path` takes: the settings' `light_samples` at a camera ray's
+    /// hit; deeper, a share in proportion to the light the path still carries (the settings'
+    /// count × its weight, rounded, at least 1), as glossy rays are shared out. A hit seen in a
+    /// faint reflection adds little of its noise to the pixel (its weight squared over its
+    /// samples), yet costs as much as one seen directly: samples in proportion to the weight
+    /// spend them where they lower the pixel's variance most.
+    pub(super) fn light_samples_at(&self, path: &PathState) -> u32 {
+        let n = self.settings.light_samples;
+        if path.depth == 0 {
+            return n;
+        }
+        ((n as f32 * path.weight.max_element()).round() as u32).clamp(1, n)
     }
 
     /// The material at a hit whose material or mesh varies over the surface (textures, vertex
@@ -240,7 +256,7 @@ impl WhittedIntegrator<'_> {
         let (Some(map), Some(sampler)) = (&self.scene.environment, &self.environment) else {
             return Vec3::ZERO;
         };
-        let n = self.settings.light_samples;
+        let n = hp.light_samples;
         stats.environment_rays += u64::from(n);
         let samples = environment_samples(hp.samples, n);
         let mut sum = Vec3::ZERO;
@@ -260,7 +276,7 @@ impl WhittedIntegrator<'_> {
 
     /// The cosine-weighted share of the sky that reaches `hp` (its rays one at a time).
     pub(super) fn sky_visible<A: Accelerator>(&self, accel: &A, hp: &HitPoint, stats: &mut RenderStats) -> Vec3 {
-        let n = self.settings.light_samples;
+        let n = hp.light_samples;
         stats.sky_rays += u64::from(n);
         let samples = sky_samples(hp.samples, n);
         let visible: Vec3 = (0..n)
@@ -274,11 +290,10 @@ impl WhittedIntegrator<'_> {
     fn ambient_visible<A: Accelerator>(
         &self,
         accel: &A,
-        (si, samples): (&SurfaceInteraction, PathSamples),
+        (si, samples, n): (&SurfaceInteraction, PathSamples, u32),
         distance: f32,
         stats: &mut RenderStats,
     ) -> f32 {
-        let n = self.settings.light_samples;
         let samples = sky_samples(samples, n);
         stats.ambient_occlusion_rays += u64::from(n);
         stats.shadow_rays += u64::from(n);
@@ -310,10 +325,11 @@ impl WhittedIntegrator<'_> {
         scratch: &mut ShadowScratch,
         stats: &mut RenderStats,
     ) {
-        let n = self.settings.light_samples;
         scratch.shadow_rays.clear();
         scratch.sky.clear();
         for hp in points {
+            let n = hp.light_samples;
+            stats.sky_rays += u64::from(n);
             let mut samples = ShadowSamples::new(n);
             let sky = sky_samples(hp.samples, n);
             for j in 0..n {
@@ -322,7 +338,6 @@ impl WhittedIntegrator<'_> {
             }
             scratch.sky.push(samples);
         }
-        stats.sky_rays += u64::from(n) * points.len() as u64;
         self.trace_queued(accel, scratch, false, stats);
         let mut answers = scratch.blocked.iter();
         for ((hp, out), samples) in points.iter().zip(local.iter_mut()).zip(&scratch.sky) {
@@ -392,7 +407,7 @@ impl WhittedIntegrator<'_> {
                 let Some(arrival) = self.request(index, hp, &mut out.primary, stats) else {
                     continue;
                 };
-                let cone_samples = hp.samples.stream(index as u32, self.settings.light_samples);
+                let cone_samples = hp.samples.stream(index as u32, hp.light_samples);
                 let request = match LightCone::new(light, (hp.si.p, cone_samples), arrival.to_light) {
                     None => {
                         let mut samples = ShadowSamples::new(1);
@@ -405,7 +420,7 @@ impl WhittedIntegrator<'_> {
                         samples
                     }
                     Some(cone) => {
-                        let n = self.settings.light_samples;
+                        let n = hp.light_samples;
                         stats.light_samples += u64::from(n);
                         let mut samples = ShadowSamples::new(n);
                         for sample in (0..n).filter_map(|j| cone.sample(&hp.si, j)) {
@@ -503,7 +518,7 @@ impl WhittedIntegrator<'_> {
         stats: &mut RenderStats,
     ) -> Vec3 {
         let light = &self.lights[index];
-        let n = self.settings.light_samples;
+        let n = hp.light_samples;
         let samples = hp.samples.stream(index as u32, n);
         let Some(cone) = LightCone::new(light, (hp.si.p, samples), arrival.to_light) else {
             return self.shadow(accel, &hp.si, arrival.to_light, light.position(), stats);

@@ -62,7 +62,7 @@ impl WhittedIntegrator<'_> {
         let Some(emitters) = &self.area_lights else {
             return (out, tallies);
         };
-        let n = self.settings.light_samples;
+        let n = hp.light_samples;
         stats.light_samples += u64::from(n);
         out.samples = n;
         let samples = hp.samples.stream(EMITTER_STREAM, n);
@@ -145,7 +145,7 @@ impl WhittedIntegrator<'_> {
         } else {
             e.radiance
         };
-        let scale = radiance * (s.weight / (std::f32::consts::PI * self.settings.light_samples as f32));
+        let scale = radiance * (s.weight / (std::f32::consts::PI * hp.light_samples as f32));
         if (terms.total() * scale).max_element() <= 0.0 {
             return None;
         }
@@ -189,7 +189,7 @@ impl WhittedIntegrator<'_> {
         let Some(emitters) = &self.area_lights else {
             return out;
         };
-        let n = self.settings.light_samples;
+        let n = hp.light_samples;
         stats.light_samples += u64::from(n);
         out.samples = n;
         let samples = hp.samples.stream(EMITTER_STREAM, n);
@@ -216,11 +216,11 @@ impl WhittedIntegrator<'_> {
         let Some(emitters) = &self.area_lights else {
             return;
         };
-        let n = self.settings.light_samples;
-        stats.light_samples += u64::from(n) * points.len() as u64;
         scratch.shadow_rays.clear();
         scratch.emitted.clear();
         for (k, hp) in points.iter().enumerate() {
+            let n = hp.light_samples;
+            stats.light_samples += u64::from(n);
             let samples = hp.samples.stream(EMITTER_STREAM, n);
             for j in 0..n {
                 let Some((sample, added)) = self.emitter_sample(emitters, hp, (j, &samples), stats) else {

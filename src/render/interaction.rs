@@ -334,4 +334,7 @@ pub(crate) struct HitPoint {
     pub mat: ShadingMaterial,
     /// Which points of its pixel's sample sequences it draws (those of the path that reached it).
     pub samples: super::path_samples::PathSamples,
+    /// Samples it takes of each light with a size, of the emitters, the sky and the
+    /// environment (see `WhittedIntegrator::light_samples_at`).
+    pub light_samples: u32,
 }

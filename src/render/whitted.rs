@@ -58,9 +58,11 @@ pub struct WhittedSettings {
     pub environment_visible: bool,
     /// Shadow rays per light with a size (a sphere light, a sun's disc), points on the
     /// emissive surfaces, rays towards the sky, and ambient-occlusion rays, per shading point
-    /// (default [`DEFAULT_LIGHT_SAMPLES`](super::light_samples::DEFAULT_LIGHT_SAMPLES), for one
-    /// camera sample a pixel; [`default_light_samples`](super::light_samples::default_light_samples)
-    /// suits it to an anti-aliasing mode).
+    /// of a camera ray; hits deeper on a path take a share in proportion to its weight, at
+    /// least 1 (default [`DEFAULT_LIGHT_SAMPLES`](super::light_samples::DEFAULT_LIGHT_SAMPLES),
+    /// for one camera sample a pixel;
+    /// [`default_light_samples`](super::light_samples::default_light_samples) suits it to an
+    /// anti-aliasing mode).
     pub light_samples: u32,
     /// Most glossy rays a blurred reflection or refraction takes at the first glossy surface
     /// (see `glossy`); 0 makes every surface a perfect mirror.

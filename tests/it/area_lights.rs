@@ -513,3 +513,86 @@ fn the_clis_seed_changes_the_noise_and_nothing_else() {
         "mean brightness {a:.4} with seed 0, {b:.4} with seed 7"
     );
 }
+
+#[test]
+fn a_surface_seen_in_a_faint_mirror_is_lit_by_its_share_of_light_samples() {
+    // A ceiling 20 over a mirror of reflectance 0.3, lit from below by a lamp and a sphere
+    // light off to the side, seen in the mirror from 10 above it: its hits take 16 × 0.3 → 5
+    // light samples. Their mean must be the light the ceiling gets, measured in the same
+    // geometry turned upside down without the mirror (a floor under the lights, seen directly
+    // through a field three times as wide, the ceiling being 30 away along the reflected rays)
+    // with 256 samples.
+    let pixels = 64;
+    let lamp_at = |y: f32| {
+        let (x, s) = (8.0, 1.5);
+        [(-s, -s), (s, -s), (s, s), (-s, s)].map(|(dx, dz)| Vec3::new(x + dx, y, dz))
+    };
+    let diffuse = Material {
+        ambient: Vec3::ZERO,
+        diffuse: Vec3::splat(ALBEDO),
+        specular: Vec3::ZERO,
+        ..Material::default()
+    };
+    let lamp = Material {
+        emission: Vec3::splat(40.0),
+        ..build::black()
+    };
+    let sphere = |y: f32| rayme::scene::Light {
+        radius: 1.0,
+        ..rayme::scene::Light::point(Vec3::new(-8.0, y, 0.0), Vec3::splat(0.5))
+    };
+    let ceiling = {
+        let c = build::floor(20.0, 60.0, 1);
+        Primitive {
+            triangles: c.triangles.iter().map(|&[a, b, c]| [a, c, b]).collect(),
+            ..c
+        }
+    };
+    let mirror = Material {
+        reflective_color: Some(Vec3::splat(0.3)),
+        ..build::black()
+    };
+    // Corners in the order that turns the lamp's front up (towards the ceiling), and down.
+    let up = {
+        let [a, b, c, d] = lamp_at(14.0);
+        build::quad([d, c, b, a], 2)
+    };
+    let seen_in_mirror = build::scene(
+        vec![build::floor(0.0, 60.0, 0), ceiling, up],
+        vec![mirror, diffuse.clone(), lamp.clone()],
+        vec![sphere(14.0)],
+    );
+    let seen_directly = build::scene(
+        vec![build::floor(0.0, 60.0, 0), build::quad(lamp_at(6.0), 1)],
+        vec![diffuse, lamp],
+        vec![sphere(6.0)],
+    );
+    let with = |light_samples: u32| WhittedSettings {
+        background: Vec3::ZERO,
+        light_samples,
+        ..WhittedSettings::default()
+    };
+    for backend in Backend::available() {
+        let (mirrored, _) = common::render_down(&seen_in_mirror, with(16), (0.0, 2.0), pixels, backend);
+        let (direct, _) = common::render_down(&seen_directly, with(256), (0.0, 6.0), pixels, backend);
+        let differences: Vec<f64> = mirrored
+            .iter()
+            .zip(&direct)
+            .map(|(m, d)| f64::from(m.x / 0.3 - d.x))
+            .collect();
+        let n = f64::from(pixels);
+        let mean = differences.iter().sum::<f64>() / n;
+        let deviation = (differences.iter().map(|d| (d - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+        let level = direct.iter().map(|d| f64::from(d.x)).sum::<f64>() / n;
+        println!(
+            "{backend}: ceiling {level:.4}, mean difference {mean:.5} ± {:.5}",
+            deviation / n.sqrt()
+        );
+        assert!(level > 0.05, "{backend}: the lights barely reach the ceiling ({level})");
+        assert!(
+            mean.abs() < 4.0 * deviation / n.sqrt() + 1e-3 * level,
+            "{backend}: seen in the mirror {mean:+.5} off the ceiling's {level:.4} (± {:.5})",
+            deviation / n.sqrt()
+        );
+    }
+}

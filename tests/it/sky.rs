@@ -175,3 +175,35 @@ fn ambient_occlusion_scales_the_ambient_term_within_its_distance() {
         }
     }
 }
+
+#[test]
+fn hits_seen_in_a_faint_mirror_take_a_share_of_the_sky_rays() {
+    // Every camera ray meets a mirror of reflectance 0.3 and goes on up to a ceiling: the
+    // ceiling's hits carry 0.3 of the light, so they take 16 × 0.3 rounded, 5 sky rays each,
+    // where the mirror's hits take 16.
+    let mirror = Material {
+        reflective_color: Some(Vec3::splat(0.3)),
+        ..build::black()
+    };
+    let ceiling = [
+        Vec3::new(-60.0, 20.0, -60.0),
+        Vec3::new(60.0, 20.0, -60.0),
+        Vec3::new(60.0, 20.0, 60.0),
+        Vec3::new(-60.0, 20.0, 60.0),
+    ];
+    let mut s = build::scene(
+        vec![build::floor(0.0, 60.0, 0), build::quad(ceiling, 1)],
+        vec![mirror, Material::default()],
+        vec![],
+    );
+    s.sky = SKY;
+    let settings = WhittedSettings {
+        light_samples: 16,
+        ..sky_settings(None)
+    };
+    for backend in Backend::available() {
+        let (_, stats) = common::render_down(&s, settings, (0.0, 2.0), 9, backend);
+        assert_eq!(stats.reflection_rays, 9, "{backend}");
+        assert_eq!(stats.sky_rays, 9 * 16 + 9 * 5, "{backend}");
+    }
+}
