@@ -8,6 +8,7 @@ use super::light_samples::LightCone;
 use super::lighting::{arrive_with, direction_to, phong_terms, Illumination, LocalLight, Unreachable, FAINT_LIGHT};
 use super::media::Media;
 use super::path_samples::PathSamples;
+use super::paths::PathState;
 use super::shading_material::ShadingMaterial;
 use super::shadow_batch::{LightRequest, ShadowSample, ShadowSamples, ShadowScratch};
 use super::sky::{environment_samples, sky_ray, sky_reflectance, sky_samples};
@@ -16,7 +17,7 @@ use super::stats::RenderStats;
 use super::surface_material::{
     bumped_normal, mapped_normal, mapped_phong_material, pbr_material, phong_material, MaterialContext, PbrHit,
 };
-use super::whitted::{PathState, WhittedIntegrator, SHADOW_REFERENCE_THICKNESS};
+use super::whitted::{WhittedIntegrator, SHADOW_REFERENCE_THICKNESS};
 use crate::accel::{Accelerator, Hit};
 use crate::math::Ray;
 use crate::scene::AlphaMode;

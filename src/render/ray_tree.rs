@@ -7,8 +7,9 @@
 use super::interaction::HitPoint;
 use super::lighting::LocalLight;
 use super::path_samples::PathSamples;
+use super::paths::PathState;
 use super::stats::{RayKind, RenderStats};
-use super::whitted::{PathState, WhittedIntegrator};
+use super::whitted::WhittedIntegrator;
 use crate::accel::Accelerator;
 use crate::math::Ray;
 use crate::scene::LightKind;
