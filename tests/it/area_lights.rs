@@ -46,15 +46,19 @@ fn disc() -> Primitive {
     }
 }
 
-/// A Lambert floor (no ambient, no highlight) under the disc, emitting from its front only
-/// unless `double_sided`.
-fn scene(double_sided: bool) -> Scene {
-    let floor = Material {
+/// A Lambert surface of reflectance [`ALBEDO`]: no ambient, no highlight.
+fn lambert() -> Material {
+    Material {
         ambient: Vec3::ZERO,
         diffuse: Vec3::splat(ALBEDO),
         specular: Vec3::ZERO,
         ..Material::default()
-    };
+    }
+}
+
+/// A Lambert floor under the disc, emitting from its front only unless `double_sided`.
+fn scene(double_sided: bool) -> Scene {
+    let floor = lambert();
     let lamp = Material {
         emission: RADIANCE,
         double_sided,
@@ -527,12 +531,7 @@ fn a_surface_seen_in_a_faint_mirror_is_lit_by_its_share_of_light_samples() {
         let (x, s) = (8.0, 1.5);
         [(-s, -s), (s, -s), (s, s), (-s, s)].map(|(dx, dz)| Vec3::new(x + dx, y, dz))
     };
-    let diffuse = Material {
-        ambient: Vec3::ZERO,
-        diffuse: Vec3::splat(ALBEDO),
-        specular: Vec3::ZERO,
-        ..Material::default()
-    };
+    let diffuse = lambert();
     let lamp = Material {
         emission: Vec3::splat(40.0),
         ..build::black()
