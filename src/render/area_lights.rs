@@ -2,7 +2,7 @@
 //! emissiveTexture × KHR_materials_emissive_strength, OBJ `Ke` × `map_Ke`) sends its radiance
 //! from its front side (the side its corners turn counter-clockwise on), or from both sides
 //! when its material is double-sided. All of them form one light distribution: a shading
-//! point draws the settings' `light_samples` points from it, a triangle chosen by its power
+//! point draws its light samples from it (`HitPoint::light_samples`), a triangle chosen by its power
 //! (luminance × area × sides) and a point on it, stratified by an Owen-scrambled Sobol sequence
 //! seeded by the shading point: uniform in the solid angle the triangle subtends within a few
 //! of its radii, where area samples' weights would spread widely (`spherical_triangle`), else

@@ -251,7 +251,7 @@ impl WhittedIntegrator<'_> {
     }
 
     /// The light of the scene's environment map at `hp`: its reflectance (as for the sky) ×
-    /// (1/N) Σ L(ω)·V(ω)·cos θ / (π·pdf(ω)) over `light_samples` directions drawn by the map's
+    /// (1/N) Σ L(ω)·V(ω)·cos θ / (π·pdf(ω)) over the hit's `light_samples` directions drawn by the map's
     /// importance; zero without a map.
     pub(super) fn environment_light<A: Accelerator>(&self, accel: &A, hp: &HitPoint, stats: &mut RenderStats) -> Vec3 {
         let (Some(map), Some(sampler)) = (&self.scene.environment, &self.environment) else {
@@ -509,7 +509,7 @@ impl WhittedIntegrator<'_> {
 
     /// Fraction of light `index`, arriving as `arrival`, that reaches `hp`: the shadow ray's
     /// answer for a point or parallel light; for a light with a size, the mean over the
-    /// settings' `light_samples` shadow rays spread over the cone it is seen in.
+    /// hit's `light_samples` shadow rays spread over the cone it is seen in.
     pub(super) fn visibility<A: Accelerator>(
         &self,
         accel: &A,

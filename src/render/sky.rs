@@ -1,8 +1,8 @@
 //! A uniform sky: the same radiance from every direction the scene does not hide, traced. A
 //! Lambert surface of reflectance ρ under a sky of radiance L sends back ρ·L times the
 //! cosine-weighted share of the sky it sees, so ambient occlusion falls out of it. That share is
-//! estimated by cosine-distributed rays about the geometric normal (the settings'
-//! `light_samples` of them), stratified by an Owen-scrambled Sobol sequence drawn for the
+//! estimated by cosine-distributed rays about the geometric normal (the hit's
+//! light samples, `HitPoint::light_samples`), stratified by an Owen-scrambled Sobol sequence drawn for the
 //! pixel and its sample ([`PathSamples`]).
 
 use super::interaction::SurfaceInteraction;

@@ -531,7 +531,6 @@ fn a_surface_seen_in_a_faint_mirror_is_lit_by_its_share_of_light_samples() {
         let (x, s) = (8.0, 1.5);
         [(-s, -s), (s, -s), (s, s), (-s, s)].map(|(dx, dz)| Vec3::new(x + dx, y, dz))
     };
-    let diffuse = lambert();
     let lamp = Material {
         emission: Vec3::splat(40.0),
         ..build::black()
@@ -558,12 +557,12 @@ fn a_surface_seen_in_a_faint_mirror_is_lit_by_its_share_of_light_samples() {
     };
     let seen_in_mirror = build::scene(
         vec![build::floor(0.0, 60.0, 0), ceiling, up],
-        vec![mirror, diffuse.clone(), lamp.clone()],
+        vec![mirror, lambert(), lamp.clone()],
         vec![sphere(14.0)],
     );
     let seen_directly = build::scene(
         vec![build::floor(0.0, 60.0, 0), build::quad(lamp_at(6.0), 1)],
-        vec![diffuse, lamp],
+        vec![lambert(), lamp],
         vec![sphere(6.0)],
     );
     let with = |light_samples: u32| WhittedSettings {
