@@ -42,6 +42,9 @@ impl WhittedIntegrator<'_> {
         let info = &self.materials[si.material as usize];
         let mut mat = if !info.per_texel && !si.has_extras {
             info.phong
+        } else if let (Some(uniform), false) = (&info.uniform_pbr, si.has_extras) {
+            stats.texture_lookups_skipped += 1;
+            uniform.at(si.ns.dot(v))
         } else {
             self.textured_material(hit, &mut si, v, path, stats)
         };

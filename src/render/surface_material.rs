@@ -4,7 +4,9 @@
 
 use super::interaction::{SurfaceExtras, SurfaceInteraction};
 use super::shading_material::{ShadingMaterial, SpecularLobe};
-use crate::scene::{AlphaMode, BumpMap, Material, NormalMap, PbrMaterial, PhongMaps, ScalarTexture, Scene, TextureRef};
+use crate::scene::{
+    AlphaMode, BumpMap, Material, NormalMap, PbrMaterial, PbrPhong, PhongMaps, ScalarTexture, Scene, TextureRef,
+};
 use crate::texture::Filter;
 use glam::{Vec3, Vec4};
 
@@ -202,6 +204,71 @@ pub fn pbr_material(
     }
 }
 
+/// A glTF material that is the same at every hit but for its mirror weight: no textures, no
+/// clearcoat, no normal or bump map, not unlit (and, per hit, a mesh without vertex colours,
+/// tangents or a second UV set: `SurfaceInteraction::has_extras`). Its hit
+/// material is [`pbr_material`]'s, worked out once; [`UniformPbr::at`] sets the mirror by
+/// Schlick's Fresnel at N·V with the same arithmetic, so the two agree to the bit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UniformPbr {
+    /// The hit material, its mirror weight left at zero.
+    material: ShadingMaterial,
+    /// The metallic-roughness mapping of its factors.
+    phong: PbrPhong,
+    /// `reflectiveColor`'s mirror, which replaces Fresnel's.
+    reflective: Option<Vec3>,
+    /// What the mirror is multiplied by: opacity × coverage × the reflection scale.
+    mirror_scale: f32,
+}
+
+impl UniformPbr {
+    /// `m`'s hit material worked out once, with every reflection weight × `reflection_scale`;
+    /// `None` unless `m` is such a material.
+    pub fn of(m: &Material, reflection_scale: f32) -> Option<UniformPbr> {
+        let pbr = m.pbr.as_ref()?;
+        if pbr.texture_count() > 0 || pbr.clearcoat > 0.0 || pbr.unlit || m.normal_map.is_some() || m.bump_map.is_some()
+        {
+            return None;
+        }
+        let base = pbr.base_color;
+        let coverage = if m.alpha_mode == AlphaMode::Blend {
+            base.w.clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        let phong = pbr.phong(base.truncate(), pbr.metallic, pbr.roughness, m.index_of_refraction());
+        let occlusion = 1.0;
+        Some(UniformPbr {
+            material: ShadingMaterial {
+                ambient: phong.ambient * occlusion,
+                occlusion,
+                diffuse: phong.diffuse,
+                specular: phong.specular,
+                shininess: phong.shininess,
+                lobe: SpecularLobe::Normalized,
+                emission: m.emission,
+                mirror: Vec3::ZERO,
+                coverage,
+            },
+            phong,
+            reflective: m.reflective_color,
+            mirror_scale: m.opacity * coverage * reflection_scale,
+        })
+    }
+
+    /// The hit material seen at `cos_theta` = N·V.
+    #[inline]
+    pub fn at(&self, cos_theta: f32) -> ShadingMaterial {
+        let mirror = self
+            .reflective
+            .unwrap_or_else(|| self.phong.mirror_at(cos_theta.max(0.0)));
+        ShadingMaterial {
+            mirror: mirror * self.mirror_scale,
+            ..self.material
+        }
+    }
+}
+
 /// The shading normal after a normal map, or `None` when the mesh has no tangent frame.
 /// Tangent space is T, B = w·N × T, N with green +Y (OpenGL); on a back face the whole frame
 /// turns with the normal, so the map's relief stays on the surface seen.
@@ -248,4 +315,85 @@ pub fn bumped_normal(ctx: &MaterialContext, map: &BumpMap, at: &PbrHit, dpdu: Ve
     // The cross product's side follows the UV winding; return it on the side of `ns`.
     let winding = dpdu.cross(dpdv).dot(at.si.ns).signum();
     Some(winding * bumped)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec2;
+
+    fn hit_point() -> SurfaceInteraction {
+        SurfaceInteraction {
+            p: Vec3::ZERO,
+            p_error: Vec3::ZERO,
+            ng: Vec3::Y,
+            ns: Vec3::Y,
+            uv: Vec2::ZERO,
+            world_area: 1.0,
+            uv_area: 0.0,
+            has_extras: false,
+            front_face: true,
+            material: 0,
+            instance: 0,
+        }
+    }
+
+    #[test]
+    fn uniform_materials_match_the_per_hit_evaluation_to_the_bit() {
+        let scene = Scene::default();
+        let ctx = MaterialContext {
+            scene: &scene,
+            filter: Filter::default(),
+            reflection_scale: 0.7,
+        };
+        let si = hit_point();
+        let mut tried = 0;
+        for (k, (metallic, roughness)) in [(0.0, 0.3), (1.0, 0.0), (1.0, 0.25), (0.4, 1.0), (0.0, 0.9)]
+            .into_iter()
+            .enumerate()
+        {
+            for blend in [false, true] {
+                let mut m = Material {
+                    pbr: Some(PbrMaterial {
+                        base_color: Vec4::new(0.8, 0.3 + 0.1 * k as f32, 0.2, 0.6),
+                        metallic,
+                        roughness,
+                        ..PbrMaterial::default()
+                    }),
+                    emission: Vec3::new(0.0, 2.0, 0.5),
+                    opacity: 0.9,
+                    alpha_mode: if blend { AlphaMode::Blend } else { AlphaMode::Opaque },
+                    ..Material::default()
+                };
+                if k == 4 {
+                    m.reflective_color = Some(Vec3::new(0.1, 0.2, 0.3));
+                }
+                let uniform = UniformPbr::of(&m, ctx.reflection_scale).expect("an untextured material is uniform");
+                for cos_theta in [-0.2, 0.0, 0.05, 0.5, 0.999, 1.0] {
+                    let at = PbrHit {
+                        si: &si,
+                        extras: &SurfaceExtras::NONE,
+                        cos_theta,
+                    };
+                    let pbr = m.pbr.as_ref().unwrap();
+                    assert_eq!(
+                        uniform.at(cos_theta),
+                        pbr_material(&ctx, &m, pbr, &at, 0.0),
+                        "{k} {cos_theta}"
+                    );
+                    tried += 1;
+                }
+            }
+        }
+        assert_eq!(tried, 60);
+        let coated = Material {
+            pbr: Some(PbrMaterial {
+                clearcoat: 0.5,
+                ..PbrMaterial::default()
+            }),
+            ..Material::default()
+        };
+        assert!(UniformPbr::of(&coated, 1.0).is_none());
+        assert!(UniformPbr::of(&Material::default(), 1.0).is_none());
+    }
 }

@@ -21,7 +21,7 @@ use super::shading_material::ShadingMaterial;
 use super::shadow_batch::ShadowScratch;
 use super::skip::SkipWork;
 use super::stats::{RayKind, RenderStats};
-use super::surface_material::{cone_lod, phong_material};
+use super::surface_material::{cone_lod, phong_material, UniformPbr};
 use super::walk_regions::WalkRegions;
 use crate::accel::{Accelerator, Hit};
 use crate::math::{Ray, SampleSeed};
@@ -143,6 +143,10 @@ pub(super) struct MaterialInfo {
     pub(super) blend: bool,
     /// True when its lobe blurs its reflections (see `glossy::blurs`).
     pub(super) glossy: bool,
+    /// Its hit material worked out once, for a glTF material that is the same everywhere
+    /// but for its mirror weight (`None` when the shading skip for untextured materials is
+    /// off: the per-hit path then shows what the skip saves).
+    pub(super) uniform_pbr: Option<UniformPbr>,
 }
 
 /// Reusable buffers for [`WhittedIntegrator::radiance_batch`] (one per worker, so batches
@@ -236,6 +240,7 @@ impl<'a> WhittedIntegrator<'a> {
                     may_pass: m.lets_rays_pass(),
                     blend: m.alpha_mode == AlphaMode::Blend,
                     glossy: super::glossy::blurs(m),
+                    uniform_pbr: UniformPbr::of(m, settings.reflection_scale).filter(|_| settings.skip.untextured),
                 }
             })
             .collect();

@@ -8,7 +8,7 @@ mod material;
 pub use environment::EnvironmentMap;
 pub use light::{Light, LightKind};
 pub use material::{
-    reflectivity_from_shininess, AlphaMode, BumpMap, Channel, Material, NormalMap, PbrMaterial, PhongMaps,
+    reflectivity_from_shininess, AlphaMode, BumpMap, Channel, Material, NormalMap, PbrMaterial, PbrPhong, PhongMaps,
     ScalarTexture, TextureMode, TextureRef, UvTransform, DEFAULT_REFRACTIVE_INDEX, GLTF_DEFAULT_IOR, MAX_PBR_SHININESS,
 };
 
