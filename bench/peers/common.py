@@ -13,6 +13,19 @@ VIEW = SHARED / "scenes" / "monastery-view.json"
 WIDTH, HEIGHT = 1920, 1080
 
 
+def mitsuba_modules(name):
+    """(drjit, mitsuba, numpy), or None after printing that script `name` is skipped without
+    them."""
+    try:
+        import drjit
+        import mitsuba
+        import numpy
+    except ImportError:
+        print(f"{name}: skipped: needs the mitsuba and numpy packages")
+        return None
+    return drjit, mitsuba, numpy
+
+
 def scene_present():
     return OBJ.is_file() and VIEW.is_file()
 
@@ -92,21 +105,41 @@ def look_at(mi, eye, target, up):
         return mi.ScalarTransform4f().look_at(origin=eye, target=target, up=up)
 
 
-def mitsuba_variant_works(script, variant):
+def mitsuba_variant_works(script, variant, extra_args=()):
     """Whether Mitsuba's `variant` renders `script`'s scene, tried in a child process that runs
-    `script --probe VARIANT` (Dr.Jit's LLVM backend aborts the process on intrinsics Debian 12's
-    LLVM 15 cannot compile)."""
-    probe = [sys.executable, str(script), "--probe", variant]
+    `script --probe VARIANT [extra_args]` (Dr.Jit's LLVM backend aborts the process on
+    intrinsics Debian 12's LLVM 15 cannot compile)."""
+    probe = [sys.executable, str(script), "--probe", variant, *extra_args]
     ok = subprocess.run(probe, capture_output=True).returncode == 0
     if not ok:
         print(f"mitsuba: variant {variant} does not render this scene here")
     return ok
 
 
-def relative_error(np, image, reference):
-    """Relative RMSE of `image` after the scale that fits it best to `reference`."""
+def relative_error(np, image, reference, mask=None):
+    """Relative RMSE of `image` after the scale that fits it best to `reference`, over the
+    pixels of `mask` (every pixel without one)."""
+    if mask is not None:
+        image, reference = image[mask], reference[mask]
     scale = (image * reference).sum() / (image * image).sum()
     return float(np.sqrt(((scale * image - reference) ** 2).mean()) / np.sqrt((reference ** 2).mean()))
+
+
+def below_one_away_from_edges(np, *references):
+    """The pixels whose converged value is at most 1 in every channel in all `references`, and
+    in their 8 neighbours': what an 8-bit image shows, without the edges of emitters seen
+    directly or in mirrors, whose coverage error (an edge pixel of a lamp 30 times brighter than
+    the ceiling) otherwise outweighs every other pixel's."""
+    bright = np.zeros(references[0].shape[:2], dtype=bool)
+    for reference in references:
+        bright |= (reference > 1).any(axis=2)
+    near = bright.copy()
+    near[1:, :] |= bright[:-1, :]
+    near[:-1, :] |= bright[1:, :]
+    grown = near.copy()
+    grown[:, 1:] |= near[:, :-1]
+    grown[:, :-1] |= near[:, 1:]
+    return ~grown
 
 
 def timed_mitsuba_render(mi, dr, np, scene, spp, seed):
@@ -122,12 +155,18 @@ def timed_mitsuba_render(mi, dr, np, scene, spp, seed):
 
 def mitsuba_reference(mi, dr, np, scene, spp):
     """Mitsuba's converged render of `scene`: the mean of two independent renders of `spp`
-    samples per pixel each; and that mean's own relative RMSE, measured from the two renders'
-    difference (the error of their mean is half the RMS of their difference)."""
+    samples per pixel each; and that mean's own relative RMSE over a mask (every pixel for
+    None), a function measured from the two renders' difference (the error of their mean is
+    half the RMS of their difference)."""
     first, _ = timed_mitsuba_render(mi, dr, np, scene, spp, 98)
     second, _ = timed_mitsuba_render(mi, dr, np, scene, spp, 99)
     reference = (first + second) / 2
-    own_error = float(np.sqrt((((first - second) / 2) ** 2).mean()) / np.sqrt((reference ** 2).mean()))
+    half_difference = (first - second) / 2
+
+    def own_error(mask=None):
+        d, r = (half_difference, reference) if mask is None else (half_difference[mask], reference[mask])
+        return float(np.sqrt((d ** 2).mean()) / np.sqrt((r ** 2).mean()))
+
     return reference, own_error
 
 
@@ -176,28 +215,32 @@ def print_equal_error(ours, curves, peer):
                   f"| {seconds / peer_seconds:.2f} |")
 
 
-def report_rounds(np, rows, reference, reference_error, ours_reference, peer):
+def report_rounds(np, rows, reference, reference_error, ours_reference, peer, region=("every pixel", None)):
     """The table of `timed_rounds`' rows, each with its relative RMSE against its own
-    renderer's reference, then `print_equal_error` of rayme's rows against the peer's
-    strategies (a row's setting up to its last comma, e.g. "emitter 1, bsdf 1", names its
-    strategy). The peer's errors are net of its reference's own, `reference_error` (independent
-    errors add in quadrature). rayme's rows are against `ours_reference`, a render of another
-    `--seed`: its noise is independent of theirs, and at many more samples adds little to their
-    errors in quadrature (it is not subtracted)."""
+    renderer's reference over `region` (a name and a mask, None for every pixel), then
+    `print_equal_error` of rayme's rows against the peer's strategies (a row's setting up to
+    its last comma, e.g. "emitter 1, bsdf 1", names its strategy). The peer's errors are net
+    of its reference's own, `reference_error(mask)` (independent errors add in quadrature).
+    rayme's rows are against `ours_reference`, a render of another `--seed`: its noise is
+    independent of theirs, and at many more samples adds little to their errors in quadrature
+    (it is not subtracted)."""
+    name, mask = region
+    print(f"Relative RMSE over {name}\n")
     print("| renderer | setting | render ms | relative RMSE |\n|---|---|---|---|")
     curves, ours = {}, []
+    own = reference_error(mask)
     for row in rows:
         if row["renderer"] == "rayme":
-            error = relative_error(np, row["image"], ours_reference)
+            error = relative_error(np, row["image"], ours_reference, mask)
         else:
-            raw = relative_error(np, row["image"], reference)
-            error = math.sqrt(max(raw * raw - reference_error * reference_error, 0.0))
+            raw = relative_error(np, row["image"], reference, mask)
+            error = math.sqrt(max(raw * raw - own * own, 0.0))
         print(f"| {row['renderer']} | {row['setting']} | {row['seconds'] * 1e3:.0f} | {error:.4f} |")
         if row["renderer"] == "rayme":
             ours.append((row["setting"], error, row["seconds"]))
         else:
             curves.setdefault(row["setting"].rsplit(",", 1)[0], []).append((error, row["seconds"]))
-    print(f"\nEqual error: {peer}'s fastest strategy at each of rayme's errors\n")
+    print(f"\nEqual error over {name}: {peer}'s fastest strategy at each of rayme's errors\n")
     print_equal_error(ours, list(curves.values()), peer)
 
 
@@ -213,43 +256,54 @@ def timed_rayme_render(mi, np, rayme, args, out):
     return np.array(mi.Bitmap(str(out)))[:, :, :3], seconds
 
 
-def equal_error_comparison(script, mi, dr, np, mitsuba_scene, rayme_render, plan, reps):
+def equal_error_comparison(script, mi, dr, np, mitsuba_scene, rayme_render, plan, reps,
+                           variants=("llvm_ad_rgb", "scalar_rgb"), regions=None, probe_args=()):
     """rayme against Mitsuba at equal error, each against its own converged render. `plan`:
     the Mitsuba reference's spp (`reference_spp`, two independent halves averaged), rayme's
-    (`rayme_reference_spp`), Mitsuba's sample counts by (emitter, BSDF) samples
-    (`mitsuba_spp`) and rayme's (--spp, --light-samples) pairs (`rayme_settings`).
-    `mitsuba_scene(emitter_samples, bsdf_samples)` loads the scene in the variant set;
+    (`rayme_reference_spp`), Mitsuba's sample counts by strategy (`mitsuba_spp`; a strategy is
+    an (emitter, BSDF) samples pair of the `direct` integrator, or a name; the reference takes
+    the last) and rayme's (--spp, --light-samples) pairs (`rayme_settings`).
+    `mitsuba_scene(strategy)` loads the scene in the variant set;
     `rayme_render(spp, light_samples, name, seed)` renders into `name` with `--seed seed` as
     `timed_rayme_render` does: rayme's reference takes seed 1, the timed renders seed 0, so
-    the reference's noise is independent of theirs. Every Mitsuba RGB variant that renders the scene (each probed in a child process of
-    `script`) is timed against rayme in `reps` alternating rounds (`timed_rounds`,
-    `report_rounds`). Returns False when no variant renders it."""
+    the reference's noise is independent of theirs. Every Mitsuba variant of `variants` that
+    renders the scene (each probed in a child process of `script`, given `probe_args`) is timed against rayme in `reps` alternating rounds (`timed_rounds`,
+    `report_rounds`), over every pixel, then over each of `regions(mitsuba_reference,
+    rayme_reference)`' (name, mask) pairs. Returns False when no variant renders it."""
     name = pathlib.Path(script).stem
-    variants = [v for v in ("llvm_ad_rgb", "scalar_rgb") if mitsuba_variant_works(script, v)]
+    variants = [v for v in variants if mitsuba_variant_works(script, v, probe_args)]
     if not variants:
         print(f"{name}: skipped: no Mitsuba variant renders this scene")
         return False
     mi.set_variant(variants[0])
-    reference, reference_error = mitsuba_reference(mi, dr, np, mitsuba_scene(1, 1), plan["reference_spp"] // 2)
+    strategies = list(plan["mitsuba_spp"])
+    reference, reference_error = mitsuba_reference(mi, dr, np, mitsuba_scene(strategies[-1]), plan["reference_spp"] // 2)
     ours_reference, _ = rayme_render(plan["rayme_reference_spp"], 1, "rayme-reference.exr", 1)
     scale = (ours_reference * reference).sum() / (ours_reference ** 2).sum()
-    print(f"Mitsuba's reference ({plan['reference_spp']} spp): its own relative RMSE {reference_error:.4f}")
-    print(f"references: rayme's against Mitsuba's, relative RMSE "
-          f"{relative_error(np, ours_reference, reference):.4f} after a scale of {scale:.4f}")
+    areas = [("every pixel", None)] + (regions(reference, ours_reference) if regions else [])
+    for area, mask in areas:
+        print(f"Mitsuba's reference ({plan['reference_spp']} spp) over {area}: "
+              f"its own relative RMSE {reference_error(mask):.4f}")
+        print(f"references over {area}: rayme's against Mitsuba's, relative RMSE "
+              f"{relative_error(np, ours_reference, reference, mask):.4f}"
+              + (f" after a scale of {scale:.4f}" if mask is None else ""))
     # One Mitsuba variant per run of the rounds: drjit renders in the variant last set.
     for variant in variants:
         mi.set_variant(variant)
         entries = []
-        for (es, bs), counts in plan["mitsuba_spp"].items():
-            scene = mitsuba_scene(es, bs)
+        for strategy, counts in plan["mitsuba_spp"].items():
+            scene = mitsuba_scene(strategy)
             timed_mitsuba_render(mi, dr, np, scene, 1, 0)  # warm-up: JIT compilation, BVH
+            label = f"emitter {strategy[0]}, bsdf {strategy[1]}" if isinstance(strategy, tuple) else strategy
             for spp in counts:
-                entries.append((f"Mitsuba {mi.__version__} {variant}", f"emitter {es}, bsdf {bs}, {spp} spp",
+                entries.append((f"Mitsuba {mi.__version__} {variant}", f"{label}, {spp} spp",
                                 lambda scene=scene, spp=spp: timed_mitsuba_render(mi, dr, np, scene, spp, 1)))
         for spp, light_samples in plan["rayme_settings"]:
             entries.append(("rayme", f"--spp {spp} --light-samples {light_samples}",
                             lambda spp=spp, ls=light_samples: rayme_render(spp, ls, f"rayme-{spp}-{ls}.exr", 0)))
         print(f"\n{reps} alternating rounds, median render times\n")
-        report_rounds(np, timed_rounds(entries, reps), reference, reference_error, ours_reference,
-                      f"Mitsuba {variant}")
+        rows = timed_rounds(entries, reps)
+        for area in areas:
+            report_rounds(np, rows, reference, reference_error, ours_reference, f"Mitsuba {variant}", area)
+            print()
     return True

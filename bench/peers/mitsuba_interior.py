@@ -179,9 +179,31 @@ def write_scenes(width, height):
             shapes[names[i] + "-back"] = {"filename": str(back), "bsdf": shape["bsdf"], "emitter": ke}
             shape["emitter"] = ke
         shapes[names[i]] = shape
-    view = {"eye": eye, "target": target, "up": list(camera["up"]), "vfov": camera["vfov_deg"],
-            "width": width, "height": height}
-    return OUT / "interior.obj", shapes, sun, sky, view
+    return OUT / "interior.obj", shapes, sun, sky, view_of(camera, width, height)
+
+
+def view_of(camera, width, height):
+    """The glTF camera as Mitsuba's sensor takes it, at `width` x `height`."""
+    eye, forward = camera["eye"], camera["forward"]
+    return {"eye": eye, "target": [eye[k] + forward[k] for k in range(3)], "up": list(camera["up"]),
+            "vfov": camera["vfov_deg"], "width": width, "height": height}
+
+
+def sensor(mi, view):
+    """Mitsuba's perspective sensor for `view`: box pixel filter, independent sampler."""
+    return {
+        "type": "perspective", "fov": view["vfov"], "fov_axis": "y",
+        "to_world": common.look_at(mi, view["eye"], view["target"], view["up"]),
+        "film": {"type": "hdrfilm", "width": view["width"], "height": view["height"], "rfilter": {"type": "box"}},
+        "sampler": {"type": "independent", "sample_count": 1},
+    }
+
+
+def image_size():
+    """The image size the command line asks for (--width, --height), else WIDTH x HEIGHT."""
+    width = int(sys.argv[sys.argv.index("--width") + 1]) if "--width" in sys.argv else WIDTH
+    height = int(sys.argv[sys.argv.index("--height") + 1]) if "--height" in sys.argv else HEIGHT
+    return width, height
 
 
 def mitsuba_scene(mi, setup, emitter_samples, bsdf_samples):
@@ -189,13 +211,7 @@ def mitsuba_scene(mi, setup, emitter_samples, bsdf_samples):
     scene = {
         "type": "scene",
         "integrator": {"type": "direct", "emitter_samples": emitter_samples, "bsdf_samples": bsdf_samples},
-        "sensor": {
-            "type": "perspective", "fov": view["vfov"], "fov_axis": "y",
-            "to_world": common.look_at(mi, view["eye"], view["target"], view["up"]),
-            "film": {"type": "hdrfilm", "width": view["width"], "height": view["height"],
-                     "rfilter": {"type": "box"}},
-            "sampler": {"type": "independent", "sample_count": 1},
-        },
+        "sensor": sensor(mi, view),
         "sky": {"type": "constant", "radiance": {"type": "rgb", "value": sky}},
         "sun": {"type": "directional", "direction": list(sun["direction"]),
                 "irradiance": {"type": "rgb", "value": sun["irradiance"]}},
@@ -212,8 +228,7 @@ def mitsuba_scene(mi, setup, emitter_samples, bsdf_samples):
 
 
 def main():
-    width = int(sys.argv[sys.argv.index("--width") + 1]) if "--width" in sys.argv else WIDTH
-    height = int(sys.argv[sys.argv.index("--height") + 1]) if "--height" in sys.argv else HEIGHT
+    width, height = image_size()
     if len(sys.argv) >= 3 and sys.argv[1] == "--probe":
         import mitsuba as mi
         mi.set_variant(sys.argv[2])
@@ -221,13 +236,10 @@ def main():
         _, *setup = write_scenes(16, 12)
         dr.eval(mi.render(mitsuba_scene(mi, setup, 1, 1), spp=1))
         return 0
-    try:
-        import drjit as dr
-        import mitsuba as mi
-        import numpy as np
-    except ImportError:
-        print("mitsuba_interior: skipped: needs the mitsuba and numpy packages")
+    modules = common.mitsuba_modules("mitsuba_interior")
+    if modules is None:
         return 0
+    dr, mi, np = modules
     rayme = sys.argv[1]
     reps = int(sys.argv[sys.argv.index("--reps") + 1]) if "--reps" in sys.argv else 3
     obj, *setup = write_scenes(width, height)
@@ -238,7 +250,7 @@ def main():
             obj, "--settings", settings, "--width", width, "--height", height, "--spp", spp,
             "--light-samples", light_samples, "--seed", seed], OUT / name)
 
-    common.equal_error_comparison(__file__, mi, dr, np, lambda es, bs: mitsuba_scene(mi, setup, es, bs),
+    common.equal_error_comparison(__file__, mi, dr, np, lambda strategy: mitsuba_scene(mi, setup, *strategy),
                                   rayme_render, PLAN, reps)
     return 0
 

@@ -30,7 +30,6 @@ import sys
 import common
 import mitsuba_interior
 
-WIDTH, HEIGHT = 320, 240
 # The references' spp (Mitsuba's: two independent halves, MIS), Mitsuba's spp by strategy (one
 # light sample of each kind and one mirror ray per hit; whitted_model's `mis` off and on),
 # rayme's (--spp, --light-samples).
@@ -73,9 +72,7 @@ def write_scene(width, height, matte=False):
             if terms[i]["double_sided"]:
                 faces += [face[::-1] for face in faces]
             emitters += [(*face, terms[i]["emission"]) for face in faces]
-    eye, forward = camera["eye"], camera["forward"]
-    view = {"eye": eye, "target": [eye[k] + forward[k] for k in range(3)], "up": list(camera["up"]),
-            "vfov": camera["vfov_deg"], "width": width, "height": height}
+    view = mitsuba_interior.view_of(camera, width, height)
     sky = json.loads(mitsuba_interior.SETTINGS.read_text())["sky"]
     if matte:
         sun = (sun["direction"], [c / math.pi for c in sun["irradiance"]], 0.0)
@@ -95,13 +92,7 @@ def mitsuba_scene(mi, setup, strategy="MIS"):
     scene = {
         "type": "scene",
         "integrator": {"type": "rayme_model"},
-        "sensor": {
-            "type": "perspective", "fov": view["vfov"], "fov_axis": "y",
-            "to_world": common.look_at(mi, view["eye"], view["target"], view["up"]),
-            "film": {"type": "hdrfilm", "width": view["width"], "height": view["height"],
-                     "rfilter": {"type": "box"}},
-            "sampler": {"type": "independent", "sample_count": 1},
-        },
+        "sensor": mitsuba_interior.sensor(mi, view),
     }
     for name, (filename, index) in shapes.items():
         # The shape's material index, read back by the integrator through the BSDF.
@@ -111,21 +102,17 @@ def mitsuba_scene(mi, setup, strategy="MIS"):
 
 
 def main():
-    width = int(sys.argv[sys.argv.index("--width") + 1]) if "--width" in sys.argv else WIDTH
-    height = int(sys.argv[sys.argv.index("--height") + 1]) if "--height" in sys.argv else HEIGHT
+    width, height = mitsuba_interior.image_size()
     if len(sys.argv) >= 3 and sys.argv[1] == "--probe":
         import mitsuba as mi
         mi.set_variant(sys.argv[2])
         import drjit as dr
         dr.eval(mi.render(mitsuba_scene(mi, write_scene(16, 12)), spp=1))
         return 0
-    try:
-        import drjit as dr
-        import mitsuba as mi
-        import numpy as np
-    except ImportError:
-        print("mitsuba_interior_model: skipped: needs the mitsuba and numpy packages")
+    modules = common.mitsuba_modules("mitsuba_interior_model")
+    if modules is None:
         return 0
+    dr, mi, np = modules
     rayme = sys.argv[1]
     reps = int(sys.argv[sys.argv.index("--reps") + 1]) if "--reps" in sys.argv else 3
     matte = "--matte" in sys.argv

@@ -15,8 +15,11 @@ on Debian 12's LLVM 15 for the constant emitter, "Cannot select: fmaximum"; each
 child process); rayme with --spp N and --light-samples 1, and with one sample a pixel and more
 sky rays. Times are render times only (no load, no BVH build), the median of `--reps`
 alternating rounds; then Mitsuba's time at each of rayme's errors (common.print_equal_error).
+`--model` times Mitsuba's llvm variant instead, running rayme's light model
+(whitted_model.py, a Dr.Jit integrator: per hit one cosine-distributed ray about the geometric
+normal, the sky where it escapes) on the same scene.
 Needs the `mitsuba` and `numpy` Python packages; installs nothing; skips otherwise.
-Usage: mitsuba_sky.py RAYME_BINARY [--reps N]"""
+Usage: mitsuba_sky.py RAYME_BINARY [--reps N] [--model]"""
 import json
 import sys
 
@@ -32,6 +35,8 @@ PLAN = {
     "mitsuba_spp": {(1, 0): (1, 4, 16, 64), (0, 1): (1, 4, 16, 64), (1, 1): (1, 4, 16, 64)},
     "rayme_settings": ((1, 1), (4, 1), (16, 1), (64, 1), (1, 4), (1, 16), (4, 4)),
 }
+# With --model: the model integrator's sample counts (one strategy).
+MODEL_SPP = {"rayme's model": (1, 4, 16, 64)}
 OUT = common.PEERS_OUT / "sky"
 PLY = common.MONASTERY_PLY
 
@@ -52,11 +57,24 @@ def write_rayme_scene():
     return obj
 
 
-def mitsuba_scene(mi, emitter_samples, bsdf_samples):
+def model_scene(mi):
+    """The scene with rayme's model as its integrator (one two-sided Lambert material, the sky)."""
+    import whitted_model
+    grey = {"diffuse": [ALBEDO] * 3, "specular": [0, 0, 0], "shininess": whitted_model.MAX_PBR_SHININESS,
+            "mirror": [0, 0, 0], "smoothness": 0.0, "emission": [0, 0, 0], "double_sided": True}
+    integrator = whitted_model.make_integrator()([grey], [], None, SKY)
+    mi.register_integrator("rayme_model", lambda props: integrator)
+    return mitsuba_scene(mi, integrator={"type": "rayme_model"})
+
+
+def mitsuba_scene(mi, emitter_samples=1, bsdf_samples=1, integrator=None):
+    """The scene with Mitsuba's `direct` integrator and a `constant` emitter, or `integrator`
+    (which lights it itself)."""
     eye, target, up, vfov, _ = common.view()
-    return mi.load_dict({
+    scene = {
         "type": "scene",
-        "integrator": {"type": "direct", "emitter_samples": emitter_samples, "bsdf_samples": bsdf_samples},
+        "integrator": integrator or {"type": "direct", "emitter_samples": emitter_samples,
+                                     "bsdf_samples": bsdf_samples},
         "sensor": {
             "type": "perspective", "fov": vfov, "fov_axis": "y",
             "to_world": common.look_at(mi, eye, target, up),
@@ -64,18 +82,24 @@ def mitsuba_scene(mi, emitter_samples, bsdf_samples):
             "sampler": {"type": "independent", "sample_count": 1},
         },
         "sky": {"type": "constant", "radiance": {"type": "rgb", "value": SKY}},
+        # With the model integrator the reflectance is the material's index (0), as it reads it.
         "monastery": {"type": "ply", "filename": str(PLY),
-                      "bsdf": {"type": "diffuse", "reflectance": {"type": "rgb", "value": [ALBEDO] * 3}}},
-    })
+                      "bsdf": {"type": "diffuse", "reflectance": {
+                          "type": "rgb", "value": [0, 0, 0] if integrator else [ALBEDO] * 3}}},
+    }
+    if integrator:
+        del scene["sky"]
+    return mi.load_dict(scene)
 
 
 
 def main():
-    if len(sys.argv) == 3 and sys.argv[1] == "--probe":
+    model = "--model" in sys.argv
+    if len(sys.argv) >= 3 and sys.argv[1] == "--probe":
         import mitsuba as mi
         mi.set_variant(sys.argv[2])
         import drjit as dr
-        dr.eval(mi.render(mitsuba_scene(mi, 1, 1), spp=1))
+        dr.eval(mi.render(model_scene(mi) if model else mitsuba_scene(mi, 1, 1), spp=1))
         return 0
     try:
         import drjit as dr
@@ -97,8 +121,13 @@ def main():
             obj, "--camera", common.VIEW, "--width", WIDTH, "--height", HEIGHT, "--spp", spp,
             "--light-samples", light_samples, "--seed", seed], OUT / name)
 
-    common.equal_error_comparison(__file__, mi, dr, np, lambda es, bs: mitsuba_scene(mi, es, bs),
-                                  rayme_render, PLAN, reps)
+    if model:
+        common.equal_error_comparison(__file__, mi, dr, np, lambda _strategy: model_scene(mi), rayme_render,
+                                      {**PLAN, "mitsuba_spp": MODEL_SPP}, reps, variants=("llvm_ad_rgb",),
+                                      probe_args=("--model",))
+    else:
+        common.equal_error_comparison(__file__, mi, dr, np, lambda strategy: mitsuba_scene(mi, *strategy),
+                                      rayme_render, PLAN, reps)
     return 0
 
 
