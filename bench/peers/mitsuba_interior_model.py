@@ -131,7 +131,7 @@ def main():
     common.equal_error_comparison(__file__, mi, dr, np, lambda strategy: mitsuba_scene(mi, setup, strategy),
                                   rayme_render, PLAN, reps, variants=("llvm_ad_rgb",),
                                   regions=lambda *references: [
-                                      ("the pixels at most 1 away from bright edges (lamp and its reflections)",
+                                      ("the pixels at most 1, away from bright edges (the lamp and its reflections)",
                                        common.below_one_away_from_edges(np, *references))])
     return 0
 
