@@ -78,8 +78,6 @@ def make_integrator():
 
         def __init__(self, materials, emitters, sun, sky, mis=True, max_depth=5, min_contribution=1 / 256):
             super().__init__(mi.Properties())
-            self.mis = mis
-            self.count = len(materials)
             self.diffuse = table([m["diffuse"] for m in materials])
             self.specular = table([m["specular"] for m in materials])
             self.mirror = table([m["mirror"] for m in materials])
