@@ -30,6 +30,11 @@ import sys
 import common
 import mitsuba_interior
 
+try:
+    import whitted_model  # imports mitsuba; main() says the script is skipped without it
+except ImportError:
+    whitted_model = None
+
 # The references' spp (Mitsuba's: two independent halves, MIS), Mitsuba's spp by strategy (one
 # light sample of each kind and one mirror ray per hit; whitted_model's `mis` off and on),
 # rayme's (--spp, --light-samples).
@@ -45,7 +50,6 @@ MATTE_OUT = common.PEERS_OUT / "interior-model-matte"
 def lambert(material):
     """The model's terms of mitsuba_interior.py's matte version of `material`: a two-sided
     Lambert surface of its base colour, emitting from both faces."""
-    import whitted_model
     terms = whitted_model.material_terms(material)
     return {**terms, "diffuse": material["pbrMetallicRoughness"]["baseColorFactor"][:3], "specular": [0, 0, 0],
             "mirror": [0, 0, 0], "smoothness": 0.0, "double_sided": True}
@@ -60,7 +64,6 @@ def write_scene(width, height, matte=False):
     by_material, materials, sun, camera = mitsuba_interior.read_gltf()
     gltf = json.loads(mitsuba_interior.GLTF.read_text())
     sun_extras = gltf["extensions"]["KHR_lights_punctual"]["lights"][0].get("extras", {})
-    import whitted_model
     terms = [lambert(m) if matte else whitted_model.material_terms(m) for m in materials]
     shapes, emitters = {}, []
     for i, tris in sorted(by_material.items()):
@@ -85,7 +88,6 @@ def write_scene(width, height, matte=False):
 def mitsuba_scene(mi, setup, strategy="MIS"):
     """The scene in the variant set, its integrator rayme's model (with MIS when `strategy`
     ends so)."""
-    import whitted_model
     shapes, terms, emitters, sun, sky, view = setup
     integrator = whitted_model.make_integrator()(terms, emitters, sun, sky, mis=strategy.endswith("MIS"))
     mi.register_integrator("rayme_model", lambda props: integrator)
@@ -95,9 +97,8 @@ def mitsuba_scene(mi, setup, strategy="MIS"):
         "sensor": mitsuba_interior.sensor(mi, view),
     }
     for name, (filename, index) in shapes.items():
-        # The shape's material index, read back by the integrator through the BSDF.
         scene[name] = {"type": "obj", "filename": filename, "face_normals": False,
-                       "bsdf": {"type": "diffuse", "reflectance": {"type": "rgb", "value": [index / 16, 0, 0]}}}
+                       "bsdf": whitted_model.material_bsdf(index)}
     return mi.load_dict(scene)
 
 

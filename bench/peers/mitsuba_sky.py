@@ -25,6 +25,11 @@ import sys
 
 import common
 
+try:
+    import whitted_model  # imports mitsuba; main() says the script is skipped without it
+except ImportError:
+    whitted_model = None
+
 WIDTH, HEIGHT = 480, 270
 SKY = [0.5, 0.6, 0.8]
 ALBEDO = 0.5
@@ -59,7 +64,6 @@ def write_rayme_scene():
 
 def model_scene(mi):
     """The scene with rayme's model as its integrator (one two-sided Lambert material, the sky)."""
-    import whitted_model
     grey = {"diffuse": [ALBEDO] * 3, "specular": [0, 0, 0], "shininess": whitted_model.MAX_PBR_SHININESS,
             "mirror": [0, 0, 0], "smoothness": 0.0, "emission": [0, 0, 0], "double_sided": True}
     integrator = whitted_model.make_integrator()([grey], [], None, SKY)
@@ -71,6 +75,10 @@ def mitsuba_scene(mi, emitter_samples=1, bsdf_samples=1, integrator=None):
     """The scene with Mitsuba's `direct` integrator and a `constant` emitter, or `integrator`
     (which lights it itself)."""
     eye, target, up, vfov, _ = common.view()
+    if integrator:
+            bsdf = whitted_model.material_bsdf(0)
+    else:
+        bsdf = {"type": "diffuse", "reflectance": {"type": "rgb", "value": [ALBEDO] * 3}}
     scene = {
         "type": "scene",
         "integrator": integrator or {"type": "direct", "emitter_samples": emitter_samples,
@@ -82,10 +90,7 @@ def mitsuba_scene(mi, emitter_samples=1, bsdf_samples=1, integrator=None):
             "sampler": {"type": "independent", "sample_count": 1},
         },
         "sky": {"type": "constant", "radiance": {"type": "rgb", "value": SKY}},
-        # With the model integrator the reflectance is the material's index (0), as it reads it.
-        "monastery": {"type": "ply", "filename": str(PLY),
-                      "bsdf": {"type": "diffuse", "reflectance": {
-                          "type": "rgb", "value": [0, 0, 0] if integrator else [ALBEDO] * 3}}},
+        "monastery": {"type": "ply", "filename": str(PLY), "bsdf": bsdf},
     }
     if integrator:
         del scene["sky"]

@@ -34,6 +34,9 @@ import mitsuba as mi
 
 MAX_PBR_SHININESS = 8192.0
 F0_DIELECTRIC = 0.04
+# A shape tells the integrator its material through its BSDF (`material_bsdf`): a `diffuse`
+# one whose red reflectance is the material's index / ID_SCALE.
+ID_SCALE = 16
 # Back faces a ray may pass through before it counts as lost (a single-sided mesh seen from
 # behind, then its front).
 MAX_PASSES = 8
@@ -60,6 +63,16 @@ def material_terms(material):
         "emission": [c * strength for c in material.get("emissiveFactor", (0, 0, 0))],
         "double_sided": bool(material.get("doubleSided", False)),
     }
+
+
+def material_bsdf(index):
+    """The BSDF that marks a shape as made of material `index` of the integrator's table."""
+    return {"type": "diffuse", "reflectance": {"type": "rgb", "value": [index / ID_SCALE, 0, 0]}}
+
+
+def _material_ids(si, active):
+    """The material index of each hit of `si` (`material_bsdf`'s mark)."""
+    return mi.UInt32(dr.round(si.bsdf().eval_diffuse_reflectance(si, active).x * ID_SCALE))
 
 
 def make_integrator():
@@ -142,7 +155,7 @@ def make_integrator():
                 si = scene.ray_intersect(ray, active)
                 hit = active & si.is_valid()
                 radiance = dr.select(active & ~hit, radiance + weight * self.sky, radiance)
-                ids = mi.UInt32(dr.round(si.bsdf().eval_diffuse_reflectance(si, hit).x * 16))
+                ids = _material_ids(si, hit)
                 back = dr.dot(si.n, ray.d) > 0
                 culled = hit & back & ~dr.gather(mi.Bool, self.double_sided, ids, hit)
                 shade = hit & ~culled
@@ -186,7 +199,7 @@ def make_integrator():
                 if self.mis:
                     seen = scene.ray_intersect(si.spawn_ray(d), shade)
                     local += dr.select(shade & ~seen.is_valid(), self.sky * (kd + ks), 0.0)
-                    seen_ids = mi.UInt32(dr.round(seen.bsdf().eval_diffuse_reflectance(seen, shade).x * 16))
+                    seen_ids = _material_ids(seen, shade)
                     le = dr.gather(mi.Color3f, self.emission, seen_ids, shade & seen.is_valid())
                     cos_q = -dr.dot(seen.n, d)
                     emitting = shade & seen.is_valid() & (_max_channel(le) > 0) & (

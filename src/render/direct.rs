@@ -42,7 +42,7 @@ impl WhittedIntegrator<'_> {
         let info = &self.materials[si.material as usize];
         let mut mat = if !info.per_texel && !si.has_extras {
             info.phong
-        } else if let (Some(uniform), false) = (&info.uniform_pbr, si.has_extras) {
+        } else if let Some(uniform) = info.uniform_pbr.as_ref().filter(|_| !si.has_extras) {
             stats.texture_lookups_skipped += 1;
             uniform.at(si.ns.dot(v))
         } else {

@@ -134,11 +134,7 @@ pub fn pbr_material(
     if let Some(texel) = lookup(&pbr.emissive_texture) {
         emission *= texel.truncate();
     }
-    let coverage = if m.alpha_mode == AlphaMode::Blend {
-        base.w.clamp(0.0, 1.0)
-    } else {
-        1.0
-    };
+    let coverage = coverage(m, base.w);
     if pbr.unlit {
         return ShadingMaterial {
             ambient: Vec3::ZERO,
@@ -171,9 +167,8 @@ pub fn pbr_material(
     }
     let phong = pbr.phong(base.truncate(), metallic, roughness, m.index_of_refraction());
     let occlusion = lookup(&pbr.occlusion_texture).map_or(1.0, |texel| 1.0 + pbr.occlusion_strength * (texel.x - 1.0));
-    let mut ambient = phong.ambient * occlusion;
-    let mut mirror = m.reflective_color.unwrap_or_else(|| phong.mirror_at(cos_theta));
-    let (mut diffuse, mut specular) = (phong.diffuse, phong.specular);
+    let mut out = lit_material(&phong, occlusion, emission, coverage);
+    let mut mirror = mirror_seen(m.reflective_color, &phong, cos_theta);
     if pbr.clearcoat > 0.0 {
         let mut coat = pbr.clearcoat;
         if let Some(r) = &pbr.clearcoat_texture {
@@ -185,23 +180,51 @@ pub fn pbr_material(
         }
         let fresnel = coat * (0.04 + 0.96 * (1.0 - cos_theta).powi(5));
         let below = 1.0 - fresnel;
-        diffuse *= below;
-        specular *= below;
-        ambient *= below;
-        emission *= below;
+        out.diffuse *= below;
+        out.specular *= below;
+        out.ambient *= below;
+        out.emission *= below;
         mirror = mirror * below + Vec3::splat(fresnel * (1.0 - coat_roughness).powi(2));
     }
+    out.mirror = mirror * mirror_scale(m, coverage, ctx.reflection_scale);
+    out
+}
+
+/// The share of a hit a material covers: BLEND's alpha, else all of it.
+fn coverage(m: &Material, alpha: f32) -> f32 {
+    if m.alpha_mode == AlphaMode::Blend {
+        alpha.clamp(0.0, 1.0)
+    } else {
+        1.0
+    }
+}
+
+/// The hit material of a texel's metallic-roughness mapping, before a clearcoat and with no
+/// mirror weight yet.
+fn lit_material(phong: &PbrPhong, occlusion: f32, emission: Vec3, coverage: f32) -> ShadingMaterial {
     ShadingMaterial {
-        ambient,
+        ambient: phong.ambient * occlusion,
         occlusion,
-        diffuse,
-        specular,
+        diffuse: phong.diffuse,
+        specular: phong.specular,
         shininess: phong.shininess,
         lobe: SpecularLobe::Normalized,
         emission,
-        mirror: mirror * (m.opacity * coverage * ctx.reflection_scale),
+        mirror: Vec3::ZERO,
         coverage,
     }
+}
+
+/// The mirror reflectance seen at N·V = `cos_theta` (≥ 0): `reflective` (`reflectiveColor`),
+/// else Schlick's on the mapping's mirror share.
+fn mirror_seen(reflective: Option<Vec3>, phong: &PbrPhong, cos_theta: f32) -> Vec3 {
+    reflective.unwrap_or_else(|| phong.mirror_at(cos_theta))
+}
+
+/// What a material's mirror reflectance is multiplied by: opacity × coverage × the reflection
+/// scale.
+fn mirror_scale(m: &Material, coverage: f32, reflection_scale: f32) -> f32 {
+    m.opacity * coverage * reflection_scale
 }
 
 /// A glTF material that is the same at every hit but for its mirror weight: no textures, no
@@ -217,7 +240,7 @@ pub struct UniformPbr {
     phong: PbrPhong,
     /// `reflectiveColor`'s mirror, which replaces Fresnel's.
     reflective: Option<Vec3>,
-    /// What the mirror is multiplied by: opacity × coverage × the reflection scale.
+    /// [`mirror_scale`]'s factor for this material.
     mirror_scale: f32,
 }
 
@@ -231,39 +254,21 @@ impl UniformPbr {
             return None;
         }
         let base = pbr.base_color;
-        let coverage = if m.alpha_mode == AlphaMode::Blend {
-            base.w.clamp(0.0, 1.0)
-        } else {
-            1.0
-        };
+        let coverage = coverage(m, base.w);
         let phong = pbr.phong(base.truncate(), pbr.metallic, pbr.roughness, m.index_of_refraction());
-        let occlusion = 1.0;
         Some(UniformPbr {
-            material: ShadingMaterial {
-                ambient: phong.ambient * occlusion,
-                occlusion,
-                diffuse: phong.diffuse,
-                specular: phong.specular,
-                shininess: phong.shininess,
-                lobe: SpecularLobe::Normalized,
-                emission: m.emission,
-                mirror: Vec3::ZERO,
-                coverage,
-            },
+            material: lit_material(&phong, 1.0, m.emission, coverage),
             phong,
             reflective: m.reflective_color,
-            mirror_scale: m.opacity * coverage * reflection_scale,
+            mirror_scale: mirror_scale(m, coverage, reflection_scale),
         })
     }
 
     /// The hit material seen at `cos_theta` = N·V.
     #[inline]
     pub fn at(&self, cos_theta: f32) -> ShadingMaterial {
-        let mirror = self
-            .reflective
-            .unwrap_or_else(|| self.phong.mirror_at(cos_theta.max(0.0)));
         ShadingMaterial {
-            mirror: mirror * self.mirror_scale,
+            mirror: mirror_seen(self.reflective, &self.phong, cos_theta.max(0.0)) * self.mirror_scale,
             ..self.material
         }
     }
