@@ -116,6 +116,17 @@ def mitsuba_variant_works(script, variant, extra_args=()):
     return ok
 
 
+def probe(variant, scene_of):
+    """What `script --probe VARIANT` does for `mitsuba_variant_works`: renders
+    `scene_of(mitsuba)` at 1 spp in `variant` (the process aborts if Dr.Jit cannot compile it).
+    Returns the exit status."""
+    import drjit
+    import mitsuba
+    mitsuba.set_variant(variant)
+    drjit.eval(mitsuba.render(scene_of(mitsuba), spp=1))
+    return 0
+
+
 def relative_error(np, image, reference, mask=None):
     """Relative RMSE of `image` after the scale that fits it best to `reference`, over the
     pixels of `mask` (every pixel without one)."""

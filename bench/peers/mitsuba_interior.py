@@ -230,12 +230,7 @@ def mitsuba_scene(mi, setup, emitter_samples, bsdf_samples):
 def main():
     width, height = image_size()
     if len(sys.argv) >= 3 and sys.argv[1] == "--probe":
-        import mitsuba as mi
-        mi.set_variant(sys.argv[2])
-        import drjit as dr
-        _, *setup = write_scenes(16, 12)
-        dr.eval(mi.render(mitsuba_scene(mi, setup, 1, 1), spp=1))
-        return 0
+        return common.probe(sys.argv[2], lambda mi: mitsuba_scene(mi, write_scenes(16, 12)[1:], 1, 1))
     modules = common.mitsuba_modules("mitsuba_interior")
     if modules is None:
         return 0

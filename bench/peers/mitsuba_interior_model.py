@@ -105,11 +105,7 @@ def mitsuba_scene(mi, setup, strategy="MIS"):
 def main():
     width, height = mitsuba_interior.image_size()
     if len(sys.argv) >= 3 and sys.argv[1] == "--probe":
-        import mitsuba as mi
-        mi.set_variant(sys.argv[2])
-        import drjit as dr
-        dr.eval(mi.render(mitsuba_scene(mi, write_scene(16, 12)), spp=1))
-        return 0
+        return common.probe(sys.argv[2], lambda mi: mitsuba_scene(mi, write_scene(16, 12)))
     modules = common.mitsuba_modules("mitsuba_interior_model")
     if modules is None:
         return 0

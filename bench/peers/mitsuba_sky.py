@@ -101,11 +101,7 @@ def mitsuba_scene(mi, emitter_samples=1, bsdf_samples=1, integrator=None):
 def main():
     model = "--model" in sys.argv
     if len(sys.argv) >= 3 and sys.argv[1] == "--probe":
-        import mitsuba as mi
-        mi.set_variant(sys.argv[2])
-        import drjit as dr
-        dr.eval(mi.render(model_scene(mi) if model else mitsuba_scene(mi, 1, 1), spp=1))
-        return 0
+        return common.probe(sys.argv[2], lambda mi: model_scene(mi) if model else mitsuba_scene(mi, 1, 1))
     try:
         import drjit as dr
         import mitsuba as mi
