@@ -268,6 +268,11 @@ pub struct ShadingArgs {
     /// --light-samples rays per shading point); rays that miss see it unless --background.
     #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
     pub sky: Option<Vec3>,
+    /// Draw every sky ray from the cosine lobe, without the guide that a grid of camera rays
+    /// learns before the render (which sends half of them where each region sees the sky, as
+    /// through a window).
+    #[arg(long)]
+    pub no_sky_guide: bool,
     /// An environment map lighting the scene (equirectangular, +Y up; .exr or .hdr radiance, or
     /// an sRGB image): importance-sampled with --light-samples rays per hit; rays that miss see
     /// it unless --background.
@@ -455,6 +460,7 @@ pub fn whitted_settings(s: &ShadingArgs, aa: AntiAliasing) -> WhittedSettings {
         light_samples: s.light_samples.unwrap_or_else(|| default_light_samples(aa)),
         glossy_samples: s.glossy_samples,
         ambient_occlusion: s.ambient_occlusion,
+        sky_guide: !s.no_sky_guide,
         skip: s.no_skip.unwrap_or(SkipWork::ALL),
         seed: rayme::math::SampleSeed(s.seed),
     };

@@ -11,7 +11,8 @@ use super::path_samples::PathSamples;
 use super::paths::PathState;
 use super::shading_material::ShadingMaterial;
 use super::shadow_batch::{LightRequest, ShadowSample, ShadowSamples, ShadowScratch};
-use super::sky::{environment_samples, sky_ray, sky_reflectance, sky_samples};
+use super::sky::{cosine_ray, environment_samples, sky_ray, sky_reflectance, sky_samples};
+use super::sky_guide::DirectionHistogram;
 use super::spawn::{offset_origin, SHADOW_EPSILON};
 use super::stats::RenderStats;
 use super::surface_material::{
@@ -283,8 +284,10 @@ impl WhittedIntegrator<'_> {
         let n = hp.light_samples;
         stats.sky_rays += u64::from(n);
         let samples = sky_samples(hp.samples, n);
+        let histogram = self.sky_histogram(&hp.si);
         let visible: Vec3 = (0..n)
-            .map(|j| self.shadow_along(accel, ShadowSample::to_infinity(sky_ray(&hp.si, &samples, j)), stats))
+            .filter_map(|j| sky_ray(&hp.si, histogram, &samples, j))
+            .map(|(ray, weight)| self.shadow_along(accel, ShadowSample::to_infinity(ray), stats) * weight)
             .sum();
         visible / n as f32
     }
@@ -306,12 +309,17 @@ impl WhittedIntegrator<'_> {
             .filter(|&j| {
                 let ray = Ray {
                     t_max: distance,
-                    ..sky_ray(si, &samples, j)
+                    ..cosine_ray(si, &samples, j)
                 };
                 !self.blocked(accel, &ray, stats)
             })
             .count();
         reached as f32 / n as f32
+    }
+
+    /// The guide's histogram for sky rays from `si`, if its cell learnt one.
+    fn sky_histogram(&self, si: &SurfaceInteraction) -> Option<&DirectionHistogram> {
+        self.sky_guide.as_ref()?.at(si.p, si.ng)
     }
 
     /// The sky's light at `hp` when the share `visible` of it (cosine-weighted) reaches it.
@@ -331,21 +339,28 @@ impl WhittedIntegrator<'_> {
     ) {
         scratch.shadow_rays.clear();
         scratch.sky.clear();
+        scratch.sky_weights.clear();
         for hp in points {
             let n = hp.light_samples;
             stats.sky_rays += u64::from(n);
             let mut samples = ShadowSamples::new(n);
             let sky = sky_samples(hp.samples, n);
-            for j in 0..n {
-                let sample = ShadowSample::to_infinity(sky_ray(&hp.si, &sky, j));
-                self.queue_sample(accel, sample, &mut samples, &mut scratch.shadow_rays, stats);
+            let histogram = self.sky_histogram(&hp.si);
+            for (ray, weight) in (0..n).filter_map(|j| sky_ray(&hp.si, histogram, &sky, j)) {
+                if self.walk.needs_walk(&ray) {
+                    samples.walked(self.walk_shadow(accel, ray, ray.direction, None, stats) * weight);
+                } else {
+                    scratch.shadow_rays.push(ray);
+                    scratch.sky_weights.push(weight);
+                    samples.queued();
+                }
             }
             scratch.sky.push(samples);
         }
         self.trace_queued(accel, scratch, false, stats);
-        let mut answers = scratch.blocked.iter();
+        let mut answers = scratch.blocked.iter().zip(&scratch.sky_weights);
         for ((hp, out), samples) in points.iter().zip(local.iter_mut()).zip(&scratch.sky) {
-            out.primary += self.sky_light(hp, samples.visibility(&mut answers));
+            out.primary += self.sky_light(hp, samples.weighted_visibility(&mut answers));
         }
     }
 

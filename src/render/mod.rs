@@ -24,6 +24,8 @@ mod shading_material;
 mod shadow_batch;
 mod skip;
 mod sky;
+pub mod sky_guide;
+mod sky_learning;
 pub mod spawn;
 mod spherical_triangle;
 mod stats;
@@ -392,7 +394,7 @@ impl<'a> Renderer<'a> {
     /// Does `work` on every tile of `film` (of the renderer's share, if it has one).
     fn run_tiles(&self, film: &mut Film, work: TileWork) -> Result<RenderStats> {
         self.check_film(film)?;
-        let (camera, integrator) = self.camera_and_integrator();
+        let (camera, integrator, mut stats) = self.camera_and_integrator()?;
         let job = TileJob {
             renderer: self,
             camera,
@@ -400,7 +402,8 @@ impl<'a> Renderer<'a> {
             film,
             work,
         };
-        self.install(|| self.accel.visit(job))
+        stats.merge(&self.install(|| self.accel.visit(job))?);
+        Ok(stats)
     }
 
     /// Runs `f` on the renderer's thread pool.
@@ -446,13 +449,25 @@ impl<'a> Renderer<'a> {
 }
 
 impl Renderer<'_> {
-    /// The camera and the integrator a render uses.
-    fn camera_and_integrator(&self) -> (PerspectiveCamera, WhittedIntegrator<'_>) {
+    /// The camera and the integrator a render uses, with its sky guide learnt (see
+    /// [`sky_guide`]), and the counts of that learning.
+    fn camera_and_integrator(&self) -> Result<(PerspectiveCamera, WhittedIntegrator<'_>, RenderStats)> {
         let spec = self.resolved_camera();
         let camera = PerspectiveCamera::new(&spec, self.width, self.height);
         let pixel_spread = 2.0 * (0.5 * spec.vfov_deg.to_radians()).tan() / self.height as f32;
         let integrator = WhittedIntegrator::new(self.scene, self.settings, spec.eye, pixel_spread);
-        (camera, integrator)
+        let mut stats = RenderStats::new(self.profile);
+        if !integrator.wants_sky_guide() {
+            return Ok((camera, integrator, stats));
+        }
+        let job = SkyGuideJob {
+            integrator: &integrator,
+            camera: &camera,
+            size: (self.width, self.height),
+            stats: &mut stats,
+        };
+        let guide = self.install(|| self.accel.visit(job))?;
+        Ok((camera, integrator.with_sky_guide(guide), stats))
     }
 
     /// The ray tree of the camera ray through `offset` (0–1 each) within pixel (x, y): every
@@ -473,7 +488,7 @@ impl Renderer<'_> {
                 "sample position {offset:?} is not inside the pixel (0-1 each)"
             )));
         }
-        let (camera, integrator) = self.camera_and_integrator();
+        let (camera, integrator, _) = self.camera_and_integrator()?;
         let mut rays = Vec::with_capacity(1);
         let seed = integrator.settings().seed;
         camera.rays_into(&[(x, y)], &[offset], seed, &mut rays);
@@ -488,7 +503,7 @@ impl Renderer<'_> {
     /// The albedo and normal guides of this render's image, for a denoiser ([`Guides`]).
     pub fn guides(&self) -> Result<Guides> {
         self.validate()?;
-        let (camera, integrator) = self.camera_and_integrator();
+        let (camera, integrator, _) = self.camera_and_integrator()?;
         let job = GuideJob {
             integrator: &integrator,
             camera: &camera,
@@ -501,6 +516,22 @@ impl Renderer<'_> {
     /// The camera of the render at its resolution (to project points into its image).
     pub fn pinhole_camera(&self) -> PerspectiveCamera {
         PerspectiveCamera::new(&self.resolved_camera(), self.width, self.height)
+    }
+}
+
+struct SkyGuideJob<'r> {
+    integrator: &'r WhittedIntegrator<'r>,
+    camera: &'r PerspectiveCamera,
+    size: (u32, u32),
+    stats: &'r mut RenderStats,
+}
+
+impl AccelVisitor for SkyGuideJob<'_> {
+    type Output = Option<sky_guide::SkyGuide>;
+
+    fn visit<A: Accelerator>(self, accel: &A) -> Self::Output {
+        self.integrator
+            .learn_sky_guide(accel, self.camera, self.size, self.stats)
     }
 }
 

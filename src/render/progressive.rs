@@ -141,12 +141,13 @@ fn mean_of_sums(film: &mut Film, sums: &Film, count: u32) {
 
 impl<'a> Renderer<'a> {
     /// The preview: no anti-aliasing, camera rays and their shadow rays only, one sample per
-    /// light with a size, emitter, sky and ambient occlusion.
+    /// light with a size, emitter, sky and ambient occlusion, and no sky guide to learn first.
     pub fn preview(&self) -> Renderer<'a> {
         let mut preview = self.clone();
         preview.aa = AntiAliasing::None;
         preview.settings.max_depth = 0;
         preview.settings.light_samples = 1;
+        preview.settings.sky_guide = false;
         preview.share = None;
         preview
     }

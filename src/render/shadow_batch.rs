@@ -66,6 +66,17 @@ impl ShadowSamples {
         let reached = answers.take(self.rays as usize).filter(|&&b| !b).count();
         (self.walked + Vec3::splat(reached as f32)) / self.samples as f32
     }
+
+    /// [`ShadowSamples::visibility`] of samples that each weigh what their answer carries
+    /// (the sky's guided rays; the walked ones' weights are in their transmittance already).
+    pub(super) fn weighted_visibility<'b>(&self, answers: &mut impl Iterator<Item = (&'b bool, &'b f32)>) -> Vec3 {
+        let reached: f32 = answers
+            .take(self.rays as usize)
+            .filter(|(&blocked, _)| !blocked)
+            .map(|(_, &weight)| weight)
+            .sum();
+        (self.walked + Vec3::splat(reached)) / self.samples as f32
+    }
 }
 
 /// A light that can reach a hit, waiting for its shadow rays' answers.
@@ -96,6 +107,8 @@ pub(super) struct ShadowScratch {
     pub(super) requests: Vec<LightRequest>,
     /// The sky's samples, hit by hit.
     pub(super) sky: Vec<ShadowSamples>,
+    /// The weight of each of the sky's rays in the batch, in order.
+    pub(super) sky_weights: Vec<f32>,
     /// The emitter samples of the batch, hit by hit.
     pub(super) emitted: Vec<EmitterRequest>,
     pub(super) shadow_rays: Vec<Ray>,

@@ -127,6 +127,13 @@ pub struct RenderStats {
     pub glossy_rays: u64,
     /// Rays towards a uniform sky (each one shadow ray to infinity).
     pub sky_rays: u64,
+    /// Rays that learnt the sky guide before the render (see `sky_guide`): its camera rays
+    /// and theirs towards the sky, counted apart from the image's.
+    pub sky_guide_rays: u64,
+    /// Wall-clock time the learning took, in nanoseconds (on all the render's threads).
+    pub sky_guide_ns: u64,
+    /// Cells of the scene whose sky rays the guide steers.
+    pub sky_guide_cells: u64,
     /// Environment-map samples (each one shadow ray to infinity, unless below the surface).
     pub environment_rays: u64,
     /// Ambient-occlusion rays (any-hit rays of the occlusion distance).
@@ -225,6 +232,9 @@ impl RenderStats {
             light_samples,
             glossy_rays,
             sky_rays,
+            sky_guide_rays,
+            sky_guide_ns,
+            sky_guide_cells,
             environment_rays,
             ambient_occlusion_rays,
             alpha_tests,
@@ -264,7 +274,7 @@ impl RenderStats {
              lights skipped before a shadow ray: {} (range {}, cone {}, faint {}, behind {})\n\
              secondary rays cut: {} by depth, {} by contribution; hits needing none: {}; opaque hits (no refraction work): {}\n\
              texture lookups: {} ({} untextured hits skipped), normal-map lookups: {}; specular terms skipped (black specular): {}\n\
-             light samples (lights with a size, emissive surfaces): {}, glossy rays: {}, sky rays: {}, environment samples: {}, ambient-occlusion rays: {}; alpha tests: {}, back faces culled: {} (both during traversal), rays continued through blended surfaces: {}\n\
+             light samples (lights with a size, emissive surfaces): {}, glossy rays: {}, sky rays: {} (guided in {} cells, learnt from {} rays in {:.3} s), environment samples: {}, ambient-occlusion rays: {}; alpha tests: {}, back faces culled: {} (both during traversal), rays continued through blended surfaces: {}\n\
              adaptive AA: {} pixels refined, {} samples not taken; non-finite samples: {}; tiles seeing none of the scene (not traced): {}\n",
             self.primary_rays,
             self.shadow_rays,
@@ -288,6 +298,9 @@ impl RenderStats {
             self.light_samples,
             self.glossy_rays,
             self.sky_rays,
+            self.sky_guide_cells,
+            self.sky_guide_rays,
+            self.sky_guide_ns as f64 * 1e-9,
             self.environment_rays,
             self.ambient_occlusion_rays,
             self.alpha_tests,

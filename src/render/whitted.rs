@@ -20,6 +20,7 @@ use super::paths::{ChildRay, PathState};
 use super::shading_material::ShadingMaterial;
 use super::shadow_batch::ShadowScratch;
 use super::skip::SkipWork;
+use super::sky_guide::SkyGuide;
 use super::stats::{RayKind, RenderStats};
 use super::surface_material::{cone_lod, phong_material, UniformPbr};
 use super::walk_regions::WalkRegions;
@@ -72,6 +73,9 @@ pub struct WhittedSettings {
     /// cosine-weighted share of the hemisphere that no surface hides within this distance.
     /// `None`: OpenGL's unoccluded ambient term.
     pub ambient_occlusion: Option<f32>,
+    /// Whether sky rays follow a guide learnt before the render where it finds the sky (see
+    /// `sky_guide`), half of them; else all follow the cosine lobe.
+    pub sky_guide: bool,
     /// Which unneeded work to skip (all by default).
     pub skip: SkipWork,
     /// Which independent scramble of the sample sequences the render draws (0 by default).
@@ -93,6 +97,7 @@ impl Default for WhittedSettings {
             light_samples: super::light_samples::DEFAULT_LIGHT_SAMPLES,
             glossy_samples: super::glossy::DEFAULT_GLOSSY_SAMPLES,
             ambient_occlusion: None,
+            sky_guide: true,
             skip: SkipWork::ALL,
             seed: SampleSeed::default(),
         }
@@ -181,6 +186,9 @@ pub struct WhittedIntegrator<'a> {
     pub(super) area_lights: Option<AreaLights>,
     /// The scene's environment map's sampling distribution, when it has one.
     pub(super) environment: Option<EnvironmentSampler>,
+    /// Where the sky is seen from, learnt from the view before the render (`None` without a
+    /// sky, before learning, or when the settings turn it off).
+    pub(super) sky_guide: Option<SkyGuide>,
     /// Where shadow rays must walk through surfaces (around transparent or non-casting ones,
     /// or everywhere when the skip is off).
     pub(super) walk: WalkRegions,
@@ -267,6 +275,7 @@ impl<'a> WhittedIntegrator<'a> {
             any_pass_through,
             any_cut_out,
             environment: scene.environment.as_ref().map(EnvironmentSampler::new),
+            sky_guide: None,
             walk,
             pixel_spread,
             white: Texture::new("white", 1, 1, vec![Vec4::ONE]),
@@ -284,6 +293,20 @@ impl<'a> WhittedIntegrator<'a> {
             || self.scene.sky != Vec3::ZERO
             || self.environment.is_some()
             || self.settings.ambient_occlusion.is_some()
+    }
+
+    /// Whether the render should learn a sky guide first (the scene has a sky and the settings
+    /// allow it).
+    pub(crate) fn wants_sky_guide(&self) -> bool {
+        self.settings.sky_guide && self.scene.sky != Vec3::ZERO
+    }
+
+    /// This integrator steering its sky rays by `guide`.
+    pub(crate) fn with_sky_guide(self, guide: Option<SkyGuide>) -> Self {
+        WhittedIntegrator {
+            sky_guide: guide,
+            ..self
+        }
     }
 
     /// The parameters in use.

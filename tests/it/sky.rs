@@ -207,3 +207,114 @@ fn hits_seen_in_a_faint_mirror_take_a_share_of_the_sky_rays() {
         assert_eq!(stats.sky_rays, 9 * 16 + 9 * 5, "{backend}");
     }
 }
+
+/// The committed interior lit by its sky alone (no sun, no lamp), at 64×48 with `spp` camera
+/// samples of one sky ray each, drawn with `seed`, its sky rays guided or not, on `threads`
+/// threads.
+fn interior(spp: u32, seed: u32, guided: bool, threads: usize) -> (rayme::Film, RenderStats) {
+    let path = common::scene_path("interior.gltf");
+    let mut scene = rayme::load_scene_lit(&path, None, Default::default()).unwrap().scene;
+    scene.lights.clear();
+    for m in &mut scene.materials {
+        m.emission = Vec3::ZERO;
+    }
+    let accel = rayme::accel::Accel::build(&scene, Backend::default_available()).unwrap();
+    let settings = WhittedSettings {
+        light_samples: 1,
+        sky_guide: guided,
+        seed: rayme::math::SampleSeed(seed),
+        ..WhittedSettings::default()
+    };
+    rayme::Renderer::new(&scene, &accel)
+        .resolution(64, 48)
+        .with_settings(settings)
+        .anti_aliasing(rayme::render::AntiAliasing::Samples(spp))
+        .threads(threads)
+        .render_with_stats()
+        .unwrap()
+}
+
+#[test]
+fn guided_sky_rays_converge_to_the_same_room_with_less_noise() {
+    // The interior sees its sky through a window: the guide must learn cells there, keep the
+    // image's expectation (its mean over seeds against a converged unguided render) and lower
+    // its error over the pixels an 8-bit image shows (converged value at most 1).
+    let (reference, _) = interior(1024, 100, false, 2);
+    let pixels: Vec<usize> = (0..reference.pixels().len())
+        .filter(|&i| reference.pixels()[i].max_element() <= 1.0)
+        .collect();
+    let squared_error = |film: &rayme::Film| -> f64 {
+        pixels
+            .iter()
+            .map(|&i| f64::from((film.pixels()[i] - reference.pixels()[i]).length_squared()))
+            .sum::<f64>()
+    };
+    let (mut cosine, mut guided, mut mean_guided, mut mean_reference) = (0.0, 0.0, 0.0, 0.0);
+    for seed in 1..=6 {
+        let (plain, plain_stats) = interior(4, seed, false, 2);
+        let (steered, stats) = interior(4, seed, true, 2);
+        assert_eq!(plain_stats.sky_guide_cells, 0);
+        assert!(stats.sky_guide_cells > 10, "{} cells", stats.sky_guide_cells);
+        assert!(stats.sky_guide_rays > 0);
+        assert_eq!(stats.sky_rays, plain_stats.sky_rays);
+        cosine += squared_error(&plain);
+        guided += squared_error(&steered);
+        for &i in &pixels {
+            mean_guided += f64::from(steered.pixels()[i].element_sum());
+            mean_reference += f64::from(reference.pixels()[i].element_sum());
+        }
+    }
+    let ratio = (guided / cosine).sqrt();
+    println!(
+        "guided sky: RMS error {ratio:.3} of the cosine rays'; mean {:.4} of the reference's",
+        mean_guided / mean_reference
+    );
+    assert!(ratio < 0.7, "guided error {ratio:.3} of the cosine rays'");
+    assert!(
+        (mean_guided / mean_reference - 1.0).abs() < 0.01,
+        "mean {}",
+        mean_guided / mean_reference
+    );
+    // The guide is learnt the same on any thread count, so the image is too.
+    assert_eq!(interior(4, 1, true, 1).0.pixels(), interior(4, 1, true, 2).0.pixels());
+}
+
+#[test]
+fn the_cli_guides_sky_rays_unless_told_not_to() {
+    // The committed interior's settings give it a sky: a render learns a guide and reports its
+    // cells in --stats-json; --no-sky-guide learns none and draws as many sky rays.
+    let dir = tempfile::tempdir().unwrap();
+    let scene = common::scene_path("interior.gltf");
+    let stats = |extra: &[&str]| -> serde_json::Value {
+        let json = dir.path().join("stats.json");
+        let png = dir.path().join("out.png");
+        let args: Vec<&dyn AsRef<std::ffi::OsStr>> = [
+            &"render" as &dyn AsRef<std::ffi::OsStr>,
+            &scene,
+            &"-o",
+            &png,
+            &"--width",
+            &"48",
+            &"--height",
+            &"36",
+            &"--spp",
+            &"1",
+            &"-q",
+            &"--stats-json",
+            &json,
+        ]
+        .into_iter()
+        .chain(extra.iter().map(|a| a as &dyn AsRef<std::ffi::OsStr>))
+        .collect();
+        common::rayme_ok(&args);
+        serde_json::from_str::<serde_json::Value>(&std::fs::read_to_string(&json).unwrap()).unwrap()["stats"].clone()
+    };
+    let guided = stats(&[]);
+    let plain = stats(&["--no-sky-guide"]);
+    assert!(guided["sky_guide_cells"].as_u64().unwrap() > 0, "{guided}");
+    assert!(guided["sky_guide_rays"].as_u64().unwrap() > 0, "{guided}");
+    assert_eq!(plain["sky_guide_cells"], 0);
+    assert_eq!(plain["sky_guide_rays"], 0);
+    assert_eq!(guided["sky_rays"], plain["sky_rays"]);
+    assert!(plain["sky_rays"].as_u64().unwrap() > 0);
+}

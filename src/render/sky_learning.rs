@@ -1,0 +1,101 @@
+//! Learning the sky guide ([`SkyGuide`]) of a view before its render: a grid of camera rays,
+//! and from each hit [`LEARNING_RAYS`] cosine-distributed rays towards the sky, traced in
+//! parallel and summed in the grid's order, so the guide never depends on the thread count.
+
+use super::interaction::surface_interaction;
+use super::shadow_batch::ShadowSample;
+use super::sky_guide::{learning_direction, LearningPoint, SkyGuide, LEARNING_COLUMNS, LEARNING_RAYS};
+use super::spawn::spawn_ray;
+use super::stats::{RayKind, RenderStats};
+use super::whitted::WhittedIntegrator;
+use crate::accel::{Accelerator, Hit};
+use crate::camera::PerspectiveCamera;
+use crate::math::Ray;
+use glam::Vec3;
+use rayon::prelude::*;
+use std::time::Instant;
+
+impl WhittedIntegrator<'_> {
+    /// Learns the sky guide of a `width`×`height` render through `camera` (on the current
+    /// thread pool), counting its rays and its time in `stats` apart from the image's; `None`
+    /// when the scene has no sky, the settings turn the guide off, or no learning point saw the
+    /// sky.
+    pub(crate) fn learn_sky_guide<A: Accelerator>(
+        &self,
+        accel: &A,
+        camera: &PerspectiveCamera,
+        (width, height): (u32, u32),
+        stats: &mut RenderStats,
+    ) -> Option<SkyGuide> {
+        if !self.wants_sky_guide() {
+            return None;
+        }
+        let start = Instant::now();
+        // The learning's own counts: its rays are not the image's.
+        let mut learning = RenderStats::new(false);
+        // LEARNING_COLUMNS along the longer side, the other by the aspect ratio.
+        let across = |long: u32, short: u32| {
+            ((LEARNING_COLUMNS as f32 * short as f32 / long as f32).round() as u32).clamp(1, short)
+        };
+        let (columns, rows) = if width >= height {
+            (LEARNING_COLUMNS.min(width), across(width, height))
+        } else {
+            (across(height, width), LEARNING_COLUMNS.min(height))
+        };
+        let pixels: Vec<(u32, u32)> = (0..rows)
+            .flat_map(|r| (0..columns).map(move |c| (c * width / columns, r * height / rows)))
+            .collect();
+        let mut rays = Vec::with_capacity(pixels.len());
+        camera.rays_into(&pixels, &[[0.5, 0.5]], self.settings.seed, &mut rays);
+        let mut hits: Vec<Option<Hit>> = vec![None; rays.len()];
+        self.closest_hits(accel, &rays, &mut hits, RayKind::Primary, &mut learning);
+        // Each hit's point and the bound on its rounding error (for spawning its rays).
+        let (points, errors): (Vec<LearningPoint>, Vec<Vec3>) = rays
+            .iter()
+            .zip(&hits)
+            .filter_map(|(ray, hit)| {
+                let si = surface_interaction(&self.geometry, ray, hit.as_ref()?);
+                Some((LearningPoint { p: si.p, ng: si.ng }, si.p_error))
+            })
+            .unzip();
+        let traced: Vec<(Vec<f32>, RenderStats)> = points
+            .par_iter()
+            .zip(&errors)
+            .enumerate()
+            .map(|(i, (point, &p_error))| {
+                let mut local = RenderStats::new(false);
+                let rays: Vec<Ray> = (0..LEARNING_RAYS)
+                    .map(|k| spawn_ray(point.p, p_error, point.ng, learning_direction(i as u32, point.ng, k)))
+                    .collect();
+                // The rays that cannot meet a surface dimming light go to the backend together.
+                let mut blocked = vec![false; rays.len()];
+                let plain: Vec<Ray> = rays.iter().copied().filter(|r| !self.walk.needs_walk(r)).collect();
+                self.blocked_many(accel, &plain, &mut blocked[..plain.len()], false, &mut local);
+                let mut answers = blocked.iter();
+                let shares = rays
+                    .iter()
+                    .map(|&ray| {
+                        if self.walk.needs_walk(&ray) {
+                            let through = self.shadow_along(accel, ShadowSample::to_infinity(ray), &mut local);
+                            through.element_sum() / 3.0
+                        } else {
+                            f32::from(u8::from(!answers.next().copied().unwrap_or(true)))
+                        }
+                    })
+                    .collect();
+                local.shadow_rays += plain.len() as u64;
+                (shares, local)
+            })
+            .collect();
+        let mut escaped = Vec::with_capacity(traced.len());
+        for (shares, local) in traced {
+            learning.merge(&local);
+            escaped.push(shares);
+        }
+        stats.sky_guide_rays += rays.len() as u64 + learning.total_rays();
+        stats.sky_guide_ns += start.elapsed().as_nanos() as u64;
+        let guide = SkyGuide::learn(&points, &escaped)?;
+        stats.sky_guide_cells += guide.cells() as u64;
+        Some(guide)
+    }
+}
