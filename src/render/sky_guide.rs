@@ -25,6 +25,14 @@ pub const LEARNING_COLUMNS: u32 = 64;
 /// Cosine-distributed sky rays each learning point traces.
 pub const LEARNING_RAYS: u32 = 32;
 
+/// The first of a learning point's rays: where at least [`OPEN_SHARE`] of them reach the sky,
+/// the point stops there (open ground, whose cell gets no histogram unless its other points
+/// see little sky).
+pub const PILOT_RAYS: u32 = 8;
+
+/// The share of its pilot rays that makes a learning point open ground.
+pub const OPEN_SHARE: f32 = 0.5;
+
 /// The cells across the largest extent of the learning points' bounds.
 const CELLS_ACROSS: f32 = 8.0;
 
@@ -175,9 +183,9 @@ pub(super) fn sky_direction(ng: Vec3, histogram: Option<&DirectionHistogram>, u:
 }
 
 impl SkyGuide {
-    /// The guide learnt from `points` and, for each, the share of light each of its
-    /// [`LEARNING_RAYS`] rays ([`learning_direction`]) brought back from the sky; `None` when no
-    /// cell saw enough sky.
+    /// The guide learnt from `points` and, for each, the share of light each of its first
+    /// rays ([`learning_direction`]; [`LEARNING_RAYS`], or [`PILOT_RAYS`] for open ground)
+    /// brought back from the sky; `None` when no cell saw enough sky.
     pub fn learn(points: &[LearningPoint], escaped: &[Vec<f32>]) -> Option<SkyGuide> {
         let first = points.first()?;
         let (lo, hi) = points
@@ -434,5 +442,20 @@ mod tests {
             &[vec![1.0; LEARNING_RAYS as usize], vec![0.0; LEARNING_RAYS as usize]]
         )
         .is_none());
+        // A cell's share of sky counts the rays its points traced: an open point's pilot
+        // rays (4 of 8 out) beside one point that saw 6 of 32 make 10 of 40, a quarter, too
+        // many for a histogram (10 of 64 would have had one).
+        let mixed = [
+            points[0],
+            LearningPoint {
+                p: Vec3::new(0.5, 0.0, 0.0),
+                ng: Vec3::Y,
+            },
+            points[1],
+        ];
+        let pilot: Vec<f32> = (0..PILOT_RAYS).map(|k| f32::from(u8::from(k < 4))).collect();
+        let few: Vec<f32> = (0..LEARNING_RAYS).map(|k| f32::from(u8::from(k < 6))).collect();
+        let guide = SkyGuide::learn(&mixed, &[pilot, few, vec![1.0; LEARNING_RAYS as usize]]);
+        assert!(guide.is_none());
     }
 }

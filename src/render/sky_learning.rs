@@ -1,10 +1,13 @@
 //! Learning the sky guide ([`SkyGuide`]) of a view before its render: a grid of camera rays,
-//! and from each hit [`LEARNING_RAYS`] cosine-distributed rays towards the sky, traced in
-//! parallel and summed in the grid's order, so the guide never depends on the thread count.
+//! and from each hit [`LEARNING_RAYS`] cosine-distributed rays towards the sky (only the
+//! first [`PILOT_RAYS`] where those find open ground), traced in parallel and summed in the
+//! grid's order, so the guide never depends on the thread count.
 
 use super::interaction::surface_interaction;
 use super::shadow_batch::ShadowSample;
-use super::sky_guide::{learning_direction, LearningPoint, SkyGuide, LEARNING_COLUMNS, LEARNING_RAYS};
+use super::sky_guide::{
+    learning_direction, LearningPoint, SkyGuide, LEARNING_COLUMNS, LEARNING_RAYS, OPEN_SHARE, PILOT_RAYS,
+};
 use super::spawn::spawn_ray;
 use super::stats::{RayKind, RenderStats};
 use super::whitted::WhittedIntegrator;
@@ -64,26 +67,14 @@ impl WhittedIntegrator<'_> {
             .enumerate()
             .map(|(i, (point, &p_error))| {
                 let mut local = RenderStats::new(false);
-                let rays: Vec<Ray> = (0..LEARNING_RAYS)
-                    .map(|k| spawn_ray(point.p, p_error, point.ng, learning_direction(i as u32, point.ng, k)))
-                    .collect();
-                // The rays that cannot meet a surface dimming light go to the backend together.
-                let mut blocked = vec![false; rays.len()];
-                let plain: Vec<Ray> = rays.iter().copied().filter(|r| !self.walk.needs_walk(r)).collect();
-                self.blocked_many(accel, &plain, &mut blocked[..plain.len()], false, &mut local);
-                let mut answers = blocked.iter();
-                let shares = rays
-                    .iter()
-                    .map(|&ray| {
-                        if self.walk.needs_walk(&ray) {
-                            let through = self.shadow_along(accel, ShadowSample::to_infinity(ray), &mut local);
-                            through.element_sum() / 3.0
-                        } else {
-                            f32::from(u8::from(!answers.next().copied().unwrap_or(true)))
-                        }
-                    })
-                    .collect();
-                local.shadow_rays += plain.len() as u64;
+                let mut shares = Vec::with_capacity(LEARNING_RAYS as usize);
+                let ray = |k: u32| spawn_ray(point.p, p_error, point.ng, learning_direction(i as u32, point.ng, k));
+                self.learning_shares(accel, (0..PILOT_RAYS).map(ray), &mut shares, &mut local);
+                // A point that sees much of its sky is open ground, which gets no histogram:
+                // its first rays tell its share well enough.
+                if shares.iter().sum::<f32>() < OPEN_SHARE * PILOT_RAYS as f32 {
+                    self.learning_shares(accel, (PILOT_RAYS..LEARNING_RAYS).map(ray), &mut shares, &mut local);
+                }
                 (shares, local)
             })
             .collect();
@@ -97,5 +88,32 @@ impl WhittedIntegrator<'_> {
         let guide = SkyGuide::learn(&points, &escaped)?;
         stats.sky_guide_cells += guide.cells() as u64;
         Some(guide)
+    }
+
+    /// Appends to `shares` the light each of `rays` (towards the sky) brings back from it:
+    /// 1 or 0, or through surfaces that dim light, their transmittance's mean. The rays that
+    /// cannot meet such a surface go to the backend together.
+    fn learning_shares<A: Accelerator>(
+        &self,
+        accel: &A,
+        rays: impl Iterator<Item = Ray>,
+        shares: &mut Vec<f32>,
+        stats: &mut RenderStats,
+    ) {
+        let rays: Vec<Ray> = rays.collect();
+        let plain: Vec<Ray> = rays.iter().copied().filter(|r| !self.walk.needs_walk(r)).collect();
+        let mut blocked = vec![false; plain.len()];
+        self.blocked_many(accel, &plain, &mut blocked, false, stats);
+        stats.shadow_rays += plain.len() as u64;
+        let mut answers = blocked.iter();
+        for &ray in &rays {
+            shares.push(if self.walk.needs_walk(&ray) {
+                self.shadow_along(accel, ShadowSample::to_infinity(ray), stats)
+                    .element_sum()
+                    / 3.0
+            } else {
+                f32::from(u8::from(!answers.next().copied().unwrap_or(true)))
+            });
+        }
     }
 }
