@@ -15,7 +15,6 @@
 use super::path_samples::PathSamples;
 use crate::math::cosine_direction;
 use glam::Vec3;
-use std::collections::HashMap;
 use std::f32::consts::{FRAC_1_PI, PI, TAU};
 
 /// Columns of the grid of camera rays that learn the guide, along the image's longer side (the
@@ -58,18 +57,33 @@ const LEARNING_STREAM: u32 = 0x6a1d_e5c7;
 /// Where the sky is seen from each cell of the scene, learnt before a render.
 #[derive(Clone, Debug)]
 pub struct SkyGuide {
-    origin: Vec3,
-    inverse_cell_size: f32,
-    cells: HashMap<CellKey, u32>,
+    grid: CellGrid,
+    /// The histogram of each cell of the grid that has one (`NO_HISTOGRAM` elsewhere).
+    cells: Vec<u32>,
     histograms: Vec<DirectionHistogram>,
 }
 
-/// A cube of space and the main axis (with its sign) of the normals it holds.
-#[derive(Clone, Copy, Debug, Hash, PartialEq, Eq)]
-struct CellKey {
-    cube: [i32; 3],
-    axis: u8,
+/// The cells over the learning points' bounds: cubes of space, each split six ways by the
+/// main axis (with its sign) of the normals it holds, indexed densely.
+#[derive(Clone, Copy, Debug)]
+struct CellGrid {
+    origin: Vec3,
+    inverse_cell_size: f32,
+    /// Cubes along each axis.
+    cubes: [usize; 3],
 }
+
+/// What a cell's learning points brought back: the escaped rays' weight by bin, in all, and
+/// the rays they traced.
+#[derive(Clone, Debug)]
+struct CellSums {
+    bins: Box<[f32; BINS]>,
+    escaped: f32,
+    rays: u32,
+}
+
+/// A grid cell without a histogram.
+const NO_HISTOGRAM: u32 = u32::MAX;
 
 /// A point the guide learns from: where a camera ray hit, and its geometric normal.
 #[derive(Clone, Copy, Debug)]
@@ -193,41 +207,76 @@ impl SkyGuide {
             .fold((first.p, first.p), |(lo, hi), q| (lo.min(q.p), hi.max(q.p)));
         let extent = (hi - lo).max_element();
         let cell_size = if extent > 0.0 { extent / CELLS_ACROSS } else { 1.0 };
-        let mut guide = SkyGuide {
+        let inverse_cell_size = 1.0 / cell_size;
+        let across = |d: f32| (d * inverse_cell_size).floor() as usize + 1;
+        let size = hi - lo;
+        let grid = CellGrid {
             origin: lo,
-            inverse_cell_size: 1.0 / cell_size,
-            cells: HashMap::new(),
-            histograms: Vec::new(),
+            inverse_cell_size,
+            cubes: [across(size.x), across(size.y), across(size.z)],
         };
-        let mut sums: Vec<(CellKey, Box<[f32; BINS]>, f32, u32)> = Vec::new();
-        let mut index: HashMap<CellKey, usize> = HashMap::new();
+        let mut sums: Vec<Option<CellSums>> = vec![None; grid.len()];
         for (i, (point, shares)) in points.iter().zip(escaped).enumerate() {
-            let key = guide.key(point.p, point.ng);
-            let slot = *index.entry(key).or_insert_with(|| {
-                sums.push((key, Box::new([0.0; BINS]), 0.0, 0));
-                sums.len() - 1
+            let Some(cell) = grid.cell(point.p, point.ng) else {
+                continue;
+            };
+            let sum = sums[cell].get_or_insert_with(|| CellSums {
+                bins: Box::new([0.0; BINS]),
+                escaped: 0.0,
+                rays: 0,
             });
-            let (_, bins, total, rays) = &mut sums[slot];
-            *rays += shares.len() as u32;
+            sum.rays += shares.len() as u32;
             for (k, &share) in shares.iter().enumerate() {
                 if share > 0.0 {
-                    bins[DirectionHistogram::bin(learning_direction(i as u32, point.ng, k as u32))] += share;
-                    *total += share;
+                    sum.bins[DirectionHistogram::bin(learning_direction(i as u32, point.ng, k as u32))] += share;
+                    sum.escaped += share;
                 }
             }
         }
-        for (key, bins, total, rays) in sums {
-            if total >= MIN_ESCAPED && total < MAX_ESCAPED_SHARE * rays as f32 {
-                guide.cells.insert(key, guide.histograms.len() as u32);
-                guide.histograms.push(DirectionHistogram::new(&bins));
+        let mut guide = SkyGuide {
+            grid,
+            cells: vec![NO_HISTOGRAM; grid.len()],
+            histograms: Vec::new(),
+        };
+        for (cell, sum) in sums.into_iter().enumerate() {
+            if let Some(sum) = sum {
+                if sum.escaped >= MIN_ESCAPED && sum.escaped < MAX_ESCAPED_SHARE * sum.rays as f32 {
+                    guide.cells[cell] = guide.histograms.len() as u32;
+                    guide.histograms.push(DirectionHistogram::new(&sum.bins));
+                }
             }
         }
         (!guide.histograms.is_empty()).then_some(guide)
     }
 
-    /// The cell of point `p` with unit normal `n`.
-    fn key(&self, p: Vec3, n: Vec3) -> CellKey {
+    /// The histogram of the cell of `p` (normal `n`), if it learnt one.
+    pub(super) fn at(&self, p: Vec3, n: Vec3) -> Option<&DirectionHistogram> {
+        let histogram = self.cells[self.grid.cell(p, n)?];
+        (histogram != NO_HISTOGRAM).then(|| &self.histograms[histogram as usize])
+    }
+
+    /// The cells that learnt a histogram.
+    pub fn cells(&self) -> usize {
+        self.histograms.len()
+    }
+}
+
+impl CellGrid {
+    /// Cells in all (six a cube).
+    fn len(&self) -> usize {
+        self.cubes.iter().product::<usize>() * 6
+    }
+
+    /// The cell of point `p` with unit normal `n`; `None` outside the grid.
+    fn cell(&self, p: Vec3, n: Vec3) -> Option<usize> {
         let c = ((p - self.origin) * self.inverse_cell_size).floor();
+        let mut cube = 0;
+        for (coordinate, &cubes) in c.to_array().into_iter().zip(&self.cubes) {
+            if !(coordinate >= 0.0 && coordinate < cubes as f32) {
+                return None;
+            }
+            cube = cube * cubes + coordinate as usize;
+        }
         let a = n.abs();
         let axis = if a.x >= a.y && a.x >= a.z {
             0
@@ -236,21 +285,7 @@ impl SkyGuide {
         } else {
             2
         };
-        let negative = n[axis] < 0.0;
-        CellKey {
-            cube: [c.x as i32, c.y as i32, c.z as i32],
-            axis: 2 * axis as u8 + u8::from(negative),
-        }
-    }
-
-    /// The histogram of the cell of `p` (normal `n`), if it learnt one.
-    pub(super) fn at(&self, p: Vec3, n: Vec3) -> Option<&DirectionHistogram> {
-        self.cells.get(&self.key(p, n)).map(|&i| &self.histograms[i as usize])
-    }
-
-    /// The cells that learnt a histogram.
-    pub fn cells(&self) -> usize {
-        self.histograms.len()
+        Some(cube * 6 + 2 * axis + usize::from(n[axis] < 0.0))
     }
 }
 
@@ -431,6 +466,14 @@ mod tests {
         assert!(guide.at(Vec3::new(0.1, 0.0, 0.1), Vec3::Y).is_some());
         assert!(guide.at(Vec3::new(0.1, 0.0, 0.1), -Vec3::Y).is_none());
         assert!(guide.at(Vec3::new(9.9, 0.0, 0.0), Vec3::Y).is_none());
+        // Outside the learning points' bounds, nothing was learnt.
+        for outside in [
+            Vec3::new(-0.1, 0.0, 0.1),
+            Vec3::new(0.1, 2.0, 0.1),
+            Vec3::new(f32::NAN, 0.0, 0.0),
+        ] {
+            assert!(guide.at(outside, Vec3::Y).is_none(), "{outside}");
+        }
         assert!(SkyGuide::learn(
             &points,
             &[vec![0.0; LEARNING_RAYS as usize], vec![0.0; LEARNING_RAYS as usize]]
