@@ -347,12 +347,9 @@ impl WhittedIntegrator<'_> {
             let sky = sky_samples(hp.samples, n);
             let histogram = self.sky_histogram(&hp.si);
             for (ray, weight) in (0..n).filter_map(|j| sky_ray(&hp.si, histogram, &sky, j)) {
-                if self.walk.needs_walk(&ray) {
-                    samples.walked(self.walk_shadow(accel, ray, ray.direction, None, stats) * weight);
-                } else {
-                    scratch.shadow_rays.push(ray);
+                let sample = (ShadowSample::to_infinity(ray), weight);
+                if self.queue_sample(accel, sample, &mut samples, &mut scratch.shadow_rays, stats) {
                     scratch.sky_weights.push(weight);
-                    samples.queued();
                 }
             }
             scratch.sky.push(samples);
@@ -381,21 +378,24 @@ impl WhittedIntegrator<'_> {
         self.blocked_many(accel, &scratch.shadow_rays, &mut scratch.blocked, coherent, stats);
     }
 
-    /// Adds one shadow sample to a batch: walked at once when it may meet a surface that dims
-    /// light, else queued in `rays`; counted in `samples`.
+    /// Adds one shadow sample of `weight` to a batch: walked at once when it may meet a surface
+    /// that dims light (its transmittance × `weight` counted in `samples`), else queued in
+    /// `rays` (counted in `samples`; its weight is the caller's to keep); whether it was queued.
     fn queue_sample<A: Accelerator>(
         &self,
         accel: &A,
-        sample: ShadowSample,
+        (sample, weight): (ShadowSample, f32),
         samples: &mut ShadowSamples,
         rays: &mut Vec<Ray>,
         stats: &mut RenderStats,
-    ) {
+    ) -> bool {
         if self.walk.needs_walk(&sample.ray) {
-            samples.walked(self.walk_shadow(accel, sample.ray, sample.to_light, sample.target, stats));
+            samples.walked(self.walk_shadow(accel, sample.ray, sample.to_light, sample.target, stats) * weight);
+            false
         } else {
             rays.push(sample.ray);
             samples.queued();
+            true
         }
     }
 
@@ -435,7 +435,7 @@ impl WhittedIntegrator<'_> {
                             to_light: arrival.to_light,
                             target: position,
                         };
-                        self.queue_sample(accel, sample, &mut samples, &mut scratch.shadow_rays, stats);
+                        self.queue_sample(accel, (sample, 1.0), &mut samples, &mut scratch.shadow_rays, stats);
                         samples
                     }
                     Some(cone) => {
@@ -443,7 +443,7 @@ impl WhittedIntegrator<'_> {
                         stats.light_samples += u64::from(n);
                         let mut samples = ShadowSamples::new(n);
                         for sample in (0..n).filter_map(|j| cone.sample(&hp.si, j)) {
-                            self.queue_sample(accel, sample, &mut samples, &mut scratch.shadow_rays, stats);
+                            self.queue_sample(accel, (sample, 1.0), &mut samples, &mut scratch.shadow_rays, stats);
                         }
                         samples
                     }

@@ -63,8 +63,7 @@ impl ShadowSamples {
     /// The share of the light that arrives, reading this tally's answers (blocked or not) from
     /// the batch's, in order.
     pub(super) fn visibility<'b>(&self, answers: &mut impl Iterator<Item = &'b bool>) -> Vec3 {
-        let reached = answers.take(self.rays as usize).filter(|&&b| !b).count();
-        (self.walked + Vec3::splat(reached as f32)) / self.samples as f32
+        self.weighted_visibility(&mut answers.zip(std::iter::repeat(&1.0)))
     }
 
     /// [`ShadowSamples::visibility`] of samples that each weigh what their answer carries

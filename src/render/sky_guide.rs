@@ -205,11 +205,11 @@ impl SkyGuide {
         let (lo, hi) = points
             .iter()
             .fold((first.p, first.p), |(lo, hi), q| (lo.min(q.p), hi.max(q.p)));
-        let extent = (hi - lo).max_element();
+        let size = hi - lo;
+        let extent = size.max_element();
         let cell_size = if extent > 0.0 { extent / CELLS_ACROSS } else { 1.0 };
         let inverse_cell_size = 1.0 / cell_size;
         let across = |d: f32| (d * inverse_cell_size).floor() as usize + 1;
-        let size = hi - lo;
         let grid = CellGrid {
             origin: lo,
             inverse_cell_size,

@@ -4,7 +4,6 @@
 //! grid's order, so the guide never depends on the thread count.
 
 use super::interaction::surface_interaction;
-use super::shadow_batch::ShadowSample;
 use super::sky_guide::{
     learning_direction, LearningPoint, SkyGuide, LEARNING_COLUMNS, LEARNING_RAYS, OPEN_SHARE, PILOT_RAYS,
 };
@@ -21,8 +20,8 @@ use std::time::Instant;
 impl WhittedIntegrator<'_> {
     /// Learns the sky guide of a `width`×`height` render through `camera` (on the current
     /// thread pool), counting its rays and its time in `stats` apart from the image's; `None`
-    /// when the scene has no sky, the settings turn the guide off, or no learning point saw the
-    /// sky.
+    /// when no learning point saw enough sky. Called only where the integrator
+    /// [wants one](WhittedIntegrator::wants_sky_guide).
     pub(crate) fn learn_sky_guide<A: Accelerator>(
         &self,
         accel: &A,
@@ -30,9 +29,6 @@ impl WhittedIntegrator<'_> {
         (width, height): (u32, u32),
         stats: &mut RenderStats,
     ) -> Option<SkyGuide> {
-        if !self.wants_sky_guide() {
-            return None;
-        }
         let start = Instant::now();
         // The learning's own counts: its rays are not the image's.
         let mut learning = RenderStats::new(false);
@@ -91,8 +87,8 @@ impl WhittedIntegrator<'_> {
     }
 
     /// Appends to `shares` the light each of `rays` (towards the sky) brings back from it:
-    /// 1 or 0, or through surfaces that dim light, their transmittance's mean. The rays that
-    /// cannot meet such a surface go to the backend together.
+    /// 1 or 0, or through surfaces that dim light, their transmittance's mean (walked at once).
+    /// The others go to the backend together.
     fn learning_shares<A: Accelerator>(
         &self,
         accel: &A,
@@ -100,20 +96,24 @@ impl WhittedIntegrator<'_> {
         shares: &mut Vec<f32>,
         stats: &mut RenderStats,
     ) {
-        let rays: Vec<Ray> = rays.collect();
-        let plain: Vec<Ray> = rays.iter().copied().filter(|r| !self.walk.needs_walk(r)).collect();
+        // The batch's rays, and where each one's share goes.
+        let (mut plain, mut slots) = (Vec::new(), Vec::new());
+        for ray in rays {
+            if self.walk.needs_walk(&ray) {
+                shares.push(self.walk_shadow(accel, ray, ray.direction, None, stats).element_sum() / 3.0);
+            } else {
+                slots.push(shares.len());
+                plain.push(ray);
+                shares.push(0.0);
+            }
+        }
         let mut blocked = vec![false; plain.len()];
         self.blocked_many(accel, &plain, &mut blocked, false, stats);
         stats.shadow_rays += plain.len() as u64;
-        let mut answers = blocked.iter();
-        for &ray in &rays {
-            shares.push(if self.walk.needs_walk(&ray) {
-                self.shadow_along(accel, ShadowSample::to_infinity(ray), stats)
-                    .element_sum()
-                    / 3.0
-            } else {
-                f32::from(u8::from(!answers.next().copied().unwrap_or(true)))
-            });
+        for (&slot, blocked) in slots.iter().zip(blocked) {
+            if !blocked {
+                shares[slot] = 1.0;
+            }
         }
     }
 }
