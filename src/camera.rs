@@ -2,6 +2,7 @@
 
 use crate::error::{Error, Result};
 use crate::math::{hash32, unit_float, Bounds3, Ray, SampleSeed};
+use crate::sobol;
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -158,9 +159,6 @@ impl CameraSpec {
 
 /// Decorrelates the lens samples from other sequences seeded by pixel.
 const LENS_SEED: u32 = 0x1e45_0f0c;
-
-/// The length of the lens sequences (`sobol_burley`'s): a pixel's later samples go round again.
-const LENS_SEQUENCE_LENGTH: u32 = 1 << 16;
 
 /// A point of the unit disc from two numbers in [0, 1), area-preserving (Shirley and Chiu's
 /// concentric map, so strata of the square stay compact on the disc).
@@ -345,7 +343,8 @@ impl PerspectiveCamera {
         let samples = pixels.iter().flat_map(|&(x, y)| {
             let seed = seed.reseed(hash32(x ^ hash32(y ^ LENS_SEED)));
             range.clone().map(move |k| {
-                let [u1, u2, ..] = sobol_burley::sample_4d(k % LENS_SEQUENCE_LENGTH, 0, seed);
+                // A pixel's later lens samples go round its sequence again.
+                let [u1, u2, ..] = sobol::sample_4d(k % sobol::SEQUENCE_LENGTH, seed);
                 [u1, u2]
             })
         });

@@ -44,6 +44,7 @@ pub mod partial;
 pub mod profile;
 pub mod render;
 pub mod scene;
+pub mod sobol;
 #[cfg(feature = "labels")]
 pub mod text;
 pub mod texture;

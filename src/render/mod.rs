@@ -61,6 +61,7 @@ use optics::FresnelModel;
 use ray_tree::TreeRay;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::Arc;
 
 /// Recursion depth of reference renders.
 pub const REFERENCE_MAX_DEPTH: u32 = 16;
@@ -393,8 +394,20 @@ impl<'a> Renderer<'a> {
 
     /// Does `work` on every tile of `film` (of the renderer's share, if it has one).
     fn run_tiles(&self, film: &mut Film, work: TileWork) -> Result<RenderStats> {
+        self.run_tiles_sharing(film, work, &mut None)
+    }
+
+    /// [`Renderer::run_tiles`] with the sky guide an earlier pass of the same view learnt, if
+    /// `guide` holds one (else it receives the one learnt now; see
+    /// [`Renderer::camera_and_integrator_sharing`]).
+    fn run_tiles_sharing(
+        &self,
+        film: &mut Film,
+        work: TileWork,
+        guide: &mut Option<LearntGuide>,
+    ) -> Result<RenderStats> {
         self.check_film(film)?;
-        let (camera, integrator, mut stats) = self.camera_and_integrator()?;
+        let (camera, integrator, mut stats) = self.camera_and_integrator_sharing(guide)?;
         let job = TileJob {
             renderer: self,
             camera,
@@ -452,6 +465,18 @@ impl Renderer<'_> {
     /// The camera and the integrator a render uses, with its sky guide learnt (see
     /// [`sky_guide`]), and the counts of that learning.
     fn camera_and_integrator(&self) -> Result<(PerspectiveCamera, WhittedIntegrator<'_>, RenderStats)> {
+        self.camera_and_integrator_sharing(&mut None)
+    }
+
+    /// [`Renderer::camera_and_integrator`] for one pass of a progressive render: the guide is
+    /// learnt once, by the first pass (`guide` is `None` before it, and receives what it learnt),
+    /// and the later ones reuse it. The learning depends only on the scene, the view and the
+    /// settings, which every pass of a progression shares (not on its tile share or sample
+    /// range), so the passes steer their rays as a one-pass render does.
+    fn camera_and_integrator_sharing(
+        &self,
+        guide: &mut Option<LearntGuide>,
+    ) -> Result<(PerspectiveCamera, WhittedIntegrator<'_>, RenderStats)> {
         let spec = self.resolved_camera();
         let camera = PerspectiveCamera::new(&spec, self.width, self.height);
         let pixel_spread = 2.0 * (0.5 * spec.vfov_deg.to_radians()).tan() / self.height as f32;
@@ -460,14 +485,21 @@ impl Renderer<'_> {
         if !integrator.wants_sky_guide() {
             return Ok((camera, integrator, stats));
         }
-        let job = SkyGuideJob {
-            integrator: &integrator,
-            camera: &camera,
-            size: (self.width, self.height),
-            stats: &mut stats,
+        let learnt = match guide {
+            Some(learnt) => learnt.clone(),
+            None => {
+                let job = SkyGuideJob {
+                    integrator: &integrator,
+                    camera: &camera,
+                    size: (self.width, self.height),
+                    stats: &mut stats,
+                };
+                guide
+                    .insert(self.install(|| self.accel.visit(job))?.map(Arc::new))
+                    .clone()
+            }
         };
-        let guide = self.install(|| self.accel.visit(job))?;
-        Ok((camera, integrator.with_sky_guide(guide), stats))
+        Ok((camera, integrator.with_sky_guide(learnt), stats))
     }
 
     /// The ray tree of the camera ray through `offset` (0–1 each) within pixel (x, y): every
@@ -518,6 +550,9 @@ impl Renderer<'_> {
         PerspectiveCamera::new(&self.resolved_camera(), self.width, self.height)
     }
 }
+
+/// What a view's sky-guide learning gave: the guide, or `None` when no region needed one.
+type LearntGuide = Option<Arc<sky_guide::SkyGuide>>;
 
 struct SkyGuideJob<'r> {
     integrator: &'r WhittedIntegrator<'r>,

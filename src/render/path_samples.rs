@@ -5,18 +5,18 @@
 //! depend on threads, tiles or backends.
 
 use crate::math::{hash32, SampleSeed};
+use crate::sobol;
 use std::ops::Range;
 
 /// Sample `j` of the Owen-scrambled Sobol sequence scrambled by `seed`, in its first four
 /// dimensions (computed together; each equals `sobol_burley::sample(j, d, seed)`).
 #[inline]
 fn sobol4(j: u32, seed: u32) -> [f32; 4] {
-    sobol_burley::sample_4d(j, 0, seed)
+    sobol::sample_4d(j, seed)
 }
 
-/// The length of `sobol_burley`'s sequences: indices past it go on in a sequence of another
-/// seed.
-const SEQUENCE_LENGTH: u64 = 1 << 16;
+/// The length of the sequences: indices past it go on in a sequence of another seed.
+const SEQUENCE_LENGTH: u64 = sobol::SEQUENCE_LENGTH as u64;
 
 /// Which points of its pixel's sample sequences a path draws: the sequences' `seed` (the
 /// pixel's, then one per branch taken), and the path's `index` among the pixel's paths (its

@@ -6,7 +6,7 @@
 //! anti-aliasing modes land the final tiles in interleaved shares.
 
 use super::tiles::{sample_passes, TileShare};
-use super::{AntiAliasing, RenderStats, Renderer, TileWork};
+use super::{AntiAliasing, LearntGuide, RenderStats, Renderer, TileWork};
 use crate::error::{Error, Result};
 use crate::film::Film;
 use std::ops::Range;
@@ -34,6 +34,9 @@ pub struct Progression {
     plan: PassPlan,
     /// Final passes done; `None` before the preview.
     done: Option<u32>,
+    /// The view's sky guide, once the first final pass has learnt it (the later ones reuse
+    /// it); `None` before.
+    guide: Option<LearntGuide>,
 }
 
 /// How the final passes split the work.
@@ -103,7 +106,10 @@ impl Progression {
                     index: done,
                     count: *count,
                 };
-                renderer.clone().share(share).render_into(film)?
+                renderer
+                    .clone()
+                    .share(share)
+                    .run_tiles_sharing(film, TileWork::Final, &mut self.guide)?
             }
             PassPlan::Samples { ranges, sums } => {
                 let range = ranges[done as usize].clone();
@@ -112,7 +118,7 @@ impl Progression {
                 // Every tile, as the shares plan lands every share whatever the renderer's own.
                 let mut whole = renderer.clone();
                 whole.share = None;
-                let stats = whole.run_tiles(sums, TileWork::AddSamples(range))?;
+                let stats = whole.run_tiles_sharing(sums, TileWork::AddSamples(range), &mut self.guide)?;
                 if !renderer.is_interrupted() {
                     renderer.install(|| mean_of_sums(film, sums, end))?;
                 }
@@ -165,7 +171,11 @@ impl<'a> Renderer<'a> {
             },
             _ => PassPlan::Shares { count: shares.max(1) },
         };
-        Progression { plan, done: None }
+        Progression {
+            plan,
+            done: None,
+            guide: None,
+        }
     }
 
     /// The preview over the whole of `film`, at the [`Renderer::preview_scale`]: with a scale

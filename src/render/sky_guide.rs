@@ -269,7 +269,8 @@ impl CellGrid {
 
     /// The cell of point `p` with unit normal `n`; `None` outside the grid.
     fn cell(&self, p: Vec3, n: Vec3) -> Option<usize> {
-        let c = ((p - self.origin) * self.inverse_cell_size).floor();
+        // In cube units; in the grid a coordinate's integer part (its truncation) is its cube.
+        let c = (p - self.origin) * self.inverse_cell_size;
         let mut cube = 0;
         for (coordinate, &cubes) in c.to_array().into_iter().zip(&self.cubes) {
             if !(coordinate >= 0.0 && coordinate < cubes as f32) {

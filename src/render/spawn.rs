@@ -51,10 +51,15 @@ pub fn spawn_ray_to(p: Vec3, p_error: Vec3, ng: Vec3, target: Vec3) -> (Ray, f32
     let origin = offset_origin(p, p_error, ng, towards);
     let d = target - origin;
     let dist = d.length();
-    match d.try_normalize() {
-        Some(dir) if dir.dot(towards) > 0.0 => (Ray::segment(origin, dir, dist * (1.0 - SHADOW_EPSILON)), dist),
-        _ => (Ray::segment(origin, towards, 0.0), 0.0),
+    // `d.try_normalize()`, from the length already taken.
+    let inverse = 1.0 / dist;
+    if inverse.is_finite() && inverse > 0.0 {
+        let dir = d * inverse;
+        if dir.dot(towards) > 0.0 {
+            return (Ray::segment(origin, dir, dist * (1.0 - SHADOW_EPSILON)), dist);
+        }
     }
+    (Ray::segment(origin, towards, 0.0), 0.0)
 }
 
 #[cfg(test)]

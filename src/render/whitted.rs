@@ -29,6 +29,7 @@ use crate::math::{Ray, SampleSeed};
 use crate::scene::{AlphaMode, Light, Material, Scene, TextureMode};
 use crate::texture::{Filter, Texture};
 use glam::{Vec3, Vec4};
+use std::sync::Arc;
 
 /// Distance (scene units) over which a transparent material's `opacity` is the fraction of
 /// light a shadow ray loses: light travelling `d` inside keeps (1 − opacity)^(d / this).
@@ -187,8 +188,9 @@ pub struct WhittedIntegrator<'a> {
     /// The scene's environment map's sampling distribution, when it has one.
     pub(super) environment: Option<EnvironmentSampler>,
     /// Where the sky is seen from, learnt from the view before the render (`None` without a
-    /// sky, before learning, or when the settings turn it off).
-    pub(super) sky_guide: Option<SkyGuide>,
+    /// sky, before learning, or when the settings turn it off); shared by the passes of a
+    /// progressive render, which see the same view.
+    pub(super) sky_guide: Option<Arc<SkyGuide>>,
     /// Where shadow rays must walk through surfaces (around transparent or non-casting ones,
     /// or everywhere when the skip is off).
     pub(super) walk: WalkRegions,
@@ -302,7 +304,7 @@ impl<'a> WhittedIntegrator<'a> {
     }
 
     /// This integrator steering its sky rays by `guide`.
-    pub(crate) fn with_sky_guide(self, guide: Option<SkyGuide>) -> Self {
+    pub(crate) fn with_sky_guide(self, guide: Option<Arc<SkyGuide>>) -> Self {
         WhittedIntegrator {
             sky_guide: guide,
             ..self

@@ -90,7 +90,7 @@ fn a_fixed_sample_count_accumulates_and_each_pass_is_the_render_at_its_count() {
         let reference = at(64).render().unwrap();
         let renderer = at(12);
         let mut errors = Vec::new();
-        let (film, _, progress) = renderer
+        let (film, stats, progress) = renderer
             .render_progressive(16, |film: &Film, done, passes| {
                 assert_eq!(passes, 5, "samples 1, 2, 4, 8 and 12, not the 16 shares");
                 if done > 0 {
@@ -106,7 +106,15 @@ fn a_fixed_sample_count_accumulates_and_each_pass_is_the_render_at_its_count() {
             })
             .unwrap();
         assert_eq!(progress, Progress::Complete);
-        assert_eq!(film, at(12).render().unwrap(), "{backend}: bit for bit");
+        let (one_pass, one_pass_stats) = at(12).render_with_stats().unwrap();
+        assert_eq!(film, one_pass, "{backend}: bit for bit");
+        // The sky guide is learnt once, by the first pass, and the others steer by it.
+        assert!(one_pass_stats.sky_guide_rays > 0 && one_pass_stats.sky_guide_cells > 0);
+        assert_eq!(
+            (stats.sky_guide_rays, stats.sky_guide_cells),
+            (one_pass_stats.sky_guide_rays, one_pass_stats.sky_guide_cells),
+            "{backend}: one learning for the 5 passes"
+        );
         println!("{backend}: RMSE against 64 spp after 1, 2, 4, 8, 12 spp: {errors:.4?}");
         assert!(
             errors[4] < 0.6 * errors[0] && errors[3] < errors[1],
