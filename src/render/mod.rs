@@ -24,7 +24,7 @@ mod shading_material;
 mod shadow_batch;
 mod skip;
 mod sky;
-pub mod sky_guide;
+mod sky_guide;
 mod sky_learning;
 pub mod spawn;
 mod spherical_triangle;

@@ -19,18 +19,18 @@ use std::f32::consts::{FRAC_1_PI, PI, TAU};
 
 /// Columns of the grid of camera rays that learn the guide, along the image's longer side (the
 /// other follows the aspect ratio).
-pub const LEARNING_COLUMNS: u32 = 64;
+pub(super) const LEARNING_COLUMNS: u32 = 64;
 
 /// Cosine-distributed sky rays each learning point traces.
-pub const LEARNING_RAYS: u32 = 32;
+pub(super) const LEARNING_RAYS: u32 = 32;
 
 /// The first of a learning point's rays: where at least [`OPEN_SHARE`] of them reach the sky,
 /// the point stops there (open ground, whose cell gets no histogram unless its other points
 /// see little sky).
-pub const PILOT_RAYS: u32 = 8;
+pub(super) const PILOT_RAYS: u32 = 8;
 
 /// The share of its pilot rays that makes a learning point open ground.
-pub const OPEN_SHARE: f32 = 0.5;
+pub(super) const OPEN_SHARE: f32 = 0.5;
 
 /// The cells across the largest extent of the learning points' bounds.
 const CELLS_ACROSS: f32 = 8.0;
@@ -41,7 +41,7 @@ const PHI_BINS: usize = 16;
 const BINS: usize = Z_BINS * PHI_BINS;
 
 /// The share of sky rays that follow the cosine lobe where a cell has a histogram.
-pub const COSINE_SHARE: f32 = 0.5;
+pub(super) const COSINE_SHARE: f32 = 0.5;
 
 /// Least weight of escaped learning rays a cell needs to get a histogram.
 const MIN_ESCAPED: f32 = 4.0;
@@ -56,7 +56,7 @@ const LEARNING_STREAM: u32 = 0x6a1d_e5c7;
 
 /// Where the sky is seen from each cell of the scene, learnt before a render.
 #[derive(Clone, Debug)]
-pub struct SkyGuide {
+pub(super) struct SkyGuide {
     grid: CellGrid,
     /// The histogram of each cell of the grid that has one (`NO_HISTOGRAM` elsewhere).
     cells: Vec<u32>,
@@ -87,7 +87,7 @@ const NO_HISTOGRAM: u32 = u32::MAX;
 
 /// A point the guide learns from: where a camera ray hit, and its geometric normal.
 #[derive(Clone, Copy, Debug)]
-pub struct LearningPoint {
+pub(super) struct LearningPoint {
     /// The hit point.
     pub p: Vec3,
     /// Its unit geometric normal, facing the camera.
@@ -200,7 +200,7 @@ impl SkyGuide {
     /// The guide learnt from `points` and, for each, the share of light each of its first
     /// rays ([`learning_direction`]; [`LEARNING_RAYS`], or [`PILOT_RAYS`] for open ground)
     /// brought back from the sky; `None` when no cell saw enough sky.
-    pub fn learn(points: &[LearningPoint], escaped: &[Vec<f32>]) -> Option<SkyGuide> {
+    pub(super) fn learn(points: &[LearningPoint], escaped: &[Vec<f32>]) -> Option<SkyGuide> {
         let first = points.first()?;
         let (lo, hi) = points
             .iter()
@@ -256,7 +256,7 @@ impl SkyGuide {
     }
 
     /// The cells that learnt a histogram.
-    pub fn cells(&self) -> usize {
+    pub(super) fn cells(&self) -> usize {
         self.histograms.len()
     }
 }
@@ -292,7 +292,7 @@ impl CellGrid {
 
 /// Learning ray `k` of learning point `i` with normal `ng`: cosine-distributed about it,
 /// stratified over the point's rays by an Owen-scrambled Sobol sequence.
-pub fn learning_direction(i: u32, ng: Vec3, k: u32) -> Vec3 {
+pub(super) fn learning_direction(i: u32, ng: Vec3, k: u32) -> Vec3 {
     let [u1, u2, ..] = PathSamples::pixel(i, 0, 0, Default::default())
         .stream(LEARNING_STREAM, LEARNING_RAYS)
         .sample(k);

@@ -22,7 +22,7 @@ impl WhittedIntegrator<'_> {
     /// thread pool), counting its rays and its time in `stats` apart from the image's; `None`
     /// when no learning point saw enough sky. Called only where the integrator
     /// [wants one](WhittedIntegrator::wants_sky_guide).
-    pub(crate) fn learn_sky_guide<A: Accelerator>(
+    pub(super) fn learn_sky_guide<A: Accelerator>(
         &self,
         accel: &A,
         camera: &PerspectiveCamera,

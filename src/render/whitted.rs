@@ -304,7 +304,7 @@ impl<'a> WhittedIntegrator<'a> {
     }
 
     /// This integrator steering its sky rays by `guide`.
-    pub(crate) fn with_sky_guide(self, guide: Option<Arc<SkyGuide>>) -> Self {
+    pub(super) fn with_sky_guide(self, guide: Option<Arc<SkyGuide>>) -> Self {
         WhittedIntegrator {
             sky_guide: guide,
             ..self
