@@ -18,12 +18,12 @@ struct ByteTables {
     low: [Int4; 256],
 }
 
-static TABLES: LazyLock<Box<ByteTables>> = LazyLock::new(|| {
+static TABLES: LazyLock<ByteTables> = LazyLock::new(|| {
     let byte = |shift: u32| std::array::from_fn(|v| sobol_int4_rev((v as u32) << shift, 0));
-    Box::new(ByteTables {
+    ByteTables {
         high: byte(24),
         low: byte(16),
-    })
+    }
 });
 
 /// Point `index` (below [`SEQUENCE_LENGTH`]) of the sequence of `seed`, in its first four
@@ -33,7 +33,7 @@ pub fn sample_4d(index: u32, seed: u32) -> [f32; 4] {
     debug_assert!(index < SEQUENCE_LENGTH);
     // The crate's shuffle of the index, and its scramble of the four dimensions for `seed`.
     let shuffled = owen_scramble_rev(index.reverse_bits(), hash(seed ^ 0x79c6_8e4a));
-    let tables = &**TABLES;
+    let tables = &*TABLES;
     let sobol = tables.high[(shuffled >> 24) as usize] ^ tables.low[((shuffled >> 16) & 0xff) as usize];
     let scramble = Int4::from([seed.wrapping_mul(0x9c8f_2d3b); 4])
         ^ Int4::from([0x912f_69ba, 0x174f_18ab, 0x691e_72ca, 0xb40c_c1b8]);
@@ -61,7 +61,7 @@ mod tests {
     #[test]
     fn the_tables_are_linear_in_the_index_bits() {
         // A byte's entry is the XOR of its single bits' entries (what the crate's loop sums).
-        let t = &**TABLES;
+        let t = &*TABLES;
         for v in 0..256usize {
             let bits = (0..8).filter(|b| v >> b & 1 == 1);
             let xor = bits.fold(Int4::from([0; 4]), |acc, b| acc ^ t.low[1 << b]);

@@ -8,13 +8,6 @@ use crate::math::{hash32, SampleSeed};
 use crate::sobol;
 use std::ops::Range;
 
-/// Sample `j` of the Owen-scrambled Sobol sequence scrambled by `seed`, in its first four
-/// dimensions (computed together; each equals `sobol_burley::sample(j, d, seed)`).
-#[inline]
-fn sobol4(j: u32, seed: u32) -> [f32; 4] {
-    sobol::sample_4d(j, seed)
-}
-
 /// The length of the sequences: indices past it go on in a sequence of another seed.
 const SEQUENCE_LENGTH: u64 = sobol::SEQUENCE_LENGTH as u64;
 
@@ -99,7 +92,7 @@ impl SampleStream {
     #[inline]
     pub(crate) fn sample(&self, j: u32) -> [f32; 4] {
         let at = PathSamples::folded(self.seed, self.first + u64::from(j));
-        sobol4(at.index, at.seed)
+        sobol::sample_4d(at.index, at.seed)
     }
 }
 
