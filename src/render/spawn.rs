@@ -47,19 +47,23 @@ pub const SHADOW_EPSILON: f32 = 1e-4;
 /// ray is empty (`t_max = 0`): nothing can lie between them.
 #[inline]
 pub fn spawn_ray_to(p: Vec3, p_error: Vec3, ng: Vec3, target: Vec3) -> (Ray, f32) {
-    let towards = (target - p).try_normalize().unwrap_or(ng);
-    let origin = offset_origin(p, p_error, ng, towards);
+    let to_target = target - p;
+    // The offset's side and the final check need only the sign of a dot product with the
+    // direction to the target, which its length does not change: the unit direction is
+    // worked out only for the empty ray, off the common path's chain of square roots.
+    let side = if to_target == Vec3::ZERO { ng } else { to_target };
+    let origin = offset_origin(p, p_error, ng, side);
     let d = target - origin;
     let dist = d.length();
     // `d.try_normalize()`, from the length already taken.
     let inverse = 1.0 / dist;
     if inverse.is_finite() && inverse > 0.0 {
         let dir = d * inverse;
-        if dir.dot(towards) > 0.0 {
+        if dir.dot(side) > 0.0 {
             return (Ray::segment(origin, dir, dist * (1.0 - SHADOW_EPSILON)), dist);
         }
     }
-    (Ray::segment(origin, towards, 0.0), 0.0)
+    (Ray::segment(origin, to_target.try_normalize().unwrap_or(ng), 0.0), 0.0)
 }
 
 #[cfg(test)]
@@ -80,6 +84,26 @@ mod tests {
         let exact = offset_origin(p, Vec3::ZERO, n, n);
         assert_eq!(exact.y, p.y, "zero error: zero offset");
         assert!(gamma(3) > 0.0 && gamma(3) < 2e-7);
+    }
+
+    #[test]
+    fn shadow_rays_leave_on_the_targets_side_towards_it() {
+        let (p, err) = (Vec3::new(2.0, 0.0, 1.0), Vec3::splat(1e-3));
+        for target in [
+            Vec3::new(5.0, 3.0, 1.0),
+            Vec3::new(5.0, -3.0, 1.0),
+            Vec3::new(2.0, -0.5, 1.0),
+        ] {
+            let (ray, dist) = spawn_ray_to(p, err, Vec3::Y, target);
+            assert_eq!(ray.origin.y > p.y, target.y > p.y, "offset towards {target}");
+            assert!(ray.origin.y != p.y, "the origin leaves the surface");
+            let d = target - ray.origin;
+            assert!((ray.direction - d.normalize()).length() < 1e-6);
+            assert!((dist - d.length()).abs() < 1e-5 && ray.t_max < dist);
+        }
+        // The target at the point itself: an empty ray along the normal.
+        let (ray, dist) = spawn_ray_to(p, err, Vec3::Y, p);
+        assert_eq!((ray.t_max, dist, ray.direction), (0.0, 0.0, Vec3::Y));
     }
 
     #[test]
