@@ -67,8 +67,9 @@ impl WhittedIntegrator<'_> {
     }
 
     /// The light samples a hit on `path` takes: the settings' `light_samples` at a camera ray's
-    /// hit; deeper, a share in proportion to the light the path still carries (the settings'
-    /// count × its weight, rounded, at least 1), as glossy rays are shared out. A hit seen in a
+    /// hit; deeper, a share in proportion to the light the path's ray still carries (the
+    /// settings' count × its weight × its share of a split glossy reflection, rounded, at least
+    /// 1), as glossy rays are shared out. A hit seen in a
     /// faint reflection adds little of its noise to the pixel (its weight squared over its
     /// samples), yet costs as much as one seen directly: samples in proportion to the weight
     /// spend them where they lower the pixel's variance most.
@@ -77,7 +78,7 @@ impl WhittedIntegrator<'_> {
         if path.depth == 0 {
             return n;
         }
-        ((n as f32 * path.weight.max_element()).round() as u32).clamp(1, n)
+        ((n as f32 * path.weight.max_element() * path.share).round() as u32).clamp(1, n)
     }
 
     /// The material at a hit whose material or mesh varies over the surface (textures, vertex

@@ -12,8 +12,14 @@ use glam::Vec3;
 pub(super) struct PathState {
     /// Hits between the camera and this ray's origin (0 for a camera ray).
     pub(super) depth: u32,
-    /// Product of the weights from the camera to this ray.
+    /// Product of the weights from the camera to this ray, as a whole: the reflection of a
+    /// glossy surface has the weight of its mirror, whatever the rays it is split into (the
+    /// contribution cut).
     pub(super) weight: Vec3,
+    /// The part of that reflection this one ray carries: the product of 1/N over the glossy
+    /// lobes split into N rays on the way (1 on a path without one). The light samples a hit
+    /// takes follow the light its own ray carries, `weight × share`.
+    pub(super) share: f32,
     /// The media the ray travels in.
     pub(super) media: Media,
     /// Ray-cone width at the ray's origin and spread angle (texture level of detail).

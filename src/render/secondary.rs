@@ -172,6 +172,7 @@ impl WhittedIntegrator<'_> {
         let child = |weight: Vec3, media: Media, samples: PathSamples| PathState {
             depth: path.depth + 1,
             weight: path.weight * weight,
+            share: path.share,
             media,
             cone_width,
             cone_spread: path.cone_spread,
@@ -218,7 +219,10 @@ impl WhittedIntegrator<'_> {
                     let dir = reflect(ray.direction, h);
                     if dir.dot(si.ng) > 0.0 {
                         let samples = path.branch_samples(Branch::Reflected).split(k, lobe.samples);
-                        let state = child(reflect_weight, path.media, samples);
+                        let state = PathState {
+                            share: path.share * share,
+                            ..child(reflect_weight, path.media, samples)
+                        };
                         let weight = reflect_weight * share;
                         if let Some(c) = self.child_ray(hp, dir, weight, state, min_contribution, stats) {
                             stats.reflection_rays += 1;
@@ -231,7 +235,10 @@ impl WhittedIntegrator<'_> {
                         continue;
                     };
                     let samples = path.branch_samples(Branch::Transmitted).split(k, lobe.samples);
-                    let state = child(r.weight, r.media, samples);
+                    let state = PathState {
+                        share: path.share * share,
+                        ..child(r.weight, r.media, samples)
+                    };
                     if let Some(c) = self.child_ray(hp, dir, r.weight * share, state, min_contribution, stats) {
                         stats.refraction_rays += 1;
                         out.add_glossy(c, Branch::Transmitted);

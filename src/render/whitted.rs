@@ -464,6 +464,7 @@ impl<'a> WhittedIntegrator<'a> {
             samples,
             depth: 0,
             weight: Vec3::ONE,
+            share: 1.0,
             media: Media::default(),
             cone_width: 0.0,
             cone_spread: self.pixel_spread,

@@ -153,3 +153,42 @@ fn perfect_mirrors_and_no_glossy_samples_keep_a_sharp_edge() {
         }
     }
 }
+
+#[test]
+fn each_glossy_ray_takes_light_samples_by_the_share_it_carries() {
+    // The blurred mirror (weight 1/4) under a grey ceiling, both lit by a sphere light between
+    // them. With 32 glossy samples the floor takes 32 × 1/4 = 8 rays, each carrying 1/32 of the
+    // pixel, so with 64 light samples a camera hit takes 64 and each ceiling hit its rays find
+    // 64/32 = 2 (the share of light its path carries), not the 64 × 1/4 = 16 of the whole
+    // reflection.
+    let (light_samples, rays) = (64u64, 8u64);
+    let mut scene = scene(SHININESS, false);
+    scene.materials[1] = Material {
+        diffuse: Vec3::splat(0.5),
+        double_sided: false,
+        ..Material::default()
+    };
+    scene.lights = vec![rayme::scene::Light {
+        radius: 0.05,
+        ..rayme::scene::Light::point(Vec3::new(-2.0, 0.5, 0.3), Vec3::ONE)
+    }];
+    scene.sky = Vec3::ZERO;
+    let settings = WhittedSettings {
+        light_samples: light_samples as u32,
+        ..settings(32)
+    };
+    for backend in Backend::available() {
+        let (row, stats) = common::render_down(&scene, settings, (-2.0, 0.2), 4, backend);
+        assert!(
+            row.iter().all(|p| p.x > 0.0),
+            "{backend}: the floor shows no light: {row:?}"
+        );
+        assert_eq!(stats.glossy_rays, 4 * rays, "{backend}");
+        let per_pixel = stats.light_samples / 4;
+        assert!(
+            (light_samples + rays..=light_samples + 2 * rays).contains(&per_pixel),
+            "{backend}: {per_pixel} light samples a pixel (the whole reflection's share would give {})",
+            light_samples + rays * light_samples / 4
+        );
+    }
+}
