@@ -216,7 +216,8 @@ pub struct ShadingArgs {
     /// Shadow rays per light with a size (a "radius" or "angular_diameter_deg"), points on the
     /// emissive surfaces, sky and ambient-occlusion rays, per shading point: more for smoother
     /// penumbrae and ambient occlusion. Hits seen in reflections and refractions take a share in
-    /// proportion to the light their path carries (rounded, at least 1).
+    /// proportion to the light their ray carries (each of a glossy reflection's N rays 1/N of
+    /// it; rounded, at least 1).
     /// Default: 16 a pixel, over the camera samples it takes
     /// at least (16 with --aa none, 1 from --spp 16 up), and 4 with adaptive AA, whose noisy
     /// pixels take 16 to 64 samples.
