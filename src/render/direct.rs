@@ -69,10 +69,10 @@ impl WhittedIntegrator<'_> {
     /// The light samples a hit on `path` takes: the settings' `light_samples` at a camera ray's
     /// hit; deeper, a share in proportion to the light the path's ray still carries (the
     /// settings' count × its weight × its share of a split glossy reflection, rounded, at least
-    /// 1), as glossy rays are shared out. A hit seen in a
-    /// faint reflection adds little of its noise to the pixel (its weight squared over its
-    /// samples), yet costs as much as one seen directly: samples in proportion to the weight
-    /// spend them where they lower the pixel's variance most.
+    /// 1), as glossy rays are shared out. A hit seen in a faint reflection adds little of its
+    /// noise to the pixel (its weight squared over its samples), yet costs as much as one seen
+    /// directly: samples in proportion to the weight spend them where they lower the pixel's
+    /// variance most.
     pub(super) fn light_samples_at(&self, path: &PathState) -> u32 {
         let n = self.settings.light_samples;
         if path.depth == 0 {
