@@ -169,10 +169,12 @@ impl WhittedIntegrator<'_> {
         } else {
             0.0
         };
-        let child = |weight: Vec3, media: Media, samples: PathSamples| PathState {
+        // A continuing ray's path: `weight` of the reflection or refraction as a whole, of which
+        // the ray carries `share` (1/N of a lobe split into N rays, else 1).
+        let child = |weight: Vec3, share: f32, media: Media, samples: PathSamples| PathState {
             depth: path.depth + 1,
             weight: path.weight * weight,
-            share: path.share,
+            share: path.share * share,
             media,
             cone_width,
             cone_spread: path.cone_spread,
@@ -219,10 +221,7 @@ impl WhittedIntegrator<'_> {
                     let dir = reflect(ray.direction, h);
                     if dir.dot(si.ng) > 0.0 {
                         let samples = path.branch_samples(Branch::Reflected).split(k, lobe.samples);
-                        let state = PathState {
-                            share: path.share * share,
-                            ..child(reflect_weight, path.media, samples)
-                        };
+                        let state = child(reflect_weight, share, path.media, samples);
                         let weight = reflect_weight * share;
                         if let Some(c) = self.child_ray(hp, dir, weight, state, min_contribution, stats) {
                             stats.reflection_rays += 1;
@@ -235,10 +234,7 @@ impl WhittedIntegrator<'_> {
                         continue;
                     };
                     let samples = path.branch_samples(Branch::Transmitted).split(k, lobe.samples);
-                    let state = PathState {
-                        share: path.share * share,
-                        ..child(r.weight, r.media, samples)
-                    };
+                    let state = child(r.weight, share, r.media, samples);
                     if let Some(c) = self.child_ray(hp, dir, r.weight * share, state, min_contribution, stats) {
                         stats.refraction_rays += 1;
                         out.add_glossy(c, Branch::Transmitted);
@@ -252,12 +248,12 @@ impl WhittedIntegrator<'_> {
             if dir.dot(si.ng) <= 0.0 {
                 dir = reflect(ray.direction, si.ng);
             }
-            let state = child(reflect_weight, path.media, path.branch_samples(Branch::Reflected));
+            let state = child(reflect_weight, 1.0, path.media, path.branch_samples(Branch::Reflected));
             out.reflected = self.child_ray(hp, dir, reflect_weight, state, min_contribution, stats);
             stats.reflection_rays += u64::from(out.reflected.is_some());
         }
         if let Some(r) = refraction {
-            let state = child(r.weight, r.media, path.branch_samples(Branch::Transmitted));
+            let state = child(r.weight, 1.0, r.media, path.branch_samples(Branch::Transmitted));
             if let Some(refracted) = self.child_ray(hp, r.direction, r.weight, state, min_contribution, stats) {
                 stats.refraction_rays += 1;
                 out.transmitted = Some(refracted);
