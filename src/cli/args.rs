@@ -300,8 +300,9 @@ pub struct ShadingArgs {
     #[arg(long, value_name = "DEG", default_value_t = rayme::load::normals::DEFAULT_CREASE_ANGLE_DEG)]
     pub crease_angle: f32,
     /// Do the work a scene doesn't need anyway, to measure what skipping it saves: a list of
-    /// lights, untextured, black-specular, shading (both), secondary, shadows, aa, empty-tiles, or
-    /// all (the image is unchanged but for adaptive AA).
+    /// lights, untextured, black-specular, shading (both), secondary, shadows, aa, empty-tiles,
+    /// unseen-suns, or all (the image is unchanged but for adaptive AA, and for unseen-suns
+    /// the noise of any sunlit point in a cell whose learning points saw no sun).
     #[arg(long, value_name = "LIST")]
     pub no_skip: Option<SkipWork>,
     /// Reference quality: 256 samples per pixel, max depth 16, min contribution 1e-5 (overrides

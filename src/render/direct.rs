@@ -12,7 +12,7 @@ use super::paths::PathState;
 use super::shading_material::ShadingMaterial;
 use super::shadow_batch::{LightRequest, ShadowSample, ShadowSamples, ShadowScratch};
 use super::sky::{cosine_ray, environment_samples, sky_ray, sky_reflectance, sky_samples};
-use super::sky_guide::DirectionHistogram;
+use super::sky_guide::{DirectionHistogram, UNSEEN_TRACE_SHARE};
 use super::spawn::{offset_origin, SHADOW_EPSILON};
 use super::stats::RenderStats;
 use super::surface_material::{
@@ -26,6 +26,10 @@ use glam::Vec3;
 
 /// Most surfaces a transparent-shadow walk passes before giving up (counted as blocked).
 const MAX_SHADOW_HITS: u32 = 64;
+
+/// Decorrelates the roulette of unseen parallel lights from the lights' own samples (which
+/// are seeded by their index).
+const UNSEEN_LIGHT_STREAM: u32 = 0x0b5c_05ed;
 
 impl WhittedIntegrator<'_> {
     /// Reconstructs `hit` of a ray on `path` for shading: the surface point, then its material
@@ -200,6 +204,28 @@ impl WhittedIntegrator<'_> {
         Some(Illumination { falloff, to_light: l })
     }
 
+    /// The weight of light `index`'s shadow samples at `hp`: 1; or, for a parallel light
+    /// that the view's guide saw from none of the learning points of `hp`'s cell, the inverse
+    /// of [`UNSEEN_TRACE_SHARE`] for that share of hits and `None` (taken as blocked, counted)
+    /// for the others, so a sun that does not reach a room costs few shadow rays there.
+    pub(super) fn unseen_light_weight(&self, index: usize, hp: &HitPoint, stats: &mut RenderStats) -> Option<f32> {
+        let unseen = self.settings.skip.unseen_suns
+            && self
+                .sky_guide
+                .as_ref()
+                .is_some_and(|guide| guide.light_unseen(index, hp.si.p, hp.si.ng));
+        if !unseen {
+            return Some(1.0);
+        }
+        let [u, ..] = hp.samples.stream(UNSEEN_LIGHT_STREAM ^ index as u32, 1).sample(0);
+        if u < UNSEEN_TRACE_SHARE {
+            Some(1.0 / UNSEEN_TRACE_SHARE)
+        } else {
+            stats.lights_skipped_unseen += 1;
+            None
+        }
+    }
+
     /// Adds light `index`'s diffuse and specular terms, scaled by `visibility`.
     pub(super) fn add_light(
         &self,
@@ -238,7 +264,10 @@ impl WhittedIntegrator<'_> {
             let Some(arrival) = self.request(index, hp, &mut local.primary, stats) else {
                 continue;
             };
-            let visibility = self.visibility(accel, index, hp, &arrival, stats);
+            let Some(weight) = self.unseen_light_weight(index, hp, stats) else {
+                continue;
+            };
+            let visibility = weight * self.visibility(accel, index, hp, &arrival, stats);
             self.add_light((index, arrival), hp, visibility, &mut local, stats);
         }
         if self.scene.sky != Vec3::ZERO {
@@ -427,6 +456,9 @@ impl WhittedIntegrator<'_> {
                 let Some(arrival) = self.request(index, hp, &mut out.primary, stats) else {
                     continue;
                 };
+                let Some(weight) = self.unseen_light_weight(index, hp, stats) else {
+                    continue;
+                };
                 let cone_samples = hp.samples.stream(index as u32, hp.light_samples);
                 let request = match LightCone::new(light, (hp.si.p, cone_samples), arrival.to_light) {
                     None => {
@@ -453,12 +485,13 @@ impl WhittedIntegrator<'_> {
                     point: k as u32,
                     arrival,
                     samples: request,
+                    weight,
                 });
             }
             self.trace_queued(accel, scratch, coherent, stats);
             let mut answers = scratch.blocked.iter();
             for req in &scratch.requests {
-                let visibility = req.samples.visibility(&mut answers);
+                let visibility = req.weight * req.samples.visibility(&mut answers);
                 let k = req.point as usize;
                 self.add_light((index, req.arrival), &points[k], visibility, &mut local[k], stats);
             }

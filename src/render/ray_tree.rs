@@ -341,12 +341,15 @@ impl WhittedIntegrator<'_> {
             shadow_ray: None,
             added: [0.0; 3],
         };
-        match self.request(index, hp, &mut local.primary, stats) {
+        let arrival = self
+            .request(index, hp, &mut local.primary, stats)
+            .and_then(|arrival| Some((arrival, self.unseen_light_weight(index, hp, stats)?)));
+        match arrival {
             None => record.verdict = LightVerdict::Culled(cull_reason(before.1, culled_counts(stats))),
-            Some(arrival) => {
+            Some((arrival, weight)) => {
                 let shadow = hp.si.shadow_ray(arrival.to_light, light.position());
                 let samples_before = stats.light_samples;
-                let visibility = self.visibility(accel, index, hp, &arrival, stats);
+                let visibility = weight * self.visibility(accel, index, hp, &arrival, stats);
                 let samples = (stats.light_samples - samples_before).max(1) as u32;
                 self.add_light((index, arrival), hp, visibility, local, stats);
                 // Coloured transmittance (a tinted volume) is reported by its mean.
@@ -380,23 +383,25 @@ fn rescale(node: &mut TreeRay, factor: Vec3) {
     }
 }
 
-fn culled_counts(s: &RenderStats) -> [u64; 4] {
+fn culled_counts(s: &RenderStats) -> [u64; 5] {
     [
         s.lights_skipped_range,
         s.lights_skipped_cone,
         s.lights_skipped_faint,
         s.lights_skipped_behind,
+        s.lights_skipped_unseen,
     ]
 }
 
-fn cull_reason(before: [u64; 4], after: [u64; 4]) -> String {
+fn cull_reason(before: [u64; 5], after: [u64; 5]) -> String {
     let reasons = [
         "out of range",
         "outside the spot cone",
         "too faint to matter",
         "the surface faces away from it",
+        "no learning point of its cell saw it (left out by roulette)",
     ];
-    (0..4)
+    (0..5)
         .find(|&k| after[k] > before[k])
         .map_or("culled", |k| reasons[k])
         .to_string()

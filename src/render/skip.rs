@@ -27,6 +27,10 @@ pub struct SkipWork {
     /// No camera rays through a tile that sees none of the scene (its pixels take what a miss
     /// sees, when that does not depend on the direction).
     pub empty_tiles: bool,
+    /// Where the view's guide learnt that a parallel light (a sun) reaches none of a cell's
+    /// learning points or its neighbours', only one hit in eight traces its shadow rays there
+    /// (weighed eight times; an unbiased roulette).
+    pub unseen_suns: bool,
 }
 
 impl SkipWork {
@@ -39,6 +43,7 @@ impl SkipWork {
         shadows: true,
         aa: true,
         empty_tiles: true,
+        unseen_suns: true,
     };
     /// Every skip off: all work done.
     pub const NONE: SkipWork = SkipWork {
@@ -49,11 +54,12 @@ impl SkipWork {
         shadows: false,
         aa: false,
         empty_tiles: false,
+        unseen_suns: false,
     };
 
     /// These skips with the ones named in `spec` turned off: a comma-separated list of
     /// `lights`, `untextured`, `black-specular`, `shading` (both of those), `secondary`,
-    /// `shadows`, `aa`, `empty-tiles`, or `all`.
+    /// `shadows`, `aa`, `empty-tiles`, `unseen-suns`, or `all`.
     pub fn without(mut self, spec: &str) -> Result<SkipWork> {
         for name in spec.split(',').map(str::trim).filter(|s| !s.is_empty()) {
             match name.to_ascii_lowercase().as_str() {
@@ -66,9 +72,10 @@ impl SkipWork {
                 "shadows" => self.shadows = false,
                 "aa" => self.aa = false,
                 "empty-tiles" => self.empty_tiles = false,
+                "unseen-suns" => self.unseen_suns = false,
                 other => {
                     return Err(Error::Invalid(format!(
-                        "unknown skip {other:?}; expected all, lights, untextured, black-specular, shading, secondary, shadows, aa or empty-tiles"
+                        "unknown skip {other:?}; expected all, lights, untextured, black-specular, shading, secondary, shadows, aa, empty-tiles or unseen-suns"
                     )))
                 }
             }
@@ -100,6 +107,8 @@ impl fmt::Display for SkipWork {
             (self.secondary, "secondary"),
             (self.shadows, "shadows"),
             (self.aa, "aa"),
+            (self.empty_tiles, "empty-tiles"),
+            (self.unseen_suns, "unseen-suns"),
         ]
         .iter()
         .filter(|(on, _)| !on)
@@ -128,5 +137,8 @@ mod tests {
         assert_eq!(s.to_string(), "skips off: lights,aa");
         assert_eq!(SkipWork::ALL.to_string(), "all skips on");
         assert!("light".parse::<SkipWork>().is_err());
+        let suns: SkipWork = "unseen-suns,empty-tiles".parse().unwrap();
+        assert!(!suns.unseen_suns && !suns.empty_tiles && suns.lights);
+        assert_eq!(suns.to_string(), "skips off: empty-tiles,unseen-suns");
     }
 }

@@ -35,6 +35,9 @@ pub(super) const OPEN_SHARE: f32 = 0.5;
 /// The cells across the largest extent of the learning points' bounds.
 const CELLS_ACROSS: f32 = 8.0;
 
+/// How far the grid reaches past the learning points' bounds on every side, in cells.
+const GRID_PADDING: f32 = 1.0 / 16.0;
+
 /// Bins of the histogram in the up (+Y) coordinate and in azimuth: equal solid angles.
 const Z_BINS: usize = 16;
 const PHI_BINS: usize = 16;
@@ -54,6 +57,15 @@ const MAX_ESCAPED_SHARE: f32 = 0.25;
 /// Decorrelates the learning rays' sequence from the render's.
 const LEARNING_STREAM: u32 = 0x6a1d_e5c7;
 
+/// Learning points of a cell that must face a parallel light, with none of their rays towards
+/// it getting through, for the light to count as unseen there.
+const MIN_UNSEEN_TRIES: u32 = 4;
+
+/// The share of a parallel light's shadow samples that are traced where its cell never saw
+/// it (the others are taken as blocked); each traced one weighs its inverse, so the estimate
+/// stays unbiased wherever the learning was wrong.
+pub(super) const UNSEEN_TRACE_SHARE: f32 = 0.125;
+
 /// Where the sky is seen from each cell of the scene, learnt before a render.
 #[derive(Clone, Debug)]
 pub(super) struct SkyGuide {
@@ -61,6 +73,27 @@ pub(super) struct SkyGuide {
     /// The histogram of each cell of the grid that has one (`NO_HISTOGRAM` elsewhere).
     cells: Vec<u32>,
     histograms: Vec<DirectionHistogram>,
+    /// The parallel lights (suns) and the cells that never saw them.
+    unseen: Vec<UnseenLight>,
+}
+
+/// A parallel light and, per cell of the grid, whether its learning points faced the light
+/// and none of their rays towards it got through (a room the sun does not reach).
+#[derive(Clone, Debug)]
+struct UnseenLight {
+    /// Its index among the scene's lights.
+    light: usize,
+    cells: Vec<bool>,
+}
+
+/// What the learning points saw of one parallel light: for each point, whether its ray
+/// towards the light got through, or `None` where the point faces away from it.
+#[derive(Clone, Debug)]
+pub(super) struct ParallelSightings {
+    /// The light's index among the scene's lights.
+    pub light: usize,
+    /// One per learning point.
+    pub seen: Vec<Option<bool>>,
 }
 
 /// The cells over the learning points' bounds: cubes of space, each split six ways by the
@@ -197,17 +230,27 @@ pub(super) fn sky_direction(ng: Vec3, histogram: Option<&DirectionHistogram>, u:
 }
 
 impl SkyGuide {
-    /// The guide learnt from `points` and, for each, the share of light each of its first
-    /// rays ([`learning_direction`]; [`LEARNING_RAYS`], or [`PILOT_RAYS`] for open ground)
-    /// brought back from the sky; `None` when no cell saw enough sky.
-    pub(super) fn learn(points: &[LearningPoint], escaped: &[Vec<f32>]) -> Option<SkyGuide> {
+    /// The guide learnt from `points`: for each, the share of light each of its first rays
+    /// ([`learning_direction`]; [`LEARNING_RAYS`], or [`PILOT_RAYS`] for open ground) brought
+    /// back from the sky, and what it saw of each parallel light (`parallel`); `None` when no
+    /// cell saw enough sky and every cell saw every parallel light it faced.
+    pub(super) fn learn(
+        points: &[LearningPoint],
+        escaped: &[Vec<f32>],
+        parallel: &[ParallelSightings],
+    ) -> Option<SkyGuide> {
         let first = points.first()?;
         let (lo, hi) = points
             .iter()
             .fold((first.p, first.p), |(lo, hi), q| (lo.min(q.p), hi.max(q.p)));
-        let size = hi - lo;
-        let extent = size.max_element();
+        let extent = (hi - lo).max_element();
         let cell_size = if extent > 0.0 { extent / CELLS_ACROSS } else { 1.0 };
+        // Padded, so that the render's points on the outermost surfaces (a floor the lowest
+        // learning points lie on, which rounding and pixel area put on either side of them)
+        // fall inside.
+        let pad = Vec3::splat(GRID_PADDING * cell_size);
+        let (lo, hi) = (lo - pad, hi + pad);
+        let size = hi - lo;
         let inverse_cell_size = 1.0 / cell_size;
         let across = |d: f32| (d * inverse_cell_size).floor() as usize + 1;
         let grid = CellGrid {
@@ -237,6 +280,10 @@ impl SkyGuide {
             grid,
             cells: vec![NO_HISTOGRAM; grid.len()],
             histograms: Vec::new(),
+            unseen: parallel
+                .iter()
+                .map(|sightings| grid.unseen(points, sightings))
+                .collect(),
         };
         for (cell, sum) in sums.into_iter().enumerate() {
             if let Some(sum) = sum {
@@ -246,7 +293,21 @@ impl SkyGuide {
                 }
             }
         }
-        (!guide.histograms.is_empty()).then_some(guide)
+        guide.unseen.retain(|light| light.cells.contains(&true));
+        (!guide.histograms.is_empty() || !guide.unseen.is_empty()).then_some(guide)
+    }
+
+    /// Whether parallel light `light` was never seen from the cell of `p` (normal `n`).
+    pub(super) fn light_unseen(&self, light: usize, p: Vec3, n: Vec3) -> bool {
+        self.unseen
+            .iter()
+            .find(|u| u.light == light)
+            .is_some_and(|u| self.grid.cell(p, n).is_some_and(|cell| u.cells[cell]))
+    }
+
+    /// The cells that never saw a parallel light, summed over the lights.
+    pub(super) fn unseen_cells(&self) -> usize {
+        self.unseen.iter().map(|u| u.cells.iter().filter(|&&c| c).count()).sum()
     }
 
     /// The histogram of the cell of `p` (normal `n`), if it learnt one.
@@ -265,6 +326,34 @@ impl CellGrid {
     /// Cells in all (six a cube).
     fn len(&self) -> usize {
         self.cubes.iter().product::<usize>() * 6
+    }
+
+    /// The cells where at least [`MIN_UNSEEN_TRIES`] of `points` faced a parallel light and
+    /// none saw it.
+    fn unseen(&self, points: &[LearningPoint], sightings: &ParallelSightings) -> UnseenLight {
+        let (mut tries, mut seen) = (vec![0u32; self.len()], vec![false; self.len()]);
+        for (point, sighting) in points.iter().zip(&sightings.seen) {
+            if let (Some(cell), Some(got_through)) = (self.cell(point.p, point.ng), sighting) {
+                tries[cell] += 1;
+                seen[cell] |= got_through;
+            }
+        }
+        // A cell next to one that saw the light may hold lit surfaces its own points missed.
+        let [nx, ny, nz] = self.cubes;
+        let seen_near = |cell: usize| {
+            let (cube, slot) = (cell / 6, cell % 6);
+            let (x, y, z) = (cube / (ny * nz), (cube / nz) % ny, cube % nz);
+            (x.saturating_sub(1)..(x + 2).min(nx)).any(|i| {
+                (y.saturating_sub(1)..(y + 2).min(ny))
+                    .any(|j| (z.saturating_sub(1)..(z + 2).min(nz)).any(|k| seen[((i * ny + j) * nz + k) * 6 + slot]))
+            })
+        };
+        UnseenLight {
+            light: sightings.light,
+            cells: (0..self.len())
+                .map(|cell| tries[cell] >= MIN_UNSEEN_TRIES && !seen_near(cell))
+                .collect(),
+        }
     }
 
     /// The cell of point `p` with unit normal `n`; `None` outside the grid.
@@ -462,7 +551,7 @@ mod tests {
                 }
             })
             .collect();
-        let guide = SkyGuide::learn(&points, &[up, vec![0.0; LEARNING_RAYS as usize]]).unwrap();
+        let guide = SkyGuide::learn(&points, &[up, vec![0.0; LEARNING_RAYS as usize]], &[]).unwrap();
         assert_eq!(guide.cells(), 1);
         assert!(guide.at(Vec3::new(0.1, 0.0, 0.1), Vec3::Y).is_some());
         assert!(guide.at(Vec3::new(0.1, 0.0, 0.1), -Vec3::Y).is_none());
@@ -477,13 +566,15 @@ mod tests {
         }
         assert!(SkyGuide::learn(
             &points,
-            &[vec![0.0; LEARNING_RAYS as usize], vec![0.0; LEARNING_RAYS as usize]]
+            &[vec![0.0; LEARNING_RAYS as usize], vec![0.0; LEARNING_RAYS as usize]],
+            &[]
         )
         .is_none());
         // Open ground, which sees most of its sky, keeps cosine rays.
         assert!(SkyGuide::learn(
             &points,
-            &[vec![1.0; LEARNING_RAYS as usize], vec![0.0; LEARNING_RAYS as usize]]
+            &[vec![1.0; LEARNING_RAYS as usize], vec![0.0; LEARNING_RAYS as usize]],
+            &[]
         )
         .is_none());
         // A cell's share of sky counts the rays its points traced: an open point's pilot
@@ -499,7 +590,41 @@ mod tests {
         ];
         let pilot: Vec<f32> = (0..PILOT_RAYS).map(|k| f32::from(u8::from(k < 4))).collect();
         let few: Vec<f32> = (0..LEARNING_RAYS).map(|k| f32::from(u8::from(k < 6))).collect();
-        let guide = SkyGuide::learn(&mixed, &[pilot, few, vec![1.0; LEARNING_RAYS as usize]]);
+        let guide = SkyGuide::learn(&mixed, &[pilot, few, vec![1.0; LEARNING_RAYS as usize]], &[]);
         assert!(guide.is_none());
+    }
+
+    #[test]
+    fn a_sun_is_unseen_only_where_enough_points_faced_it_and_no_neighbour_saw_it() {
+        // Points along x from 0 to 16 (cells of 2 across), facing up; light 3 is a sun that
+        // only the points at x ≥ 15 see. Points at x = 9 face away from it.
+        let points: Vec<LearningPoint> = (0..=64)
+            .map(|i| LearningPoint {
+                p: Vec3::new(i as f32 * 0.25, 0.0, 0.0),
+                ng: Vec3::Y,
+            })
+            .collect();
+        let seen = points.iter().map(|q| (q.p.x != 9.0).then_some(q.p.x >= 15.0)).collect();
+        let escaped = vec![Vec::new(); points.len()];
+        let sightings = [ParallelSightings { light: 3, seen }];
+        let guide = SkyGuide::learn(&points, &escaped, &sightings).unwrap();
+        assert_eq!(guide.cells(), 0, "no sky was learnt");
+        let unseen = |x: f32| guide.light_unseen(3, Vec3::new(x, 0.0, 0.0), Vec3::Y);
+        // Dark cells far from the lit one: unseen; the lit cell and its neighbour: seen.
+        assert!(unseen(1.0) && unseen(9.5) && unseen(11.0));
+        // The floor the points lie on, wherever rounding puts its other points.
+        assert!(guide.light_unseen(3, Vec3::new(1.0, -1e-5, 0.0), Vec3::Y));
+        assert!(!unseen(13.0) && !unseen(15.5), "next to or in the lit cell");
+        // Other normals, other lights, and points outside the grid learnt nothing.
+        assert!(!guide.light_unseen(3, Vec3::new(1.0, 0.0, 0.0), -Vec3::Y));
+        assert!(!guide.light_unseen(2, Vec3::new(1.0, 0.0, 0.0), Vec3::Y));
+        assert!(!unseen(-1.0) && !unseen(f32::NAN));
+        // The last cell but one and the lit cell are seen; the others (8 cells of 2, plus the
+        // point at 16's) are not.
+        assert_eq!(guide.unseen_cells(), 6);
+        // Too few points facing the light in a cell: traced as usual.
+        let sparse: Vec<Option<bool>> = (0..points.len()).map(|i| (i % 8 == 0).then_some(false)).collect();
+        let sightings = [ParallelSightings { light: 3, seen: sparse }];
+        assert!(SkyGuide::learn(&points, &escaped, &sightings).is_none());
     }
 }

@@ -1,11 +1,13 @@
 //! Learning the sky guide ([`SkyGuide`]) of a view before its render: a grid of camera rays,
 //! and from each hit [`LEARNING_RAYS`] cosine-distributed rays towards the sky (only the
-//! first [`PILOT_RAYS`] where those find open ground), traced in parallel and summed in the
-//! grid's order, so the guide never depends on the thread count.
+//! first [`PILOT_RAYS`] where those find open ground), plus one towards each parallel light
+//! (sun) the point faces, traced in parallel and summed in the grid's order, so the guide never
+//! depends on the thread count.
 
 use super::interaction::surface_interaction;
 use super::sky_guide::{
-    learning_direction, LearningPoint, SkyGuide, LEARNING_COLUMNS, LEARNING_RAYS, OPEN_SHARE, PILOT_RAYS,
+    learning_direction, LearningPoint, ParallelSightings, SkyGuide, LEARNING_COLUMNS, LEARNING_RAYS, OPEN_SHARE,
+    PILOT_RAYS,
 };
 use super::spawn::spawn_ray;
 use super::stats::{RayKind, RenderStats};
@@ -13,6 +15,7 @@ use super::whitted::WhittedIntegrator;
 use crate::accel::{Accelerator, Hit};
 use crate::camera::PerspectiveCamera;
 use crate::math::Ray;
+use crate::scene::LightKind;
 use glam::Vec3;
 use rayon::prelude::*;
 use std::time::Instant;
@@ -57,7 +60,17 @@ impl WhittedIntegrator<'_> {
                 Some((LearningPoint { p: si.p, ng: si.ng }, si.p_error))
             })
             .unzip();
-        let traced: Vec<(Vec<f32>, RenderStats)> = points
+        // The parallel lights (suns), and the direction towards each.
+        let parallel: Vec<(usize, Vec3)> = self
+            .lights
+            .iter()
+            .enumerate()
+            .filter_map(|(index, light)| match light.kind {
+                LightKind::Directional { direction } => Some((index, -direction)),
+                _ => None,
+            })
+            .collect();
+        let traced: Vec<(Vec<f32>, Vec<Option<bool>>, RenderStats)> = points
             .par_iter()
             .zip(&errors)
             .enumerate()
@@ -71,18 +84,40 @@ impl WhittedIntegrator<'_> {
                 if shares.iter().sum::<f32>() < OPEN_SHARE * PILOT_RAYS as f32 {
                     self.learning_shares(accel, (PILOT_RAYS..LEARNING_RAYS).map(ray), &mut shares, &mut local);
                 }
-                (shares, local)
+                let seen = parallel
+                    .iter()
+                    .map(|&(_, to_light)| {
+                        (point.ng.dot(to_light) > 0.0).then(|| {
+                            let mut share = Vec::with_capacity(1);
+                            let towards = spawn_ray(point.p, p_error, point.ng, to_light);
+                            self.learning_shares(accel, std::iter::once(towards), &mut share, &mut local);
+                            share[0] > 0.0
+                        })
+                    })
+                    .collect();
+                (shares, seen, local)
             })
             .collect();
         let mut escaped = Vec::with_capacity(traced.len());
-        for (shares, local) in traced {
+        let mut sightings: Vec<ParallelSightings> = parallel
+            .iter()
+            .map(|&(light, _)| ParallelSightings {
+                light,
+                seen: Vec::with_capacity(traced.len()),
+            })
+            .collect();
+        for (shares, seen, local) in traced {
             learning.merge(&local);
             escaped.push(shares);
+            for (sighting, got_through) in sightings.iter_mut().zip(seen) {
+                sighting.seen.push(got_through);
+            }
         }
         stats.sky_guide_rays += rays.len() as u64 + learning.total_rays();
         stats.sky_guide_ns += start.elapsed().as_nanos() as u64;
-        let guide = SkyGuide::learn(&points, &escaped)?;
+        let guide = SkyGuide::learn(&points, &escaped, &sightings)?;
         stats.sky_guide_cells += guide.cells() as u64;
+        stats.unseen_light_cells += guide.unseen_cells() as u64;
         Some(guide)
     }
 

@@ -100,6 +100,9 @@ pub struct RenderStats {
     pub lights_skipped_faint: u64,
     /// ... behind the surface.
     pub lights_skipped_behind: u64,
+    /// ... a parallel light (sun) that no learning point of the hit's cell saw, left out by
+    /// roulette (see `UNSEEN_TRACE_SHARE`).
+    pub lights_skipped_unseen: u64,
     /// Reflected rays traced.
     pub reflection_rays: u64,
     /// Refracted rays traced.
@@ -134,6 +137,9 @@ pub struct RenderStats {
     pub sky_guide_ns: u64,
     /// Cells of the scene whose sky rays the guide steers.
     pub sky_guide_cells: u64,
+    /// Cells of the scene from which the guide's learning saw no parallel light (sun), summed
+    /// over those lights: their shadow rays there are traced by roulette.
+    pub unseen_light_cells: u64,
     /// Environment-map samples (each one shadow ray to infinity, unless below the surface).
     pub environment_rays: u64,
     /// Ambient-occlusion rays (any-hit rays of the occlusion distance).
@@ -219,6 +225,7 @@ impl RenderStats {
             lights_skipped_cone,
             lights_skipped_faint,
             lights_skipped_behind,
+            lights_skipped_unseen,
             reflection_rays,
             refraction_rays,
             total_internal_reflections,
@@ -235,6 +242,7 @@ impl RenderStats {
             sky_guide_rays,
             sky_guide_ns,
             sky_guide_cells,
+            unseen_light_cells,
             environment_rays,
             ambient_occlusion_rays,
             alpha_tests,
@@ -259,7 +267,11 @@ impl RenderStats {
 
     /// Light evaluations skipped before a shadow ray, for any reason.
     pub fn lights_skipped(&self) -> u64 {
-        self.lights_skipped_range + self.lights_skipped_cone + self.lights_skipped_faint + self.lights_skipped_behind
+        self.lights_skipped_range
+            + self.lights_skipped_cone
+            + self.lights_skipped_faint
+            + self.lights_skipped_behind
+            + self.lights_skipped_unseen
     }
 
     /// All rays traced.
@@ -271,10 +283,10 @@ impl RenderStats {
     pub fn report(&self) -> String {
         format!(
             "rays: {} primary, {} shadow ({} as plain any-hit queries), {} reflected, {} refracted ({} total internal reflections)\n\
-             lights skipped before a shadow ray: {} (range {}, cone {}, faint {}, behind {})\n\
+             lights skipped before a shadow ray: {} (range {}, cone {}, faint {}, behind {}, unseen from the cell {})\n\
              secondary rays cut: {} by depth, {} by contribution; hits needing none: {}; opaque hits (no refraction work): {}\n\
              texture lookups: {} ({} untextured hits skipped), normal-map lookups: {}; specular terms skipped (black specular): {}\n\
-             light samples (lights with a size, emissive surfaces): {}, glossy rays: {}, sky rays: {} (guided in {} cells, learnt from {} rays in {:.3} s), environment samples: {}, ambient-occlusion rays: {}; alpha tests: {}, back faces culled: {} (both during traversal), rays continued through blended surfaces: {}\n\
+             light samples (lights with a size, emissive surfaces): {}, glossy rays: {}, sky rays: {} (guided in {} cells, learnt from {} rays in {:.3} s; suns unseen in {} cells), environment samples: {}, ambient-occlusion rays: {}; alpha tests: {}, back faces culled: {} (both during traversal), rays continued through blended surfaces: {}\n\
              adaptive AA: {} pixels refined, {} samples not taken; non-finite samples: {}; tiles seeing none of the scene (not traced): {}\n",
             self.primary_rays,
             self.shadow_rays,
@@ -287,6 +299,7 @@ impl RenderStats {
             self.lights_skipped_cone,
             self.lights_skipped_faint,
             self.lights_skipped_behind,
+            self.lights_skipped_unseen,
             self.depth_cutoffs,
             self.contribution_cutoffs,
             self.secondary_skipped,
@@ -301,6 +314,7 @@ impl RenderStats {
             self.sky_guide_cells,
             self.sky_guide_rays,
             self.sky_guide_ns as f64 * 1e-9,
+            self.unseen_light_cells,
             self.environment_rays,
             self.ambient_occlusion_rays,
             self.alpha_tests,

@@ -318,3 +318,80 @@ fn the_cli_guides_sky_rays_unless_told_not_to() {
     assert_eq!(guided["sky_rays"], plain["sky_rays"]);
     assert!(plain["sky_rays"].as_u64().unwrap() > 0);
 }
+
+/// A floor lit by a sky and by a low sun (travelling along +x, 45° down) that a tall wall at
+/// x = −1 hides from it, but for the stripe x ∈ [−1 + y0, −1 + y1] it reaches through a slit
+/// in the wall at heights y0 to y1.
+fn floor_behind_a_slit((y0, y1): (f32, f32)) -> Scene {
+    let floor = Material {
+        ambient: Vec3::ZERO,
+        specular: Vec3::ZERO,
+        ..Material::default()
+    };
+    let wall = |bottom: f32, top: f32| {
+        build::quad(
+            [
+                Vec3::new(-1.0, bottom, 50.0),
+                Vec3::new(-1.0, bottom, -50.0),
+                Vec3::new(-1.0, top, -50.0),
+                Vec3::new(-1.0, top, 50.0),
+            ],
+            1,
+        )
+    };
+    let mut s = build::scene(
+        vec![build::floor(0.0, 60.0, 0), wall(0.0, y0), wall(y1, 200.0)],
+        vec![floor, build::black()],
+        vec![build::sun(Vec3::new(1.0, -1.0, 0.0))],
+    );
+    s.sky = Vec3::splat(0.05);
+    s
+}
+
+#[test]
+fn a_sun_the_learning_never_saw_costs_few_shadow_rays_and_still_lights_what_it_reaches() {
+    // 256 pixels over x ∈ [0, 2]: the sun's stripe, x ∈ [1.008, 1.023], falls on pixels 129
+    // and 130, between the guide's learning points (every fourth pixel's centre), so every
+    // cell of the floor learns that the sun does not reach it.
+    let scene = floor_behind_a_slit((2.008, 2.023));
+    let (pixels, spp) = (256, 2048);
+    let settings = |unseen_suns: bool| WhittedSettings {
+        background: Vec3::ZERO,
+        skip: rayme::render::SkipWork {
+            unseen_suns,
+            ..Default::default()
+        },
+        ..WhittedSettings::default()
+    };
+    let aa = rayme::render::AntiAliasing::Samples(spp);
+    for backend in Backend::available() {
+        let (roulette, with) = common::render_down_with(&scene, (settings(true), aa), (1.0, 2.0), pixels, backend);
+        let (traced, without) = common::render_down_with(&scene, (settings(false), aa), (1.0, 2.0), pixels, backend);
+        // Seven of eight hits leave the sun out, and no shadow ray of theirs is traced.
+        let hits = u64::from(pixels * spp);
+        assert!(
+            with.lights_skipped_unseen > hits * 6 / 8,
+            "{backend}: {}",
+            with.lights_skipped_unseen
+        );
+        assert_eq!(without.lights_skipped_unseen, 0);
+        assert_eq!(without.shadow_rays - with.shadow_rays, with.lights_skipped_unseen);
+        // Where the sun does not reach, nothing changes; the sky's rays are the same.
+        let stripe = 127..133;
+        for i in (0..pixels as usize).filter(|i| !stripe.contains(i)) {
+            assert_eq!(roulette[i], traced[i], "{backend} pixel {i}");
+        }
+        // Where it does, the eighth of the hits that trace it weigh 8: the same light, with
+        // noise. The sun adds L = 0.8 cos 45° to a pixel it covers; a pixel covered by a share f
+        // of its samples has variance L²(8f − f²)/spp at most, below 8L²/spp.
+        let sun = 0.8 * std::f32::consts::FRAC_1_SQRT_2;
+        let lit: f32 = stripe.clone().map(|i| traced[i].x - traced[0].x).sum();
+        assert!(lit > sun, "{backend}: the stripe is lit ({lit})");
+        let difference: f32 = stripe.clone().map(|i| roulette[i].x - traced[i].x).sum();
+        let tolerance = 4.0 * sun * (stripe.len() as f32 * 8.0 / spp as f32).sqrt();
+        assert!(
+            difference.abs() <= tolerance,
+            "{backend}: the stripe's light {lit:.4} without the roulette, off by {difference:.4} with it (± {tolerance:.4})"
+        );
+    }
+}
