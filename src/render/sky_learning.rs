@@ -1,7 +1,7 @@
 //! Learning the sky guide ([`SkyGuide`]) of a view before its render: a grid of camera rays,
 //! and from each hit [`LEARNING_RAYS`] cosine-distributed rays towards the sky (only the
-//! first [`PILOT_RAYS`] where those find open ground), plus one towards each parallel light
-//! (sun) the point faces, traced in parallel and summed in the grid's order, so the guide never
+//! first [`PILOT_RAYS`] where those find open ground; none without a sky), plus one towards
+//! each parallel light (sun) the point faces, traced in parallel and summed in the grid's order, so the guide never
 //! depends on the thread count.
 
 use super::interaction::surface_interaction;
@@ -78,11 +78,13 @@ impl WhittedIntegrator<'_> {
                 let mut local = RenderStats::new(false);
                 let mut shares = Vec::with_capacity(LEARNING_RAYS as usize);
                 let ray = |k: u32| spawn_ray(point.p, p_error, point.ng, learning_direction(i as u32, point.ng, k));
-                self.learning_shares(accel, (0..PILOT_RAYS).map(ray), &mut shares, &mut local);
-                // A point that sees much of its sky is open ground, which gets no histogram:
-                // its first rays tell its share well enough.
-                if shares.iter().sum::<f32>() < OPEN_SHARE * PILOT_RAYS as f32 {
-                    self.learning_shares(accel, (PILOT_RAYS..LEARNING_RAYS).map(ray), &mut shares, &mut local);
+                if self.scene.sky != Vec3::ZERO {
+                    self.learning_shares(accel, (0..PILOT_RAYS).map(ray), &mut shares, &mut local);
+                    // A point that sees much of its sky is open ground, which gets no
+                    // histogram: its first rays tell its share well enough.
+                    if shares.iter().sum::<f32>() < OPEN_SHARE * PILOT_RAYS as f32 {
+                        self.learning_shares(accel, (PILOT_RAYS..LEARNING_RAYS).map(ray), &mut shares, &mut local);
+                    }
                 }
                 let seen = parallel
                     .iter()

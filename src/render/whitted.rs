@@ -26,7 +26,7 @@ use super::surface_material::{cone_lod, phong_material, UniformPbr};
 use super::walk_regions::WalkRegions;
 use crate::accel::{Accelerator, Hit};
 use crate::math::{Ray, SampleSeed};
-use crate::scene::{AlphaMode, Light, Material, Scene, TextureMode};
+use crate::scene::{AlphaMode, Light, LightKind, Material, Scene, TextureMode};
 use crate::texture::{Filter, Texture};
 use glam::{Vec3, Vec4};
 use std::sync::Arc;
@@ -297,10 +297,16 @@ impl<'a> WhittedIntegrator<'a> {
             || self.settings.ambient_occlusion.is_some()
     }
 
-    /// Whether the render should learn a sky guide first (the scene has a sky and the settings
-    /// allow it).
+    /// Whether the render should learn a sky guide first: the settings allow it, and the scene
+    /// has a sky to steer rays towards, or a parallel light (a sun) whose shadow rays the guide
+    /// may spare where it never reaches.
     pub(crate) fn wants_sky_guide(&self) -> bool {
-        self.settings.sky_guide && self.scene.sky != Vec3::ZERO
+        let suns = self.settings.skip.unseen_suns
+            && self
+                .lights
+                .iter()
+                .any(|light| matches!(light.kind, LightKind::Directional { .. }));
+        self.settings.sky_guide && (self.scene.sky != Vec3::ZERO || suns)
     }
 
     /// This integrator steering its sky rays by `guide`.

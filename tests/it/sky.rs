@@ -319,10 +319,10 @@ fn the_cli_guides_sky_rays_unless_told_not_to() {
     assert!(plain["sky_rays"].as_u64().unwrap() > 0);
 }
 
-/// A floor lit by a sky and by a low sun (travelling along +x, 45° down) that a tall wall at
+/// A floor lit by a sky of radiance `sky` and by a low sun (travelling along +x, 45° down) that a tall wall at
 /// x = −1 hides from it, but for the stripe x ∈ [−1 + y0, −1 + y1] it reaches through a slit
 /// in the wall at heights y0 to y1.
-fn floor_behind_a_slit((y0, y1): (f32, f32)) -> Scene {
+fn floor_behind_a_slit((y0, y1): (f32, f32), sky: f32) -> Scene {
     let floor = Material {
         ambient: Vec3::ZERO,
         specular: Vec3::ZERO,
@@ -344,7 +344,7 @@ fn floor_behind_a_slit((y0, y1): (f32, f32)) -> Scene {
         vec![floor, build::black()],
         vec![build::sun(Vec3::new(1.0, -1.0, 0.0))],
     );
-    s.sky = Vec3::splat(0.05);
+    s.sky = Vec3::splat(sky);
     s
 }
 
@@ -353,7 +353,6 @@ fn a_sun_the_learning_never_saw_costs_few_shadow_rays_and_still_lights_what_it_r
     // 256 pixels over x ∈ [0, 2]: the sun's stripe, x ∈ [1.008, 1.023], falls on pixels 129
     // and 130, between the guide's learning points (every fourth pixel's centre), so every
     // cell of the floor learns that the sun does not reach it.
-    let scene = floor_behind_a_slit((2.008, 2.023));
     let (pixels, spp) = (256, 2048);
     let settings = |unseen_suns: bool| WhittedSettings {
         background: Vec3::ZERO,
@@ -364,7 +363,12 @@ fn a_sun_the_learning_never_saw_costs_few_shadow_rays_and_still_lights_what_it_r
         ..WhittedSettings::default()
     };
     let aa = rayme::render::AntiAliasing::Samples(spp);
-    for backend in Backend::available() {
+    // With a sky, and without one (the guide is learnt for the sun alone).
+    for (sky, backend) in [0.05, 0.0]
+        .into_iter()
+        .flat_map(|sky| Backend::available().into_iter().map(move |b| (sky, b)))
+    {
+        let scene = floor_behind_a_slit((2.008, 2.023), sky);
         let (roulette, with) = common::render_down_with(&scene, (settings(true), aa), (1.0, 2.0), pixels, backend);
         let (traced, without) = common::render_down_with(&scene, (settings(false), aa), (1.0, 2.0), pixels, backend);
         // Seven of eight hits leave the sun out, and no shadow ray of theirs is traced.
