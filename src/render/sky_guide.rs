@@ -8,6 +8,10 @@
 //! unbiased wherever the histogram is wrong: where it is right, the rays go where the sky is.
 //! Only cells that see little of their sky get a histogram; elsewhere all rays stay cosine.
 //!
+//! The same points learn where each parallel light (a sun) does not reach: a cell none of
+//! whose points, nor its neighbours', saw the sun traces the sun's shadow rays at only the share
+//! [`UNSEEN_TRACE_SHARE`] of its hits, weighted by its inverse (an unbiased roulette).
+//!
 //! The learning (`sky_learning`) depends only on the scene and the view (and, with a lens, the
 //! seed), never on threads or tiles, so every tile and every node of a split render draws the
 //! same rays.
@@ -66,7 +70,8 @@ const MIN_UNSEEN_TRIES: u32 = 4;
 /// stays unbiased wherever the learning was wrong.
 pub(super) const UNSEEN_TRACE_SHARE: f32 = 0.125;
 
-/// Where the sky is seen from each cell of the scene, learnt before a render.
+/// Where the sky is seen from each cell of the scene, and where suns are not, learnt before a
+/// render.
 #[derive(Clone, Debug)]
 pub(super) struct SkyGuide {
     grid: CellGrid,
@@ -329,7 +334,7 @@ impl CellGrid {
     }
 
     /// The cells where at least [`MIN_UNSEEN_TRIES`] of `points` faced a parallel light and
-    /// none saw it.
+    /// neither they nor any point of a neighbouring cell (with the same normal axis) saw it.
     fn unseen(&self, points: &[LearningPoint], sightings: &ParallelSightings) -> UnseenLight {
         let (mut tries, mut seen) = (vec![0u32; self.len()], vec![false; self.len()]);
         for (point, sighting) in points.iter().zip(&sightings.seen) {
