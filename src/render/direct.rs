@@ -165,7 +165,8 @@ impl WhittedIntegrator<'_> {
     }
 
     /// How light `index` reaches `hp`: adds its ambient term to `primary` and returns the
-    /// falloff and direction when a shadow ray is needed, or `None` when the light is culled.
+    /// falloff (times the roulette's weight, see [`WhittedIntegrator::unseen_light_weight`])
+    /// and direction when a shadow ray is needed, or `None` when the light is culled.
     pub(super) fn request(
         &self,
         index: usize,
@@ -201,14 +202,18 @@ impl WhittedIntegrator<'_> {
             stats.lights_skipped_behind += 1;
             return None;
         }
-        Some(Illumination { falloff, to_light: l })
+        let weight = self.unseen_light_weight(index, hp, stats)?;
+        Some(Illumination {
+            falloff: falloff * weight,
+            to_light: l,
+        })
     }
 
     /// The weight of light `index`'s shadow samples at `hp`: 1; or, for a parallel light
     /// that the view's guide saw from none of the learning points of `hp`'s cell, the inverse
     /// of [`UNSEEN_TRACE_SHARE`] for that share of hits and `None` (taken as blocked, counted)
     /// for the others, so a sun that does not reach a room costs few shadow rays there.
-    pub(super) fn unseen_light_weight(&self, index: usize, hp: &HitPoint, stats: &mut RenderStats) -> Option<f32> {
+    fn unseen_light_weight(&self, index: usize, hp: &HitPoint, stats: &mut RenderStats) -> Option<f32> {
         let unseen = self.settings.skip.unseen_suns
             && self
                 .sky_guide
@@ -264,10 +269,7 @@ impl WhittedIntegrator<'_> {
             let Some(arrival) = self.request(index, hp, &mut local.primary, stats) else {
                 continue;
             };
-            let Some(weight) = self.unseen_light_weight(index, hp, stats) else {
-                continue;
-            };
-            let visibility = weight * self.visibility(accel, index, hp, &arrival, stats);
+            let visibility = self.visibility(accel, index, hp, &arrival, stats);
             self.add_light((index, arrival), hp, visibility, &mut local, stats);
         }
         if self.scene.sky != Vec3::ZERO {
@@ -456,9 +458,6 @@ impl WhittedIntegrator<'_> {
                 let Some(arrival) = self.request(index, hp, &mut out.primary, stats) else {
                     continue;
                 };
-                let Some(weight) = self.unseen_light_weight(index, hp, stats) else {
-                    continue;
-                };
                 let cone_samples = hp.samples.stream(index as u32, hp.light_samples);
                 let request = match LightCone::new(light, (hp.si.p, cone_samples), arrival.to_light) {
                     None => {
@@ -485,13 +484,12 @@ impl WhittedIntegrator<'_> {
                     point: k as u32,
                     arrival,
                     samples: request,
-                    weight,
                 });
             }
             self.trace_queued(accel, scratch, coherent, stats);
             let mut answers = scratch.blocked.iter();
             for req in &scratch.requests {
-                let visibility = req.weight * req.samples.visibility(&mut answers);
+                let visibility = req.samples.visibility(&mut answers);
                 let k = req.point as usize;
                 self.add_light((index, req.arrival), &points[k], visibility, &mut local[k], stats);
             }

@@ -159,7 +159,8 @@ impl LocalLight {
 /// How a light that can reach a hit arrives there, before its shadow ray.
 #[derive(Clone, Copy, Debug)]
 pub struct Illumination {
-    /// OpenGL attenuation × spot factor (0 when culling is off and the light cannot reach).
+    /// OpenGL attenuation × spot factor (0 when culling is off and the light cannot reach),
+    /// times the weight of the shadow samples that a roulette kept.
     pub falloff: f32,
     /// Unit direction to the light.
     pub to_light: Vec3,

@@ -341,15 +341,12 @@ impl WhittedIntegrator<'_> {
             shadow_ray: None,
             added: [0.0; 3],
         };
-        let arrival = self
-            .request(index, hp, &mut local.primary, stats)
-            .and_then(|arrival| Some((arrival, self.unseen_light_weight(index, hp, stats)?)));
-        match arrival {
+        match self.request(index, hp, &mut local.primary, stats) {
             None => record.verdict = LightVerdict::Culled(cull_reason(before.1, culled_counts(stats))),
-            Some((arrival, weight)) => {
+            Some(arrival) => {
                 let shadow = hp.si.shadow_ray(arrival.to_light, light.position());
                 let samples_before = stats.light_samples;
-                let visibility = weight * self.visibility(accel, index, hp, &arrival, stats);
+                let visibility = self.visibility(accel, index, hp, &arrival, stats);
                 let samples = (stats.light_samples - samples_before).max(1) as u32;
                 self.add_light((index, arrival), hp, visibility, local, stats);
                 // Coloured transmittance (a tinted volume) is reported by its mean.

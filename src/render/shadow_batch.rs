@@ -87,8 +87,6 @@ pub(super) struct LightRequest {
     pub(super) arrival: Illumination,
     /// Its shadow samples.
     pub(super) samples: ShadowSamples,
-    /// What their visibility weighs (see `WhittedIntegrator::unseen_light_weight`).
-    pub(super) weight: f32,
 }
 
 /// One emitter sample of a batch, waiting for its shadow ray's answer.
